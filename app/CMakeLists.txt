@@ -1,0 +1,15 @@
+# pathview: the one executable. Command line, headless render, benchmark and
+# the interactive viewer, all over pathview_core.
+add_library(pathview_app STATIC
+  cli_options.cpp cli_options.h
+  progress.cpp progress.h
+  render_command.cpp render_command.h
+  report.cpp report.h
+  view_command.cpp view_command.h
+)
+target_include_directories(pathview_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pathview_app PUBLIC pathview_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(pathview_app PRIVATE PATHVIEW_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+
+add_executable(pathview main.cpp)
+target_link_libraries(pathview PRIVATE pathview_app)

@@ -1,0 +1,41 @@
+// pathview: one executable, three subcommands (view is the default).
+#include "render_command.h"
+#include "view_command.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "pathview: an interactive progressive path tracer.\n"
+      "Run with no subcommand to open the viewer on the bundled Cornell box."};
+  app.set_help_all_flag("--help-all", "Show help for every subcommand");
+  app.require_subcommand(0, 1);
+
+  pv::RenderCommand render;
+  pv::ViewCommand view;
+  pv::add_render_command(app, render);
+  pv::add_view_command(app, view);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "pathview: %s\nRun `pathview --help` for usage.\n", e.what());
+    return 2;
+  }
+
+  try {
+    if (app.got_subcommand("render")) return pv::run_render(render);
+    if (view.scene.scene_path.empty()) view.scene.scene_path = pv::default_scene_path();
+    return pv::run_view(view);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pathview: error: %s\n", e.what());
+    return 1;
+  }
+}

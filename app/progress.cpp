@@ -1,0 +1,48 @@
+#include "progress.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace pv {
+
+std::string format_duration(double s) {
+  char buf[32];
+  if (s < 60.0) std::snprintf(buf, sizeof buf, "%.1fs", s);
+  else if (s < 3600.0) std::snprintf(buf, sizeof buf, "%dm%02ds", int(s) / 60, int(s) % 60);
+  else std::snprintf(buf, sizeof buf, "%dh%02dm", int(s) / 3600, (int(s) / 60) % 60);
+  return buf;
+}
+
+ProgressBar::ProgressBar(std::string label, long total)
+    : label_(std::move(label)),
+      total_(total > 0 ? total : 1),
+      tty_(isatty(STDERR_FILENO)),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {}
+
+void ProgressBar::update(long done) {
+  const auto now = std::chrono::steady_clock::now();
+  // A terminal redraws in place; a log gets a line every 10 seconds at most.
+  const double min_interval = tty_ ? 0.1 : 10.0;
+  if (done < total_ && drawn_ && std::chrono::duration<double>(now - last_draw_).count() < min_interval) return;
+  last_draw_ = now;
+  drawn_ = true;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double frac = double(done) / double(total_);
+  const double left = done > 0 ? elapsed * (1.0 - frac) / frac : 0.0;
+  constexpr int kWidth = 30;
+  const int filled = int(frac * kWidth + 0.5);
+  std::string bar(size_t(filled), '#');
+  bar.resize(kWidth, '.');
+  std::fprintf(stderr, "%s%s [%s] %ld/%ld spp  %s elapsed  %s left%s", tty_ ? "\r" : "", label_.c_str(), bar.c_str(),
+               done, total_, format_duration(elapsed).c_str(), done > 0 ? format_duration(left).c_str() : "?",
+               tty_ ? "   " : "\n");
+  std::fflush(stderr);
+}
+
+void ProgressBar::finish() {
+  if (tty_ && drawn_) std::fputc('\n', stderr);
+}
+
+}  // namespace pv

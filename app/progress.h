@@ -1,0 +1,27 @@
+// A one-line progress bar on stderr: done/total, elapsed, estimated time left.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace pv {
+
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, long total);
+  // Redraws at most ~10 times a second (always on the final step).
+  void update(long done);
+  // Ends the line.
+  void finish();
+
+ private:
+  std::string label_;
+  long total_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_, last_draw_;
+  bool drawn_ = false;
+};
+
+std::string format_duration(double seconds);
+
+}  // namespace pv

@@ -1,0 +1,87 @@
+#include "report.h"
+
+#include "error_estimate.h"
+#include "progress.h"
+
+#include <cstdio>
+
+namespace pv {
+
+RenderReport make_report(const Renderer& r, const std::string& scene, const std::vector<std::string>& outputs,
+                         const std::vector<std::string>& warnings) {
+  RenderReport rep;
+  rep.scene = scene;
+  rep.settings = r.settings();
+  rep.camera = r.camera();
+  rep.stats = r.stats();
+  rep.nee_active = r.nee_active();
+  rep.estimated_relative_error = estimate_relative_error(r.film());
+  rep.outputs = outputs;
+  rep.warnings = warnings;
+  return rep;
+}
+
+nlohmann::json to_json(const RenderSettings& s) {
+  return {{"width", s.width},
+          {"height", s.height},
+          {"spp", s.spp},
+          {"nee", s.nee},
+          {"rr", s.rr_alpha},
+          {"rr_start", s.rr_start},
+          {"max_bounces", s.max_bounces},
+          {"filter", to_string(s.filter)},
+          {"seed", s.seed},
+          {"threads", s.threads},
+          {"env", {s.environment.x, s.environment.y, s.environment.z}}};
+}
+
+nlohmann::json to_json(const CameraSpec& c) {
+  return {{"eye", {c.eye.x, c.eye.y, c.eye.z}},
+          {"target", {c.target.x, c.target.y, c.target.z}},
+          {"up", {c.up.x, c.up.y, c.up.z}},
+          {"fov", c.fov_y_deg}};
+}
+
+namespace {
+double per_second(uint64_t n, double s) { return s > 0.0 ? double(n) / s : 0.0; }
+}  // namespace
+
+nlohmann::json to_json(const RenderReport& r) {
+  const RenderStats& st = r.stats;
+  const uint64_t rays = st.extension_rays + st.shadow_rays;
+  nlohmann::json j = {{"scene", r.scene},
+                      {"outputs", r.outputs},
+                      {"settings", to_json(r.settings)},
+                      {"camera", to_json(r.camera)},
+                      {"nee_active", r.nee_active},
+                      {"spp", st.passes},
+                      {"seconds", st.seconds},
+                      {"paths", st.paths},
+                      {"extension_rays", st.extension_rays},
+                      {"shadow_rays", st.shadow_rays},
+                      {"paths_per_second", per_second(st.paths, st.seconds)},
+                      {"rays_per_second", per_second(rays, st.seconds)},
+                      {"nonfinite_samples", st.nonfinite},
+                      {"warnings", r.warnings}};
+  if (r.estimated_relative_error >= 0.0) j["estimated_relative_error"] = r.estimated_relative_error;
+  else j["estimated_relative_error"] = nullptr;
+  return j;
+}
+
+std::string summary_line(const RenderReport& r) {
+  const RenderStats& st = r.stats;
+  const uint64_t rays = st.extension_rays + st.shadow_rays;
+  char err[48] = "n/a";
+  if (r.estimated_relative_error >= 0.0) std::snprintf(err, sizeof err, "%.3g%%", 100.0 * r.estimated_relative_error);
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "rendered %dx%d, %llu spp in %s: %.3g Mpaths/s, %.3g Mrays/s (%.3g M extension + %.3g M shadow "
+                "rays), est. rel. error %s, %llu non-finite samples, %zu warnings",
+                r.settings.width, r.settings.height, (unsigned long long)st.passes, format_duration(st.seconds).c_str(),
+                per_second(st.paths, st.seconds) * 1e-6, per_second(rays, st.seconds) * 1e-6,
+                double(st.extension_rays) * 1e-6, double(st.shadow_rays) * 1e-6, err,
+                (unsigned long long)st.nonfinite, r.warnings.size());
+  return buf;
+}
+
+}  // namespace pv

@@ -1,0 +1,25 @@
+# pathview_core: everything from scene file to image file. No window code.
+add_library(pathview_core STATIC
+  bsdf.h
+  camera.cpp camera.h
+  error_estimate.cpp error_estimate.h
+  embree_scene.cpp embree_scene.h
+  film.cpp film.h
+  filter.cpp filter.h
+  image_io.cpp image_io.h
+  integrator.cpp integrator.h
+  lights.cpp lights.h
+  load_obj.cpp load_obj.h
+  math.h
+  ray.h
+  renderer.cpp renderer.h
+  rng.h
+  sampling.cpp sampling.h
+  scene.cpp scene.h
+  settings.cpp settings.h
+  tonemap.cpp tonemap.h
+)
+target_include_directories(pathview_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pathview_core
+  PUBLIC glm::glm TBB::tbb embree
+  PRIVATE tinyobjloader::tinyobjloader tinyexr::tinyexr PkgConfig::STB nlohmann_json::nlohmann_json)

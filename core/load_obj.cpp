@@ -1,0 +1,223 @@
+#include "load_obj.h"
+
+#include <nlohmann/json.hpp>
+#include <tiny_obj_loader.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace pv {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Fails early, with a clear reason, for paths tinyobjloader would misreport.
+void check_readable_file(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw SceneError(path + ": no such file");
+  if (fs::is_directory(st)) throw SceneError(path + ": is a directory, not an OBJ file");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw SceneError(path + ": cannot open: " + std::strerror(errno));
+}
+
+// Line number of the n-th (1-based) statement with the given keyword, or 0.
+// Only used on the error path to point the user at the offending line.
+size_t line_of_statement(const std::string& path, const std::string& keyword, size_t n) {
+  std::ifstream f(path, std::ios::binary);
+  std::string line;
+  size_t line_no = 0, count = 0;
+  while (std::getline(f, line)) {
+    ++line_no;
+    size_t i = line.find_first_not_of(" \t");
+    if (i == std::string::npos) continue;
+    if (line.compare(i, keyword.size(), keyword) == 0 && i + keyword.size() < line.size() &&
+        (line[i + keyword.size()] == ' ' || line[i + keyword.size()] == '\t') && ++count == n)
+      return line_no;
+  }
+  return 0;
+}
+
+// tinyobjloader's messages are newline-separated; fold them to one line each.
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    if (!line.empty()) out.push_back(line);
+  }
+  return out;
+}
+
+vec3 to_vec3(const tinyobj::real_t* v) { return vec3(float(v[0]), float(v[1]), float(v[2])); }
+
+// Converts MTL materials, collecting one warning per unsupported feature.
+std::vector<Material> convert_materials(const std::vector<tinyobj::material_t>& mtl, const std::string& path,
+                                        std::vector<std::string>& warnings) {
+  std::map<std::string, std::vector<std::string>> unsupported;  // feature -> material names
+  std::vector<Material> out;
+  for (const tinyobj::material_t& m : mtl) {
+    Material mat;
+    mat.name = m.name;
+    mat.kd = to_vec3(m.diffuse);
+    mat.ke = to_vec3(m.emission);
+    auto note = [&](const std::string& feature) { unsupported[feature].push_back(m.name); };
+    if (to_vec3(m.specular) != vec3(0.0f)) note("Ks (specular reflection)");
+    if (m.dissolve < 1.0f) note("d/Tr (transparency)");
+    if (m.ior != 1.0f && m.illum > 2) note("Ni (refraction)");
+    if (m.illum > 2) note("illum " + std::to_string(m.illum) + " (only 0-2, diffuse, are supported)");
+    if (m.roughness != 0.0f || m.metallic != 0.0f || m.sheen != 0.0f || m.clearcoat_thickness != 0.0f)
+      note("PBR extension (Pr/Pm/Ps/Pc)");
+    for (const std::string* tex : {&m.ambient_texname, &m.diffuse_texname, &m.specular_texname,
+                                   &m.specular_highlight_texname, &m.bump_texname, &m.displacement_texname,
+                                   &m.alpha_texname, &m.reflection_texname, &m.roughness_texname,
+                                   &m.metallic_texname, &m.sheen_texname, &m.emissive_texname, &m.normal_texname}) {
+      if (!tex->empty()) {
+        note("texture maps");
+        break;
+      }
+    }
+    for (const auto& [key, value] : m.unknown_parameter) note("unknown statement '" + key + "'");
+
+    if (!is_finite(mat.kd) || !is_finite(mat.ke))
+      throw SceneError(path + ": material '" + m.name + "' has a non-finite Kd or Ke");
+    const vec3 kd_clamped = glm::clamp(mat.kd, vec3(0.0f), vec3(1.0f));
+    if (kd_clamped != mat.kd) {
+      note("Kd outside [0,1] (clamped)");
+      mat.kd = kd_clamped;
+    }
+    if (glm::any(glm::lessThan(mat.ke, vec3(0.0f)))) {
+      note("negative Ke (clamped to 0)");
+      mat.ke = glm::max(mat.ke, vec3(0.0f));
+    }
+    out.push_back(mat);
+  }
+  for (const auto& [feature, names] : unsupported) {
+    std::string list;
+    for (size_t i = 0; i < names.size() && i < 4; ++i) list += (i ? ", " : "") + ("'" + names[i] + "'");
+    if (names.size() > 4) list += ", ... (" + std::to_string(names.size()) + " materials)";
+    warnings.push_back(path + ": unsupported MTL feature ignored: " + feature + " in " + list);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string camera_sidecar_path(const std::string& obj_path) {
+  fs::path p(obj_path);
+  p.replace_extension(".camera.json");
+  return p.string();
+}
+
+CameraSpec load_camera_json(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw SceneError(path + ": cannot open camera file: " + std::strerror(errno));
+  try {
+    const nlohmann::json j = nlohmann::json::parse(f);
+    auto v3 = [&](const char* key) {
+      const auto& a = j.at(key);
+      if (!a.is_array() || a.size() != 3) throw SceneError(path + ": camera '" + key + "' must be [x, y, z]");
+      return vec3(a[0].get<float>(), a[1].get<float>(), a[2].get<float>());
+    };
+    CameraSpec c;
+    c.eye = v3("eye");
+    c.target = v3("target");
+    if (j.contains("up")) c.up = v3("up");
+    c.fov_y_deg = j.at("fov").get<float>();
+    if (auto err = validate(c)) throw SceneError(path + ": " + *err);
+    return c;
+  } catch (const nlohmann::json::exception& e) {
+    throw SceneError(path + ": bad camera file: " + e.what());
+  }
+}
+
+Scene load_obj(const std::string& path) {
+  check_readable_file(path);
+
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = true;
+  config.vertex_color = false;
+  tinyobj::ObjReader reader;
+  const bool ok = reader.ParseFromFile(path, config);
+  if (!ok) {
+    const auto errors = split_lines(reader.Error());
+    throw SceneError(path + ": " + (errors.empty() ? std::string("cannot parse OBJ") : errors.front()));
+  }
+
+  std::vector<std::string> warnings;
+  for (const std::string& w : split_lines(reader.Warning())) warnings.push_back(path + ": " + w);
+  for (const std::string& e : split_lines(reader.Error())) warnings.push_back(path + ": " + e);
+
+  const tinyobj::attrib_t& attrib = reader.GetAttrib();
+  std::vector<vec3> positions(attrib.vertices.size() / 3);
+  for (size_t i = 0; i < positions.size(); ++i) {
+    positions[i] = to_vec3(&attrib.vertices[3 * i]);
+    if (!is_finite(positions[i])) {
+      const size_t line = line_of_statement(path, "v", i + 1);
+      throw SceneError(path + (line ? ":" + std::to_string(line) : std::string()) + ": vertex " +
+                       std::to_string(i + 1) + " has a non-finite coordinate");
+    }
+  }
+
+  std::vector<Material> materials = convert_materials(reader.GetMaterials(), path, warnings);
+  const int n_file_materials = static_cast<int>(materials.size());
+  std::optional<uint32_t> default_material;
+  auto get_default = [&]() {
+    if (!default_material) {
+      default_material = static_cast<uint32_t>(materials.size());
+      materials.push_back(Material{});
+    }
+    return *default_material;
+  };
+
+  std::vector<uvec3> triangles;
+  std::vector<uint32_t> material_ids;
+  size_t faces_without_material = 0;
+  const auto n_vertices = static_cast<long long>(positions.size());
+  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+    const tinyobj::mesh_t& mesh = shape.mesh;
+    size_t offset = 0;
+    for (size_t f = 0; f < mesh.num_face_vertices.size(); ++f) {
+      const size_t nv = mesh.num_face_vertices[f];
+      if (offset + nv > mesh.indices.size()) throw SceneError(path + ": internal error: truncated face list");
+      if (nv == 3) {
+        uvec3 tri;
+        for (int k = 0; k < 3; ++k) {
+          const long long vi = mesh.indices[offset + k].vertex_index;
+          if (vi < 0 || vi >= n_vertices)
+            throw SceneError(path + ": face in '" + shape.name + "' references vertex " + std::to_string(vi + 1) +
+                             " but the file has " + std::to_string(n_vertices) + " vertices");
+          tri[k] = static_cast<uint32_t>(vi);
+        }
+        triangles.push_back(tri);
+        const int mid = f < mesh.material_ids.size() ? mesh.material_ids[f] : -1;
+        if (mid < 0 || mid >= n_file_materials) {
+          ++faces_without_material;
+          material_ids.push_back(get_default());
+        } else {
+          material_ids.push_back(static_cast<uint32_t>(mid));
+        }
+      }
+      offset += nv;
+    }
+  }
+  if (faces_without_material > 0)
+    warnings.push_back(path + ": " + std::to_string(faces_without_material) +
+                       " triangles have no material; using default grey diffuse (Kd 0.5)");
+
+  Scene scene = make_scene(std::move(positions), std::move(triangles), std::move(material_ids),
+                           std::move(materials), path);
+  warnings.insert(warnings.end(), scene.warnings.begin(), scene.warnings.end());
+  scene.warnings = std::move(warnings);
+
+  const std::string sidecar = camera_sidecar_path(path);
+  if (fs::exists(sidecar)) scene.camera = load_camera_json(sidecar);
+  return scene;
+}
+
+}  // namespace pv

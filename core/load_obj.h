@@ -1,0 +1,21 @@
+// Scene file -> Scene: Wavefront OBJ + MTL through tinyobjloader, plus an
+// optional camera sidecar "<name>.camera.json" next to the OBJ.
+#pragma once
+
+#include "scene.h"
+
+#include <string>
+
+namespace pv {
+
+// Throws SceneError with a one-line message naming the file (and line where
+// known). Unsupported MTL features and dropped geometry become warnings.
+Scene load_obj(const std::string& path);
+
+// The camera sidecar of an OBJ: same folder, ".obj" replaced by ".camera.json".
+std::string camera_sidecar_path(const std::string& obj_path);
+
+// Parses a camera JSON object {"eye":[x,y,z],"target":[...],"up":[...],"fov":deg}.
+CameraSpec load_camera_json(const std::string& path);
+
+}  // namespace pv

@@ -1,0 +1,61 @@
+// Rays and the one place that offsets them off surfaces.
+#pragma once
+
+#include "math.h"
+
+namespace pv {
+
+struct Ray {
+  vec3 o;
+  vec3 d;
+  float tmax = kInf;
+};
+
+// A point on a surface with a conservative bound on the floating-point error of
+// its position (pbrt-v4 style), and the unit geometric normal.
+struct SurfacePoint {
+  vec3 p;
+  vec3 p_error;  // per-axis absolute error bound of p
+  vec3 ng;
+};
+
+// Error bound of a point computed by barycentric interpolation b0 p0 + b1 p1 + b2 p2.
+// pbrt's bound is gamma(7) |b_i p_i| (about 2^-21 relative); we take 2^-17, 64
+// float ulps, since Embree's hit distance is not computed with pbrt's
+// conservative rounding. It scales with the coordinates, so the scene's scale
+// and position do not matter.
+inline vec3 barycentric_error(const vec3& p0, const vec3& p1, const vec3& p2, float b0, float b1, float b2) {
+  constexpr float kErrorScale = 0x1p-17f;
+  return kErrorScale * (glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2));
+}
+
+// Moves p off its surface along the normal, to the side of w, then rounds away
+// from p so the offset survives the addition. The distance is the largest
+// per-axis error, not pbrt's projection onto the normal: Embree's error in the
+// next ray's hit distance grows with all of the origin's coordinates, so a
+// plane such as y = 0 (exact along its normal) still needs an offset.
+inline vec3 offset_ray_origin(const SurfacePoint& s, const vec3& w) {
+  const float d = max_component(s.p_error);
+  vec3 offset = d * s.ng;
+  if (glm::dot(w, s.ng) < 0.0f) offset = -offset;
+  vec3 po = s.p + offset;
+  for (int i = 0; i < 3; ++i) {
+    if (offset[i] > 0.0f) po[i] = std::nextafter(po[i], kInf);
+    else if (offset[i] < 0.0f) po[i] = std::nextafter(po[i], -kInf);
+  }
+  return po;
+}
+
+// A ray leaving surface point s in unit direction dir.
+inline Ray spawn_ray(const SurfacePoint& s, const vec3& dir) { return Ray{offset_ray_origin(s, dir), dir, kInf}; }
+
+// A shadow segment from surface point `from` to surface point `to`: both ends are
+// offset off their surfaces, and tmax = 1 along the unnormalised direction, so
+// neither endpoint's own triangle can occlude it.
+inline Ray spawn_ray_to(const SurfacePoint& from, const SurfacePoint& to) {
+  const vec3 o = offset_ray_origin(from, to.p - from.p);
+  const vec3 t = offset_ray_origin(to, o - to.p);
+  return Ray{o, t - o, 1.0f};
+}
+
+}  // namespace pv

@@ -1,0 +1,112 @@
+#include "renderer.h"
+
+#include "filter.h"
+#include "integrator.h"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/info.h>
+#include <tbb/task_arena.h>
+
+#include <chrono>
+
+namespace pv {
+
+RenderStats& RenderStats::operator+=(const RenderStats& o) {
+  passes += o.passes;
+  paths += o.paths;
+  extension_rays += o.extension_rays;
+  shadow_rays += o.shadow_rays;
+  nonfinite += o.nonfinite;
+  seconds += o.seconds;
+  return *this;
+}
+
+std::shared_ptr<const PreparedScene> prepare_scene(Scene scene) {
+  auto p = std::make_shared<PreparedScene>();
+  p->scene = std::move(scene);
+  p->embree = std::make_unique<EmbreeScene>(p->scene);
+  p->lights = make_light_set(p->scene);
+  return p;
+}
+
+Renderer::Renderer(std::shared_ptr<const PreparedScene> scene, const RenderSettings& settings,
+                   const CameraSpec& camera)
+    : scene_(std::move(scene)),
+      settings_(settings),
+      camera_spec_(camera),
+      camera_(camera, settings.width, settings.height),
+      nee_active_(settings.nee && !scene_->lights.empty()),
+      film_(settings.width, settings.height),
+      arena_(std::make_unique<tbb::task_arena>(settings.threads > 0 ? settings.threads
+                                                                     : tbb::info::default_concurrency())) {}
+
+Renderer::~Renderer() = default;
+
+void Renderer::reset() {
+  film_.clear();
+  stats_ = RenderStats{};
+  next_sample_index_ = 0;
+}
+
+void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local) {
+  const int tiles_x = (settings_.width + kTileSize - 1) / kTileSize;
+  const int x0 = (tile % tiles_x) * kTileSize, y0 = (tile / tiles_x) * kTileSize;
+  const int x1 = std::min(x0 + kTileSize, settings_.width), y1 = std::min(y0 + kTileSize, settings_.height);
+  const IntegratorContext ctx{scene_->scene, *scene_->embree, scene_->lights, settings_, nee_active_};
+
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) {
+      // Seeded by pixel and sample index: independent of thread and tile.
+      Rng rng(uint64_t(y) * uint64_t(settings_.width) + uint64_t(x), sample_index, settings_.seed);
+      const FilterSample fs = sample_filter(settings_.filter, rng.next_2d());
+      const vec3 dir = camera_.direction(float(x) + 0.5f + fs.offset.x, float(y) + 0.5f + fs.offset.y);
+      const PathSample ps = trace_path(ctx, Ray{camera_.origin(), dir, kInf}, rng);
+      local.paths += 1;
+      local.extension_rays += ps.extension_rays;
+      local.shadow_rays += ps.shadow_rays;
+      // Every sample is checked: a non-finite one is counted, never added.
+      if (!is_finite(ps.radiance) || !std::isfinite(fs.weight)) {
+        ++local.nonfinite;
+        continue;
+      }
+      film_.add_sample(x, y, sample_index, ps.radiance, fs.weight);
+    }
+  }
+}
+
+RenderStats Renderer::render_pass(const std::atomic<bool>* stop) {
+  const auto start = std::chrono::steady_clock::now();
+  const uint32_t sample_index = next_sample_index_++;
+  const int tiles_x = (settings_.width + kTileSize - 1) / kTileSize;
+  const int tiles_y = (settings_.height + kTileSize - 1) / kTileSize;
+  const int n_tiles = tiles_x * tiles_y;
+
+  tbb::enumerable_thread_specific<RenderStats> per_thread;
+  std::atomic<bool> aborted{false};
+  arena_->execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, n_tiles, 1),
+        [&](const tbb::blocked_range<int>& r) {
+          set_flush_denormals();
+          RenderStats& local = per_thread.local();
+          for (int t = r.begin(); t != r.end(); ++t) {
+            if (stop && stop->load(std::memory_order_relaxed)) {
+              aborted.store(true, std::memory_order_relaxed);
+              return;
+            }
+            render_tile(t, sample_index, local);
+          }
+        },
+        tbb::simple_partitioner());
+  });
+
+  RenderStats pass;
+  for (const RenderStats& s : per_thread) pass += s;
+  pass.passes = aborted.load() ? 0 : 1;
+  pass.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats_ += pass;
+  return pass;
+}
+
+}  // namespace pv

@@ -1,0 +1,82 @@
+// The progressive renderer: a prepared scene + settings + camera -> one path
+// per pixel per pass into the Film, in parallel over tiles.
+#pragma once
+
+#include "camera.h"
+#include "embree_scene.h"
+#include "film.h"
+#include "lights.h"
+#include "scene.h"
+#include "settings.h"
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <tbb/task_arena.h>
+
+namespace pv {
+
+// A loaded scene with what rendering needs built once: Embree's BVH and the
+// light set. Shared (read-only) by every renderer that draws it.
+struct PreparedScene {
+  Scene scene;
+  std::unique_ptr<EmbreeScene> embree;
+  LightSet lights;
+};
+std::shared_ptr<const PreparedScene> prepare_scene(Scene scene);
+
+// Counters of work done; summed over passes.
+struct RenderStats {
+  uint64_t passes = 0;          // completed passes (= samples per pixel)
+  uint64_t paths = 0;
+  uint64_t extension_rays = 0;
+  uint64_t shadow_rays = 0;
+  uint64_t nonfinite = 0;       // samples discarded for NaN/Inf radiance
+  double seconds = 0.0;         // wall time spent in passes
+  RenderStats& operator+=(const RenderStats& o);
+};
+
+class Renderer {
+ public:
+  // settings must be valid (validate()); the camera spec too.
+  Renderer(std::shared_ptr<const PreparedScene> scene, const RenderSettings& settings, const CameraSpec& camera);
+  ~Renderer();
+
+  // Adds one sample to every pixel. If *stop becomes true the pass ends early:
+  // tiles already done keep their sample (the film's per-pixel weights keep
+  // the image unbiased), the pass is not counted in stats().passes (the
+  // returned stats have passes == 0), and the next pass uses a fresh sample
+  // index so no sample is repeated.
+  RenderStats render_pass(const std::atomic<bool>* stop = nullptr);
+
+  const Film& film() const { return film_; }
+  const RenderStats& stats() const { return stats_; }
+  const RenderSettings& settings() const { return settings_; }
+  const CameraSpec& camera() const { return camera_spec_; }
+  const PreparedScene& scene() const { return *scene_; }
+  bool nee_active() const { return nee_active_; }
+
+  // Clears the film and the stats.
+  void reset();
+
+ private:
+  void render_tile(int tile, uint32_t sample_index, RenderStats& local);
+
+  std::shared_ptr<const PreparedScene> scene_;
+  RenderSettings settings_;
+  CameraSpec camera_spec_;
+  Camera camera_;
+  bool nee_active_;
+  Film film_;
+  RenderStats stats_;
+  uint32_t next_sample_index_ = 0;  // advances on every pass, aborted or not
+  std::unique_ptr<tbb::task_arena> arena_;
+};
+
+// Tile edge in pixels: the unit of parallel work.
+inline constexpr int kTileSize = 16;
+
+}  // namespace pv

@@ -1,0 +1,64 @@
+#include "scene.h"
+
+#include <cmath>
+
+namespace pv {
+
+Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std::vector<uint32_t> material_ids,
+                 std::vector<Material> materials, std::string source) {
+  Scene s;
+  s.source = source;
+  if (materials.empty()) materials.push_back(Material{});
+  if (material_ids.size() != triangles.size())
+    throw SceneError(source + ": internal error: material id count does not match triangle count");
+  for (const Material& m : materials) {
+    if (!is_finite(m.kd) || !is_finite(m.ke))
+      throw SceneError(source + ": material '" + m.name + "' has a non-finite Kd or Ke");
+  }
+  for (size_t i = 0; i < positions.size(); ++i) {
+    if (!is_finite(positions[i]))
+      throw SceneError(source + ": vertex " + std::to_string(i + 1) + " has a non-finite coordinate");
+  }
+
+  const auto n_vertices = static_cast<uint64_t>(positions.size());
+  size_t degenerate = 0;
+  s.triangles.reserve(triangles.size());
+  for (size_t t = 0; t < triangles.size(); ++t) {
+    const uvec3 tri = triangles[t];
+    for (int k = 0; k < 3; ++k) {
+      if (tri[k] >= n_vertices)
+        throw SceneError(source + ": face " + std::to_string(t + 1) + " references vertex " +
+                         std::to_string(uint64_t(tri[k]) + 1) + " but there are only " + std::to_string(n_vertices) +
+                         " vertices");
+    }
+    if (material_ids[t] >= materials.size())
+      throw SceneError(source + ": face " + std::to_string(t + 1) + " references a missing material");
+    const vec3 p0 = positions[tri.x], p1 = positions[tri.y], p2 = positions[tri.z];
+    // Cross product in double so needle triangles far from the origin keep an
+    // accurate normal; a zero or non-finite area marks a degenerate triangle.
+    const dvec3 c = glm::cross(dvec3(p1) - dvec3(p0), dvec3(p2) - dvec3(p0));
+    const double len = glm::length(c);
+    const float area = static_cast<float>(0.5 * len);
+    if (!(len > 0.0) || !std::isfinite(len) || !(area > 0.0f) || !std::isfinite(area)) {
+      ++degenerate;
+      continue;
+    }
+    s.triangles.push_back(tri);
+    s.material_ids.push_back(material_ids[t]);
+    s.normals.push_back(vec3(c / len));
+    s.areas.push_back(area);
+    s.bounds.extend(p0);
+    s.bounds.extend(p1);
+    s.bounds.extend(p2);
+  }
+  if (degenerate > 0)
+    s.warnings.push_back(source + ": dropped " + std::to_string(degenerate) + " degenerate (zero-area) triangle" +
+                         (degenerate == 1 ? "" : "s"));
+  if (s.triangles.empty()) throw SceneError(source + ": no triangles" + (degenerate ? " with non-zero area" : ""));
+
+  s.positions = std::move(positions);
+  s.materials = std::move(materials);
+  return s;
+}
+
+}  // namespace pv

@@ -1,0 +1,55 @@
+// The loaded scene: triangles, their materials, and per-triangle data derived
+// once at load time (normals, areas). Built by make_scene(), which is the one
+// place geometry is validated, whether it comes from an OBJ file or a test.
+#pragma once
+
+#include "camera.h"
+#include "math.h"
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace pv {
+
+// A scene could not be loaded: the message names the file (and line if known).
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Materials are data: a Lambertian reflectance plus an optional emission.
+struct Material {
+  std::string name = "default";
+  vec3 kd{0.5f};  // diffuse reflectance in [0,1]
+  vec3 ke{0.0f};  // emitted radiance (one-sided, along the geometric normal)
+  bool emissive() const { return ke.x > 0.0f || ke.y > 0.0f || ke.z > 0.0f; }
+};
+
+struct Scene {
+  std::vector<vec3> positions;
+  std::vector<uvec3> triangles;
+  std::vector<uint32_t> material_ids;  // one per triangle
+  std::vector<Material> materials;
+
+  // Derived by make_scene, one entry per triangle.
+  std::vector<vec3> normals;  // unit geometric normal, (p1-p0) x (p2-p0)
+  std::vector<float> areas;
+  Bounds3 bounds;
+
+  std::optional<CameraSpec> camera;   // the scene's own camera, if it has one
+  std::vector<std::string> warnings;  // reported once each
+  std::string source = "<memory>";
+
+  const Material& material_of(uint32_t tri) const { return materials[material_ids[tri]]; }
+};
+
+// Validates and finalises raw geometry: rejects out-of-range indices, non-finite
+// positions and bad materials with a SceneError; drops zero-area triangles with
+// a warning; computes normals, areas and bounds. Throws if no triangle is left.
+Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std::vector<uint32_t> material_ids,
+                 std::vector<Material> materials, std::string source = "<memory>");
+
+}  // namespace pv

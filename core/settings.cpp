@@ -1,0 +1,43 @@
+#include "settings.h"
+
+#include <cmath>
+
+namespace pv {
+
+const char* to_string(FilterType f) {
+  switch (f) {
+    case FilterType::box: return "box";
+    case FilterType::tent: return "tent";
+    case FilterType::gaussian: return "gaussian";
+  }
+  return "?";
+}
+
+std::optional<FilterType> parse_filter(const std::string& s) {
+  if (s == "box") return FilterType::box;
+  if (s == "tent") return FilterType::tent;
+  if (s == "gaussian") return FilterType::gaussian;
+  return std::nullopt;
+}
+
+std::optional<std::string> validate(const RenderSettings& s) {
+  constexpr int kMaxSide = 16384;
+  if (s.width < 1 || s.width > kMaxSide || s.height < 1 || s.height > kMaxSide)
+    return "resolution must be between 1x1 and 16384x16384, got " + std::to_string(s.width) + "x" +
+           std::to_string(s.height);
+  if (s.spp < 1) return "spp must be at least 1, got " + std::to_string(s.spp);
+  if (!(s.rr_alpha >= 0.0f && s.rr_alpha < 1.0f))
+    return "rr (termination probability) must be in [0, 1), got " + std::to_string(s.rr_alpha);
+  if (s.rr_start < 0) return "rr-start must be >= 0, got " + std::to_string(s.rr_start);
+  if (s.max_bounces < -1 || s.max_bounces > kMaxBounceSetting)
+    return "max-bounces must be -1 (unlimited) or 0.." + std::to_string(kMaxBounceSetting) + ", got " +
+           std::to_string(s.max_bounces);
+  if (s.unlimited_bounces() && s.rr_alpha < kMinUnlimitedRR)
+    return "unlimited bounces (max-bounces -1) need Russian roulette: rr must be >= 0.01";
+  if (s.threads < 0) return "threads must be >= 0 (0 = all), got " + std::to_string(s.threads);
+  if (!is_finite(s.environment) || s.environment.x < 0.0f || s.environment.y < 0.0f || s.environment.z < 0.0f)
+    return "env radiance must be finite and non-negative";
+  return std::nullopt;
+}
+
+}  // namespace pv

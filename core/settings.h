@@ -1,0 +1,46 @@
+// The one settings struct: the command line fills it, the viewer edits a copy,
+// the integrator takes it by const&. validate() is the single check.
+#pragma once
+
+#include "math.h"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace pv {
+
+enum class FilterType { box, tent, gaussian };
+
+const char* to_string(FilterType f);
+std::optional<FilterType> parse_filter(const std::string& s);
+
+struct RenderSettings {
+  int width = 512;
+  int height = 512;
+  int spp = 64;               // samples (passes) per pixel for a finished render
+  bool nee = true;            // next-event estimation (light sampling)
+  float rr_alpha = 0.25f;     // Russian-roulette termination probability, 0 = off
+  int rr_start = 3;           // first bounce at which roulette is played
+  int max_bounces = -1;       // 0 = emission only, 1 = direct only, -1 = unlimited (needs rr_alpha >= 0.01)
+  FilterType filter = FilterType::box;
+  uint64_t seed = 0;
+  int threads = 0;            // 0 = all hardware threads
+  vec3 environment{0.0f};     // constant radiance seen by rays that miss
+
+  bool unlimited_bounces() const { return max_bounces < 0; }
+};
+
+// Every bounce limit short of "unlimited" is at most this.
+inline constexpr int kMaxBounceSetting = 1024;
+// A path never takes more bounces than this, even when unlimited. With the
+// smallest allowed roulette probability (kMinUnlimitedRR) the chance of a path
+// reaching it is below 1e-100, so the cap introduces no measurable bias; it
+// only guarantees termination.
+inline constexpr int kHardBounceCap = 1 << 16;
+inline constexpr float kMinUnlimitedRR = 0.01f;
+
+// Returns an error message naming the offending setting, or nothing if valid.
+std::optional<std::string> validate(const RenderSettings& s);
+
+}  // namespace pv

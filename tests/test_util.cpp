@@ -1,0 +1,116 @@
+#include "test_util.h"
+
+#include <algorithm>
+#include <array>
+#include <unistd.h>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace pv::test {
+
+TempDir::TempDir() {
+  std::random_device rd;
+  path_ = std::filesystem::temp_directory_path() / ("pathview-test-" + std::to_string(rd()) + std::to_string(rd()));
+  std::filesystem::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::permissions(path_, std::filesystem::perms::owner_all, std::filesystem::perm_options::add, ec);
+  std::filesystem::remove_all(path_, ec);
+}
+
+std::string TempDir::write(const std::string& name, const std::string& text) const {
+  const auto p = path_ / name;
+  std::ofstream(p, std::ios::binary) << text;
+  return p.string();
+}
+
+void append_quad(std::vector<vec3>& positions, std::vector<uvec3>& triangles, std::vector<uint32_t>& mats,
+                 const vec3& p0, const vec3& p1, const vec3& p2, const vec3& p3, uint32_t mat) {
+  const auto base = static_cast<uint32_t>(positions.size());
+  positions.insert(positions.end(), {p0, p1, p2, p3});
+  triangles.push_back({base, base + 1, base + 2});
+  triangles.push_back({base, base + 2, base + 3});
+  mats.push_back(mat);
+  mats.push_back(mat);
+}
+
+void append_icosphere(std::vector<vec3>& positions, std::vector<uvec3>& triangles, std::vector<uint32_t>& mats,
+                      const vec3& center, float radius, int subdiv, uint32_t mat) {
+  const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
+  std::vector<vec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  for (vec3& p : v) p = glm::normalize(p);
+  std::vector<uvec3> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                          {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+                          {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  for (int s = 0; s < subdiv; ++s) {
+    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
+    auto midpoint = [&](uint32_t a, uint32_t b) {
+      const auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back(glm::normalize(v[a] + v[b]));
+      return mid[key] = uint32_t(v.size() - 1);
+    };
+    std::vector<uvec3> next;
+    for (const uvec3& tri : f) {
+      const uint32_t a = midpoint(tri.x, tri.y);
+      const uint32_t b = midpoint(tri.y, tri.z);
+      const uint32_t c = midpoint(tri.z, tri.x);
+      next.insert(next.end(), {{tri.x, a, c}, {tri.y, b, a}, {tri.z, c, b}, {a, b, c}});
+    }
+    f = std::move(next);
+  }
+  const auto base = static_cast<uint32_t>(positions.size());
+  for (const vec3& p : v) positions.push_back(center + radius * p);
+  for (const uvec3& tri : f) {
+    triangles.push_back(tri + uvec3(base));
+    mats.push_back(mat);
+  }
+}
+
+MeanAndError mean_and_error(const std::vector<double>& values) {
+  MeanAndError r;
+  if (values.empty()) return r;
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  r.mean = sum / double(values.size());
+  double ss = 0.0;
+  for (double v : values) ss += (v - r.mean) * (v - r.mean);
+  const double n = double(values.size());
+  r.std_error = n > 1 ? std::sqrt(ss / (n - 1.0) / n) : 0.0;
+  return r;
+}
+
+CommandResult run_command(const std::string& command) {
+  static int counter = 0;
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  const std::string out_path = (dir / ("pv-cmd-out-" + tag)).string();
+  const std::string err_path = (dir / ("pv-cmd-err-" + tag)).string();
+  const int raw = std::system((command + " >" + out_path + " 2>" + err_path + " </dev/null").c_str());
+  CommandResult r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  auto slurp = [](const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  r.out = slurp(out_path);
+  r.err = slurp(err_path);
+  std::filesystem::remove(out_path);
+  std::filesystem::remove(err_path);
+  return r;
+}
+
+std::string pathview_exe() { return PATHVIEW_EXE; }
+
+}  // namespace pv::test

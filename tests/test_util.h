@@ -1,0 +1,53 @@
+// Helpers shared by the tests: temporary folders, scene builders, statistics.
+#pragma once
+
+#include "renderer.h"
+#include "scene.h"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace pv::test {
+
+// A fresh folder under the system temp dir, removed when this goes out of scope.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::filesystem::path& path() const { return path_; }
+  // Writes text to a file in the folder and returns its path.
+  std::string write(const std::string& name, const std::string& text) const;
+
+ private:
+  std::filesystem::path path_;
+};
+
+// A closed, outward-facing triangulated sphere (an icosphere with `subdiv`
+// subdivisions), appended to positions/triangles with material `mat`.
+void append_icosphere(std::vector<vec3>& positions, std::vector<uvec3>& triangles, std::vector<uint32_t>& mats,
+                      const vec3& center, float radius, int subdiv, uint32_t mat);
+
+// An axis-aligned quad (two triangles) with normal (p1-p0)x(p2-p0) orientation
+// given by the corner order p0, p1, p2, p3.
+void append_quad(std::vector<vec3>& positions, std::vector<uvec3>& triangles, std::vector<uint32_t>& mats,
+                 const vec3& p0, const vec3& p1, const vec3& p2, const vec3& p3, uint32_t mat);
+
+// Mean and standard error of the mean of a set of values.
+struct MeanAndError {
+  double mean = 0.0;
+  double std_error = 0.0;
+};
+MeanAndError mean_and_error(const std::vector<double>& values);
+
+// Runs a command, returns its exit status and captures stdout and stderr.
+struct CommandResult {
+  int status = -1;
+  std::string out, err;
+};
+CommandResult run_command(const std::string& command);
+
+// The built pathview executable.
+std::string pathview_exe();
+
+}  // namespace pv::test
