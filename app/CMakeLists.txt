@@ -1,6 +1,7 @@
 # pathview: the one executable. Command line, headless render, benchmark and
 # the interactive viewer, all over pathview_core.
 add_library(pathview_app STATIC
+  bench_command.cpp bench_command.h
   cli_options.cpp cli_options.h
   progress.cpp progress.h
   render_command.cpp render_command.h

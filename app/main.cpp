@@ -1,4 +1,5 @@
 // pathview: one executable, three subcommands (view is the default).
+#include "bench_command.h"
 #include "render_command.h"
 #include "view_command.h"
 
@@ -16,8 +17,10 @@ int main(int argc, char** argv) {
 
   pv::RenderCommand render;
   pv::ViewCommand view;
+  pv::BenchCommand bench;
   pv::add_render_command(app, render);
   pv::add_view_command(app, view);
+  pv::add_bench_command(app, bench);
 
   try {
     app.parse(argc, argv);
@@ -32,6 +35,7 @@ int main(int argc, char** argv) {
 
   try {
     if (app.got_subcommand("render")) return pv::run_render(render);
+    if (app.got_subcommand("bench")) return pv::run_bench(bench);
     if (view.scene.scene_path.empty()) view.scene.scene_path = pv::default_scene_path();
     return pv::run_view(view);
   } catch (const std::exception& e) {
