@@ -4,6 +4,10 @@
 #include <tiny_obj_loader.h>
 
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <iterator>
+#include <limits>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -25,21 +29,79 @@ void check_readable_file(const std::string& path) {
   if (!f) throw SceneError(path + ": cannot open: " + std::strerror(errno));
 }
 
-// Line number of the n-th (1-based) statement with the given keyword, or 0.
-// Only used on the error path to point the user at the offending line.
-size_t line_of_statement(const std::string& path, const std::string& keyword, size_t n) {
+// Reads the whole file; rejects encodings tinyobjloader would misread.
+std::string read_obj_text(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (f.bad()) throw SceneError(path + ": read error: " + std::strerror(errno));
+  if (text.size() >= 2 && ((uint8_t(text[0]) == 0xFF && uint8_t(text[1]) == 0xFE) ||
+                           (uint8_t(text[0]) == 0xFE && uint8_t(text[1]) == 0xFF)))
+    throw SceneError(path + ": UTF-16 text is not supported; save the file as UTF-8 or ASCII");
+  if (text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0) text.erase(0, 3);  // UTF-8 BOM
+  return text;
+}
+
+// Checks, with line numbers, what tinyobjloader would silently get wrong:
+// "nan"/"inf" or overflowing vertex coordinates (it reads them as 0 or inf),
+// face indices that overflow an int, and indices outside the vertex list.
+void scan_obj_text(const std::string& text, const std::string& path) {
+  auto fail = [&](size_t line, const std::string& what) {
+    throw SceneError(path + ":" + std::to_string(line) + ": " + what);
+  };
+  long long vertices = 0;
+  long long max_index = 0;
+  size_t max_index_line = 0;
+  size_t line_no = 0;
+  size_t pos = 0;
   std::string line;
-  size_t line_no = 0, count = 0;
-  while (std::getline(f, line)) {
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
     ++line_no;
+    line.assign(text, pos, end - pos);
+    pos = end + 1;
     size_t i = line.find_first_not_of(" \t");
-    if (i == std::string::npos) continue;
-    if (line.compare(i, keyword.size(), keyword) == 0 && i + keyword.size() < line.size() &&
-        (line[i + keyword.size()] == ' ' || line[i + keyword.size()] == '\t') && ++count == n)
-      return line_no;
+    if (i == std::string::npos || i + 1 >= line.size()) continue;
+    const char kind = line[i];
+    if ((kind != 'v' && kind != 'f') || (line[i + 1] != ' ' && line[i + 1] != '\t')) continue;
+    const char* c = line.c_str() + i + 2;
+    if (kind == 'v') {
+      ++vertices;
+      for (int k = 0; k < 3; ++k) {
+        char* next = nullptr;
+        const double value = std::strtod(c, &next);
+        if (next == c) break;  // not a number: leave it to the parser
+        if (!std::isfinite(value) || std::abs(value) > double(std::numeric_limits<float>::max()))
+          fail(line_no, "vertex " + std::to_string(vertices) + " has a non-finite or out-of-range coordinate");
+        c = next;
+      }
+      continue;
+    }
+    // A face: each corner is v, v/vt, v//vn or v/vt/vn; check v.
+    while (*c) {
+      while (*c == ' ' || *c == '\t' || *c == '\r') ++c;
+      if (!*c) break;
+      char* next = nullptr;
+      errno = 0;
+      const long long idx = std::strtoll(c, &next, 10);
+      if (next == c) break;  // not an index: leave it to the parser
+      if (errno == ERANGE || idx > std::numeric_limits<int>::max() || idx < -std::numeric_limits<int>::max())
+        fail(line_no, "face index " + std::string(c, size_t(next - c)) + " is out of range");
+      if (idx == 0) fail(line_no, "face index 0 is invalid (OBJ indices start at 1)");
+      if (idx < 0 && vertices + idx < 0)
+        fail(line_no, "face index " + std::to_string(idx) + " points before the first vertex (only " +
+                          std::to_string(vertices) + " defined so far)");
+      if (idx > max_index) {
+        max_index = idx;
+        max_index_line = line_no;
+      }
+      c = next;
+      while (*c && *c != ' ' && *c != '\t') ++c;  // skip /vt/vn
+    }
   }
-  return 0;
+  if (max_index > vertices)
+    fail(max_index_line, "face references vertex " + std::to_string(max_index) + " but the file has only " +
+                             std::to_string(vertices) + " vertices");
 }
 
 // tinyobjloader's messages are newline-separated; fold them to one line each.
@@ -49,6 +111,7 @@ std::vector<std::string> split_lines(const std::string& text) {
   std::string line;
   while (std::getline(in, line)) {
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    while (!line.empty() && (line.front() == '.' || line.front() == ' ')) line.erase(0, 1);
     if (!line.empty()) out.push_back(line);
   }
   return out;
@@ -139,32 +202,36 @@ CameraSpec load_camera_json(const std::string& path) {
 Scene load_obj(const std::string& path) {
   check_readable_file(path);
 
-  tinyobj::ObjReaderConfig config;
-  config.triangulate = true;
-  config.vertex_color = false;
-  tinyobj::ObjReader reader;
-  const bool ok = reader.ParseFromFile(path, config);
+  const std::string text = read_obj_text(path);
+  scan_obj_text(text, path);
+
+  // Parse from memory; MTL files are found next to the OBJ.
+  tinyobj::attrib_t attrib;
+  std::vector<tinyobj::shape_t> shapes;
+  std::vector<tinyobj::material_t> mtl_materials;
+  std::string tiny_warn, tiny_err;
+  std::istringstream stream(text);
+  const std::string base_dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() + "/" : "";
+  tinyobj::MaterialFileReader material_reader(base_dir);
+  const bool ok = tinyobj::LoadObj(&attrib, &shapes, &mtl_materials, &tiny_warn, &tiny_err, &stream,
+                                   &material_reader, /*triangulate=*/true, /*default_vcols_fallback=*/false);
   if (!ok) {
-    const auto errors = split_lines(reader.Error());
+    const auto errors = split_lines(tiny_err);
     throw SceneError(path + ": " + (errors.empty() ? std::string("cannot parse OBJ") : errors.front()));
   }
 
   std::vector<std::string> warnings;
-  for (const std::string& w : split_lines(reader.Warning())) warnings.push_back(path + ": " + w);
-  for (const std::string& e : split_lines(reader.Error())) warnings.push_back(path + ": " + e);
+  for (const std::string& w : split_lines(tiny_warn)) warnings.push_back(path + ": " + w);
+  for (const std::string& e : split_lines(tiny_err)) warnings.push_back(path + ": " + e);
 
-  const tinyobj::attrib_t& attrib = reader.GetAttrib();
   std::vector<vec3> positions(attrib.vertices.size() / 3);
   for (size_t i = 0; i < positions.size(); ++i) {
     positions[i] = to_vec3(&attrib.vertices[3 * i]);
-    if (!is_finite(positions[i])) {
-      const size_t line = line_of_statement(path, "v", i + 1);
-      throw SceneError(path + (line ? ":" + std::to_string(line) : std::string()) + ": vertex " +
-                       std::to_string(i + 1) + " has a non-finite coordinate");
-    }
+    if (!is_finite(positions[i]))  // scan_obj_text reports these with a line; this is a safety net
+      throw SceneError(path + ": vertex " + std::to_string(i + 1) + " has a non-finite coordinate");
   }
 
-  std::vector<Material> materials = convert_materials(reader.GetMaterials(), path, warnings);
+  std::vector<Material> materials = convert_materials(mtl_materials, path, warnings);
   const int n_file_materials = static_cast<int>(materials.size());
   std::optional<uint32_t> default_material;
   auto get_default = [&]() {
@@ -179,7 +246,7 @@ Scene load_obj(const std::string& path) {
   std::vector<uint32_t> material_ids;
   size_t faces_without_material = 0;
   const auto n_vertices = static_cast<long long>(positions.size());
-  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+  for (const tinyobj::shape_t& shape : shapes) {
     const tinyobj::mesh_t& mesh = shape.mesh;
     size_t offset = 0;
     for (size_t f = 0; f < mesh.num_face_vertices.size(); ++f) {

@@ -1,0 +1,193 @@
+// Scene loading: the bundled Cornell box, and each kind of bad input giving a
+// clear SceneError that names the file (and line where there is one).
+#include "load_obj.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+namespace pv {
+namespace {
+
+using test::TempDir;
+
+const char* kTriangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+
+// Loads and expects a one-line SceneError that names the file at fault (the
+// scene itself unless `culprit` says otherwise) and contains every fragment.
+void expect_load_error(const std::string& path, std::initializer_list<std::string> fragments,
+                       std::string culprit = "") {
+  if (culprit.empty()) culprit = path;
+  try {
+    load_obj(path);
+    FAIL() << "expected a SceneError for " << path;
+  } catch (const SceneError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << "message is not one line: " << msg;
+    EXPECT_NE(msg.find(culprit), std::string::npos) << "message does not name the file: " << msg;
+    for (const std::string& f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << msg << " lacks " << f;
+  }
+}
+
+TEST(Loader, CornellBoxGeometryMaterialsAndCamera) {
+  const Scene s = load_obj(std::string(PATHVIEW_ASSETS_DIR) + "/cornell-box/cornell-box.obj");
+  EXPECT_EQ(s.triangles.size(), 32u);  // 16 quads: 5 walls, the light, 2 x 5 block faces
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+  // Bounds are the measured extents.
+  EXPECT_FLOAT_EQ(s.bounds.lo.x, 0.0f);
+  EXPECT_FLOAT_EQ(s.bounds.hi.x, 556.0f);
+  EXPECT_FLOAT_EQ(s.bounds.hi.y, 548.8f);
+  EXPECT_FLOAT_EQ(s.bounds.hi.z, 559.2f);
+  int emissive = 0;
+  float light_area = 0.0f;
+  for (uint32_t t = 0; t < s.triangles.size(); ++t) {
+    const Material& m = s.material_of(t);
+    if (m.emissive()) {
+      ++emissive;
+      light_area += s.areas[t];
+      EXPECT_EQ(m.ke, vec3(17.0f, 12.0f, 4.0f));
+      EXPECT_NEAR(s.normals[t].y, -1.0f, 1e-6f) << "light must face down";
+    }
+    if (m.name == "red") EXPECT_EQ(m.kd, vec3(0.63f, 0.065f, 0.05f));
+    if (m.name == "green") EXPECT_EQ(m.kd, vec3(0.14f, 0.45f, 0.091f));
+  }
+  EXPECT_EQ(emissive, 2);
+  EXPECT_NEAR(light_area, 130.0f * 105.0f, 0.01f);
+  ASSERT_TRUE(s.camera.has_value());
+  EXPECT_EQ(s.camera->eye, vec3(278.0f, 273.0f, -800.0f));
+  EXPECT_NEAR(s.camera->fov_y_deg, 39.3077f, 1e-4f);
+}
+
+TEST(Loader, MissingFile) { expect_load_error("/nonexistent/scene.obj", {"no such file"}); }
+
+TEST(Loader, Directory) {
+  TempDir dir;
+  expect_load_error(dir.path().string(), {"is a directory"});
+}
+
+TEST(Loader, UnreadableFile) {
+  if (geteuid() == 0) GTEST_SKIP() << "root can read any file";
+  TempDir dir;
+  const std::string p = dir.write("locked.obj", kTriangle);
+  std::filesystem::permissions(p, std::filesystem::perms::none);
+  expect_load_error(p, {"cannot open"});
+}
+
+TEST(Loader, EmptyAndGarbageHaveNoTriangles) {
+  TempDir dir;
+  expect_load_error(dir.write("empty.obj", ""), {"no triangles"});
+  expect_load_error(dir.write("points.obj", kTriangle), {"no triangles"});
+  std::string garbage;
+  for (int i = 0; i < 4096; ++i) garbage.push_back(char((i * 7919 + 13) % 251 + 1));
+  expect_load_error(dir.write("garbage.obj", garbage), {"no triangles"});
+}
+
+TEST(Loader, NonFiniteVertexNamesTheLine) {
+  TempDir dir;
+  expect_load_error(dir.write("nan.obj", "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n"), {":3:", "vertex 3", "non-finite"});
+  expect_load_error(dir.write("inf.obj", "v 0 0 0\n\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n"), {":3:", "vertex 2"});
+  expect_load_error(dir.write("big.obj", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n"), {":2:"});
+}
+
+TEST(Loader, OutOfRangeIndicesNameTheLine) {
+  TempDir dir;
+  expect_load_error(dir.write("high.obj", std::string(kTriangle) + "f 1 2 9\n"), {":4:", "vertex 9", "only 3"});
+  expect_load_error(dir.write("neg.obj", std::string(kTriangle) + "f -1 -2 -4\n"), {":4:", "before the first"});
+  expect_load_error(dir.write("zero.obj", std::string(kTriangle) + "f 0 1 2\n"), {":4:", "index 0"});
+  expect_load_error(dir.write("huge.obj", std::string(kTriangle) + "f 1 2 99999999999999\n"), {":4:", "out of range"});
+}
+
+TEST(Loader, NegativeRelativeIndicesWork) {
+  TempDir dir;
+  const Scene s = load_obj(dir.write("rel.obj", std::string(kTriangle) + "f -3 -2 -1\n"));
+  ASSERT_EQ(s.triangles.size(), 1u);
+  EXPECT_EQ(s.triangles[0], uvec3(0, 1, 2));
+}
+
+TEST(Loader, DegenerateTrianglesAreDroppedWithACount) {
+  TempDir dir;
+  const Scene s = load_obj(dir.write("degen.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\nf 1 1 4\n"));
+  EXPECT_EQ(s.triangles.size(), 1u);
+  bool counted = false;
+  for (const auto& w : s.warnings) counted |= w.find("dropped 2 degenerate") != std::string::npos;
+  EXPECT_TRUE(counted);
+  expect_load_error(dir.write("all-degen.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n"), {"no triangles"});
+}
+
+TEST(Loader, NoMtlGivesDefaultGreyWithWarning) {
+  TempDir dir;
+  const Scene s = load_obj(dir.write("plain.obj", std::string(kTriangle) + "f 1 2 3\n"));
+  ASSERT_EQ(s.triangles.size(), 1u);
+  EXPECT_EQ(s.material_of(0).kd, vec3(0.5f));
+  EXPECT_FALSE(s.material_of(0).emissive());
+  ASSERT_FALSE(s.warnings.empty());
+  EXPECT_NE(s.warnings.back().find("default grey"), std::string::npos);
+}
+
+TEST(Loader, MissingMtlFileIsAWarning) {
+  TempDir dir;
+  const Scene s = load_obj(dir.write("m.obj", "mtllib nowhere.mtl\n" + std::string(kTriangle) + "usemtl a\nf 1 2 3\n"));
+  EXPECT_EQ(s.triangles.size(), 1u);
+  bool mentioned = false;
+  for (const auto& w : s.warnings) mentioned |= w.find("nowhere.mtl") != std::string::npos;
+  EXPECT_TRUE(mentioned);
+}
+
+TEST(Loader, UnsupportedMtlFeaturesWarnOncePerFeature) {
+  TempDir dir;
+  dir.write("m.mtl",
+            "newmtl a\nKd 0.5 0.5 0.5\nKs 0.9 0.9 0.9\nmap_Kd tex.png\n"
+            "newmtl b\nKd 2 -1 0.5\nKs 0.1 0.1 0.1\nKe -1 3 0\n");
+  const Scene s = load_obj(dir.write("m.obj", "mtllib m.mtl\n" + std::string(kTriangle) +
+                                                  "v 0 0 1\nusemtl a\nf 1 2 3\nusemtl b\nf 1 2 4\n"));
+  int specular = 0, textures = 0, clamped = 0;
+  for (const auto& w : s.warnings) {
+    specular += w.find("Ks") != std::string::npos;
+    textures += w.find("texture") != std::string::npos;
+    clamped += w.find("clamped") != std::string::npos;
+  }
+  EXPECT_EQ(specular, 1) << "one warning naming both materials";
+  EXPECT_EQ(textures, 1);
+  EXPECT_EQ(clamped, 2);  // Kd outside [0,1], negative Ke
+  for (uint32_t t = 0; t < s.triangles.size(); ++t) {
+    if (s.material_of(t).name == "b") {
+      EXPECT_EQ(s.material_of(t).kd, vec3(1.0f, 0.0f, 0.5f));
+      EXPECT_EQ(s.material_of(t).ke, vec3(0.0f, 3.0f, 0.0f));
+    }
+  }
+}
+
+TEST(Loader, Utf16IsRejectedAndCrlfWorks) {
+  TempDir dir;
+  expect_load_error(dir.write("u16.obj", std::string("\xFF\xFE v\0 \0", 8)), {"UTF-16"});
+  const Scene s = load_obj(dir.write("crlf.obj", "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3"));
+  EXPECT_EQ(s.triangles.size(), 1u);
+}
+
+TEST(Loader, CameraSidecar) {
+  TempDir dir;
+  const std::string obj = dir.write("s.obj", std::string(kTriangle) + "f 1 2 3\n");
+  dir.write("s.camera.json", R"({"eye":[0,0,5],"target":[0,0,0],"up":[0,1,0],"fov":30})");
+  const Scene s = load_obj(obj);
+  ASSERT_TRUE(s.camera);
+  EXPECT_EQ(s.camera->eye, vec3(0, 0, 5));
+  EXPECT_EQ(s.camera->fov_y_deg, 30.0f);
+  dir.write("s.camera.json", R"({"eye":[0,0,5],"target":[0,0,5],"fov":30})");
+  const std::string json = (dir.path() / "s.camera.json").string();
+  expect_load_error(obj, {"coincide"}, json);
+  dir.write("s.camera.json", "{not json");
+  expect_load_error(obj, {"bad camera file"}, json);
+}
+
+TEST(Scene, MakeSceneValidates) {
+  std::vector<vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  EXPECT_THROW(make_scene(p, {{0, 1, 3}}, {0}, {Material{}}), SceneError);
+  EXPECT_THROW(make_scene({{0, 0, 0}, {1, 0, 0}, {0, NAN, 0}}, {{0, 1, 2}}, {0}, {Material{}}), SceneError);
+  const Scene s = make_scene(p, {{0, 1, 2}}, {0}, {Material{}});
+  EXPECT_FLOAT_EQ(s.areas[0], 0.5f);
+  EXPECT_EQ(s.normals[0], vec3(0, 0, 1));
+}
+
+}  // namespace
+}  // namespace pv

@@ -1,0 +1,249 @@
+// Foundation render tests: an analytic scene, NEE on/off agreement, thread
+// determinism, light selection, and the work skipped when a scene does not
+// need it. Tolerances are k standard errors with k = 5: for a normally
+// distributed statistic a false failure has probability below 1e-6, while a
+// real bias of a few standard errors still fails. Seeds are fixed.
+#include "lights.h"
+#include "load_obj.h"
+#include "renderer.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <limits>
+
+namespace pv {
+namespace {
+
+constexpr double kSigmas = 5.0;
+
+std::shared_ptr<const PreparedScene> cornell_box() {
+  static auto scene = prepare_scene(load_obj(std::string(PATHVIEW_ASSETS_DIR) + "/cornell-box/cornell-box.obj"));
+  return scene;
+}
+
+std::unique_ptr<Renderer> render(std::shared_ptr<const PreparedScene> scene, const RenderSettings& s,
+                                 const CameraSpec& cam) {
+  auto r = std::make_unique<Renderer>(std::move(scene), s, cam);
+  for (int i = 0; i < s.spp; ++i) r->render_pass();
+  return r;
+}
+
+// A diffuse sphere (icosphere, convex) of albedo rho in a constant environment.
+std::shared_ptr<const PreparedScene> furnace_sphere(const vec3& rho) {
+  std::vector<vec3> p;
+  std::vector<uvec3> t;
+  std::vector<uint32_t> m;
+  test::append_icosphere(p, t, m, vec3(0.0f), 1.0f, 3, 0);
+  Material mat;
+  mat.name = "sphere";
+  mat.kd = rho;
+  return prepare_scene(make_scene(p, t, m, {mat}));
+}
+
+// Pixels whose whole filter footprint sees the sphere / only the background.
+struct Regions {
+  std::vector<std::pair<int, int>> sphere, background;
+};
+Regions sphere_regions(int size) {
+  Regions r;
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) {
+      const float dx = (x + 0.5f) / size - 0.5f, dy = (y + 0.5f) / size - 0.5f;
+      const float d = std::sqrt(dx * dx + dy * dy);
+      if (d < 0.15f) r.sphere.push_back({x, y});
+      if (d > 0.40f) r.background.push_back({x, y});
+    }
+  }
+  return r;
+}
+
+TEST(Render, DiffuseSphereInConstantEnvironmentShowsRhoTimesL) {
+  const vec3 rho(0.3f, 0.5f, 0.8f), env(1.5f, 1.0f, 0.5f);
+  const auto scene = furnace_sphere(rho);
+  // Camera at distance 5 with a field of view such that the sphere's
+  // silhouette (radius ~ 0.204 of the image height) covers the centre.
+  const CameraSpec cam{vec3(0, 0, 5), vec3(0), vec3(0, 1, 0), 30.0f};
+  const int size = 48;
+  const Regions regions = sphere_regions(size);
+  for (bool nee : {true, false}) {
+    for (int max_bounces : {1, 3, -1}) {
+      RenderSettings s;
+      s.width = s.height = size;
+      s.spp = 32;
+      s.nee = nee;
+      s.max_bounces = max_bounces;
+      s.rr_alpha = max_bounces < 0 ? 0.5f : 0.0f;
+      s.rr_start = 0;
+      s.environment = env;
+      s.seed = 7;
+      const auto r = render(scene, s, cam);
+      EXPECT_EQ(r->stats().nonfinite, 0u);
+      for (int c = 0; c < 3; ++c) {
+        std::vector<double> values;
+        for (auto [x, y] : regions.sphere) values.push_back(r->film().mean(x, y)[c]);
+        const auto me = test::mean_and_error(values);
+        const double expected = double(rho[c]) * env[c];
+        // Without roulette every path gives exactly rho L (cosine sampling
+        // cancels the BSDF), so the spread is only float rounding: allow a few
+        // float ulps on top of the k-sigma bound.
+        const double rounding = 8.0 * std::numeric_limits<float>::epsilon() * expected;
+        if (s.rr_alpha > 0.0f) EXPECT_GT(me.std_error, 1e-3 * expected) << "roulette must add variance";
+        EXPECT_NEAR(me.mean, expected, kSigmas * me.std_error + rounding)
+            << "channel " << c << " nee " << nee << " max_bounces " << max_bounces << " se " << me.std_error;
+        for (auto [x, y] : regions.background) ASSERT_FLOAT_EQ(r->film().mean(x, y)[c], env[c]);
+      }
+    }
+  }
+}
+
+// Mean over the image and the standard error of that mean, from the film's
+// per-pixel variance estimates (pixels are independent).
+test::MeanAndError image_mean(const Film& f) {
+  double sum = 0.0, var = 0.0;
+  const double n = double(f.width()) * f.height();
+  for (int y = 0; y < f.height(); ++y)
+    for (int x = 0; x < f.width(); ++x) {
+      sum += luminance(f.mean(x, y));
+      const vec3 v = f.variance_of_mean(x, y);
+      var += 0.2126 * 0.2126 * v.x + 0.7152 * 0.7152 * v.y + 0.0722 * 0.0722 * v.z;  // channels taken independent
+    }
+  return {sum / n, std::sqrt(var) / n};
+}
+
+TEST(Render, CornellBoxNeeOnAndOffAgree) {
+  RenderSettings s;
+  s.width = s.height = 32;
+  s.spp = 256;
+  s.max_bounces = 4;
+  s.rr_alpha = 0.0f;
+  const auto scene = cornell_box();
+  const CameraSpec cam = *scene->scene.camera;
+  s.nee = true;
+  s.seed = 1;
+  const auto on = image_mean(render(scene, s, cam)->film());
+  s.nee = false;
+  s.seed = 2;
+  const auto off = image_mean(render(scene, s, cam)->film());
+  const double se = std::sqrt(on.std_error * on.std_error + off.std_error * off.std_error);
+  EXPECT_GT(on.mean, 0.1);
+  EXPECT_LT(on.std_error, off.std_error) << "light sampling must reduce the noise";
+  EXPECT_NEAR(on.mean, off.mean, kSigmas * se) << "on " << on.mean << " off " << off.mean << " se " << se;
+}
+
+TEST(Render, SameSeedIsBitIdenticalForAnyThreadCount) {
+  RenderSettings s;
+  s.width = 40;  // not a multiple of the tile size
+  s.height = 24;
+  s.spp = 3;
+  s.seed = 42;
+  s.filter = FilterType::gaussian;
+  std::vector<vec4> reference;
+  for (int threads : {1, 2, 3, 8}) {
+    s.threads = threads;
+    const std::vector<vec4> sums = render(cornell_box(), s, *cornell_box()->scene.camera)->film().weighted_sums();
+    if (reference.empty()) {
+      reference = sums;
+      continue;
+    }
+    ASSERT_EQ(sums.size(), reference.size());
+    EXPECT_EQ(std::memcmp(sums.data(), reference.data(), sums.size() * sizeof(vec4)), 0) << threads << " threads";
+  }
+  s.threads = 2;
+  s.seed = 43;
+  const std::vector<vec4> other = render(cornell_box(), s, *cornell_box()->scene.camera)->film().weighted_sums();
+  EXPECT_NE(std::memcmp(other.data(), reference.data(), other.size() * sizeof(vec4)), 0) << "seed must matter";
+}
+
+TEST(Render, AbortedPassKeepsTheFilmConsistent) {
+  RenderSettings s;
+  s.width = s.height = 64;
+  Renderer r(cornell_box(), s, *cornell_box()->scene.camera);
+  std::atomic<bool> stop{true};
+  const RenderStats aborted = r.render_pass(&stop);
+  EXPECT_EQ(aborted.passes, 0u);
+  EXPECT_EQ(r.stats().passes, 0u);
+  r.render_pass();
+  EXPECT_EQ(r.stats().passes, 1u);
+  EXPECT_EQ(r.stats().paths, uint64_t(64 * 64));
+}
+
+TEST(Lights, SelectionIsProportionalToPower) {
+  // Three emitters: areas 0.5, 2, 0.5 with luminances 1, 1, 4 -> powers 1 : 4 : 4.
+  std::vector<vec3> p;
+  std::vector<uvec3> t;
+  std::vector<uint32_t> m;
+  test::append_quad(p, t, m, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, 0);  // 2 triangles, area 0.5 each
+  test::append_quad(p, t, m, {0, 0, 1}, {2, 0, 1}, {2, 2, 1}, {0, 2, 1}, 1);  // 2 triangles, area 2 each
+  Material a, b, grey;
+  a.ke = vec3(1.0f);
+  b.ke = vec3(4.0f);
+  m[1] = 2;  // second triangle of the first quad: not emissive
+  m[2] = 1;  // first triangle of the second quad: luminance 4, area 2
+  m[3] = 0;  // second triangle of the second quad: luminance 1, area 2
+  const Scene s = make_scene(p, t, m, {a, b, grey});
+  const LightSet lights = make_light_set(s);
+  ASSERT_EQ(lights.triangles.size(), 3u);
+  double total = 0.0;
+  for (uint32_t tri : lights.triangles) total += light_power_weight(s, tri);
+  EXPECT_DOUBLE_EQ(total, 0.5 * 1 + 2 * 4 + 2 * 1);
+  for (size_t i = 0; i < lights.triangles.size(); ++i)
+    EXPECT_NEAR(lights.selection.pmf(i), light_power_weight(s, lights.triangles[i]) / total, 1e-6);
+  // Stratified u: the observed frequencies match the pmf to within 1/N.
+  const int n = 100000;
+  std::vector<int> counts(3, 0);
+  for (int i = 0; i < n; ++i) ++counts[lights.selection.sample((i + 0.5f) / n).index];
+  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(double(counts[i]) / n, lights.selection.pmf(i), 2.0 / n);
+}
+
+TEST(Skip, NoEmittersMeansNoShadowRays) {
+  RenderSettings s;
+  s.width = s.height = 16;
+  s.spp = 2;
+  s.environment = vec3(1.0f);
+  s.nee = true;
+  Renderer r(furnace_sphere(vec3(0.5f)), s, CameraSpec{vec3(0, 0, 5), vec3(0), vec3(0, 1, 0), 30.0f});
+  EXPECT_FALSE(r.nee_active());
+  r.render_pass();
+  r.render_pass();
+  EXPECT_EQ(r.stats().shadow_rays, 0u);
+  EXPECT_GT(r.stats().extension_rays, r.stats().paths);
+}
+
+TEST(Skip, CameraRaysThatMissDoNoFurtherWork) {
+  RenderSettings s;
+  s.width = s.height = 16;
+  s.spp = 1;
+  s.environment = vec3(0.25f);
+  // Look away from the sphere: every camera ray misses.
+  Renderer r(furnace_sphere(vec3(0.5f)), s, CameraSpec{vec3(0, 0, 5), vec3(0, 0, 10), vec3(0, 1, 0), 30.0f});
+  r.render_pass();
+  EXPECT_EQ(r.stats().extension_rays, r.stats().paths);
+  EXPECT_EQ(r.stats().shadow_rays, 0u);
+  EXPECT_EQ(r.film().mean(3, 5), vec3(0.25f));
+}
+
+TEST(Skip, LightBehindTheSurfaceCastsNoShadowRay) {
+  // A floor lit by an emitter facing away from it (one-sided): NEE finds every
+  // light point behind the emitter's face and must not trace a shadow ray.
+  std::vector<vec3> p;
+  std::vector<uvec3> t;
+  std::vector<uint32_t> m;
+  test::append_quad(p, t, m, {-5, 0, -5}, {-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, 0);  // floor, normal +y
+  test::append_quad(p, t, m, {-1, 2, -1}, {-1, 2, 1}, {1, 2, 1}, {1, 2, -1}, 1);  // light, normal +y (up)
+  Material floor, light;
+  light.ke = vec3(10.0f);
+  const auto scene = prepare_scene(make_scene(p, t, m, {floor, light}));
+  RenderSettings s;
+  s.width = s.height = 16;
+  s.max_bounces = 1;
+  s.rr_alpha = 0.0f;
+  Renderer r(scene, s, CameraSpec{vec3(0, 6, 6), vec3(0), vec3(0, 1, 0), 40.0f});
+  r.render_pass();
+  EXPECT_EQ(r.stats().shadow_rays, 0u);
+  EXPECT_EQ(r.film().mean(8, 12), vec3(0.0f));
+}
+
+}  // namespace
+}  // namespace pv
