@@ -24,8 +24,36 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# Sanitizer builds: PATHVIEW_SANITIZE=address (AddressSanitizer + UBSan) or thread.
+set(PATHVIEW_SANITIZE "" CACHE STRING "Sanitizer build: address (ASan+UBSan) or thread (TSan)")
+if(PATHVIEW_SANITIZE STREQUAL "address")
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+elseif(PATHVIEW_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(NOT PATHVIEW_SANITIZE STREQUAL "")
+  message(FATAL_ERROR "PATHVIEW_SANITIZE must be address, thread or empty")
+endif()
+
+# libFuzzer over the scene loader (clang only): builds just the core and the fuzzer.
+option(PATHVIEW_FUZZ "Build the libFuzzer target fuzz_load_obj (needs clang)" OFF)
+if(PATHVIEW_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PATHVIEW_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  set(PATHVIEW_BUILD_VIEWER OFF CACHE BOOL "" FORCE)
+  set(PATHVIEW_BUILD_TESTS OFF CACHE BOOL "" FORCE)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(app)
+
+if(PATHVIEW_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 if(PATHVIEW_BUILD_TESTS)
   enable_testing()

@@ -2,8 +2,11 @@
 # pathview setup: install missing Debian packages, build Release, then act.
 #   ./setup.sh            install + build
 #   ./setup.sh view       install + build + open the viewer on the Cornell box
-#   ./setup.sh test       install + build + run the whole test suite
-# Idempotent: packages already present are not touched; the build is incremental.
+#   ./setup.sh test       install + build + run the whole test suite, in the
+#                         Release build and again under ASan + UBSan (what CI runs)
+#   ./setup.sh test-release | test-asan | test-tsan   one of those suites
+#   ./setup.sh fuzz [SECONDS]   build and run the libFuzzer target (clang)
+# Idempotent: packages already present are not touched; builds are incremental.
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -11,8 +14,9 @@ packages=(
   build-essential cmake pkg-config
   libembree-dev libtbb-dev libglm-dev libtinyobjloader-dev libstb-dev
   libtinyexr-dev libcli11-dev nlohmann-json3-dev libgtest-dev
-  libglfw3-dev libimgui-dev libgl-dev
+  libglfw3-dev libimgui-dev libgl-dev libepoxy-dev
   xvfb xauth libgl1-mesa-dri python3
+  python3-matplotlib
 )
 
 missing=()
@@ -31,13 +35,39 @@ jobs=$(nproc 2>/dev/null || echo 2)
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$jobs"
 
+# A sanitizer build in build/NAME and its test suite. Suites read
+# PATHVIEW_TEST_QUICK to use fewer samples (tolerances follow the variance).
+sanitized_suite() {
+  local name=$1 kind=$2
+  cmake -S . -B "build/$name" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPATHVIEW_SANITIZE="$kind" >/dev/null
+  cmake --build "build/$name" -j "$jobs"
+  PATHVIEW_TEST_QUICK=1 ctest --test-dir "build/$name" --output-on-failure -j "$jobs"
+}
+
 case "${1:-build}" in
   build) ;;
   view)
     shift
     exec ./build/release/app/pathview view assets/cornell-box/cornell-box.obj "$@" ;;
   test)
-    shift
-    ctest --preset release -j "$jobs" "$@" ;;
-  *) echo "usage: $0 [build|view|test]" >&2; exit 2 ;;
+    ctest --preset release -j "$jobs"
+    ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 sanitized_suite asan address ;;
+  test-release)
+    ctest --preset release -j "$jobs" ;;
+  test-asan)
+    ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 sanitized_suite asan address ;;
+  test-tsan)
+    TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp" sanitized_suite tsan thread ;;
+  fuzz)
+    for p in clang libclang-rt-14-dev; do
+      dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
+        { [ "$(id -u)" -ne 0 ] && s=sudo || s=; $s apt-get install -y --no-install-recommends "$p"; }
+    done
+    cmake -S . -B build/fuzz -DCMAKE_CXX_COMPILER=clang++ -DPATHVIEW_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+    cmake --build build/fuzz -j "$jobs" --target fuzz_load_obj
+    mkdir -p build/fuzz/corpus build/fuzz/artifacts
+    cp -n tests/corpus/*.obj build/fuzz/corpus/ 2>/dev/null || true
+    ./build/fuzz/tests/fuzz/fuzz_load_obj build/fuzz/corpus -max_len=16384 -timeout=10 -rss_limit_mb=4096 \
+      -artifact_prefix=build/fuzz/artifacts/ -max_total_time="${2:-600}" ;;
+  *) echo "usage: $0 [build|view|test|test-release|test-asan|test-tsan|fuzz [SECONDS]]" >&2; exit 2 ;;
 esac

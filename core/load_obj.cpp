@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
+#include <string_view>
 #include <sstream>
 
 namespace pv {
@@ -44,7 +46,10 @@ std::string read_obj_text(const std::string& path) {
 // Checks, with line numbers, what tinyobjloader would silently get wrong:
 // "nan"/"inf" or overflowing vertex coordinates (it reads them as 0 or inf),
 // face indices that overflow an int, and indices outside the vertex list.
-void scan_obj_text(const std::string& text, const std::string& path) {
+// Returns how often each statement that is not rendered occurs (lines,
+// points, curves, unknown keywords), which tinyobjloader skips silently.
+std::map<std::string, size_t> scan_obj_text(const std::string& text, const std::string& path) {
+  std::map<std::string, size_t> ignored;
   auto fail = [&](size_t line, const std::string& what) {
     throw SceneError(path + ":" + std::to_string(line) + ": " + what);
   };
@@ -60,19 +65,30 @@ void scan_obj_text(const std::string& text, const std::string& path) {
     ++line_no;
     line.assign(text, pos, end - pos);
     pos = end + 1;
-    size_t i = line.find_first_not_of(" \t");
-    if (i == std::string::npos || i + 1 >= line.size()) continue;
+    size_t i = line.find_first_not_of(" \t\r");
+    if (i == std::string::npos || line[i] == '#') continue;
+    const size_t key_end = std::min(line.find_first_of(" \t\r", i), line.size());
+    const std::string_view key(line.data() + i, key_end - i);
+    static const std::set<std::string_view> kRendered = {"v", "vt", "vn", "f", "g", "o", "s", "usemtl", "mtllib"};
+    if (!kRendered.count(key)) {
+      if (ignored.size() < 64 || ignored.count(std::string(key))) ++ignored[std::string(key.substr(0, 32))];
+      continue;
+    }
+    if (key != "v" && key != "f") continue;
     const char kind = line[i];
-    if ((kind != 'v' && kind != 'f') || (line[i + 1] != ' ' && line[i + 1] != '\t')) continue;
-    const char* c = line.c_str() + i + 2;
+    const char* c = line.c_str() + key_end;  // just past the keyword
     if (kind == 'v') {
       ++vertices;
       for (int k = 0; k < 3; ++k) {
+        while (*c == ' ' || *c == '\t') ++c;
         char* next = nullptr;
         const double value = std::strtod(c, &next);
         if (next == c) break;  // not a number: leave it to the parser
         if (!std::isfinite(value) || std::abs(value) > double(std::numeric_limits<float>::max()))
-          fail(line_no, "vertex " + std::to_string(vertices) + " has a non-finite or out-of-range coordinate");
+          fail(line_no, "vertex " + std::to_string(vertices) + " has a non-finite coordinate");
+        if (std::abs(value) > double(kMaxCoordinate))
+          fail(line_no, "vertex " + std::to_string(vertices) + " coordinate " + std::string(c, size_t(next - c)) +
+                            " is beyond the supported range of +-1e18");
         c = next;
       }
       continue;
@@ -102,6 +118,7 @@ void scan_obj_text(const std::string& text, const std::string& path) {
   if (max_index > vertices)
     fail(max_index_line, "face references vertex " + std::to_string(max_index) + " but the file has only " +
                              std::to_string(vertices) + " vertices");
+  return ignored;
 }
 
 // tinyobjloader's messages are newline-separated; fold them to one line each.
@@ -130,41 +147,42 @@ std::vector<Material> convert_materials(const std::vector<tinyobj::material_t>& 
     mat.kd = to_vec3(m.diffuse);
     mat.ke = to_vec3(m.emission);
     auto note = [&](const std::string& feature) { unsupported[feature].push_back(m.name); };
-    if (to_vec3(m.specular) != vec3(0.0f)) note("Ks (specular reflection)");
-    if (m.dissolve < 1.0f) note("d/Tr (transparency)");
-    if (m.ior != 1.0f && m.illum > 2) note("Ni (refraction)");
-    if (m.illum > 2) note("illum " + std::to_string(m.illum) + " (only 0-2, diffuse, are supported)");
+    if (to_vec3(m.specular) != vec3(0.0f)) note("Ks (specular reflection) is not supported, ignored");
+    if (m.dissolve < 1.0f) note("d/Tr (transparency) is not supported, ignored");
+    if (m.ior != 1.0f && m.illum > 2) note("Ni (refraction) is not supported, ignored");
+    if (m.illum > 2) note("illum " + std::to_string(m.illum) + " is not supported (only 0-2, diffuse), rendered as diffuse");
     if (m.roughness != 0.0f || m.metallic != 0.0f || m.sheen != 0.0f || m.clearcoat_thickness != 0.0f)
-      note("PBR extension (Pr/Pm/Ps/Pc)");
+      note("the PBR extension (Pr/Pm/Ps/Pc) is not supported, ignored");
     for (const std::string* tex : {&m.ambient_texname, &m.diffuse_texname, &m.specular_texname,
                                    &m.specular_highlight_texname, &m.bump_texname, &m.displacement_texname,
                                    &m.alpha_texname, &m.reflection_texname, &m.roughness_texname,
                                    &m.metallic_texname, &m.sheen_texname, &m.emissive_texname, &m.normal_texname}) {
       if (!tex->empty()) {
-        note("texture maps");
+        note("texture maps are not supported, ignored");
         break;
       }
     }
-    for (const auto& [key, value] : m.unknown_parameter) note("unknown statement '" + key + "'");
+    for (const auto& [key, value] : m.unknown_parameter) note("unknown statement '" + key + "' ignored");
 
     if (!is_finite(mat.kd) || !is_finite(mat.ke))
       throw SceneError(path + ": material '" + m.name + "' has a non-finite Kd or Ke");
     const vec3 kd_clamped = glm::clamp(mat.kd, vec3(0.0f), vec3(1.0f));
     if (kd_clamped != mat.kd) {
-      note("Kd outside [0,1] (clamped)");
+      note("Kd outside [0,1], clamped");
       mat.kd = kd_clamped;
     }
     if (glm::any(glm::lessThan(mat.ke, vec3(0.0f)))) {
-      note("negative Ke (clamped to 0)");
+      note("negative Ke, clamped to 0");
       mat.ke = glm::max(mat.ke, vec3(0.0f));
     }
     out.push_back(mat);
   }
   for (const auto& [feature, names] : unsupported) {
     std::string list;
-    for (size_t i = 0; i < names.size() && i < 4; ++i) list += (i ? ", " : "") + ("'" + names[i] + "'");
+    list = names.size() == 1 ? "material" : "materials";
+    for (size_t i = 0; i < names.size() && i < 4; ++i) list += (i ? ", '" : " '") + names[i] + "'";
     if (names.size() > 4) list += ", ... (" + std::to_string(names.size()) + " materials)";
-    warnings.push_back(path + ": unsupported MTL feature ignored: " + feature + " in " + list);
+    warnings.push_back(path + ": MTL " + list + ": " + feature);
   }
   return out;
 }
@@ -201,18 +219,23 @@ CameraSpec load_camera_json(const std::string& path) {
 
 Scene load_obj(const std::string& path) {
   check_readable_file(path);
+  const std::string base_dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() + "/" : "";
+  Scene scene = load_obj_text(read_obj_text(path), path, base_dir);
+  const std::string sidecar = camera_sidecar_path(path);
+  if (fs::exists(sidecar)) scene.camera = load_camera_json(sidecar);
+  return scene;
+}
 
-  const std::string text = read_obj_text(path);
-  scan_obj_text(text, path);
+Scene load_obj_text(const std::string& text, const std::string& path, const std::string& mtl_dir) {
+  const std::map<std::string, size_t> ignored = scan_obj_text(text, path);
 
-  // Parse from memory; MTL files are found next to the OBJ.
+  // Parse from memory; MTL files are looked up in mtl_dir.
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> mtl_materials;
   std::string tiny_warn, tiny_err;
   std::istringstream stream(text);
-  const std::string base_dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() + "/" : "";
-  tinyobj::MaterialFileReader material_reader(base_dir);
+  tinyobj::MaterialFileReader material_reader(mtl_dir);
   const bool ok = tinyobj::LoadObj(&attrib, &shapes, &mtl_materials, &tiny_warn, &tiny_err, &stream,
                                    &material_reader, /*triangulate=*/true, /*default_vcols_fallback=*/false);
   if (!ok) {
@@ -221,6 +244,9 @@ Scene load_obj(const std::string& path) {
   }
 
   std::vector<std::string> warnings;
+  for (const auto& [key, count] : ignored)
+    warnings.push_back(path + ": ignored " + std::to_string(count) + " '" + key + "' statement" +
+                       (count == 1 ? "" : "s") + " (only triangles and polygons are rendered)");
   for (const std::string& w : split_lines(tiny_warn)) warnings.push_back(path + ": " + w);
   for (const std::string& e : split_lines(tiny_err)) warnings.push_back(path + ": " + e);
 
@@ -281,9 +307,6 @@ Scene load_obj(const std::string& path) {
                            std::move(materials), path);
   warnings.insert(warnings.end(), scene.warnings.begin(), scene.warnings.end());
   scene.warnings = std::move(warnings);
-
-  const std::string sidecar = camera_sidecar_path(path);
-  if (fs::exists(sidecar)) scene.camera = load_camera_json(sidecar);
   return scene;
 }
 

@@ -12,6 +12,10 @@ namespace pv {
 // known). Unsupported MTL features and dropped geometry become warnings.
 Scene load_obj(const std::string& path);
 
+// The same from OBJ text already in memory (no camera sidecar); `path` names
+// it in messages, MTL files are looked up in `mtl_dir`. The fuzzer's entry.
+Scene load_obj_text(const std::string& text, const std::string& path, const std::string& mtl_dir);
+
 // The camera sidecar of an OBJ: same folder, ".obj" replaced by ".camera.json".
 std::string camera_sidecar_path(const std::string& obj_path);
 

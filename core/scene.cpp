@@ -18,6 +18,8 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
   for (size_t i = 0; i < positions.size(); ++i) {
     if (!is_finite(positions[i]))
       throw SceneError(source + ": vertex " + std::to_string(i + 1) + " has a non-finite coordinate");
+    if (max_component(glm::abs(positions[i])) > kMaxCoordinate)
+      throw SceneError(source + ": vertex " + std::to_string(i + 1) + " is beyond the supported range of +-1e18");
   }
 
   const auto n_vertices = static_cast<uint64_t>(positions.size());

@@ -20,6 +20,10 @@ class SceneError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Largest supported vertex coordinate magnitude: squared distances across the
+// scene must stay finite in float arithmetic (1e36 < 3.4e38).
+inline constexpr float kMaxCoordinate = 1e18f;
+
 // Materials are data: a Lambertian reflectance plus an optional emission.
 struct Material {
   std::string name = "default";

@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <random>
@@ -112,5 +113,12 @@ CommandResult run_command(const std::string& command) {
 }
 
 std::string pathview_exe() { return PATHVIEW_EXE; }
+
+bool quick_tests() {
+  const char* v = std::getenv("PATHVIEW_TEST_QUICK");
+  return v && *v && std::string(v) != "0";
+}
+
+int samples(int n, int divisor) { return quick_tests() ? std::max(1, n / divisor) : n; }
 
 }  // namespace pv::test

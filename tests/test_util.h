@@ -47,6 +47,12 @@ struct CommandResult {
 };
 CommandResult run_command(const std::string& command);
 
+// True under sanitizer builds (PATHVIEW_TEST_QUICK=1): statistical tests take
+// fewer samples there; their tolerances follow the measured variance anyway.
+bool quick_tests();
+// n, or n / divisor (at least 1) when quick_tests().
+int samples(int n, int divisor = 4);
+
 // The built pathview executable.
 std::string pathview_exe();
 
