@@ -31,7 +31,9 @@ DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, 
   const float cos_surface = glm::dot(n, ls->wi);
   if (cos_surface <= 0.0f) return {};  // below the shading point's hemisphere
   const vec3 f = eval_bsdf(m, n, wo, ls->wi);
-  if (ctx.embree.occluded(spawn_ray_to(sp, ls->point))) return {vec3(0.0f), true};
+  const Ray shadow = spawn_ray_to(sp, ls->point);
+  if (ctx.record) ctx.record->push_back({shadow, true});
+  if (ctx.embree.occluded(shadow)) return {vec3(0.0f), true};
   return {f * ls->radiance * (cos_surface / ls->pdf), true};
 }
 
@@ -47,6 +49,7 @@ PathSample trace_path(const IntegratorContext& ctx, Ray ray, Rng& rng) {
     // Intersect; an escaped ray sees the environment (not light-sampled, so
     // always added, whatever the NEE setting).
     ++out.extension_rays;
+    if (ctx.record) ctx.record->push_back({ray, false});
     const auto hit = ctx.embree.intersect(ray);
     if (!hit) {
       out.radiance += beta * s.environment;

@@ -9,8 +9,17 @@
 #include "settings.h"
 
 #include <cstdint>
+#include <vector>
 
 namespace pv {
+
+// One ray as the integrator cast it, for replaying through Embree alone (the
+// bench's measure of the tracing limit).
+struct RecordedRay {
+  Ray ray;
+  bool shadow;  // occlusion query (true) or closest hit (false)
+};
+using RayRecord = std::vector<RecordedRay>;
 
 // Everything a path needs, by reference; built once per pass.
 struct IntegratorContext {
@@ -19,6 +28,7 @@ struct IntegratorContext {
   const LightSet& lights;
   const RenderSettings& settings;
   bool nee;  // settings.nee and the scene has emitters
+  RayRecord* record = nullptr;  // if set, every ray cast is appended, in order
 };
 
 struct PathSample {

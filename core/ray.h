@@ -3,6 +3,9 @@
 
 #include "math.h"
 
+#include <bit>
+#include <cstdint>
+
 namespace pv {
 
 struct Ray {
@@ -24,9 +27,39 @@ struct SurfacePoint {
 // float ulps, since Embree's hit distance is not computed with pbrt's
 // conservative rounding. It scales with the coordinates, so the scene's scale
 // and position do not matter.
+//
+// Embree intersects against the plane of its own float normal e1 x e2, which
+// is tilted from the true plane by the rounding of that cross product: large
+// for needle triangles in general orientation, zero for axis-aligned ones.
+// The hit distance then errs by up to the tilt times the triangle's extent, so
+// that term is added (x16: Embree rounds its own edges and products), else rays spawned from
+// needles re-hit them (Stability.SpawnedRaysNeverRehitTheirTriangle).
 inline vec3 barycentric_error(const vec3& p0, const vec3& p1, const vec3& p2, float b0, float b1, float b2) {
   constexpr float kErrorScale = 0x1p-17f;
-  return kErrorScale * (glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2));
+  const vec3 e1 = p1 - p0, e2 = p2 - p0;
+  const dvec3 n_exact = glm::cross(dvec3(p1) - dvec3(p0), dvec3(p2) - dvec3(p0));
+  const dvec3 n_float = dvec3(glm::cross(e1, e2));
+  const double len_exact = glm::length(n_exact), len_float = glm::length(n_float);
+  const double tilt = len_exact > 0.0 && len_float > 0.0 ? glm::length(n_float / len_float - n_exact / len_exact) : 1.0;
+  const float extent = glm::max(glm::length(e1), glm::max(glm::length(e2), glm::length(p2 - p1)));
+  return kErrorScale * (glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2)) +
+         vec3(16.0f * float(tilt) * extent);
+}
+
+// The next float towards +inf / -inf: std::nextafter's result (infinities and
+// signed zeros included) without its library call, which the path loop makes
+// up to nine times a bounce (pbrt-v4's NextFloatUp / NextFloatDown).
+inline float next_float_up(float v) {
+  if (std::isinf(v) && v > 0.0f) return v;
+  if (v == 0.0f) v = 0.0f;  // -0 -> +0
+  const uint32_t bits = std::bit_cast<uint32_t>(v);
+  return std::bit_cast<float>(v >= 0.0f ? bits + 1u : bits - 1u);
+}
+inline float next_float_down(float v) {
+  if (std::isinf(v) && v < 0.0f) return v;
+  if (v == 0.0f) v = -0.0f;  // +0 -> -0
+  const uint32_t bits = std::bit_cast<uint32_t>(v);
+  return std::bit_cast<float>(v > 0.0f ? bits - 1u : bits + 1u);
 }
 
 // Moves p off its surface along the normal, to the side of w, then rounds away
@@ -40,8 +73,8 @@ inline vec3 offset_ray_origin(const SurfacePoint& s, const vec3& w) {
   if (glm::dot(w, s.ng) < 0.0f) offset = -offset;
   vec3 po = s.p + offset;
   for (int i = 0; i < 3; ++i) {
-    if (offset[i] > 0.0f) po[i] = std::nextafter(po[i], kInf);
-    else if (offset[i] < 0.0f) po[i] = std::nextafter(po[i], -kInf);
+    if (offset[i] > 0.0f) po[i] = next_float_up(po[i]);
+    else if (offset[i] < 0.0f) po[i] = next_float_down(po[i]);
   }
   return po;
 }

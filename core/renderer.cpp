@@ -49,11 +49,22 @@ void Renderer::reset() {
   next_sample_index_ = 0;
 }
 
+int Renderer::tile_count() const {
+  return ((settings_.width + kTileSize - 1) / kTileSize) * ((settings_.height + kTileSize - 1) / kTileSize);
+}
+
+void Renderer::set_ray_recording(bool on) {
+  record_rays_ = on;
+  recorded_rays_.assign(on ? size_t(tile_count()) : 0, RayRecord{});
+}
+
 void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local) {
   const int tiles_x = (settings_.width + kTileSize - 1) / kTileSize;
   const int x0 = (tile % tiles_x) * kTileSize, y0 = (tile / tiles_x) * kTileSize;
   const int x1 = std::min(x0 + kTileSize, settings_.width), y1 = std::min(y0 + kTileSize, settings_.height);
-  const IntegratorContext ctx{scene_->scene, *scene_->embree, scene_->lights, settings_, nee_active_};
+  RayRecord* record = record_rays_ ? &recorded_rays_[size_t(tile)] : nullptr;
+  if (record) record->clear();
+  const IntegratorContext ctx{scene_->scene, *scene_->embree, scene_->lights, settings_, nee_active_, record};
 
   for (int y = y0; y < y1; ++y) {
     for (int x = x0; x < x1; ++x) {
@@ -78,9 +89,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local) 
 RenderStats Renderer::render_pass(const std::atomic<bool>* stop) {
   const auto start = std::chrono::steady_clock::now();
   const uint32_t sample_index = next_sample_index_++;
-  const int tiles_x = (settings_.width + kTileSize - 1) / kTileSize;
-  const int tiles_y = (settings_.height + kTileSize - 1) / kTileSize;
-  const int n_tiles = tiles_x * tiles_y;
+  const int n_tiles = tile_count();
 
   tbb::enumerable_thread_specific<RenderStats> per_thread;
   std::atomic<bool> aborted{false};

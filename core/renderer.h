@@ -5,6 +5,7 @@
 #include "camera.h"
 #include "embree_scene.h"
 #include "film.h"
+#include "integrator.h"
 #include "lights.h"
 #include "scene.h"
 #include "settings.h"
@@ -62,6 +63,16 @@ class Renderer {
   // Clears the film and the stats.
   void reset();
 
+  // While on, each pass records every ray it casts, per tile in casting order
+  // (recorded_rays()[tile]), replacing the previous pass's record. Recording
+  // changes no random number: the image stays bit-identical.
+  void set_ray_recording(bool on);
+  const std::vector<RayRecord>& recorded_rays() const { return recorded_rays_; }
+  // Tiles per pass, and the arena the passes run in (for replaying the record
+  // on the same threads).
+  int tile_count() const;
+  tbb::task_arena& arena() const { return *arena_; }
+
  private:
   void render_tile(int tile, uint32_t sample_index, RenderStats& local);
 
@@ -74,6 +85,8 @@ class Renderer {
   RenderStats stats_;
   uint32_t next_sample_index_ = 0;  // advances on every pass, aborted or not
   std::unique_ptr<tbb::task_arena> arena_;
+  bool record_rays_ = false;
+  std::vector<RayRecord> recorded_rays_;  // one per tile while recording
 };
 
 // Tile edge in pixels: the unit of parallel work.

@@ -1,9 +1,9 @@
 # One GoogleTest binary with every test_*.cpp in this folder, registered with
 # CTest test by test. GUI tests (under Xvfb) live in gui/.
 file(GLOB PATHVIEW_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(pathview_tests ${PATHVIEW_TEST_SOURCES} test_util.cpp test_util.h)
+add_executable(pathview_tests ${PATHVIEW_TEST_SOURCES} test_util.cpp test_util.h accuracy_util.cpp accuracy_util.h)
 target_include_directories(pathview_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pathview_tests PRIVATE pathview_app GTest::gtest_main)
+target_link_libraries(pathview_tests PRIVATE pathview_app GTest::gtest_main PkgConfig::STB)
 target_compile_definitions(pathview_tests PRIVATE
   PATHVIEW_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
   PATHVIEW_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

@@ -1,0 +1,325 @@
+// Numerical stability: the image must not depend on the scene's scale or
+// position, on the thread count, or on awkward geometry; spawned rays never
+// re-hit their own surface; no sample is ever NaN/Inf; long accumulation keeps
+// its mean.
+#include "accuracy_util.h"
+#include "filter.h"
+#include "integrator.h"
+#include "rng.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+namespace pv::test {
+namespace {
+
+// ---- determinism -----------------------------------------------------------------
+
+// Same seed, 1, 2 and 8 threads: every stored sum bit-identical (samples are
+// seeded by pixel and sample index, each pixel is written by one tile).
+TEST(Stability, DeterministicForAnyThreadCount) {
+  const auto scene = prepare_scene(cornell_scene());
+  std::vector<Film> films;
+  for (const int threads : {1, 2, 8}) {
+    RenderSettings s = small_settings(40, 8, 42);  // 40 px: partial tiles at the edges
+    s.threads = threads;
+    const RenderResult r = render(scene, s, cornell_camera());
+    EXPECT_EQ(r.stats.nonfinite, 0u);
+    films.push_back(r.film);
+  }
+  for (size_t i = 1; i < films.size(); ++i) {
+    int differing = 0;
+    for (int y = 0; y < films[0].height(); ++y)
+      for (int x = 0; x < films[0].width(); ++x) {
+        const FilmPixel &a = films[0].pixel(x, y), &b = films[i].pixel(x, y);
+        const bool same = a.count == b.count && std::memcmp(&a.half, &b.half, sizeof a.half) == 0 &&
+                          std::memcmp(&a.moments, &b.moments, sizeof a.moments) == 0;
+        differing += !same;
+      }
+    EXPECT_EQ(differing, 0) << "pixels differing between 1 and " << (i == 1 ? 2 : 8) << " threads";
+  }
+  // And a different seed does change the image (the comparison can fail).
+  RenderSettings other = small_settings(40, 8, 43);
+  const RenderResult r = render(scene, other, cornell_camera());
+  EXPECT_NE(std::memcmp(&r.film.pixel(20, 20).half, &films[0].pixel(20, 20).half, sizeof(KahanSum4) * 2), 0);
+}
+
+// ---- scale and translation invariance --------------------------------------------
+
+// The Cornell box scaled by 1e-4 .. 1e4 (with its camera), and moved by 1e5
+// along each axis, renders the original image within noise (per-pixel
+// Z-tests on 2 x 2 blocks, see test_estimators_agree.cpp): no acne, no leaks,
+// no lost light. Radiance does not depend on scale, so neither may the image.
+TEST(Stability, CornellScaleAndTranslationInvariance) {
+  const Scene original = cornell_scene();
+  const CameraSpec camera = cornell_camera();
+  const RenderResult reference = render(prepare_scene(original), small_settings(24, 1024, 7), camera);
+  EXPECT_EQ(reference.stats.nonfinite, 0u);
+  struct Transform {
+    float scale;
+    vec3 offset;
+  };
+  const Transform transforms[] = {{1e-4f, vec3(0.0f)},          {1e-2f, vec3(0.0f)},          {1e2f, vec3(0.0f)},
+                                  {1e4f, vec3(0.0f)},           {1.0f, vec3(1e5f, 0.0f, 0.0f)}, {1.0f, vec3(0.0f, 1e5f, 0.0f)},
+                                  {1.0f, vec3(0.0f, 0.0f, 1e5f)}};
+  uint64_t seed = 8;
+  for (const Transform& t : transforms) {
+    SCOPED_TRACE("scale " + std::to_string(t.scale) + " offset " + std::to_string(t.offset.x) + "," +
+                 std::to_string(t.offset.y) + "," + std::to_string(t.offset.z));
+    const auto scene = prepare_scene(transform_scene(original, t.scale, t.offset));
+    const RenderResult r = render(scene, small_settings(24, 1024, seed++), transform_camera(camera, t.scale, t.offset));
+    EXPECT_EQ(r.stats.nonfinite, 0u);
+    expect_images_agree(reference.film, r.film, 2);
+  }
+}
+
+// ---- self-intersection ---------------------------------------------------------
+
+// Random triangles of size 1e-4 .. 1e4 at distances up to 1e5 from the origin,
+// in random orientations (pbrt's shapes_test): a ray hits a random point, and
+// a ray spawned there in a random direction (either side) must never hit the
+// same triangle again; its origin must lie strictly on the side it leaves
+// towards. Shadow rays from that point to a point on a second (light)
+// triangle are never occluded: with only the two triangles in the scene,
+// nothing can block them but the endpoints' own surfaces.
+TEST(Stability, SpawnedRaysNeverRehitTheirTriangle) {
+  std::mt19937_64 gen(2024);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  auto random_dir = [&] {
+    const float z = 2.0f * uni(gen) - 1.0f, phi = 2.0f * kPi * uni(gen);
+    const float s = std::sqrt(std::max(0.0f, 1.0f - z * z));
+    return vec3(s * std::cos(phi), s * std::sin(phi), z);
+  };
+  int checked = 0, rehits = 0, wrong_side = 0, occluded = 0, shadow_checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const float size = std::pow(10.0f, -4.0f + 8.0f * uni(gen));
+    const vec3 center = random_dir() * std::pow(10.0f, -2.0f + 7.0f * uni(gen));
+    // An arbitrary triangle around center; sometimes a sliver.
+    std::vector<vec3> pos;
+    for (int k = 0; k < 3; ++k) pos.push_back(center + size * random_dir());
+    if (trial % 4 == 0) pos[2] = glm::mix(pos[0], pos[1], 0.5f) + 1e-3f * size * random_dir();
+    // The light: another triangle near the first, at a similar scale.
+    const vec3 light_center = center + size * (2.0f + uni(gen)) * random_dir();
+    for (int k = 0; k < 3; ++k) pos.push_back(light_center + size * random_dir());
+    Scene scene;
+    try {
+      scene = make_scene(pos, {{0, 1, 2}, {3, 4, 5}}, {0, 0}, {Material{}});
+    } catch (const SceneError&) {
+      continue;  // both degenerate
+    }
+    if (scene.triangles.size() != 2) continue;
+    const EmbreeScene embree(scene);
+    for (int i = 0; i < 100; ++i) {
+      // Hit a random point of triangle 0 from a random direction.
+      const vec2 b = sample_uniform_triangle({uni(gen), uni(gen)});
+      const uvec3 tri = scene.triangles[0];
+      const vec3 target = (1.0f - b.x - b.y) * scene.positions[tri.x] + b.x * scene.positions[tri.y] +
+                          b.y * scene.positions[tri.z];
+      const vec3 origin = target + size * (1.0f + 10.0f * uni(gen)) * random_dir();
+      const auto hit = embree.intersect(Ray{origin, glm::normalize(target - origin), kInf});
+      if (!hit || hit->prim != 0) continue;
+      const SurfacePoint sp = surface_point(scene, *hit);
+      const vec3 w = random_dir();
+      const Ray spawned = spawn_ray(sp, w);
+      ++checked;
+      const auto again = embree.intersect(spawned);
+      if (again && again->prim == 0) ++rehits;
+      // The offset origin is on w's side of the plane (in double precision).
+      const double side = glm::dot(dvec3(spawned.o) - dvec3(scene.positions[tri.x]), dvec3(scene.normals[0]));
+      if (!(side * double(glm::dot(w, sp.ng)) > 0.0)) ++wrong_side;
+      // A shadow ray to a random point on the light triangle.
+      const vec2 bl = sample_uniform_triangle({uni(gen), uni(gen)});
+      const uvec3 lt = scene.triangles[1];
+      const vec3 pl = (1.0f - bl.x - bl.y) * scene.positions[lt.x] + bl.x * scene.positions[lt.y] +
+                      bl.y * scene.positions[lt.z];
+      const SurfacePoint light_point{pl, barycentric_error(scene.positions[lt.x], scene.positions[lt.y],
+                                                           scene.positions[lt.z], 1.0f - bl.x - bl.y, bl.x, bl.y),
+                                     scene.normals[1]};
+      ++shadow_checked;
+      if (embree.occluded(spawn_ray_to(sp, light_point))) ++occluded;
+    }
+  }
+  EXPECT_GT(checked, 20000);
+  EXPECT_EQ(rehits, 0) << "of " << checked;
+  EXPECT_EQ(wrong_side, 0) << "of " << checked;
+  EXPECT_EQ(occluded, 0) << "of " << shadow_checked << " shadow rays";
+}
+
+// ---- hard geometry -------------------------------------------------------------
+
+// The measured Cornell data, light coplanar with the ceiling. What the issue
+// requires: no NaN/Inf, and no energy beyond the well-posed scene (the light
+// 0.1 mm lower): no pixel channel significantly brighter (one-sided, Sidak
+// level over the 2 x 2 blocks, as in expect_images_agree).
+TEST(Stability, CoplanarCornellLightIsFiniteAndBounded) {
+  const RenderResult lowered = render(prepare_scene(cornell_scene(false)), small_settings(24, 1024, 21), cornell_camera());
+  const RenderResult coplanar = render(prepare_scene(cornell_scene(true)), small_settings(24, 1024, 22), cornell_camera());
+  EXPECT_EQ(lowered.stats.nonfinite, 0u);
+  EXPECT_EQ(coplanar.stats.nonfinite, 0u);
+  const ZTestResult two_sided = z_test_images(lowered.film, coplanar.film, 2 * 0.01, 1.0f, 0.1, 2);
+  int brighter = 0;
+  for (int y = 0; y < 24; ++y)
+    for (int x = 0; x < 24; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const double d = coplanar.film.mean(x, y)[c] - lowered.film.mean(x, y)[c];
+        const double var = coplanar.film.variance_of_mean(x, y)[c] + lowered.film.variance_of_mean(x, y)[c];
+        if (var > 0.0 && 0.5 * std::erfc(d / std::sqrt(2.0 * var)) < two_sided.level / 2) ++brighter;
+      }
+  EXPECT_EQ(brighter, 0) << "pixel channels brighter than the well-posed scene";
+}
+
+// Stricter: the coplanar light should render like the lowered one. It does
+// not (found by this suite, not fixed): Embree reports either of two
+// coincident triangles, so about a third of the light's pixels show the
+// ceiling and the image mean drops by ~25%. Fixing it needs a rule for
+// coincident surfaces (e.g. make_scene lifting emitters off coplanar
+// surfaces they overlap, as the asset does by hand). Run with
+// --gtest_also_run_disabled_tests.
+TEST(Stability, DISABLED_CoplanarCornellLightMatchesLoweredLight) {
+  const RenderResult lowered = render(prepare_scene(cornell_scene(false)), small_settings(24, 1024, 21), cornell_camera());
+  const RenderResult coplanar = render(prepare_scene(cornell_scene(true)), small_settings(24, 1024, 22), cornell_camera());
+  expect_images_agree(lowered.film, coplanar.film, 2);
+}
+
+// Mean and standard error over all pixels of an image whose expected value is
+// the same constant everywhere.
+void expect_constant_image(const RenderResult& r, const vec3& value) {
+  EXPECT_EQ(r.stats.nonfinite, 0u);
+  const Deviation d = deviation(r.film, [&](int, int) { return value; });
+  EXPECT_LE(std::abs(d.difference), kSigma * d.std_error + 2e-5 * std::abs(d.mean_expected))
+      << "mean " << d.mean_value << " expected " << d.mean_expected;
+}
+
+// Coincident faces: the furnace sphere duplicated face for face (same
+// albedo) is still a convex white-furnace object, rho L exactly; and the
+// camera inside a closed sphere (in the same environment) sees black:
+// any leak through the tessellation's edges would show.
+TEST(Stability, CoincidentFacesAndCameraInsideClosedObject) {
+  const vec3 env(0.5f, 1.0f, 2.0f);
+  for (const bool nee : {false, true}) {
+    std::vector<vec3> positions;
+    std::vector<uvec3> triangles;
+    std::vector<uint32_t> mats;
+    append_icosphere(positions, triangles, mats, vec3(0.0f), 1.0f, 3, 0);
+    append_icosphere(positions, triangles, mats, vec3(0.0f), 1.0f, 3, 0);  // coincident copy
+    Material m;
+    m.kd = vec3(0.7f);
+    const auto scene = prepare_scene(make_scene(positions, triangles, mats, {m}));
+    RenderSettings s = small_settings(16, 64, 31);
+    s.nee = nee;
+    s.environment = env;
+    s.max_bounces = 8;
+    const CameraSpec outside{vec3(0.0f, 0.0f, 4.0f), vec3(0.0f), vec3(0.0f, 1.0f, 0.0f), 12.0f};
+    expect_constant_image(render(scene, s, outside), 0.7f * env);
+    // Inside: every path stays inside, so exactly black (no roulette noise to hide a leak).
+    s.max_bounces = -1;
+    const CameraSpec inside{vec3(0.1f, 0.2f, 0.05f), vec3(1.0f, 0.0f, 0.3f), vec3(0.0f, 1.0f, 0.0f), 90.0f};
+    const RenderResult in = render(scene, s, inside);
+    EXPECT_EQ(in.stats.nonfinite, 0u);
+    float max_value = 0.0f;
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x) max_value = std::max(max_value, max_component(in.film.mean(x, y)));
+    EXPECT_EQ(max_value, 0.0f) << "light leaked into a closed sphere (nee " << nee << ")";
+  }
+}
+
+// Needle triangles: the Lambert plane and its emitter cut into 2000 strips
+// each (aspect ratios up to 4e4 and 2000) render the analytic image, like the
+// two-triangle version (k-sigma on the image mean, as in test_analytic.cpp).
+TEST(Stability, NeedleTrianglesKeepTheAnalyticAnswer) {
+  const LambertScene lambert;
+  const auto scene = prepare_scene(lambert.build(2000));
+  const CameraSpec camera = lambert_camera();
+  const std::vector<vec3> expected = lambert.expected_image(camera, 24, 24);
+  for (const bool nee : {false, true}) {
+    RenderSettings s = small_settings(24, nee ? 128 : 512, 41);
+    s.nee = nee;
+    const RenderResult r = render(scene, s, camera);
+    EXPECT_EQ(r.stats.nonfinite, 0u);
+    const Deviation d = deviation(r.film, [&](int x, int y) { return expected[size_t(y * 24 + x)]; });
+    EXPECT_LE(std::abs(d.difference), kSigma * d.std_error) << "nee " << nee << " mean " << d.mean_value;
+    EXPECT_LT(kSigma * d.std_error, 0.05 * d.mean_expected);
+  }
+}
+
+// Grazing camera rays: the eye in the plane itself and just above it, looking
+// along it. No NaN/Inf, and nothing brighter than the analytic maximum of the
+// plane's radiance rho E_max / pi (E is largest right under the emitter's
+// centre), within k standard errors.
+TEST(Stability, GrazingCameraRaysStayBounded) {
+  const LambertScene lambert;
+  const auto scene = prepare_scene(lambert.build());
+  const vec3 bound = float(lambert.irradiance_factor({0, 0, 0}) / M_PI) * lambert.rho * lambert.le;
+  for (const float height : {0.0f, 1e-6f, 1e-3f}) {
+    const CameraSpec camera{vec3(0.0f, -5.0f, height), vec3(0.0f, 0.0f, height), vec3(0.0f, 0.0f, 1.0f), 10.0f};
+    RenderSettings s = small_settings(16, 256, 51);
+    const RenderResult r = render(scene, s, camera);
+    EXPECT_EQ(r.stats.nonfinite, 0u) << "height " << height;
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x)
+        for (int c = 0; c < 3; ++c)
+          EXPECT_LE(r.film.mean(x, y)[c], bound[c] + kSigma * std::sqrt(r.film.variance_of_mean(x, y)[c]))
+              << "pixel " << x << "," << y << " height " << height;
+  }
+}
+
+// Very bright (1e6) and very dim (1e-6) emitters: the same paths (same seed)
+// give the unit-emitter image times the scale, to float rounding (1e-5
+// relative per pixel), with no NaN/Inf or flushed-to-zero loss.
+TEST(Stability, BrightAndDimEmittersScaleExactly) {
+  const CameraSpec camera = lambert_camera();
+  LambertScene unit;
+  const RenderResult reference = render(prepare_scene(unit.build()), small_settings(16, 64, 61), camera);
+  for (const float scale : {1e6f, 1e-6f}) {
+    LambertScene scaled = unit;
+    scaled.le = unit.le * scale;
+    const RenderResult r = render(prepare_scene(scaled.build()), small_settings(16, 64, 61), camera);
+    EXPECT_EQ(r.stats.nonfinite, 0u);
+    int bad = 0;
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x)
+        for (int c = 0; c < 3; ++c) {
+          const double want = double(reference.film.mean(x, y)[c]) * scale;
+          bad += !(std::abs(r.film.mean(x, y)[c] - want) <= 1e-5 * std::abs(want));
+        }
+    EXPECT_EQ(bad, 0) << "pixel channels off at emitter scale " << scale;
+    EXPECT_GT(reference.film.mean(8, 8).x, 0.0f);
+  }
+}
+
+// ---- long accumulation ------------------------------------------------------------
+
+// A million samples of a constant radiance, with the Gaussian filter's
+// varying weights, keep the exact mean in the film (compensated sums). The
+// same sum in plain float drifts far beyond the tolerance, so the test would
+// catch an uncompensated film.
+TEST(Stability, MillionSamplesKeepTheMean) {
+  const vec3 value(0.1f, 0.7f, 3.3f);
+  Film film(1, 1);
+  float naive_sum_w = 0.0f, naive_sum_wl = 0.0f;
+  Rng rng(0, 0, 5);
+  constexpr int kSamples = 1000000;
+  for (int i = 0; i < kSamples; ++i) {
+    const FilterSample fs = sample_filter(FilterType::gaussian, rng.next_2d());
+    film.add_sample(0, 0, uint32_t(i), value, fs.weight);
+    naive_sum_w += fs.weight;
+    naive_sum_wl += fs.weight * value.x;
+  }
+  constexpr double kTolerance = 1e-5;  // relative; ~80 float ulps
+  const vec3 mean = film.mean(0, 0);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(mean[c], value[c], kTolerance * value[c]) << "channel " << c;
+  for (int k = 0; k < 2; ++k) EXPECT_NEAR(film.half_mean(0, 0, k).y, value.y, kTolerance * value.y);
+  const vec3 var = film.variance_of_mean(0, 0);
+  EXPECT_TRUE(is_finite(var));
+  EXPECT_LE(max_component(var), 1e-9f * value.z * value.z);
+  EXPECT_EQ(film.pixel(0, 0).count, uint32_t(kSamples));
+  // Negative control: naive float accumulation is visibly wrong.
+  EXPECT_GT(std::abs(double(naive_sum_wl) / double(naive_sum_w) - value.x), 0.0);
+  EXPECT_GT(std::abs(double(naive_sum_w) - double(film.weighted_sum(0, 0).w)), kTolerance * naive_sum_w);
+}
+
+}  // namespace
+}  // namespace pv::test
