@@ -2,6 +2,13 @@
 # the interactive viewer, all over pathview_core.
 add_library(pathview_app STATIC
   bench_command.cpp bench_command.h
+  bench/bench_report.cpp bench/bench_report.h
+  bench/configs.cpp bench/configs.h
+  bench/convergence.cpp bench/convergence.h
+  bench/measure.cpp bench/measure.h
+  bench/reference.cpp bench/reference.h
+  bench/scene_sizes.cpp bench/scene_sizes.h
+  bench/throughput.cpp bench/throughput.h
   cli_options.cpp cli_options.h
   progress.cpp progress.h
   render_command.cpp render_command.h
@@ -10,7 +17,9 @@ add_library(pathview_app STATIC
 )
 target_include_directories(pathview_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pathview_app PUBLIC pathview_core CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_compile_definitions(pathview_app PRIVATE PATHVIEW_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+target_compile_definitions(pathview_app PRIVATE PATHVIEW_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
+  PATHVIEW_BENCH_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bench")
 
 add_executable(pathview main.cpp)
 target_link_libraries(pathview PRIVATE pathview_app)
+

@@ -1,18 +1,245 @@
 #include "bench_command.h"
 
+#include "bench/bench_report.h"
+#include "bench/configs.h"
+#include "bench/convergence.h"
+#include "bench/reference.h"
+#include "bench/scene_sizes.h"
+#include "bench/throughput.h"
+#include "load_obj.h"
+
+#include <tbb/info.h>
+
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
 
 namespace pv {
+namespace {
+
+namespace fs = std::filesystem;
+
+// An option that fills a std::optional.
+template <typename T>
+CLI::Option* add_optional(CLI::App& cmd, const std::string& name, std::optional<T>& target, const std::string& help) {
+  return cmd.add_option_function<T>(name, [&target](const T& v) { target = v; }, help);
+}
+
+// What one run does, with --quick and the defaults resolved.
+struct BenchPlan {
+  bool convergence = false, throughput = false, sizes = false;
+  double seconds_per_config = 8.0;
+  int reference_spp = 4096;
+  int throughput_size = 512;
+  int rounds = 5;
+  std::string scene_sizes = "1e3,1e4,1e5,1e6,1e7";
+  int sizes_size = 256;
+};
+
+std::optional<BenchPlan> make_plan(const BenchCommand& cmd, std::string& error) {
+  BenchPlan p;
+  if (cmd.quick) {
+    p.seconds_per_config = 0.2;
+    p.reference_spp = 16;
+    p.throughput_size = 32;
+    p.rounds = 1;
+    p.scene_sizes = "1e3";
+    p.sizes_size = 32;
+  }
+  p.seconds_per_config = cmd.seconds_per_config.value_or(p.seconds_per_config);
+  p.reference_spp = cmd.reference_spp.value_or(p.reference_spp);
+  p.throughput_size = cmd.throughput_size.value_or(p.throughput_size);
+  p.rounds = cmd.rounds.value_or(p.rounds);
+  p.scene_sizes = cmd.scene_sizes.value_or(p.scene_sizes);
+  p.sizes_size = cmd.sizes_size.value_or(p.sizes_size);
+
+  std::istringstream in(cmd.parts);
+  std::string part;
+  while (std::getline(in, part, ',')) {
+    if (part == "convergence") p.convergence = true;
+    else if (part == "throughput") p.throughput = true;
+    else if (part == "sizes") p.sizes = true;
+    else if (!part.empty()) {
+      error = "unknown part '" + part + "' in --parts (known: convergence,throughput,sizes)";
+      return std::nullopt;
+    }
+  }
+  if (!p.convergence && !p.throughput && !p.sizes) {
+    error = "--parts names no part";
+    return std::nullopt;
+  }
+  return p;
+}
+
+// The output folder exists (or is created) and accepts files.
+std::optional<std::string> check_out_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return dir + ": cannot create output folder: " + ec.message();
+  if (!fs::is_directory(dir)) return dir + ": not a folder";
+  const fs::path probe = fs::path(dir) / ".pathview-bench-probe";
+  std::ofstream f(probe);
+  if (!f) return dir + ": output folder is not writable";
+  f.close();
+  fs::remove(probe, ec);
+  return std::nullopt;
+}
+
+// The same settings at another width, keeping the aspect ratio.
+RenderSettings at_width(RenderSettings s, int width) {
+  s.height = std::max(1, int(std::lround(double(width) * s.height / s.width)));
+  s.width = width;
+  return s;
+}
+
+std::string machine_description() {
+  std::string cpu = "unknown CPU";
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);) {
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  std::string load = "?";
+  if (std::ifstream l("/proc/loadavg"); l) l >> load;
+  return cpu + ", " + std::to_string(tbb::info::default_concurrency()) + " hardware threads, 1-minute load average " +
+         load + " at the start";
+}
+
+std::string command_line(const BenchCommand& cmd, const BenchPlan& p) {
+  const RenderSettings& s = cmd.scene.settings;
+  std::ostringstream o;
+  o << "pathview bench " << cmd.scene.scene_path << " --out " << cmd.out_dir << " --parts " << cmd.parts;
+  if (cmd.quick) o << " --quick";
+  if (p.convergence) {
+    o << " --width " << s.width << " --height " << s.height << " --time " << p.seconds_per_config;
+    if (!cmd.configs.empty()) o << " --configs " << cmd.configs;
+    if (!cmd.reference.empty()) o << " --reference " << cmd.reference;
+    else o << " --reference-spp " << p.reference_spp;
+    if (cmd.target_relmse) o << " --target-relmse " << *cmd.target_relmse;
+  }
+  if (p.throughput || p.sizes) o << " --rounds " << p.rounds;
+  if (p.throughput) o << " --throughput-size " << p.throughput_size;
+  if (p.sizes) o << " --scene-sizes " << p.scene_sizes << " --sizes-size " << p.sizes_size;
+  o << " --nee " << (s.nee ? "on" : "off") << " --rr " << s.rr_alpha << " --max-bounces " << s.max_bounces
+    << " --seed " << s.seed;
+  if (s.threads > 0) o << " --threads " << s.threads;
+  return o.str();
+}
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "pathview bench: %s\n", message.c_str());
+  return 2;
+}
+
+}  // namespace
 
 void add_bench_command(CLI::App& app, BenchCommand& cmd) {
-  CLI::App* sub = app.add_subcommand("bench", "Benchmark: run time against error, throughput, scaling");
+  CLI::App* sub = app.add_subcommand(
+      "bench",
+      "Benchmark: run time against error per configuration (convergence.csv, convergence.png, summary.md), "
+      "throughput against Embree's limit, thread scaling, cost against scene size");
   add_scene_options(*sub, cmd.scene, /*scene_required=*/true);
   sub->add_option("--out", cmd.out_dir, "Output folder for CSV, plot and summary")->required()->type_name("DIR");
+  sub->add_option("--reference", cmd.reference,
+                  "Reference image (.exr/.pfm) at --width x --height; default: render one and cache it in DIR")
+      ->type_name("REF.exr");
+  add_optional(*sub, "--reference-spp", cmd.reference_spp, "Samples per pixel of the rendered reference [4096]")
+      ->check(CLI::PositiveNumber);
+  add_optional(*sub, "--time", cmd.seconds_per_config, "Render time per configuration in seconds [8]")
+      ->check(CLI::Range(0.001, 1e6))
+      ->type_name("SECONDS");
+  sub->add_option("--configs", cmd.configs, "Comma-separated configurations [" + bench::default_config_list() + "]")
+      ->type_name("LIST");
+  add_optional(*sub, "--target-relmse", cmd.target_relmse,
+               "relMSE for 'time to target' [the brute-force run's final relMSE]")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--parts", cmd.parts, "Which parts run: convergence,throughput,sizes")
+      ->capture_default_str()
+      ->type_name("LIST");
+  add_optional(*sub, "--throughput-size", cmd.throughput_size, "Image width of the throughput runs [512]")
+      ->check(CLI::Range(1, 16384))
+      ->type_name("W");
+  add_optional(*sub, "--rounds", cmd.rounds, "Interleaved rounds of the throughput and size runs (medians) [5]")
+      ->check(CLI::PositiveNumber);
+  add_optional(*sub, "--scene-sizes", cmd.scene_sizes, "Triangle counts of the generated scenes [1e3,1e4,1e5,1e6,1e7]")
+      ->type_name("LIST");
+  add_optional(*sub, "--sizes-size", cmd.sizes_size, "Image width of the scene-size runs [256]")
+      ->check(CLI::Range(1, 16384))
+      ->type_name("W");
+  sub->add_flag("--quick", cmd.quick, "A seconds-long smoke run of every part (what CTest runs)");
 }
 
 int run_bench(const BenchCommand& cmd) {
-  std::fprintf(stderr, "pathview bench: not implemented yet\n");
-  return 2;
+  const SceneOptions& o = cmd.scene;
+  if (auto err = validate(o.settings)) return fail(*err);
+  std::string error;
+  const auto plan = make_plan(cmd, error);
+  if (!plan) return fail(error);
+  const auto configs = bench::resolve_configs(cmd.configs.empty() ? bench::default_config_list() : cmd.configs,
+                                              o.settings, error);
+  if (!configs) return fail(error);
+  const std::vector<uint64_t> sizes = bench::parse_sizes(plan->scene_sizes);
+  if (plan->sizes && sizes.empty()) return fail("--scene-sizes: expected triangle counts like 1e3,1e4, got '" + plan->scene_sizes + "'");
+  if (auto err = check_out_dir(cmd.out_dir)) return fail(*err);
+
+  std::shared_ptr<const PreparedScene> prepared;
+  try {
+    prepared = prepare_scene(load_obj(o.scene_path));
+  } catch (const SceneError& e) {
+    return fail(e.what());
+  }
+  const CameraSpec camera = resolve_camera(o, prepared->scene);
+  if (auto err = validate(camera)) return fail("camera: " + *err);
+  for (const std::string& w : prepared->scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+
+  bench::BenchResults results;
+  results.scene_path = o.scene_path;
+  results.command_line = command_line(cmd, *plan);
+  results.machine = machine_description();
+  results.base = o.settings;
+  results.camera = camera;
+  results.target_relmse = cmd.target_relmse;
+  const fs::path out(cmd.out_dir);
+
+  try {
+    // Run time against error.
+    if (plan->convergence) {
+      bench::ReferenceRequest req{cmd.reference, cmd.out_dir, o.scene_path, o.settings, camera, plan->reference_spp};
+      results.reference = bench::get_reference(req, prepared);
+      const bench::ConvergenceRequest creq{*configs, camera, plan->seconds_per_config, &results.reference->image};
+      results.convergence = bench::run_convergence(creq, prepared);
+      const std::string csv = (out / "convergence.csv").string();
+      bench::write_convergence_csv(csv, results.convergence);
+      results.plot_note = bench::plot_convergence(csv, (out / "convergence.png").string());
+    }
+    // Throughput against its limit, and thread scaling.
+    if (plan->throughput) {
+      const bench::ThroughputRequest treq{at_width(o.settings, plan->throughput_size), camera, plan->rounds};
+      results.throughput = bench::measure_throughput(treq, prepared);
+      bench::write_throughput_csv((out / "throughput.csv").string(), *results.throughput);
+    }
+    // Cost against scene size.
+    if (plan->sizes) {
+      const bench::SceneSizeRequest sreq{sizes, at_width(o.settings, plan->sizes_size), camera, plan->rounds};
+      results.scene_sizes = bench::measure_scene_sizes(sreq, prepared->scene);
+      bench::write_scene_sizes_csv((out / "scene_sizes.csv").string(), results.scene_sizes);
+    }
+    bench::write_summary((out / "summary.md").string(), results);
+  } catch (const ImageError& e) {
+    return fail(e.what());
+  } catch (const SceneError& e) {
+    return fail(e.what());
+  }
+
+  std::ifstream summary(out / "summary.md");
+  std::cout << summary.rdbuf();
+  std::fprintf(stderr, "wrote %s\n", (out / "summary.md").c_str());
+  return 0;
 }
 
 }  // namespace pv

@@ -14,9 +14,10 @@ std::string format_duration(double s) {
   return buf;
 }
 
-ProgressBar::ProgressBar(std::string label, long total)
+ProgressBar::ProgressBar(std::string label, long total, std::string unit)
     : label_(std::move(label)),
       total_(total > 0 ? total : 1),
+      unit_(std::move(unit)),
       tty_(isatty(STDERR_FILENO)),
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_) {}
@@ -35,8 +36,8 @@ void ProgressBar::update(long done) {
   const int filled = int(frac * kWidth + 0.5);
   std::string bar(size_t(filled), '#');
   bar.resize(kWidth, '.');
-  std::fprintf(stderr, "%s%s [%s] %ld/%ld spp  %s elapsed  %s left%s", tty_ ? "\r" : "", label_.c_str(), bar.c_str(),
-               done, total_, format_duration(elapsed).c_str(), done > 0 ? format_duration(left).c_str() : "?",
+  std::fprintf(stderr, "%s%s [%s] %ld/%ld %s  %s elapsed  %s left%s", tty_ ? "\r" : "", label_.c_str(), bar.c_str(),
+               done, total_, unit_.c_str(), format_duration(elapsed).c_str(), done > 0 ? format_duration(left).c_str() : "?",
                tty_ ? "   " : "\n");
   std::fflush(stderr);
 }

@@ -8,7 +8,8 @@ namespace pv {
 
 class ProgressBar {
  public:
-  ProgressBar(std::string label, long total);
+  // `unit` names what done/total count.
+  ProgressBar(std::string label, long total, std::string unit = "spp");
   // Redraws at most ~10 times a second (always on the final step).
   void update(long done);
   // Ends the line.
@@ -17,6 +18,7 @@ class ProgressBar {
  private:
   std::string label_;
   long total_;
+  std::string unit_;
   bool tty_;
   std::chrono::steady_clock::time_point start_, last_draw_;
   bool drawn_ = false;

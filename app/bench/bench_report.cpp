@@ -1,0 +1,207 @@
+#include "bench_report.h"
+
+#include "image_io.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#ifndef PATHVIEW_BENCH_DIR
+#error "PATHVIEW_BENCH_DIR must name app/bench (where plot_convergence.py lives)"
+#endif
+
+namespace pv::bench {
+namespace {
+
+void write_text(const std::string& path, const std::string& text) { write_file_atomic(path, text.data(), text.size()); }
+
+std::string fmt(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+std::string sig(double v) { return fmt("%.4g", v); }
+std::string mega(double v) { return fmt("%.3g", v * 1e-6); }
+
+std::string describe(const RenderSettings& s) {
+  std::ostringstream o;
+  o << "NEE " << (s.nee ? "on" : "off") << ", RR " << s.rr_alpha;
+  if (s.rr_alpha > 0.0f) o << " from bounce " << s.rr_start;
+  o << ", max bounces " << (s.unlimited_bounces() ? std::string("unlimited") : std::to_string(s.max_bounces));
+  return o.str();
+}
+
+// The brute-force baseline: the first configuration without NEE, else the first.
+const ConvergenceRun* baseline(const std::vector<ConvergenceRun>& runs) {
+  for (const ConvergenceRun& r : runs)
+    if (!r.config.settings.nee) return &r;
+  return runs.empty() ? nullptr : &runs.front();
+}
+
+double equal_time(const std::vector<ConvergenceRun>& runs) {
+  double t = -1.0;
+  for (const ConvergenceRun& r : runs)
+    if (!r.checkpoints.empty() && (t < 0.0 || r.checkpoints.back().seconds < t)) t = r.checkpoints.back().seconds;
+  return t;
+}
+
+double target_of(const BenchResults& r) {
+  if (r.target_relmse) return *r.target_relmse;
+  const ConvergenceRun* base = baseline(r.convergence);
+  return base && !base->checkpoints.empty() ? base->checkpoints.back().errors.relmse : -1.0;
+}
+
+}  // namespace
+
+const std::vector<std::string>& convergence_columns() {
+  static const std::vector<std::string> c = {"config",  "nee",   "rr_alpha", "rr_start",       "max_bounces",
+                                             "spp",     "seconds", "paths",  "extension_rays", "shadow_rays",
+                                             "rmse",    "relmse",  "mae"};
+  return c;
+}
+
+void write_convergence_csv(const std::string& path, const std::vector<ConvergenceRun>& runs) {
+  std::ostringstream o;
+  o.precision(9);
+  for (size_t i = 0; i < convergence_columns().size(); ++i) o << (i ? "," : "") << convergence_columns()[i];
+  o << "\n";
+  for (const ConvergenceRun& run : runs) {
+    const RenderSettings& s = run.config.settings;
+    for (const Checkpoint& c : run.checkpoints) {
+      o << '"' << run.config.name << '"' << "," << (s.nee ? "on" : "off") << "," << s.rr_alpha << "," << s.rr_start
+        << "," << s.max_bounces << "," << c.spp << "," << c.seconds << "," << c.paths << "," << c.extension_rays
+        << "," << c.shadow_rays << "," << c.errors.rmse << "," << c.errors.relmse << "," << c.errors.mae << "\n";
+    }
+  }
+  write_text(path, o.str());
+}
+
+void write_throughput_csv(const std::string& path, const ThroughputResult& t) {
+  std::ostringstream o;
+  o.precision(9);
+  o << "width,height,threads,rounds,paths_per_second,extension_rays_per_second,shadow_rays_per_second,"
+       "rays_per_second,embree_rays_per_second,ratio_to_embree,one_thread_paths_per_second,thread_scaling,"
+       "rays_per_path\n"
+    << t.width << "," << t.height << "," << t.threads << "," << t.rounds << "," << t.paths_per_second << ","
+    << t.extension_rays_per_second << "," << t.shadow_rays_per_second << "," << t.rays_per_second << ","
+    << t.embree_rays_per_second << "," << t.ratio_to_embree << "," << t.one_thread_paths_per_second << ","
+    << t.thread_scaling << "," << t.rays_per_path << "\n";
+  write_text(path, o.str());
+}
+
+void write_scene_sizes_csv(const std::string& path, const std::vector<SceneSizeRow>& rows) {
+  std::ostringstream o;
+  o.precision(9);
+  o << "triangles,generate_seconds,build_seconds,memory_bytes,paths_per_second,rays_per_second,ns_per_ray_thread\n";
+  for (const SceneSizeRow& r : rows)
+    o << r.triangles << "," << r.generate_seconds << "," << r.build_seconds << "," << r.memory_bytes << ","
+      << r.paths_per_second << "," << r.rays_per_second << "," << r.ns_per_ray_thread << "\n";
+  write_text(path, o.str());
+}
+
+std::string convergence_table(const BenchResults& r) {
+  const ConvergenceRun* base = baseline(r.convergence);
+  const double t_eq = equal_time(r.convergence);
+  const double target = target_of(r);
+  if (!base || t_eq <= 0.0) return "";
+  const double base_rel = relmse_at(*base, t_eq);
+  const double base_eff = 1.0 / (base_rel * t_eq);
+  const double base_ttt = time_to_relmse(*base, target);
+
+  std::ostringstream o;
+  o << "| config | settings | spp at " << fmt("%.3g", t_eq) << " s | relMSE at " << fmt("%.3g", t_eq)
+    << " s | vs " << base->config.name << " | time to relMSE " << sig(target) << " | vs " << base->config.name
+    << " | efficiency 1/(relMSE x s) | vs " << base->config.name << " | final RMSE | final MAE |\n"
+    << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const ConvergenceRun& run : r.convergence) {
+    if (run.checkpoints.empty()) continue;
+    const double rel = relmse_at(run, t_eq);
+    const double eff = 1.0 / (rel * t_eq);
+    const double ttt = time_to_relmse(run, target);
+    // spp reached at the equal time: from the run's own rate.
+    const Checkpoint& last = run.checkpoints.back();
+    const double spp = double(last.spp) * t_eq / last.seconds;
+    o << "| " << run.config.name << " | " << describe(run.config.settings) << " | " << fmt("%.0f", spp) << " | "
+      << sig(rel) << " | " << fmt("%.3g", rel / base_rel) << " | "
+      << (ttt >= 0.0 ? fmt("%.3g s", ttt) : std::string("not reached")) << " | "
+      << (ttt >= 0.0 && base_ttt > 0.0 ? fmt("%.3g", ttt / base_ttt) : std::string("-")) << " | " << sig(eff)
+      << " | " << fmt("%.3g", eff / base_eff) << " | " << sig(last.errors.rmse) << " | " << sig(last.errors.mae)
+      << " |\n";
+  }
+  return o.str();
+}
+
+void write_summary(const std::string& path, const BenchResults& r) {
+  const RenderSettings& b = r.base;
+  std::ostringstream o;
+  o << "# pathview bench: " << r.scene_path << "\n\n"
+    << "Command: `" << r.command_line << "`\n\n"
+    << "Machine: " << r.machine << ". Times are wall-clock; ratios compare runs interleaved in the same process.\n\n";
+
+  if (!r.convergence.empty()) {
+    o << "## Run time against error (" << b.width << "x" << b.height << ", seed " << b.seed << ")\n\n";
+    if (r.reference) {
+      o << "Reference: `" << r.reference->source << "`";
+      if (r.reference->spp > 0)
+        o << ", " << r.reference->spp << " spp with NEE, RR " << b.rr_alpha << ", unlimited bounces, seed "
+          << reference_seed(b.seed) << (r.reference->cached ? " (cached from an earlier run)" : "");
+      o << ".\n\n";
+    }
+    o << "relMSE = mean over pixels and channels of (x - ref)^2 / (ref^2 + " << kRelMseEpsilon
+      << "). Equal time = the shortest configuration's total render time; relMSE there is interpolated log-log "
+         "between checkpoints. Time to target: first time relMSE falls to the target (the brute-force run's final "
+         "relMSE unless --target-relmse is given). Efficiency = 1 / (relMSE x time) at equal time; \"vs\" columns "
+         "divide by the brute-force (NEE off) baseline. Configurations with a bounce limit are biased: their "
+         "error levels off at the missing energy.\n\n"
+      << convergence_table(r) << "\n"
+      << "Data: `convergence.csv`. Plot: " << r.plot_note << "\n\n";
+  }
+
+  if (r.throughput) {
+    const ThroughputResult& t = *r.throughput;
+    o << "## Throughput against its limit (" << t.width << "x" << t.height << ", " << describe(b) << ")\n\n"
+      << "Medians of " << t.rounds << " interleaved rounds; each round renders one pass with all " << t.threads
+      << " threads, records one pass's rays and casts exactly those again through Embree alone "
+         "(rtcIntersect1 / rtcOccluded1, same threads, same tiles), and renders one pass on one thread.\n\n"
+      << "| measure | value |\n|---|---:|\n"
+      << "| paths/s (" << t.threads << " threads) | " << mega(t.paths_per_second) << " M |\n"
+      << "| rays/s, extension + shadow | " << mega(t.rays_per_second) << " M |\n"
+      << "| extension rays/s | " << mega(t.extension_rays_per_second) << " M |\n"
+      << "| shadow rays/s | " << mega(t.shadow_rays_per_second) << " M |\n"
+      << "| rays per path | " << fmt("%.3g", t.rays_per_path) << " |\n"
+      << "| Embree alone, same rays: rays/s | " << mega(t.embree_rays_per_second) << " M |\n"
+      << "| integrator / Embree rays/s (goal >= 0.8) | " << fmt("%.3f", t.ratio_to_embree) << " |\n"
+      << "| paths/s, 1 thread | " << mega(t.one_thread_paths_per_second) << " M |\n"
+      << "| thread scaling, " << t.threads << " threads / 1 thread | " << fmt("%.2f", t.thread_scaling) << " |\n\n";
+  }
+
+  if (!r.scene_sizes.empty()) {
+    o << "## Cost against scene size\n\n"
+      << "The scene plus a UV sphere of about N triangles in the middle (generated in memory; \"generate\" is making "
+         "and validating the mesh, \"build\" is Embree's BVH and the light set). Memory: resident memory the scene "
+         "added. ns/ray = threads / (rays/s): one ray's cost on one thread; it should grow about like log(N). "
+         "Paths/s medians of interleaved rounds.\n\n"
+      << "| triangles | generate s | build s | memory MiB | paths/s | rays/s | ns/ray/thread |\n"
+      << "|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const SceneSizeRow& s : r.scene_sizes)
+      o << "| " << s.triangles << " | " << fmt("%.3g", s.generate_seconds) << " | " << fmt("%.3g", s.build_seconds)
+        << " | " << fmt("%.1f", s.memory_bytes / (1024.0 * 1024.0)) << " | " << mega(s.paths_per_second) << " M | "
+        << mega(s.rays_per_second) << " M | " << fmt("%.0f", s.ns_per_ray_thread) << " |\n";
+    o << "\n";
+  }
+  write_text(path, o.str());
+}
+
+std::string plot_convergence(const std::string& csv_path, const std::string& png_path) {
+  const std::string script = std::string(PATHVIEW_BENCH_DIR) + "/plot_convergence.py";
+  // The first interpreter with matplotlib wins (a virtualenv's python3 may lack it).
+  for (const char* python : {"python3", "/usr/bin/python3"}) {
+    const std::string cmd = std::string(python) + " '" + script + "' '" + csv_path + "' '" + png_path + "' 2>/dev/null";
+    const int status = std::system(cmd.c_str());
+    if (status == 0) return "`" + png_path + "`";
+  }
+  return "skipped (needs python3 with matplotlib: apt-get install python3-matplotlib; script " + script + ")";
+}
+
+}  // namespace pv::bench

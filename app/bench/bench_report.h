@@ -1,0 +1,47 @@
+// The bench's outputs: convergence.csv, convergence.png (through the plotting
+// script), throughput.csv, scene_sizes.csv and summary.md.
+#pragma once
+
+#include "convergence.h"
+#include "reference.h"
+#include "scene_sizes.h"
+#include "throughput.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace pv::bench {
+
+// Everything one bench run measured; parts that did not run are empty.
+struct BenchResults {
+  std::string scene_path;
+  std::string command_line;
+  std::string machine;  // e.g. "2 hardware threads, load average 1.9 at start"
+  RenderSettings base;
+  CameraSpec camera;
+  std::optional<Reference> reference;
+  std::vector<ConvergenceRun> convergence;
+  std::optional<double> target_relmse;  // --target-relmse; else the brute-force run's final relMSE
+  std::optional<ThroughputResult> throughput;
+  std::vector<SceneSizeRow> scene_sizes;
+  std::string plot_note;  // how the plot went ("written", or why it was skipped)
+};
+
+// Each throws ImageError (write_file_atomic) with the path on failure.
+void write_convergence_csv(const std::string& path, const std::vector<ConvergenceRun>& runs);
+void write_throughput_csv(const std::string& path, const ThroughputResult& t);
+void write_scene_sizes_csv(const std::string& path, const std::vector<SceneSizeRow>& rows);
+void write_summary(const std::string& path, const BenchResults& r);
+
+// The convergence columns, in order (the smoke test checks them).
+const std::vector<std::string>& convergence_columns();
+
+// Runs the plotting script on the CSV; returns a one-line note: the PNG's path,
+// or why the plot was skipped (no python3, no matplotlib, script failed).
+std::string plot_convergence(const std::string& csv_path, const std::string& png_path);
+
+// The markdown summary's per-configuration table (also printed to stdout).
+std::string convergence_table(const BenchResults& r);
+
+}  // namespace pv::bench

@@ -1,0 +1,124 @@
+#include "scene_sizes.h"
+
+#include "measure.h"
+#include "progress.h"
+
+#include <tbb/info.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace pv::bench {
+
+Scene make_sphere_scene(const Scene& base, uint64_t triangles) {
+  std::vector<vec3> positions = base.positions;
+  std::vector<uvec3> tris = base.triangles;
+  std::vector<uint32_t> mats = base.material_ids;
+  std::vector<Material> materials = base.materials;
+  const uint32_t sphere_mat = uint32_t(materials.size());
+  materials.push_back(Material{"bench-sphere", vec3(0.6f), vec3(0.0f)});
+
+  // A UV sphere: rings x segments quads, two triangles each, segments = 2 rings.
+  const uint64_t wanted = triangles > tris.size() ? triangles - tris.size() : 2;
+  const int rings = std::max(2, int(std::lround(std::sqrt(double(wanted) / 4.0))));
+  const int segments = 2 * rings;
+  const vec3 centre = base.bounds.center();
+  const vec3 extent = base.bounds.diagonal();
+  const float radius = 0.25f * std::min(extent.x, std::min(extent.y, extent.z));
+  const auto first = uint32_t(positions.size());
+  positions.reserve(positions.size() + size_t(rings + 1) * size_t(segments));
+  for (int i = 0; i <= rings; ++i) {
+    const float theta = kPi * float(i) / float(rings);
+    for (int j = 0; j < segments; ++j) {
+      const float phi = 2.0f * kPi * float(j) / float(segments);
+      positions.push_back(centre + radius * vec3(std::sin(theta) * std::cos(phi), std::cos(theta),
+                                                 std::sin(theta) * std::sin(phi)));
+    }
+  }
+  auto vertex = [&](int i, int j) { return first + uint32_t(i * segments + (j % segments)); };
+  tris.reserve(tris.size() + size_t(rings) * size_t(segments) * 2);
+  for (int i = 0; i < rings; ++i) {
+    for (int j = 0; j < segments; ++j) {
+      // Outward winding; the pole rows' degenerate halves are dropped by make_scene.
+      const uint32_t a = vertex(i, j), b = vertex(i, j + 1), c = vertex(i + 1, j), d = vertex(i + 1, j + 1);
+      tris.push_back({a, b, c});
+      tris.push_back({b, d, c});
+    }
+  }
+  mats.resize(tris.size(), sphere_mat);
+  Scene s = make_scene(std::move(positions), std::move(tris), std::move(mats), std::move(materials),
+                       base.source + " + sphere");
+  s.camera = base.camera;
+  s.warnings.clear();  // the pole triangles are degenerate by construction
+  return s;
+}
+
+std::vector<uint64_t> parse_sizes(const std::string& list) {
+  std::vector<uint64_t> out;
+  std::istringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      size_t used = 0;
+      const double v = std::stod(item, &used);
+      if (used != item.size() || !(v >= 1.0) || v > 1e9) return {};
+      out.push_back(uint64_t(std::llround(v)));
+    } catch (...) {
+      return {};
+    }
+  }
+  return out;
+}
+
+std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const Scene& base) {
+  struct Entry {
+    SceneSizeRow row;
+    std::unique_ptr<Renderer> renderer;
+    std::vector<double> paths_s, rays_s;
+  };
+  std::vector<Entry> entries;
+  ProgressBar progress("scene sizes", long(req.triangles.size()) * (1 + req.rounds), "steps");
+  long step = 0;
+
+  // Build one at a time, so each one's memory is what it added.
+  for (uint64_t n : req.triangles) {
+    Entry e;
+    const uint64_t before = resident_bytes();
+    const Stopwatch generate;
+    Scene scene = make_sphere_scene(base, n);
+    e.row.generate_seconds = generate.seconds();
+    e.row.triangles = scene.triangles.size();
+    const Stopwatch build;
+    auto prepared = prepare_scene(std::move(scene));
+    e.row.build_seconds = build.seconds();
+    e.row.memory_bytes = double(resident_bytes()) - double(before);
+    e.renderer = std::make_unique<Renderer>(prepared, req.settings, req.camera);
+    e.renderer->render_pass();  // warm up
+    entries.push_back(std::move(e));
+    progress.update(++step);
+  }
+
+  // Interleave the renders over the sizes, round by round.
+  for (int round = 0; round < req.rounds; ++round) {
+    for (Entry& e : entries) {
+      const RenderStats st = e.renderer->render_pass();
+      e.paths_s.push_back(per_second(double(st.paths), st.seconds));
+      e.rays_s.push_back(per_second(double(st.extension_rays + st.shadow_rays), st.seconds));
+      progress.update(++step);
+    }
+  }
+  progress.finish();
+
+  const int threads = req.settings.threads > 0 ? req.settings.threads : tbb::info::default_concurrency();
+  std::vector<SceneSizeRow> rows;
+  for (Entry& e : entries) {
+    e.row.paths_per_second = median(e.paths_s);
+    e.row.rays_per_second = median(e.rays_s);
+    e.row.ns_per_ray_thread = e.row.rays_per_second > 0.0 ? 1e9 * threads / e.row.rays_per_second : 0.0;
+    rows.push_back(e.row);
+  }
+  return rows;
+}
+
+}  // namespace pv::bench

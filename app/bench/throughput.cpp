@@ -1,0 +1,88 @@
+#include "throughput.h"
+
+#include "measure.h"
+#include "progress.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/info.h>
+
+#include <atomic>
+
+namespace pv::bench {
+
+double replay_recorded_rays(const Renderer& renderer) {
+  const auto& record = renderer.recorded_rays();
+  const EmbreeScene& embree = *renderer.scene().embree;
+  std::atomic<uint64_t> hits{0};  // keeps the results observable
+  const Stopwatch watch;
+  renderer.arena().execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, record.size(), 1),
+        [&](const tbb::blocked_range<size_t>& r) {
+          set_flush_denormals();
+          uint64_t local = 0;
+          for (size_t t = r.begin(); t != r.end(); ++t)
+            for (const RecordedRay& rr : record[t]) local += rr.shadow ? embree.occluded(rr.ray) : embree.intersect(rr.ray).has_value();
+          hits.fetch_add(local, std::memory_order_relaxed);
+        },
+        tbb::simple_partitioner());
+  });
+  return watch.seconds();
+}
+
+ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_ptr<const PreparedScene> scene) {
+  RenderSettings all = req.settings, one = req.settings;
+  one.threads = 1;
+  Renderer full(scene, all, req.camera), single(scene, one, req.camera), recording(scene, all, req.camera);
+  recording.set_ray_recording(true);
+
+  // Warm up caches, the thread pools and the record's allocations.
+  full.render_pass();
+  single.render_pass();
+  recording.render_pass();
+  replay_recorded_rays(recording);
+
+  std::vector<double> paths_s, ext_s, shadow_s, rays_s, embree_s, ratio, single_s, scaling, rays_per_path;
+  ProgressBar progress("throughput", req.rounds, "rounds");
+  for (int round = 0; round < req.rounds; ++round) {
+    // Integrator, all threads.
+    const RenderStats a = full.render_pass();
+    const double rays = double(a.extension_rays + a.shadow_rays);
+    paths_s.push_back(per_second(double(a.paths), a.seconds));
+    ext_s.push_back(per_second(double(a.extension_rays), a.seconds));
+    shadow_s.push_back(per_second(double(a.shadow_rays), a.seconds));
+    rays_s.push_back(per_second(rays, a.seconds));
+    rays_per_path.push_back(rays / double(a.paths));
+
+    // The limit: one pass's rays, recorded, then cast through Embree alone.
+    const RenderStats rec = recording.render_pass();
+    const double replay_rays = double(rec.extension_rays + rec.shadow_rays);
+    embree_s.push_back(per_second(replay_rays, replay_recorded_rays(recording)));
+    ratio.push_back(rays_s.back() / embree_s.back());
+
+    // One thread.
+    const RenderStats b = single.render_pass();
+    single_s.push_back(per_second(double(b.paths), b.seconds));
+    scaling.push_back(paths_s.back() / single_s.back());
+    progress.update(round + 1);
+  }
+  progress.finish();
+
+  ThroughputResult r;
+  r.width = all.width;
+  r.height = all.height;
+  r.threads = all.threads > 0 ? all.threads : tbb::info::default_concurrency();
+  r.rounds = req.rounds;
+  r.paths_per_second = median(paths_s);
+  r.extension_rays_per_second = median(ext_s);
+  r.shadow_rays_per_second = median(shadow_s);
+  r.rays_per_second = median(rays_s);
+  r.embree_rays_per_second = median(embree_s);
+  r.ratio_to_embree = median(ratio);
+  r.one_thread_paths_per_second = median(single_s);
+  r.thread_scaling = median(scaling);
+  r.rays_per_path = median(rays_per_path);
+  return r;
+}
+
+}  // namespace pv::bench

@@ -1,0 +1,37 @@
+// Throughput against its limit: paths/s and rays/s of the integrator, the same
+// rays cast again through Embree alone (the limit), and thread scaling. All
+// three are measured in interleaved rounds; medians are reported.
+#pragma once
+
+#include "renderer.h"
+
+#include <memory>
+
+namespace pv::bench {
+
+struct ThroughputRequest {
+  RenderSettings settings;  // the estimator and resolution measured (threads: "all")
+  CameraSpec camera;
+  int rounds = 5;
+};
+
+struct ThroughputResult {
+  int width = 0, height = 0, threads = 0, rounds = 0;
+  double paths_per_second = 0.0;
+  double extension_rays_per_second = 0.0;
+  double shadow_rays_per_second = 0.0;
+  double rays_per_second = 0.0;           // extension + shadow
+  double embree_rays_per_second = 0.0;    // the recorded rays, replayed through Embree alone
+  double ratio_to_embree = 0.0;           // median over rounds of integrator / Embree rays/s
+  double one_thread_paths_per_second = 0.0;
+  double thread_scaling = 0.0;            // median over rounds of all-thread / one-thread paths/s
+  double rays_per_path = 0.0;
+};
+
+ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_ptr<const PreparedScene> scene);
+
+// Casts every recorded ray again, tile by tile on the renderer's own threads,
+// through EmbreeScene::intersect / occluded alone. Returns the wall seconds.
+double replay_recorded_rays(const Renderer& renderer);
+
+}  // namespace pv::bench
