@@ -23,3 +23,10 @@ target_compile_definitions(pathview_app PRIVATE PATHVIEW_ASSETS_DIR="${PROJECT_S
 add_executable(pathview main.cpp)
 target_link_libraries(pathview PRIVATE pathview_app)
 
+# The interactive viewer (app/viewer/): linked into pathview_app, which
+# dispatches `pathview view` to it.
+if(PATHVIEW_BUILD_VIEWER)
+  add_subdirectory(viewer)
+  target_link_libraries(pathview_app PUBLIC pathview_viewer)
+  target_compile_definitions(pathview_app PRIVATE PATHVIEW_HAS_VIEWER)
+endif()

@@ -1,21 +1,34 @@
 #include "view_command.h"
 
+#ifdef PATHVIEW_HAS_VIEWER
+#include "viewer.h"
+#endif
+
 #include <cstdio>
-#include <filesystem>
 
 namespace pv {
 
 std::string default_scene_path() { return std::string(PATHVIEW_ASSETS_DIR) + "/cornell-box/cornell-box.obj"; }
 
 void add_view_command(CLI::App& app, ViewCommand& cmd) {
-  CLI::App* sub = app.add_subcommand("view", "Open the interactive viewer (default; the Cornell box if no scene)");
+  CLI::App* sub = app.add_subcommand(
+      "view",
+      "Open the interactive viewer (default; the Cornell box if no scene). --width/--height size the image area");
   add_scene_options(*sub, cmd.scene, /*scene_required=*/false);
-  sub->add_option("--script", cmd.script, "Run a command script against the live window")->type_name("FILE");
+  sub->get_option("--spp")->each([&cmd](const std::string&) { cmd.stop_at_spp = true; });
+  sub->add_option("--script", cmd.script,
+                  "Run a command script against the live window (wait-frames N, orbit DX DY, set nee off, "
+                  "screenshot PATH, quit, ...; see the README)")
+      ->type_name("FILE");
 }
 
 int run_view(const ViewCommand& cmd) {
-  std::fprintf(stderr, "pathview view: the interactive viewer is not built yet; use `pathview render`\n");
+#ifdef PATHVIEW_HAS_VIEWER
+  return run_viewer(cmd);
+#else
+  std::fprintf(stderr, "pathview view: this build has no viewer (PATHVIEW_BUILD_VIEWER=OFF); use `pathview render`\n");
   return 2;
+#endif
 }
 
 }  // namespace pv

@@ -8,6 +8,7 @@ namespace pv {
 struct ViewCommand {
   SceneOptions scene;
   std::string script;  // optional automation script
+  bool stop_at_spp = false;  // --spp given: stop accumulating there (else accumulate forever)
 };
 
 void add_view_command(CLI::App& app, ViewCommand& cmd);

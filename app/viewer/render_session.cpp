@@ -1,0 +1,243 @@
+#include "render_session.h"
+
+#include "error_estimate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace pv {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+// Snapshots are handed over at most this often (the display refresh).
+constexpr auto kPublishInterval = std::chrono::milliseconds(16);
+
+// Standard error of the channel mean relative to the channel mean; -1 where
+// it is undefined (no light has reached the pixel yet).
+float relative_standard_error(const vec3& mean, const vec3& var) {
+  const float m = (mean.x + mean.y + mean.z) / 3.0f;
+  if (!(m > 0.0f)) return -1.0f;
+  const float v = (var.x + var.y + var.z) / 9.0f;
+  return std::isfinite(v) ? std::sqrt(v) / m : 1.0f;
+}
+
+SideFrame copy_side(const Renderer& r) {
+  const Film& film = r.film();
+  SideFrame s;
+  s.nee = r.settings().nee;
+  s.nee_active = r.nee_active();
+  s.width = film.width();
+  s.height = film.height();
+  s.sums = film.weighted_sums();
+  s.pixel_error.resize(s.sums.size());
+  for (int y = 0; y < s.height; ++y) {
+    for (int x = 0; x < s.width; ++x) {
+      const size_t i = size_t(y) * size_t(s.width) + size_t(x);
+      s.max_weight = std::max(s.max_weight, s.sums[i].w);
+      s.pixel_error[i] = relative_standard_error(film.mean(x, y), film.variance_of_mean(x, y));
+    }
+  }
+  s.stats = r.stats();
+  s.error = estimate_relative_error(film);
+  return s;
+}
+
+}  // namespace
+
+bool same_settings(const RenderSettings& a, const RenderSettings& b) {
+  return a.width == b.width && a.height == b.height && a.spp == b.spp && a.nee == b.nee && a.rr_alpha == b.rr_alpha &&
+         a.rr_start == b.rr_start && a.max_bounces == b.max_bounces && a.filter == b.filter && a.seed == b.seed &&
+         a.threads == b.threads && a.environment == b.environment;
+}
+
+bool same_job(const RenderJob& a, const RenderJob& b) {
+  return a.scene == b.scene && same_settings(a.settings, b.settings) && a.camera.eye == b.camera.eye &&
+         a.camera.target == b.camera.target && a.camera.up == b.camera.up &&
+         a.camera.fov_y_deg == b.camera.fov_y_deg && a.compare_nee == b.compare_nee && a.preview == b.preview;
+}
+
+uint64_t SessionFrame::spp() const {
+  uint64_t n = sides.empty() ? 0 : UINT64_MAX;
+  for (const SideFrame& s : sides) n = std::min(n, s.stats.passes);
+  return n;
+}
+
+const char* to_string(SessionState s) {
+  switch (s) {
+    case SessionState::idle: return "idle";
+    case SessionState::rendering: return "rendering";
+    case SessionState::paused: return "paused";
+    case SessionState::finished: return "finished";
+  }
+  return "?";
+}
+
+RenderSession::RenderSession() : worker_([this] { run(); }) {}
+
+RenderSession::~RenderSession() {
+  {
+    std::lock_guard lock(mutex_);
+    quit_ = true;
+    stop_pass_ = true;
+  }
+  wake_.notify_all();
+  worker_.join();
+}
+
+void RenderSession::start(RenderJob job) {
+  {
+    std::lock_guard lock(mutex_);
+    pending_ = std::move(job);
+    ++generation_;
+    stop_pass_ = true;
+  }
+  wake_.notify_all();
+}
+
+void RenderSession::set_paused(bool paused) {
+  {
+    std::lock_guard lock(mutex_);
+    if (paused_ == paused) return;
+    paused_ = paused;
+    if (paused) stop_pass_ = true;
+  }
+  wake_.notify_all();
+}
+
+void RenderSession::set_stop_rule(const StopRule& rule) {
+  {
+    std::lock_guard lock(mutex_);
+    rule_ = rule;
+  }
+  wake_.notify_all();
+}
+
+std::shared_ptr<const SessionFrame> RenderSession::latest() const {
+  std::lock_guard lock(mutex_);
+  return frame_;
+}
+
+uint64_t RenderSession::generation() const {
+  std::lock_guard lock(mutex_);
+  return generation_;
+}
+
+SessionState RenderSession::state() const {
+  std::lock_guard lock(mutex_);
+  return state_;
+}
+
+bool RenderSession::side_done(const Renderer& r) const {
+  switch (rule_.kind) {
+    case StopRule::Kind::forever: return false;
+    case StopRule::Kind::at_spp: return r.stats().passes >= uint64_t(std::max(rule_.target_spp, 1));
+    case StopRule::Kind::at_time: return r.stats().seconds >= rule_.target_seconds;
+  }
+  return false;
+}
+
+std::shared_ptr<SessionFrame> RenderSession::snapshot(const std::vector<std::unique_ptr<Renderer>>& renderers,
+                                                      const RenderJob& job, uint64_t generation,
+                                                      std::vector<std::vector<ConvergencePoint>>& convergence) {
+  auto frame = std::make_shared<SessionFrame>();
+  frame->generation = generation;
+  frame->preview = job.preview;
+  frame->settings = job.settings;
+  frame->camera = job.camera;
+  for (size_t i = 0; i < renderers.size(); ++i) {
+    SideFrame side = copy_side(*renderers[i]);
+    // Keep the plot short: a new point only when time grew by 2%.
+    auto& points = convergence[i];
+    if (side.error > 0.0 && side.stats.seconds > 0.0 &&
+        (points.empty() || side.stats.seconds > points.back().seconds * 1.02))
+      points.push_back({side.stats.seconds, side.error});
+    side.convergence = points;
+    frame->sides.push_back(std::move(side));
+  }
+  return frame;
+}
+
+void RenderSession::run() {
+  RenderJob job;
+  uint64_t generation = 0;
+  std::vector<std::unique_ptr<Renderer>> renderers;
+  std::vector<std::vector<ConvergencePoint>> convergence;
+  bool unpublished = false;
+  auto last_publish = Clock::now();
+
+  auto publish = [&] {
+    auto frame = snapshot(renderers, job, generation, convergence);
+    std::lock_guard lock(mutex_);
+    frame->serial = ++serial_;
+    frame_ = std::move(frame);
+    unpublished = false;
+    last_publish = Clock::now();
+  };
+
+  for (;;) {
+    // Decide under the lock what to do next; the pass itself runs unlocked.
+    bool rebuild = false;
+    bool publish_now = false;
+    Renderer* next = nullptr;
+    {
+      std::unique_lock lock(mutex_);
+      for (;;) {
+        stop_pass_ = false;  // every reason to stop is read below
+        if (quit_) return;
+        if (pending_) {
+          job = std::move(*pending_);
+          pending_.reset();
+          generation = generation_;
+          rebuild = true;
+          state_ = SessionState::rendering;
+          break;
+        }
+        for (auto& r : renderers)
+          if (!side_done(*r) && (!next || r->stats().passes < next->stats().passes)) next = r.get();
+        if (!renderers.empty() && !paused_ && next) {
+          state_ = SessionState::rendering;
+          break;
+        }
+        next = nullptr;
+        if (unpublished) {
+          publish_now = true;
+          break;
+        }
+        state_ = renderers.empty() ? SessionState::idle : paused_ ? SessionState::paused : SessionState::finished;
+        wake_.wait(lock);
+      }
+    }
+
+    if (rebuild) {
+      renderers.clear();
+      convergence.clear();
+      if (job.compare_nee) {
+        for (bool nee : {false, true}) {
+          RenderSettings s = job.settings;
+          s.nee = nee;
+          renderers.push_back(std::make_unique<Renderer>(job.scene, s, job.camera));
+        }
+      } else {
+        renderers.push_back(std::make_unique<Renderer>(job.scene, job.settings, job.camera));
+      }
+      convergence.resize(renderers.size());
+      unpublished = false;
+      continue;
+    }
+    if (publish_now) {
+      publish();
+      continue;
+    }
+
+    const RenderStats pass = next->render_pass(&stop_pass_);
+    if (pass.passes == 0) continue;  // aborted: something changed
+    unpublished = true;
+    // Hand over at display rate; the last pass before a stop is handed over
+    // by the idle branch above.
+    if (Clock::now() - last_publish >= kPublishInterval) publish();
+  }
+}
+
+}  // namespace pv

@@ -1,0 +1,55 @@
+// Viewer automation: a small line-based command script (for tests and demos),
+// parsed and checked completely before the window opens. One command a line,
+// '#' starts a comment:
+//   wait-frames N | wait-spp N | orbit DX DY | dolly F | pan DX DY | frame |
+//   reset-camera | set KEY VALUE | pause | resume | resize W H |
+//   screenshot [PATH] | screenshot-window PATH | dump-state PATH | open PATH |
+//   copy-command | echo TEXT | quit
+#pragma once
+
+#include "view_params.h"
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace pv {
+
+// "FILE:LINE: what is wrong".
+class ScriptError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct ScriptCommand {
+  int line = 0;
+  std::string name;
+  std::vector<std::string> args;
+};
+
+struct Script {
+  std::string name;
+  std::vector<ScriptCommand> commands;
+};
+
+// Throws ScriptError on an unknown command, a wrong argument count, or an
+// argument that is not what the command takes.
+Script parse_script(const std::string& text, const std::string& name);
+// Reads and parses a file; throws ScriptError if it cannot be read.
+Script load_script(const std::string& path);
+
+// The settings `set KEY VALUE` (and the panel) can change, and their names.
+const std::vector<std::string>& setting_keys();
+
+// Applies `set KEY VALUE` to params. Returns the error for an unknown key, a
+// malformed value, or a combination that validate() rejects (params are then
+// left unchanged).
+std::optional<std::string> apply_setting(ViewParams& params, const std::string& key, const std::string& value);
+
+// Number parsing shared with the command executor: the whole text must be a
+// finite number.
+std::optional<double> parse_number(const std::string& text);
+std::optional<long long> parse_integer(const std::string& text);
+
+}  // namespace pv

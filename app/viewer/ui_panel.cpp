@@ -1,0 +1,250 @@
+#include "ui_panel.h"
+
+#include "convergence_plot.h"
+#include "script.h"
+
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace pv {
+
+std::string format_seconds(double s) {
+  char buf[64];
+  if (s < 1.0) std::snprintf(buf, sizeof buf, "%.0f ms", s * 1000.0);
+  else if (s < 60.0) std::snprintf(buf, sizeof buf, "%.2f s", s);
+  else if (s < 3600.0) std::snprintf(buf, sizeof buf, "%d min %02d s", int(s / 60.0), int(std::fmod(s, 60.0)));
+  else std::snprintf(buf, sizeof buf, "%d h %02d min", int(s / 3600.0), int(std::fmod(s / 60.0, 60.0)));
+  return buf;
+}
+
+std::string format_count(double n) {
+  char buf[64];
+  if (n >= 1e9) std::snprintf(buf, sizeof buf, "%.2f G", n / 1e9);
+  else if (n >= 1e6) std::snprintf(buf, sizeof buf, "%.2f M", n / 1e6);
+  else if (n >= 1e3) std::snprintf(buf, sizeof buf, "%.1f k", n / 1e3);
+  else std::snprintf(buf, sizeof buf, "%.0f", n);
+  return buf;
+}
+
+namespace {
+
+constexpr unsigned kNeeOffColor = IM_COL32(255, 140, 90, 255);
+constexpr unsigned kNeeOnColor = IM_COL32(110, 200, 255, 255);
+
+void help_marker(const char* text) {
+  ImGui::SameLine();
+  ImGui::TextDisabled("(?)");
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
+}
+
+// The stats of one side as (name, value) rows.
+std::vector<std::pair<const char*, std::string>> side_stats(const SideFrame& s) {
+  const RenderStats& st = s.stats;
+  const double secs = st.seconds;
+  const uint64_t rays = st.extension_rays + st.shadow_rays;
+  char err[48] = "(needs 2 spp)";
+  if (s.error >= 0.0) std::snprintf(err, sizeof err, "%.3g %%", 100.0 * s.error);
+  return {
+      {"spp", std::to_string(st.passes)},
+      {"elapsed", format_seconds(secs)},
+      {"per pass", st.passes ? format_seconds(secs / double(st.passes)) : "-"},
+      {"paths/s", secs > 0 ? format_count(double(st.paths) / secs) : "-"},
+      {"rays/s", secs > 0 ? format_count(double(rays) / secs) : "-"},
+      {"non-finite", std::to_string(st.nonfinite)},
+      {"rel. error", err},
+      // Error falls as 1/sqrt(time): halving it takes 3x the time spent so far.
+      {"to halve", s.error >= 0.0 ? "~" + format_seconds(3.0 * secs) + " more" : "-"},
+  };
+}
+
+// One column per side (NEE off, NEE on when comparing).
+void stats_table(const SessionFrame& f) {
+  const bool compare = f.sides.size() > 1;
+  if (!ImGui::BeginTable("stats", int(f.sides.size()) + 1, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg))
+    return;
+  ImGui::TableSetupColumn("", ImGuiTableColumnFlags_WidthFixed, 80.0f);
+  std::vector<std::vector<std::pair<const char*, std::string>>> columns;
+  for (const SideFrame& s : f.sides) {
+    columns.push_back(side_stats(s));
+    if (compare) ImGui::TableSetupColumn(s.nee ? "NEE on" : "NEE off");
+  }
+  if (compare) ImGui::TableHeadersRow();
+  for (size_t row = 0; row < columns[0].size(); ++row) {
+    ImGui::TableNextRow();
+    ImGui::TableSetColumnIndex(0);
+    ImGui::TextUnformatted(columns[0][row].first);
+    for (size_t c = 0; c < columns.size(); ++c) {
+      ImGui::TableSetColumnIndex(int(c) + 1);
+      const char* text = columns[c][row].second.c_str();
+      if (compare) ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(f.sides[c].nee ? kNeeOnColor : kNeeOffColor), "%s", text);
+      else ImGui::TextUnformatted(text);
+    }
+  }
+  ImGui::EndTable();
+}
+
+// The light-transport settings: edits go to `s`, returns true when changed.
+bool transport_settings(RenderSettings& s) {
+  bool changed = false;
+  changed |= ImGui::Checkbox("Next-event estimation (N)", &s.nee);
+  help_marker("Sample a light at every bounce (light sampling). Off: paths must hit a light by chance.");
+  changed |= ImGui::SliderFloat("RR probability", &s.rr_alpha, 0.0f, 0.95f, "%.2f");
+  help_marker("Russian roulette: a path stops with this probability, survivors are divided by 1 - p. 0 = off.");
+  changed |= ImGui::SliderInt("RR start bounce", &s.rr_start, 0, 16);
+  bool unlimited = s.max_bounces < 0;
+  if (ImGui::Checkbox("Unlimited bounces", &unlimited)) {
+    s.max_bounces = unlimited ? -1 : 8;
+    changed = true;
+  }
+  if (!unlimited) changed |= ImGui::SliderInt("Max bounces", &s.max_bounces, 0, 64);
+  int filter = int(s.filter);
+  if (ImGui::Combo("Pixel filter", &filter, "box\0tent\0gaussian\0")) {
+    s.filter = FilterType(filter);
+    changed = true;
+  }
+  int seed = int(std::min<uint64_t>(s.seed, 1u << 30));
+  if (ImGui::InputInt("Seed", &seed)) {
+    s.seed = uint64_t(std::max(seed, 0));
+    changed = true;
+  }
+  changed |= ImGui::SliderInt("Threads (0 = all)", &s.threads, 0, 64);
+  changed |= ImGui::ColorEdit3("Environment", &s.environment.x, ImGuiColorEditFlags_Float | ImGuiColorEditFlags_HDR);
+  s.threads = std::max(s.threads, 0);
+  s.rr_start = std::max(s.rr_start, 0);
+  s.environment = glm::max(s.environment, vec3(0.0f));
+  return changed;
+}
+
+void progress_controls(ViewParams& p, PanelActions& a, const PanelInfo& info) {
+  if (ImGui::Button(p.paused ? "Resume (Space)" : "Pause (Space)")) p.paused = !p.paused;
+  ImGui::SameLine();
+  if (ImGui::Button("Restart")) a.restart = true;
+  ImGui::SameLine();
+  ImGui::TextDisabled("%s", to_string(info.state));
+  int kind = int(p.stop.kind);
+  ImGui::RadioButton("Forever", &kind, 0);
+  ImGui::SameLine();
+  ImGui::RadioButton("Stop at spp", &kind, 1);
+  ImGui::SameLine();
+  ImGui::RadioButton("Stop at time", &kind, 2);
+  p.stop.kind = StopRule::Kind(kind);
+  if (p.stop.kind == StopRule::Kind::at_spp) {
+    ImGui::InputInt("Target spp", &p.stop.target_spp, 16, 256);
+    p.stop.target_spp = std::clamp(p.stop.target_spp, 1, 1 << 30);
+  } else if (p.stop.kind == StopRule::Kind::at_time) {
+    ImGui::InputDouble("Target seconds", &p.stop.target_seconds, 1.0, 10.0, "%.1f");
+    p.stop.target_seconds = std::max(p.stop.target_seconds, 0.1);
+  }
+}
+
+void display_controls(ViewParams& p) {
+  ImGui::SliderFloat("Exposure (+/-)", &p.display.exposure, -10.0f, 10.0f, "%.2f stops");
+  int tm = int(p.display.tonemap);
+  if (ImGui::Combo("Tonemap", &tm, "none (clamp)\0Reinhard\0ACES fitted\0")) p.display.tonemap = Tonemap(tm);
+  int view = int(p.view);
+  if (ImGui::Combo("View (V)", &view, "beauty\0relative std. error\0sample weight\0")) p.view = ViewMode(view);
+  if (p.view == ViewMode::relative_error) {
+    ImGui::TextDisabled("log scale: 0.1%% purple .. 100%% yellow; black: no light yet");
+  }
+  float scale_percent = p.resolution_scale * 100.0f;
+  if (ImGui::SliderFloat("Resolution", &scale_percent, 10.0f, 200.0f, "%.0f %%"))
+    p.resolution_scale = std::clamp(scale_percent / 100.0f, 0.1f, 2.0f);
+  ImGui::Checkbox("Low-res preview while moving", &p.preview_while_moving);
+  ImGui::Checkbox("Overlay (O)", &p.show_overlay);
+}
+
+}  // namespace
+
+PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInfo& info, float window_width,
+                           float window_height) {
+  PanelActions a;
+  ImGui::SetNextWindowPos(ImVec2(window_width - kPanelWidth, 0.0f), ImGuiCond_Always);
+  ImGui::SetNextWindowSize(ImVec2(kPanelWidth, window_height), ImGuiCond_Always);
+  ImGui::Begin("pathview", nullptr,
+               ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                   ImGuiWindowFlags_NoSavedSettings);
+  ImGui::PushItemWidth(-140.0f);
+
+  ImGui::TextWrapped("%s%s", info.scene.c_str(), info.loading ? "  (loading...)" : "");
+  ImGui::TextDisabled("%d x %d render, %.0f fps UI%s", params.settings.width, params.settings.height, info.ui_fps,
+                      info.frame && info.frame->preview ? ", preview" : "");
+  if (ImGui::Button("Screenshot (S)")) a.screenshot = true;
+  ImGui::SameLine();
+  if (ImGui::Button("Copy render cmd (C)")) a.copy_command = true;
+  if (ImGui::Button("Frame (F)")) a.frame_scene = true;
+  ImGui::SameLine();
+  if (ImGui::Button("Reset camera (R)")) a.reset_camera = true;
+  ImGui::SameLine();
+  ImGui::TextDisabled("Tab: hide");
+  // No file dialog: type a path (or drop an OBJ onto the window).
+  const bool enter = ImGui::InputTextWithHint("##open", "path/to/scene.obj (or drop one here)", &state.open_path,
+                                              ImGuiInputTextFlags_EnterReturnsTrue);
+  ImGui::SameLine();
+  if ((ImGui::Button("Open") || enter) && !state.open_path.empty()) a.open_path = state.open_path;
+
+  const SessionFrame* f = info.frame;
+  if (ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (!f || f->sides.empty()) ImGui::TextDisabled("no samples yet");
+    else stats_table(*f);
+  }
+
+  if (ImGui::CollapsingHeader("Convergence", ImGuiTreeNodeFlags_DefaultOpen)) {
+    ImGui::TextDisabled("rel. error vs time, log-log (half buffers)");
+    std::vector<PlotSeries> series;
+    if (f) {
+      if (f->sides.size() == 1) series.push_back({&f->sides[0].convergence, "error", IM_COL32(120, 230, 140, 255)});
+      else {
+        series.push_back({&f->sides[0].convergence, "NEE off", kNeeOffColor});
+        series.push_back({&f->sides[1].convergence, "NEE on", kNeeOnColor});
+      }
+    }
+    if (series.empty()) ImGui::TextDisabled("no samples yet");
+    else draw_convergence_plot(series, 150.0f);
+  }
+
+  if (ImGui::CollapsingHeader("Compare NEE", ImGuiTreeNodeFlags_DefaultOpen)) {
+    ImGui::Checkbox("Split view: NEE off | NEE on", &params.compare_nee);
+    if (params.compare_nee) ImGui::SliderFloat("Divider", &params.split, 0.0f, 1.0f, "%.2f");
+  }
+
+  if (ImGui::CollapsingHeader("Progress", ImGuiTreeNodeFlags_DefaultOpen)) progress_controls(params, a, info);
+
+  if (ImGui::CollapsingHeader("Light transport", ImGuiTreeNodeFlags_DefaultOpen)) {
+    RenderSettings edited = params.settings;
+    if (transport_settings(edited)) {
+      if (auto err = validate(edited)) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", err->c_str());
+      else params.settings = edited;
+    }
+    if (params.settings.unlimited_bounces() && params.settings.rr_alpha < kMinUnlimitedRR)
+      ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "Unlimited bounces need RR >= %.2f", kMinUnlimitedRR);
+  }
+
+  if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) display_controls(params);
+
+  if (ImGui::CollapsingHeader("Camera")) {
+    ImGui::SliderFloat("Field of view", &params.camera.fov_y_deg, 5.0f, 120.0f, "%.1f deg");
+    ImGui::Text("eye    %.3g, %.3g, %.3g", params.camera.eye.x, params.camera.eye.y, params.camera.eye.z);
+    ImGui::Text("target %.3g, %.3g, %.3g", params.camera.target.x, params.camera.target.y, params.camera.target.z);
+    ImGui::TextDisabled("L-drag orbit, R-drag/wheel dolly, M-drag/Shift+L pan");
+  }
+
+  if (ImGui::CollapsingHeader("Log", ImGuiTreeNodeFlags_DefaultOpen) && info.log) {
+    ImGui::BeginChild("log", ImVec2(0, 140.0f), true);
+    for (const LogLine& l : *info.log) {
+      if (l.error) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.35f, 1));
+      ImGui::TextWrapped("%s", l.text.c_str());
+      if (l.error) ImGui::PopStyleColor();
+    }
+    if (ImGui::GetScrollY() >= ImGui::GetScrollMaxY() - 1.0f) ImGui::SetScrollHereY(1.0f);
+    ImGui::EndChild();
+  }
+  ImGui::PopItemWidth();
+  ImGui::End();
+  return a;
+}
+
+}  // namespace pv

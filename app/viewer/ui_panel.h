@@ -1,0 +1,55 @@
+// The ImGui side panel: edits a copy of ViewParams (the window applies the
+// difference) and shows the session's live stats, the convergence plot and
+// the log. Returns the one-shot actions the user asked for.
+#pragma once
+
+#include "render_session.h"
+#include "view_params.h"
+
+#include <string>
+#include <vector>
+
+namespace pv {
+
+struct LogLine {
+  std::string text;
+  bool error = false;
+};
+
+struct PanelInfo {
+  const SessionFrame* frame = nullptr;  // what is displayed (may be null)
+  SessionState state = SessionState::idle;
+  std::string scene;
+  bool loading = false;                 // a scene is being loaded
+  float ui_fps = 0.0f;
+  int viewport_width = 0, viewport_height = 0;
+  const std::vector<LogLine>* log = nullptr;
+};
+
+struct PanelActions {
+  bool screenshot = false;
+  bool copy_command = false;
+  bool frame_scene = false;
+  bool reset_camera = false;
+  bool restart = false;
+  std::string open_path;  // non-empty: open this scene
+};
+
+// What the panel keeps between frames besides ViewParams.
+struct PanelState {
+  std::string open_path;  // the "open scene" text field
+};
+
+inline constexpr float kPanelWidth = 340.0f;
+
+// Draws the panel docked at the right edge of a width x height window.
+// Setting edits that validate() rejects are not applied; the reason is shown.
+PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInfo& info, float window_width,
+                           float window_height);
+
+// "1.23 s", "4 min 05 s", ...
+std::string format_seconds(double s);
+// "12.3 M", "456 k"
+std::string format_count(double n);
+
+}  // namespace pv

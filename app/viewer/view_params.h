@@ -1,0 +1,49 @@
+// The one params struct the viewer edits: the UI panel, the mouse and the
+// script change a copy, and the window loop compares it with what is being
+// rendered and restarts the render session when it differs (yocto-gl style).
+#pragma once
+
+#include "camera.h"
+#include "settings.h"
+#include "tonemap.h"
+
+namespace pv {
+
+// What the viewport shows.
+enum class ViewMode { beauty, relative_error, sample_weight };
+const char* to_string(ViewMode m);
+
+// When accumulation stops by itself.
+struct StopRule {
+  enum class Kind { forever, at_spp, at_time };
+  Kind kind = Kind::forever;
+  int target_spp = 256;
+  double target_seconds = 60.0;
+};
+
+struct ViewParams {
+  RenderSettings settings;  // width/height: the full render resolution (viewport x resolution_scale)
+  CameraSpec camera;
+  float resolution_scale = 1.0f;  // render pixels per viewport pixel
+  bool preview_while_moving = true;
+  int preview_divisor = 4;        // preview renders at 1/divisor of the resolution
+  bool compare_nee = false;       // split view: NEE off (left) | NEE on (right)
+  float split = 0.5f;             // divider position, fraction of the viewport width
+  DisplaySettings display;
+  ViewMode view = ViewMode::beauty;
+  StopRule stop;
+  bool paused = false;
+  bool show_panel = true;
+  bool show_overlay = true;  // the stats label, the divider and messages over the image
+};
+
+inline const char* to_string(ViewMode m) {
+  switch (m) {
+    case ViewMode::beauty: return "beauty";
+    case ViewMode::relative_error: return "error";
+    case ViewMode::sample_weight: return "weight";
+  }
+  return "?";
+}
+
+}  // namespace pv

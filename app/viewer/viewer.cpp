@@ -1,0 +1,753 @@
+#include "viewer.h"
+
+#include "convergence_plot.h"
+#include "display.h"
+#include "load_obj.h"
+#include "orbit_camera.h"
+#include "render_session.h"
+#include "report.h"
+#include "screenshot.h"
+#include "script.h"
+#include "ui_panel.h"
+#include "view_image.h"
+
+#include <epoxy/gl.h>
+// epoxy first: GLFW must not pull in its own GL header.
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <future>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace pv {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// How long after the last camera motion the preview resolution is kept.
+constexpr double kPreviewHoldSeconds = 0.15;
+constexpr double kTargetFrameSeconds = 1.0 / 60.0;
+constexpr double kMessageSeconds = 6.0;
+constexpr size_t kMaxLogLines = 200;
+
+template <class T>
+bool is_ready(const std::future<T>& f) {
+  return f.valid() && f.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+}
+
+// A scene with what the viewer keeps about it.
+struct LoadedScene {
+  std::shared_ptr<const PreparedScene> prepared;
+  std::string path;
+  CameraSpec camera;  // its starting camera (R resets to it)
+};
+
+// Loads and prepares a scene; the camera comes from `options` (overrides,
+// else the scene's sidecar, else framing its bounds). Throws SceneError.
+LoadedScene load_scene(const SceneOptions& options) {
+  LoadedScene s;
+  s.path = options.scene_path;
+  s.prepared = prepare_scene(load_obj(options.scene_path));
+  s.camera = resolve_camera(options, s.prepared->scene);
+  if (auto err = validate(s.camera)) throw SceneError(options.scene_path + ": camera: " + *err);
+  return s;
+}
+
+struct LoadResult {
+  std::optional<LoadedScene> scene;
+  std::string error;
+};
+
+struct ScreenshotRequest {
+  std::shared_ptr<const SessionFrame> frame;
+  DisplayOptions display;
+  std::string target;  // folder or file, see screenshot_paths()
+};
+
+// Shared between the GLFW callbacks and the loop (window thread only).
+struct InputEvents {
+  double wheel = 0.0;
+  std::vector<std::string> dropped;
+};
+
+class Viewer {
+ public:
+  Viewer(GLFWwindow* window, LoadedScene scene, const ViewParams& params, std::optional<Script> script)
+      : window_(window), scene_(std::move(scene)), params_(params), script_(std::move(script)) {}
+
+  int run();
+  InputEvents& events() { return events_; }
+
+ private:
+  void log(const std::string& text, bool error = false);
+  DisplayOptions display_options() const;
+  void receive_frame();
+  void handle_mouse(float viewport_width, float window_height);
+  void handle_keys();
+  void handle_actions(const PanelActions& a);
+  void camera_changed() { last_camera_change_ = Clock::now(); }
+  void open_scene(const std::string& path);
+  void poll_background_work();
+  void request_screenshot(const std::string& target);
+  void copy_render_command();
+  void apply_params(int viewport_w, int viewport_h, bool restart);
+  bool step_script();  // false: the script asked to quit
+  bool run_command(const ScriptCommand& c);  // true: done, false: wait and retry next frame
+  void write_state(const std::string& path);
+  void draw_overlay(float viewport_width, float viewport_height);
+
+  GLFWwindow* window_;
+  LoadedScene scene_;
+  ViewParams params_;
+  std::optional<Script> script_;
+  size_t script_pc_ = 0;
+  int wait_frames_left_ = -1;
+  bool script_waiting_screenshot_ = false;
+  bool script_waiting_load_ = false;
+  bool script_waiting_capture_ = false;
+  bool quit_ = false;
+
+  RenderSession session_;
+  std::optional<RenderJob> job_;  // what the session renders
+  uint64_t restarts_ = 0;
+  std::shared_ptr<const SessionFrame> shown_;
+  SessionState state_ = SessionState::idle;
+  std::optional<Display> display_;
+
+  Clock::time_point last_camera_change_ = Clock::now() - std::chrono::hours(1);
+  int drag_button_ = -1;
+  bool dragging_divider_ = false;
+  InputEvents events_;
+
+  std::future<LoadResult> loading_;
+  std::string loading_path_;
+  std::deque<ScreenshotRequest> screenshot_queue_;
+  std::future<ScreenshotResult> screenshot_writing_;
+  std::vector<std::string> screenshots_;  // saved PNGs
+  std::string window_capture_;            // screenshot-window target, taken after drawing
+
+  PanelState panel_state_;
+  std::vector<LogLine> log_;
+  std::string message_;
+  bool message_is_error_ = false;
+  Clock::time_point message_time_;
+  std::string last_error_;
+  float ui_fps_ = 0.0f;
+  int viewport_w_ = 1, viewport_h_ = 1;
+};
+
+void Viewer::log(const std::string& text, bool error) {
+  std::fprintf(stderr, "pathview view: %s%s\n", error ? "error: " : "", text.c_str());
+  log_.push_back({text, error});
+  if (log_.size() > kMaxLogLines) log_.erase(log_.begin());
+  message_ = text;
+  message_is_error_ = error;
+  message_time_ = Clock::now();
+  if (error) last_error_ = text;
+}
+
+DisplayOptions Viewer::display_options() const {
+  return {params_.view, params_.display, params_.compare_nee ? params_.split : -1.0f};
+}
+
+void Viewer::receive_frame() {
+  // State first: once it says finished/paused, latest() is the final frame.
+  state_ = session_.state();
+  auto latest = session_.latest();
+  if (latest && latest != shown_) {
+    display_->upload(*latest);
+    shown_ = std::move(latest);
+  }
+}
+
+void Viewer::handle_mouse(float viewport_width, float window_height) {
+  ImGuiIO& io = ImGui::GetIO();
+  const ImVec2 m = io.MousePos;
+  const bool over_viewport = !io.WantCaptureMouse && m.x >= 0 && m.x < viewport_width && m.y >= 0 &&
+                             m.y < window_height;
+  const float divider_x = params_.split * viewport_width;
+
+  // A drag starts only on the viewport, never on the panel.
+  if (drag_button_ < 0 && over_viewport) {
+    for (int b = 0; b < 3; ++b) {
+      if (!ImGui::IsMouseClicked(b)) continue;
+      drag_button_ = b;
+      dragging_divider_ = b == 0 && params_.compare_nee && std::abs(m.x - divider_x) < 6.0f;
+      break;
+    }
+  }
+  if (drag_button_ >= 0 && !ImGui::IsMouseDown(drag_button_)) {
+    drag_button_ = -1;
+    dragging_divider_ = false;
+  }
+  const ImVec2 d = io.MouseDelta;
+  if (drag_button_ >= 0 && (d.x != 0.0f || d.y != 0.0f)) {
+    const bool shift = io.KeyShift;
+    if (dragging_divider_) {
+      params_.split = std::clamp(m.x / viewport_width, 0.0f, 1.0f);
+    } else if (drag_button_ == 2 || (drag_button_ == 0 && shift)) {
+      params_.camera = pan(params_.camera, d.x / window_height, d.y / window_height);
+      camera_changed();
+    } else if (drag_button_ == 0) {
+      params_.camera = orbit(params_.camera, d.x * kOrbitDegPerPixel, d.y * kOrbitDegPerPixel);
+      camera_changed();
+    } else if (drag_button_ == 1) {
+      params_.camera = dolly(params_.camera, std::exp(d.y * kDollyPerPixel));
+      camera_changed();
+    }
+  }
+  if (events_.wheel != 0.0 && over_viewport) {
+    params_.camera = dolly(params_.camera, std::pow(kDollyPerWheelStep, float(events_.wheel)));
+    camera_changed();
+  }
+  events_.wheel = 0.0;
+  // Keep the preview while a camera drag is held still.
+  if (drag_button_ >= 0 && !dragging_divider_) camera_changed();
+  if (params_.compare_nee && (dragging_divider_ || (drag_button_ < 0 && over_viewport &&
+                                                    std::abs(m.x - divider_x) < 6.0f)))
+    ImGui::SetMouseCursor(ImGuiMouseCursor_ResizeEW);
+}
+
+void Viewer::handle_keys() {
+  ImGuiIO& io = ImGui::GetIO();
+  if (io.WantCaptureKeyboard) return;
+  PanelActions a;
+  auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
+  if (pressed(GLFW_KEY_F)) a.frame_scene = true;
+  if (pressed(GLFW_KEY_R)) a.reset_camera = true;
+  if (pressed(GLFW_KEY_S) || pressed(GLFW_KEY_F12)) a.screenshot = true;
+  if (pressed(GLFW_KEY_C)) a.copy_command = true;
+  if (pressed(GLFW_KEY_SPACE)) params_.paused = !params_.paused;
+  if (pressed(GLFW_KEY_N)) params_.settings.nee = !params_.settings.nee;
+  if (pressed(GLFW_KEY_B)) params_.compare_nee = !params_.compare_nee;
+  if (pressed(GLFW_KEY_TAB)) params_.show_panel = !params_.show_panel;
+  if (pressed(GLFW_KEY_O)) params_.show_overlay = !params_.show_overlay;
+  if (pressed(GLFW_KEY_V)) params_.view = ViewMode((int(params_.view) + 1) % 3);
+  if (pressed(GLFW_KEY_T)) params_.display.tonemap = Tonemap((int(params_.display.tonemap) + 1) % 3);
+  if (ImGui::IsKeyPressed(GLFW_KEY_EQUAL) || ImGui::IsKeyPressed(GLFW_KEY_KP_ADD)) params_.display.exposure += 0.5f;
+  if (ImGui::IsKeyPressed(GLFW_KEY_MINUS) || ImGui::IsKeyPressed(GLFW_KEY_KP_SUBTRACT))
+    params_.display.exposure -= 0.5f;
+  if (io.KeyCtrl && pressed(GLFW_KEY_Q)) quit_ = true;
+  handle_actions(a);
+}
+
+void Viewer::handle_actions(const PanelActions& a) {
+  const float aspect = float(viewport_w_) / float(std::max(viewport_h_, 1));
+  if (a.frame_scene) {
+    params_.camera = frame_scene(params_.camera, scene_.prepared->scene.bounds, aspect);
+    camera_changed();
+  }
+  if (a.reset_camera) {
+    params_.camera = scene_.camera;
+    camera_changed();
+  }
+  if (a.screenshot) request_screenshot("");
+  if (a.copy_command) copy_render_command();
+  if (!a.open_path.empty()) open_scene(a.open_path);
+}
+
+void Viewer::open_scene(const std::string& path) {
+  if (loading_.valid()) {
+    log("still loading " + loading_path_ + "; try again when it is done", true);
+    return;
+  }
+  loading_path_ = path;
+  log("loading " + path);
+  SceneOptions options;
+  options.scene_path = path;
+  options.settings = params_.settings;
+  loading_ = std::async(std::launch::async, [options] {
+    LoadResult r;
+    try {
+      r.scene = load_scene(options);
+    } catch (const std::exception& e) {
+      r.error = e.what();
+    }
+    return r;
+  });
+}
+
+void Viewer::poll_background_work() {
+  if (is_ready(loading_)) {
+    LoadResult r = loading_.get();
+    if (r.scene) {
+      scene_ = std::move(*r.scene);
+      params_.camera = scene_.camera;
+      log("opened " + scene_.path + " (" + std::to_string(scene_.prepared->scene.triangles.size()) + " triangles)");
+      for (const std::string& w : scene_.prepared->scene.warnings) log("warning: " + w);
+    } else {
+      log("cannot open scene, keeping the current one: " + r.error, true);
+    }
+  }
+  if (is_ready(screenshot_writing_)) {
+    const ScreenshotResult r = screenshot_writing_.get();
+    if (r.ok()) {
+      screenshots_.push_back(r.paths.png);
+      log("saved " + r.paths.png + " (+ .exr, .json)");
+    } else {
+      log(r.error, true);
+    }
+  }
+  if (!screenshot_writing_.valid() && !screenshot_queue_.empty()) {
+    // One at a time, so that automatic numbers never collide.
+    ScreenshotRequest req = std::move(screenshot_queue_.front());
+    screenshot_queue_.pop_front();
+    const std::string scene = scene_.path;
+    screenshot_writing_ = std::async(std::launch::async, [req = std::move(req), scene] {
+      ScreenshotResult r;
+      try {
+        r.paths = screenshot_paths(req.target, std::chrono::system_clock::now());
+      } catch (const std::exception& e) {
+        r.error = std::string("cannot save screenshot: ") + e.what();
+        return r;
+      }
+      const ViewImage image = make_view_image(*req.frame, req.display);
+      return write_screenshot(r.paths, image, screenshot_sidecar(*req.frame, scene, req.display, r.paths));
+    });
+  }
+}
+
+void Viewer::request_screenshot(const std::string& target) {
+  if (!shown_ || shown_->sides.empty()) {
+    log("nothing to save yet: no pass has finished", true);
+    return;
+  }
+  screenshot_queue_.push_back({shown_, display_options(), target});
+}
+
+void Viewer::copy_render_command() {
+  RenderSettings s = params_.settings;
+  const uint64_t spp = shown_ ? shown_->spp() : 0;
+  s.spp = params_.stop.kind == StopRule::Kind::at_spp ? params_.stop.target_spp : int(std::max<uint64_t>(spp, 1));
+  const std::string cmd = to_render_command(scene_.path, s, params_.camera, "render.exr");
+  glfwSetClipboardString(window_, cmd.c_str());
+  log("copied to the clipboard: " + cmd);
+}
+
+void Viewer::apply_params(int viewport_w, int viewport_h, bool restart) {
+  // Render resolution follows the viewport.
+  params_.settings.width = std::max(1, int(std::lround(float(viewport_w) * params_.resolution_scale)));
+  params_.settings.height = std::max(1, int(std::lround(float(viewport_h) * params_.resolution_scale)));
+  if (auto err = validate(params_.settings)) {
+    // Only reachable through a bug elsewhere: keep rendering what we have.
+    log("invalid settings: " + *err, true);
+    if (job_) params_.settings = job_->settings;
+    return;
+  }
+  const bool moving =
+      drag_button_ >= 0 ||
+      std::chrono::duration<double>(Clock::now() - last_camera_change_).count() < kPreviewHoldSeconds;
+
+  RenderJob job{scene_.prepared, params_.settings, params_.camera, params_.compare_nee,
+                moving && params_.preview_while_moving && params_.preview_divisor > 1};
+  if (job.preview) {
+    job.settings.width = std::max(1, job.settings.width / params_.preview_divisor);
+    job.settings.height = std::max(1, job.settings.height / params_.preview_divisor);
+  }
+  if (restart || !job_ || !same_job(job, *job_)) {
+    session_.start(job);
+    job_ = std::move(job);
+    ++restarts_;
+  }
+  session_.set_paused(params_.paused);
+  session_.set_stop_rule(params_.stop);
+}
+
+void Viewer::write_state(const std::string& path) {
+  nlohmann::json sides = nlohmann::json::array();
+  if (shown_) {
+    for (const SideFrame& s : shown_->sides) {
+      sides.push_back({{"nee", s.nee},
+                       {"nee_active", s.nee_active},
+                       {"width", s.width},
+                       {"height", s.height},
+                       {"spp", s.stats.passes},
+                       {"seconds", s.stats.seconds},
+                       {"paths", s.stats.paths},
+                       {"extension_rays", s.stats.extension_rays},
+                       {"shadow_rays", s.stats.shadow_rays},
+                       {"nonfinite_samples", s.stats.nonfinite},
+                       {"estimated_relative_error", s.error},
+                       {"convergence_points", s.convergence.size()},
+                       {"convergence_slope", fit_loglog_slope(s.convergence).value_or(0.0)}});
+    }
+  }
+  nlohmann::json log_lines = nlohmann::json::array();
+  for (const LogLine& l : log_) log_lines.push_back(l.text);
+  const nlohmann::json state = {
+      {"scene", scene_.path},
+      {"loading", loading_.valid()},
+      {"generation", session_.generation()},
+      {"restarts", restarts_},
+      {"displayed_generation", shown_ ? shown_->generation : 0},
+      {"displayed_is_current", shown_ && shown_->generation == session_.generation()},
+      {"preview", shown_ && shown_->preview},
+      {"spp", shown_ ? shown_->spp() : 0},
+      {"state", to_string(state_)},
+      {"settings", to_json(params_.settings)},
+      {"camera", to_json(params_.camera)},
+      {"view", to_string(params_.view)},
+      {"exposure", params_.display.exposure},
+      {"tonemap", to_string(params_.display.tonemap)},
+      {"compare_nee", params_.compare_nee},
+      {"split", params_.split},
+      {"paused", params_.paused},
+      {"resolution_scale", params_.resolution_scale},
+      {"viewport", {viewport_w_, viewport_h_}},
+      {"sides", sides},
+      {"screenshots", screenshots_},
+      {"last_error", last_error_},
+      {"log", log_lines}};
+  const std::string text = state.dump(2) + "\n";
+  try {
+    write_file_atomic(path, text.data(), text.size());
+  } catch (const std::exception& e) {
+    log("dump-state: " + std::string(e.what()), true);
+  }
+}
+
+bool Viewer::run_command(const ScriptCommand& c) {
+  const auto& a = c.args;
+  auto num = [&](size_t i) { return float(*parse_number(a[i])); };
+  auto count = [&](size_t i) { return *parse_integer(a[i]); };
+  const std::string where = script_->name + ":" + std::to_string(c.line) + ": ";
+
+  if (c.name == "wait-frames") {
+    if (wait_frames_left_ < 0) wait_frames_left_ = int(count(0));
+    if (wait_frames_left_-- > 0) return false;
+    wait_frames_left_ = -1;
+  } else if (c.name == "wait-spp") {
+    // Full resolution, current settings, enough samples; or the render stopped.
+    const bool current = shown_ && job_ && shown_->generation == session_.generation() && !job_->preview;
+    if (!current) return false;
+    if (shown_->spp() < uint64_t(count(0))) {
+      if (state_ != SessionState::paused && state_ != SessionState::finished) return false;
+      log(where + "wait-spp: the render " + to_string(state_) + " at " + std::to_string(shown_->spp()) + " spp");
+    }
+  } else if (c.name == "orbit") {
+    params_.camera = orbit(params_.camera, num(0), num(1));
+    camera_changed();
+  } else if (c.name == "dolly") {
+    params_.camera = dolly(params_.camera, num(0));
+    camera_changed();
+  } else if (c.name == "pan") {
+    params_.camera = pan(params_.camera, num(0), num(1));
+    camera_changed();
+  } else if (c.name == "frame") {
+    PanelActions frame;
+    frame.frame_scene = true;
+    handle_actions(frame);
+  } else if (c.name == "reset-camera") {
+    PanelActions reset;
+    reset.reset_camera = true;
+    handle_actions(reset);
+  } else if (c.name == "set") {
+    const CameraSpec before = params_.camera;
+    if (auto err = apply_setting(params_, a[0], a[1])) log(where + *err, true);
+    if (!(before.eye == params_.camera.eye && before.target == params_.camera.target)) camera_changed();
+  } else if (c.name == "pause" || c.name == "resume") {
+    params_.paused = c.name == "pause";
+  } else if (c.name == "resize") {
+    const float panel = params_.show_panel ? kPanelWidth : 0.0f;
+    glfwSetWindowSize(window_, int(count(0)) + int(panel), int(count(1)));
+  } else if (c.name == "screenshot") {
+    // Issue it once, then wait until every queued screenshot is written.
+    if (!script_waiting_screenshot_) {
+      request_screenshot(a.empty() ? "" : a[0]);
+      script_waiting_screenshot_ = true;
+    }
+    if (!screenshot_queue_.empty() || screenshot_writing_.valid()) return false;
+    script_waiting_screenshot_ = false;
+  } else if (c.name == "screenshot-window") {
+    // Captured after this frame is drawn; wait for it.
+    if (!script_waiting_capture_) {
+      window_capture_ = a[0];
+      script_waiting_capture_ = true;
+    }
+    if (!window_capture_.empty()) return false;
+    script_waiting_capture_ = false;
+  } else if (c.name == "dump-state") {
+    write_state(a[0]);
+  } else if (c.name == "open") {
+    if (!script_waiting_load_) {
+      open_scene(a[0]);
+      script_waiting_load_ = true;
+    }
+    if (loading_.valid()) return false;
+    script_waiting_load_ = false;
+  } else if (c.name == "copy-command") {
+    copy_render_command();
+  } else if (c.name == "echo") {
+    std::string text;
+    for (const std::string& w : a) text += (text.empty() ? "" : " ") + w;
+    log(text);
+  } else if (c.name == "quit") {
+    quit_ = true;
+  }
+  return true;
+}
+
+bool Viewer::step_script() {
+  if (!script_) return true;
+  // Several commands per frame, up to the first one that waits.
+  for (int budget = 0; budget < 64 && script_pc_ < script_->commands.size() && !quit_; ++budget) {
+    if (!run_command(script_->commands[script_pc_])) break;
+    ++script_pc_;
+    // A change takes effect (restart) at the end of this frame; waiting
+    // commands see it from the next one.
+    if (script_pc_ < script_->commands.size() && script_->commands[script_pc_].name.rfind("wait", 0) == 0) break;
+  }
+  return !quit_;
+}
+
+void Viewer::draw_overlay(float viewport_width, float viewport_height) {
+  if (!params_.show_overlay) return;
+  ImDrawList* dl = ImGui::GetBackgroundDrawList();
+  const SessionFrame* f = shown_.get();
+  char buf[160];
+  // Split view: the divider and each side's label.
+  if (params_.compare_nee && f && f->sides.size() > 1) {
+    const float x = params_.split * viewport_width;
+    dl->AddLine(ImVec2(x, 0), ImVec2(x, viewport_height), IM_COL32(255, 255, 255, 200), 2.0f);
+    // Left label at the left edge, right label at the right edge (a row
+    // lower if they would overlap).
+    float left_end = 0.0f;
+    for (int i = 0; i < 2; ++i) {
+      const SideFrame& s = f->sides[size_t(i)];
+      std::snprintf(buf, sizeof buf, "NEE %s  %llu spp  err %.3g%%", s.nee ? "on" : "off",
+                    (unsigned long long)s.stats.passes, s.error >= 0 ? 100.0 * s.error : 0.0);
+      const ImVec2 size = ImGui::CalcTextSize(buf);
+      ImVec2 pos = i == 0 ? ImVec2(7.0f, 6.0f) : ImVec2(std::max(viewport_width - size.x - 7.0f, 7.0f), 6.0f);
+      if (i == 1 && pos.x < left_end + 12.0f) pos.y += size.y + 8.0f;
+      left_end = pos.x + size.x;
+      dl->AddRectFilled(ImVec2(pos.x - 4, pos.y - 3), ImVec2(pos.x + size.x + 4, pos.y + size.y + 3),
+                        IM_COL32(0, 0, 0, 150), 3.0f);
+      dl->AddText(pos, IM_COL32(255, 255, 255, 255), buf);
+    }
+  } else if (f && !f->sides.empty()) {
+    const SideFrame& s = f->sides[0];
+    std::snprintf(buf, sizeof buf, "%llu spp  %s  %s%s", (unsigned long long)s.stats.passes,
+                  format_seconds(s.stats.seconds).c_str(), to_string(state_), f->preview ? "  (preview)" : "");
+    const ImVec2 size = ImGui::CalcTextSize(buf);
+    dl->AddRectFilled(ImVec2(3, 3), ImVec2(size.x + 11, size.y + 9), IM_COL32(0, 0, 0, 150), 3.0f);
+    dl->AddText(ImVec2(7, 6), IM_COL32(255, 255, 255, 230), buf);
+  }
+  if (!f) dl->AddText(ImVec2(7, 6), IM_COL32(255, 255, 255, 230), "rendering...");
+
+  // The latest message (errors in red) as a toast at the bottom.
+  const double age = std::chrono::duration<double>(Clock::now() - message_time_).count();
+  if (!message_.empty() && age < kMessageSeconds) {
+    ImGui::SetNextWindowPos(ImVec2(8.0f, viewport_height - 8.0f), ImGuiCond_Always, ImVec2(0.0f, 1.0f));
+    ImGui::SetNextWindowSizeConstraints(ImVec2(0, 0), ImVec2(std::max(viewport_width - 16.0f, 50.0f), 200.0f));
+    ImGui::SetNextWindowBgAlpha(0.85f);
+    ImGui::Begin("##message", nullptr,
+                 ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
+                     ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
+    ImGui::PushTextWrapPos(std::max(viewport_width - 40.0f, 50.0f));
+    if (message_is_error_) ImGui::TextColored(ImVec4(1.0f, 0.45f, 0.35f, 1.0f), "%s", message_.c_str());
+    else ImGui::TextUnformatted(message_.c_str());
+    ImGui::PopTextWrapPos();
+    ImGui::End();
+  }
+}
+
+int Viewer::run() {
+  display_.emplace();
+  auto last_frame = Clock::now();
+  int window_frames = 0;
+
+  while (!glfwWindowShouldClose(window_) && !quit_) {
+    const auto frame_start = Clock::now();
+    glfwPollEvents();
+    int fb_w = 0, fb_h = 0, win_w = 0, win_h = 0;
+    glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+    glfwGetWindowSize(window_, &win_w, &win_h);
+    if (fb_w <= 0 || fb_h <= 0 || win_w <= 0 || win_h <= 0) {  // minimised
+      glfwWaitEventsTimeout(0.1);
+      continue;
+    }
+    const float px_per_unit = float(fb_w) / float(win_w);
+    const float panel_units = params_.show_panel ? std::min(kPanelWidth, float(win_w) - 16.0f) : 0.0f;
+    const float viewport_units = std::max(float(win_w) - panel_units, 1.0f);
+    viewport_w_ = std::max(1, int(std::lround(viewport_units * px_per_unit)));
+    viewport_h_ = fb_h;
+
+    receive_frame();
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+
+    PanelActions actions;
+    if (params_.show_panel) {
+      PanelInfo info{shown_.get(), state_, scene_.path, loading_.valid(), ui_fps_, viewport_w_, viewport_h_, &log_};
+      const CameraSpec before = params_.camera;
+      actions = draw_ui_panel(params_, panel_state_, info, float(win_w), float(win_h));
+      if (before.fov_y_deg != params_.camera.fov_y_deg) camera_changed();
+    }
+    handle_mouse(viewport_units, float(win_h));
+    handle_keys();
+    handle_actions(actions);
+    for (const std::string& path : events_.dropped) {
+      panel_state_.open_path = path;
+      open_scene(path);
+    }
+    events_.dropped.clear();
+    if (!step_script()) quit_ = true;
+    poll_background_work();
+    draw_overlay(viewport_units, float(win_h));
+    apply_params(viewport_w_, viewport_h_, actions.restart);
+
+    glViewport(0, 0, fb_w, fb_h);
+    glClearColor(0.08f, 0.08f, 0.09f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    display_->draw({0, 0, viewport_w_, viewport_h_}, display_options());
+    ImGui::Render();
+    glViewport(0, 0, fb_w, fb_h);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (!window_capture_.empty()) {
+      try {
+        write_png_rgb8(window_capture_, fb_w, fb_h, read_framebuffer(fb_w, fb_h));
+        log("saved window capture " + window_capture_);
+      } catch (const std::exception& e) {
+        log(std::string("cannot save the window capture: ") + e.what(), true);
+      }
+      window_capture_.clear();
+    }
+    glfwSwapBuffers(window_);
+    ++window_frames;
+
+    // UI at about 60 fps; the rest of the time belongs to the render threads.
+    const double dt = std::chrono::duration<double>(Clock::now() - last_frame).count();
+    ui_fps_ = dt > 0 ? 0.9f * ui_fps_ + 0.1f * float(1.0 / dt) : ui_fps_;
+    last_frame = Clock::now();
+    const double busy = std::chrono::duration<double>(Clock::now() - frame_start).count();
+    if (busy < kTargetFrameSeconds) glfwWaitEventsTimeout(kTargetFrameSeconds - busy);
+  }
+  // Let background writes finish so that no screenshot is cut short.
+  if (screenshot_writing_.valid()) {
+    const ScreenshotResult r = screenshot_writing_.get();
+    if (!r.ok()) log(r.error, true);
+  }
+  if (loading_.valid()) loading_.wait();
+  return 0;
+}
+
+// GLFW reports errors through a C callback without user data, so its last
+// message has to live in a function-local static.
+std::string& glfw_error_text() {
+  static std::string text = "unknown error";
+  return text;
+}
+void on_glfw_error(int, const char* description) { glfw_error_text() = description ? description : "unknown error"; }
+
+void on_scroll(GLFWwindow* w, double, double dy) {
+  static_cast<Viewer*>(glfwGetWindowUserPointer(w))->events().wheel += dy;
+}
+
+void on_drop(GLFWwindow* w, int count, const char** paths) {
+  // The first file of the drop; the loader reports what it cannot read.
+  if (count > 0) static_cast<Viewer*>(glfwGetWindowUserPointer(w))->events().dropped.push_back(paths[0]);
+}
+
+int no_window(const std::string& why) {
+  std::fprintf(stderr,
+               "pathview view: cannot open a window: %s\n"
+               "No display is available (is DISPLAY set?). Render headless instead, e.g.\n"
+               "  pathview render SCENE.obj --out image.png --spp 64\n",
+               why.c_str());
+  return 2;
+}
+
+}  // namespace
+
+int run_viewer(const ViewCommand& cmd) {
+  const SceneOptions& o = cmd.scene;
+  if (auto err = validate(o.settings)) {
+    std::fprintf(stderr, "pathview view: %s\n", err->c_str());
+    return 2;
+  }
+  std::optional<Script> script;
+  if (!cmd.script.empty()) {
+    try {
+      script = load_script(cmd.script);
+    } catch (const ScriptError& e) {
+      std::fprintf(stderr, "pathview view: %s\n", e.what());
+      return 2;
+    }
+  }
+
+  glfwSetErrorCallback(on_glfw_error);
+  if (!glfwInit()) return no_window(glfw_error_text());
+  struct GlfwTerminate {
+    ~GlfwTerminate() { glfwTerminate(); }
+  } glfw_terminate;
+
+  LoadedScene scene;
+  try {
+    scene = load_scene(o);
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "pathview view: %s\n", e.what());
+    return 2;
+  }
+  for (const std::string& w : scene.prepared->scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  // The viewport gets --width x --height; the panel sits to its right.
+  const std::string title = "pathview - " + std::filesystem::path(o.scene_path).filename().string();
+  GLFWwindow* window =
+      glfwCreateWindow(o.settings.width + int(kPanelWidth), o.settings.height, title.c_str(), nullptr, nullptr);
+  if (!window) return no_window("no OpenGL 3.3 core context: " + glfw_error_text());
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(1);
+
+  ViewParams params;
+  params.settings = o.settings;
+  params.camera = scene.camera;
+  if (cmd.stop_at_spp) {
+    params.stop.kind = StopRule::Kind::at_spp;
+    params.stop.target_spp = o.settings.spp;
+  }
+  int status = 0;
+  {
+    Viewer viewer(window, std::move(scene), params, std::move(script));
+    glfwSetWindowUserPointer(window, &viewer);
+    // Ours first: the ImGui backend chains to them.
+    glfwSetScrollCallback(window, on_scroll);
+    glfwSetDropCallback(window, on_drop);
+
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini in the user's folder
+    ImGui::StyleColorsDark();
+    ImGui::GetStyle().WindowRounding = 0.0f;
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    ImGui_ImplOpenGL3_Init("#version 330 core");
+    try {
+      status = viewer.run();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "pathview view: %s\n", e.what());
+      status = 1;
+    }
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+    glfwSetWindowUserPointer(window, nullptr);
+  }
+  glfwDestroyWindow(window);
+  return status;
+}
+
+}  // namespace pv

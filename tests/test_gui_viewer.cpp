@@ -1,0 +1,307 @@
+// The viewer end to end: `pathview view --script` under Xvfb with Mesa, then
+// the screenshots' pixels and the dumped state are checked. Small images and
+// few samples keep each run to a few seconds.
+#include "image_io.h"
+#include "test_util.h"
+#include "tonemap.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <stb_image.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+namespace pv {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kSize = 128;  // viewport (= render) width and height
+
+struct Rgb8Image {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;
+  glm::ivec3 at(int x, int y) const {
+    const size_t i = 3 * (size_t(y) * size_t(width) + size_t(x));
+    return {rgb[i], rgb[i + 1], rgb[i + 2]};
+  }
+};
+
+Rgb8Image load_png(const std::string& path) {
+  Rgb8Image img;
+  int channels = 0;
+  uint8_t* data = stbi_load(path.c_str(), &img.width, &img.height, &channels, 3);
+  if (!data) return img;
+  img.rgb.assign(data, data + size_t(img.width) * size_t(img.height) * 3);
+  stbi_image_free(data);
+  return img;
+}
+
+nlohmann::json load_json(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return nullptr;
+  return nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
+}
+
+bool have_xvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
+
+// Runs the viewer on the Cornell box with `script` (written into dir).
+test::CommandResult run_view(const test::TempDir& dir, const std::string& script, const std::string& args = "") {
+  const std::string path = dir.write("script.txt", script);
+  return test::run_command("xvfb-run -a -s \"-screen 0 1280x800x24\" " + test::pathview_exe() + " view --width " +
+                           std::to_string(kSize) + " --height " + std::to_string(kSize) + " " + args + " --script " +
+                           path);
+}
+
+#define REQUIRE_XVFB() \
+  if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed"
+
+// Mean colour of a box of pixels given in fractions of the image.
+glm::dvec3 mean_rgb(const Rgb8Image& img, double x0, double y0, double x1, double y1) {
+  glm::dvec3 sum(0.0);
+  int n = 0;
+  for (int y = int(y0 * img.height); y < int(y1 * img.height); ++y)
+    for (int x = int(x0 * img.width); x < int(x1 * img.width); ++x, ++n) sum += glm::dvec3(img.at(x, y));
+  return n ? sum / double(n) : sum;
+}
+
+TEST(GuiViewer, CornellBoxScreenshotShowsLightAndColouredWalls) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const std::string shot = (dir.path() / "cornell.png").string();
+  const auto r = run_view(dir, "wait-spp 8\nscreenshot " + shot + "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+
+  const Rgb8Image img = load_png(shot);
+  ASSERT_EQ(img.width, kSize) << r.err;
+  ASSERT_EQ(img.height, kSize);
+  // The light: the brightest pixel of the top-centre area is white.
+  int brightest = 0;
+  for (int y = 0; y < kSize / 4; ++y)
+    for (int x = kSize / 3; x < 2 * kSize / 3; ++x) brightest = std::max(brightest, img.at(x, y).x + img.at(x, y).y);
+  EXPECT_GE(brightest, 2 * 250);
+  const glm::dvec3 left = mean_rgb(img, 0.01, 0.35, 0.07, 0.65);
+  const glm::dvec3 right = mean_rgb(img, 0.93, 0.35, 0.99, 0.65);
+  EXPECT_GT(left.x, 2.0 * left.y) << "left wall " << left.x << "," << left.y << "," << left.z;
+  EXPECT_GT(left.x, 40.0);
+  // Green under the warm (17:12:4) light: green leads red, blue is far behind.
+  EXPECT_GT(right.y, 1.25 * right.x) << "right wall " << right.x << "," << right.y << "," << right.z;
+  EXPECT_GT(right.y, 3.0 * right.z);
+  EXPECT_GT(right.y, 40.0);
+
+  // The EXR is the linear image behind the PNG: tonemapping it on the CPU
+  // gives the PNG exactly (exposure 0, no tonemap curve).
+  const Image linear = read_exr((dir.path() / "cornell.exr").string());
+  ASSERT_EQ(linear.width, kSize);
+  for (int y = 0; y < kSize; y += 7)
+    for (int x = 0; x < kSize; x += 5) {
+      const glm::u8vec3 c = to_display_srgb8(linear.at(x, y), DisplaySettings{});
+      ASSERT_EQ(glm::ivec3(c), img.at(x, y)) << x << "," << y;
+    }
+
+  const nlohmann::json side = load_json((dir.path() / "cornell.json").string());
+  ASSERT_TRUE(side.is_object());
+  EXPECT_GE(side["spp"].get<int>(), 8);
+  EXPECT_GT(side["seconds"].get<double>(), 0.0);
+  EXPECT_TRUE(side["settings"]["nee"].get<bool>());
+  EXPECT_GT(side["estimated_relative_error"].get<double>(), 0.0);
+  EXPECT_LT(side["estimated_relative_error"].get<double>(), 1.0);
+  EXPECT_NEAR(side["camera"]["eye"][2].get<double>(), -800.0, 1e-3);  // the box's own camera
+}
+
+TEST(GuiViewer, WindowShowsExactlyWhatTheScreenshotSaves) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const std::string shot = (dir.path() / "shot.png").string(), window = (dir.path() / "window.png").string();
+  const auto r = run_view(dir,
+                          "set overlay off\nset tonemap aces\nset exposure 1.5\nset target-spp 6\nwait-spp 6\nscreenshot " + shot +
+                              "\nscreenshot-window " + window + "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Rgb8Image a = load_png(shot), w = load_png(window);
+  ASSERT_EQ(a.width, kSize) << r.err;
+  ASSERT_GT(w.width, kSize);  // the panel is to the right of the image
+  ASSERT_EQ(w.height, kSize);
+  int worst = 0;
+  for (int y = 0; y < kSize; ++y)
+    for (int x = 0; x < kSize; ++x) {
+      const glm::ivec3 d = glm::abs(a.at(x, y) - w.at(x, y));
+      worst = std::max({worst, d.x, d.y, d.z});
+    }
+  EXPECT_LE(worst, 1) << "the display shader and the CPU mirror disagree";
+}
+
+TEST(GuiViewer, OrbitChangesTheImageAndRestartsAccumulation) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const fs::path d = dir.path();
+  const auto r = run_view(dir, "wait-spp 8\nscreenshot " + (d / "a.png").string() + "\ndump-state " +
+                                   (d / "s1.json").string() + "\norbit 40 0\nwait-frames 1\ndump-state " +
+                                   (d / "s2.json").string() + "\nwait-spp 2\ndump-state " + (d / "s3.json").string() +
+                                   "\nscreenshot " + (d / "b.png").string() + "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto s1 = load_json((d / "s1.json").string()), s2 = load_json((d / "s2.json").string()),
+             s3 = load_json((d / "s3.json").string());
+  ASSERT_TRUE(s1.is_object() && s2.is_object() && s3.is_object()) << r.err;
+  const int spp1 = s1["spp"].get<int>();
+  EXPECT_GE(spp1, 8);
+  // One frame after the orbit the session already renders the new view.
+  EXPECT_GT(s2["generation"].get<int>(), s1["generation"].get<int>());
+  EXPECT_NE(s2["camera"]["eye"], s1["camera"]["eye"]);
+  // The displayed image is a fresh accumulation of the new view.
+  EXPECT_TRUE(s3["displayed_is_current"].get<bool>());
+  EXPECT_FALSE(s3["preview"].get<bool>());
+  EXPECT_GE(s3["spp"].get<int>(), 2);
+  EXPECT_LT(s3["spp"].get<int>(), spp1);
+
+  const Rgb8Image a = load_png((d / "a.png").string()), b = load_png((d / "b.png").string());
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.rgb.size(), b.rgb.size());
+  double diff = 0.0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) diff += std::abs(int(a.rgb[i]) - int(b.rgb[i]));
+  EXPECT_GT(diff / double(a.rgb.size()), 10.0);
+}
+
+TEST(GuiViewer, ToggleNeeShowsInTheReadout) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const fs::path d = dir.path();
+  const auto r = run_view(dir, "wait-spp 2\ndump-state " + (d / "on.json").string() +
+                                   "\nset nee off\nwait-spp 2\ndump-state " + (d / "off.json").string() + "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto on = load_json((d / "on.json").string()), off = load_json((d / "off.json").string());
+  ASSERT_TRUE(on.is_object() && off.is_object()) << r.err;
+  EXPECT_TRUE(on["settings"]["nee"].get<bool>());
+  EXPECT_TRUE(on["sides"][0]["nee_active"].get<bool>());
+  EXPECT_GT(on["sides"][0]["shadow_rays"].get<double>(), 0.0);
+  EXPECT_FALSE(off["settings"]["nee"].get<bool>());
+  EXPECT_FALSE(off["sides"][0]["nee"].get<bool>());
+  EXPECT_FALSE(off["sides"][0]["nee_active"].get<bool>());
+  EXPECT_EQ(off["sides"][0]["shadow_rays"].get<double>(), 0.0);
+  EXPECT_GT(off["generation"].get<int>(), on["generation"].get<int>());
+}
+
+TEST(GuiViewer, CompareNeeRendersBothSidesWithTheirOwnStats) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const fs::path d = dir.path();
+  const auto r = run_view(dir, "set compare on\nset split 0.3\nwait-spp 4\ndump-state " + (d / "s.json").string() +
+                                   "\nscreenshot " + (d / "split.png").string() + "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto s = load_json((d / "s.json").string());
+  ASSERT_TRUE(s.is_object()) << r.err;
+  ASSERT_EQ(s["sides"].size(), 2u);
+  const auto& off = s["sides"][0];
+  const auto& on = s["sides"][1];
+  EXPECT_FALSE(off["nee"].get<bool>());
+  EXPECT_TRUE(on["nee"].get<bool>());
+  EXPECT_GE(off["spp"].get<int>(), 4);
+  EXPECT_GE(on["spp"].get<int>(), 4);
+  EXPECT_GT(off["seconds"].get<double>(), 0.0);
+  // At equal spp, light sampling is far less noisy in the Cornell box.
+  EXPECT_LT(on["estimated_relative_error"].get<double>(), 0.7 * off["estimated_relative_error"].get<double>());
+  const auto side = load_json((d / "split.json").string());
+  ASSERT_TRUE(side.is_object());
+  EXPECT_FALSE(side["compare_nee"]["left"]["settings"]["nee"].get<bool>());
+  EXPECT_TRUE(side["compare_nee"]["right"]["settings"]["nee"].get<bool>());
+  EXPECT_NEAR(side["compare_nee"]["split"].get<double>(), 0.3, 1e-6);
+}
+
+TEST(GuiViewer, TwoScreenshotsToOneFolderNeverOverwrite) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const fs::path shots = dir.path() / "shots";
+  fs::create_directories(shots);
+  // An older screenshot that must survive: numbering continues after it.
+  std::ofstream(shots / "pathview-0005-20000101-000000.png") << "old";
+  const auto r = run_view(dir, "wait-spp 1\nscreenshot " + shots.string() + "/\nscreenshot " + shots.string() +
+                                   "\ndump-state " + (dir.path() / "s.json").string() + "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(shots)) names.insert(e.path().filename().string());
+  ASSERT_EQ(names.size(), 7u);
+  int png = 0, exr = 0, json = 0;
+  for (const std::string& n : names) {
+    png += n.size() > 4 && n.substr(n.size() - 4) == ".png";
+    exr += n.size() > 4 && n.substr(n.size() - 4) == ".exr";
+    json += n.size() > 5 && n.substr(n.size() - 5) == ".json";
+  }
+  EXPECT_EQ(png, 3);
+  EXPECT_EQ(exr, 2);
+  EXPECT_EQ(json, 2);
+  const auto s = load_json((dir.path() / "s.json").string());
+  ASSERT_TRUE(s.is_object()) << r.err;
+  ASSERT_EQ(s["screenshots"].size(), 2u);
+  const std::string a = s["screenshots"][0], b = s["screenshots"][1];
+  EXPECT_NE(a, b);
+  EXPECT_NE(a.find("pathview-0006-"), std::string::npos) << a;
+  EXPECT_NE(b.find("pathview-0007-"), std::string::npos) << b;
+  EXPECT_EQ(load_png(a).width, kSize);
+  EXPECT_EQ(load_png(b).width, kSize);
+  std::ifstream old(shots / "pathview-0005-20000101-000000.png");
+  std::string text;
+  old >> text;
+  EXPECT_EQ(text, "old");
+}
+
+TEST(GuiViewer, UnwritableFolderShowsAMessageAndKeepsRunning) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  // Tests run as root, where permissions do not stop writes: write below a
+  // regular file instead, which fails for everyone.
+  const std::string not_a_folder = dir.write("file.txt", "x");
+  const fs::path d = dir.path();
+  const auto r = run_view(dir, "wait-spp 1\nscreenshot " + not_a_folder + "/shot.png\nscreenshot " + not_a_folder +
+                                   "/sub/\ndump-state " + (d / "s1.json").string() + "\nscreenshot " +
+                                   (d / "ok.png").string() + "\ndump-state " + (d / "s2.json").string() + "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto s1 = load_json((d / "s1.json").string()), s2 = load_json((d / "s2.json").string());
+  ASSERT_TRUE(s1.is_object() && s2.is_object()) << r.err;
+  const std::string error = s1["last_error"];
+  EXPECT_NE(error.find("cannot save screenshot"), std::string::npos) << error;
+  EXPECT_NE(error.find("file.txt"), std::string::npos) << error;
+  EXPECT_EQ(s1["screenshots"].size(), 0u);
+  EXPECT_NE(r.err.find("cannot save screenshot"), std::string::npos);
+  // The viewer carries on: the next screenshot works.
+  EXPECT_EQ(s2["screenshots"].size(), 1u);
+  EXPECT_EQ(load_png((d / "ok.png").string()).width, kSize);
+  EXPECT_FALSE(fs::exists(not_a_folder + ".png"));
+}
+
+TEST(GuiViewer, BadSceneShowsTheErrorAndKeepsTheCurrentScene) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const std::string bad = dir.write("broken.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
+  const fs::path d = dir.path();
+  const auto r = run_view(dir, "wait-spp 1\nopen " + bad + "\nopen " + (d / "missing.obj").string() +
+                                   "\nwait-spp 2\ndump-state " + (d / "s.json").string() + "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto s = load_json((d / "s.json").string());
+  ASSERT_TRUE(s.is_object()) << r.err;
+  EXPECT_NE(s["scene"].get<std::string>().find("cornell-box.obj"), std::string::npos);
+  EXPECT_NE(s["last_error"].get<std::string>().find("missing.obj"), std::string::npos) << s["last_error"];
+  EXPECT_NE(r.err.find("broken.obj"), std::string::npos) << r.err;
+  EXPECT_GE(s["spp"].get<int>(), 2);
+}
+
+TEST(GuiViewer, NoDisplayGivesAClearErrorAndStatusTwo) {
+  test::TempDir dir;
+  const std::string script = dir.write("script.txt", "quit\n");
+  const auto r =
+      test::run_command("env -u DISPLAY -u WAYLAND_DISPLAY " + test::pathview_exe() + " view --script " + script);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("cannot open a window"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("pathview render"), std::string::npos) << r.err;
+}
+
+TEST(GuiViewer, UnknownScriptCommandIsAnErrorWithItsLine) {
+  test::TempDir dir;
+  const std::string script = dir.write("script.txt", "wait-frames 1\n\nspin 3\nquit\n");
+  const auto r = test::run_command(test::pathview_exe() + " view --script " + script);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("script.txt:3: unknown command 'spin'"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace pv
