@@ -7,7 +7,7 @@
 namespace pv {
 
 std::optional<vec3> parse_vec3(const std::string& text) {
-  vec3 v;
+  vec3 v(0.0f);
   size_t start = 0;
   for (int i = 0; i < 3; ++i) {
     const size_t end = text.find(',', start);

@@ -8,7 +8,7 @@ SurfacePoint surface_point(const Scene& scene, const RayHit& hit) {
   const uvec3 idx = scene.triangles[hit.prim];
   const vec3 p0 = scene.positions[idx.x], p1 = scene.positions[idx.y], p2 = scene.positions[idx.z];
   const float b0 = 1.0f - hit.u - hit.v;
-  return SurfacePoint{b0 * p0 + hit.u * p1 + hit.v * p2, barycentric_error(p0, p1, p2, b0, hit.u, hit.v),
+  return SurfacePoint{b0 * p0 + hit.u * p1 + hit.v * p2, barycentric_error(p0, p1, p2, b0, hit.u, hit.v, scene.tilt_errors[hit.prim]),
                       scene.normals[hit.prim]};
 }
 

@@ -54,7 +54,7 @@ std::optional<LightSample> sample_light(const Scene& scene, const LightSet& ligh
   // Area density 1/A becomes solid-angle density by the Jacobian r^2 / cos_light.
   const float pdf = pmf * pdf_uniform_triangle(scene.areas[tri]) * dist2 / cos_light;
   if (!(pdf > 0.0f) || !std::isfinite(pdf)) return std::nullopt;
-  return LightSample{SurfacePoint{p, barycentric_error(p0, p1, p2, b0, b.x, b.y), n},
+  return LightSample{SurfacePoint{p, barycentric_error(p0, p1, p2, b0, b.x, b.y, scene.tilt_errors[tri]), n},
                      scene.material_of(tri).ke, wi, dist, pdf};
 }
 

@@ -26,24 +26,29 @@ struct SurfacePoint {
 // pbrt's bound is gamma(7) |b_i p_i| (about 2^-21 relative); we take 2^-17, 64
 // float ulps, since Embree's hit distance is not computed with pbrt's
 // conservative rounding. It scales with the coordinates, so the scene's scale
-// and position do not matter.
-//
+// and position do not matter. `tilt_error` is the triangle's plane_tilt_error,
+// computed once at load time (Scene::tilt_errors).
+inline vec3 barycentric_error(const vec3& p0, const vec3& p1, const vec3& p2, float b0, float b1, float b2,
+                              float tilt_error) {
+  constexpr float kErrorScale = 0x1p-17f;
+  return kErrorScale * (glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2)) + vec3(tilt_error);
+}
+
 // Embree intersects against the plane of its own float normal e1 x e2, which
 // is tilted from the true plane by the rounding of that cross product: large
 // for needle triangles in general orientation, zero for axis-aligned ones.
 // The hit distance then errs by up to the tilt times the triangle's extent, so
-// that term is added (x16: Embree rounds its own edges and products), else rays spawned from
-// needles re-hit them (Stability.SpawnedRaysNeverRehitTheirTriangle).
-inline vec3 barycentric_error(const vec3& p0, const vec3& p1, const vec3& p2, float b0, float b1, float b2) {
-  constexpr float kErrorScale = 0x1p-17f;
+// that term joins the error bound (x16: Embree rounds its own edges and
+// products), else rays spawned from needles re-hit them
+// (Stability.SpawnedRaysNeverRehitTheirTriangle).
+inline float plane_tilt_error(const vec3& p0, const vec3& p1, const vec3& p2) {
   const vec3 e1 = p1 - p0, e2 = p2 - p0;
   const dvec3 n_exact = glm::cross(dvec3(p1) - dvec3(p0), dvec3(p2) - dvec3(p0));
   const dvec3 n_float = dvec3(glm::cross(e1, e2));
   const double len_exact = glm::length(n_exact), len_float = glm::length(n_float);
   const double tilt = len_exact > 0.0 && len_float > 0.0 ? glm::length(n_float / len_float - n_exact / len_exact) : 1.0;
   const float extent = glm::max(glm::length(e1), glm::max(glm::length(e2), glm::length(p2 - p1)));
-  return kErrorScale * (glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2)) +
-         vec3(16.0f * float(tilt) * extent);
+  return 16.0f * float(tilt) * extent;
 }
 
 // The next float towards +inf / -inf: std::nextafter's result (infinities and

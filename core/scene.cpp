@@ -1,5 +1,7 @@
 #include "scene.h"
 
+#include "ray.h"
+
 #include <cmath>
 
 namespace pv {
@@ -49,6 +51,7 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
     s.material_ids.push_back(material_ids[t]);
     s.normals.push_back(vec3(c / len));
     s.areas.push_back(area);
+    s.tilt_errors.push_back(plane_tilt_error(p0, p1, p2));
     s.bounds.extend(p0);
     s.bounds.extend(p1);
     s.bounds.extend(p2);

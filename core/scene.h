@@ -41,6 +41,7 @@ struct Scene {
   // Derived by make_scene, one entry per triangle.
   std::vector<vec3> normals;  // unit geometric normal, (p1-p0) x (p2-p0)
   std::vector<float> areas;
+  std::vector<float> tilt_errors;  // plane_tilt_error: part of the ray-offset bound (ray.h)
   Bounds3 bounds;
 
   std::optional<CameraSpec> camera;   // the scene's own camera, if it has one

@@ -118,7 +118,9 @@ TEST(Corpus, CommandLineExitsZeroOrTwo) {
     const auto r = test::run_command("timeout 60 " + test::pathview_exe() + " render " + kCorpus + "/" + name +
                                      " --spp 1 --width 8 --height 8 --out " + out);
     EXPECT_EQ(r.status, it->second.empty() ? 0 : 2) << name << "\n" << r.err;
-    if (r.status == 0) EXPECT_NE(r.err.find("0 non-finite samples"), std::string::npos) << name << "\n" << r.err;
+    if (r.status == 0) {
+      EXPECT_NE(r.err.find("0 non-finite samples"), std::string::npos) << name << "\n" << r.err;
+    }
   }
 }
 
