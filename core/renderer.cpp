@@ -2,6 +2,7 @@
 
 #include "filter.h"
 #include "integrator.h"
+#include "tsan_annotations.h"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -93,22 +94,28 @@ RenderStats Renderer::render_pass(const std::atomic<bool>* stop) {
 
   tbb::enumerable_thread_specific<RenderStats> per_thread;
   std::atomic<bool> aborted{false};
+  // TBB's fork (before any chunk) and join (after every chunk), for TSan.
+  const char fork_token = 0, join_token = 0;
+  tsan_release(&fork_token);
   arena_->execute([&] {
     tbb::parallel_for(
         tbb::blocked_range<int>(0, n_tiles, 1),
         [&](const tbb::blocked_range<int>& r) {
+          tsan_acquire(&fork_token);
           set_flush_denormals();
           RenderStats& local = per_thread.local();
           for (int t = r.begin(); t != r.end(); ++t) {
             if (stop && stop->load(std::memory_order_relaxed)) {
               aborted.store(true, std::memory_order_relaxed);
-              return;
+              break;
             }
             render_tile(t, sample_index, local);
           }
+          tsan_release(&join_token);
         },
         tbb::simple_partitioner());
   });
+  tsan_acquire(&join_token);
 
   RenderStats pass;
   for (const RenderStats& s : per_thread) pass += s;

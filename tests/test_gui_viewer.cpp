@@ -1,13 +1,12 @@
 // The viewer end to end: `pathview view --script` under Xvfb with Mesa, then
 // the screenshots' pixels and the dumped state are checked. Small images and
 // few samples keep each run to a few seconds.
+#include "gui_util.h"
 #include "image_io.h"
 #include "test_util.h"
 #include "tonemap.h"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-#include <stb_image.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -20,43 +19,14 @@ namespace {
 namespace fs = std::filesystem;
 constexpr int kSize = 128;  // viewport (= render) width and height
 
-struct Rgb8Image {
-  int width = 0, height = 0;
-  std::vector<uint8_t> rgb;
-  glm::ivec3 at(int x, int y) const {
-    const size_t i = 3 * (size_t(y) * size_t(width) + size_t(x));
-    return {rgb[i], rgb[i + 1], rgb[i + 2]};
-  }
-};
-
-Rgb8Image load_png(const std::string& path) {
-  Rgb8Image img;
-  int channels = 0;
-  uint8_t* data = stbi_load(path.c_str(), &img.width, &img.height, &channels, 3);
-  if (!data) return img;
-  img.rgb.assign(data, data + size_t(img.width) * size_t(img.height) * 3);
-  stbi_image_free(data);
-  return img;
-}
-
-nlohmann::json load_json(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) return nullptr;
-  return nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
-}
-
-bool have_xvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
+using test::load_json;
+using test::load_png;
+using test::Rgb8Image;
 
 // Runs the viewer on the Cornell box with `script` (written into dir).
 test::CommandResult run_view(const test::TempDir& dir, const std::string& script, const std::string& args = "") {
-  const std::string path = dir.write("script.txt", script);
-  return test::run_command("xvfb-run -a -s \"-screen 0 1280x800x24\" " + test::pathview_exe() + " view --width " +
-                           std::to_string(kSize) + " --height " + std::to_string(kSize) + " " + args + " --script " +
-                           path);
+  return test::run_viewer(dir, script, kSize, kSize, args);
 }
-
-#define REQUIRE_XVFB() \
-  if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed"
 
 // Mean colour of a box of pixels given in fractions of the image.
 glm::dvec3 mean_rgb(const Rgb8Image& img, double x0, double y0, double x1, double y1) {

@@ -21,7 +21,9 @@
 #include <chrono>
 #include <cstdio>
 #include <deque>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <future>
 #include <optional>
 #include <string>
@@ -39,6 +41,15 @@ constexpr double kPreviewHoldSeconds = 0.15;
 constexpr double kTargetFrameSeconds = 1.0 / 60.0;
 constexpr double kMessageSeconds = 6.0;
 constexpr size_t kMaxLogLines = 200;
+
+// This process's resident memory (VmRSS of /proc/self/status) in KiB; -1
+// where that is not available.
+long long resident_kib() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::atoll(line.c_str() + 6);
+  return -1;
+}
 
 template <class T>
 bool is_ready(const std::future<T>& f) {
@@ -144,6 +155,8 @@ class Viewer {
   std::string last_error_;
   float ui_fps_ = 0.0f;
   int viewport_w_ = 1, viewport_h_ = 1;
+  uint64_t frames_drawn_ = 0;
+  uint64_t nonfinite_earlier_ = 0;  // non-finite samples of the jobs before shown_'s
 };
 
 void Viewer::log(const std::string& text, bool error) {
@@ -165,6 +178,8 @@ void Viewer::receive_frame() {
   state_ = session_.state();
   auto latest = session_.latest();
   if (latest && latest != shown_) {
+    if (shown_ && shown_->generation != latest->generation)
+      for (const SideFrame& s : shown_->sides) nonfinite_earlier_ += s.stats.nonfinite;
     display_->upload(*latest);
     shown_ = std::move(latest);
   }
@@ -382,6 +397,9 @@ void Viewer::write_state(const std::string& path) {
                        {"convergence_slope", fit_loglog_slope(s.convergence).value_or(0.0)}});
     }
   }
+  uint64_t nonfinite_total = nonfinite_earlier_;
+  if (shown_)
+    for (const SideFrame& s : shown_->sides) nonfinite_total += s.stats.nonfinite;
   nlohmann::json log_lines = nlohmann::json::array();
   for (const LogLine& l : log_) log_lines.push_back(l.text);
   const nlohmann::json state = {
@@ -405,6 +423,9 @@ void Viewer::write_state(const std::string& path) {
       {"resolution_scale", params_.resolution_scale},
       {"viewport", {viewport_w_, viewport_h_}},
       {"sides", sides},
+      {"frames", frames_drawn_},
+      {"nonfinite_samples_total", nonfinite_total},
+      {"rss_kib", resident_kib()},
       {"screenshots", screenshots_},
       {"last_error", last_error_},
       {"log", log_lines}};
@@ -564,7 +585,6 @@ void Viewer::draw_overlay(float viewport_width, float viewport_height) {
 int Viewer::run() {
   display_.emplace();
   auto last_frame = Clock::now();
-  int window_frames = 0;
 
   while (!glfwWindowShouldClose(window_) && !quit_) {
     const auto frame_start = Clock::now();
@@ -624,7 +644,7 @@ int Viewer::run() {
       window_capture_.clear();
     }
     glfwSwapBuffers(window_);
-    ++window_frames;
+    ++frames_drawn_;
 
     // UI at about 60 fps; the rest of the time belongs to the render threads.
     const double dt = std::chrono::duration<double>(Clock::now() - last_frame).count();

@@ -1,0 +1,65 @@
+// Helpers for the GUI tests: run `pathview view --script` under Xvfb (Mesa)
+// and read back what it wrote (PNG screenshots, dump-state JSON).
+#pragma once
+
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <stb_image.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace pv::test {
+
+struct Rgb8Image {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;
+  glm::ivec3 at(int x, int y) const {
+    const size_t i = 3 * (size_t(y) * size_t(width) + size_t(x));
+    return {rgb[i], rgb[i + 1], rgb[i + 2]};
+  }
+};
+
+// An empty image (width 0) when the file is missing or not an image.
+inline Rgb8Image load_png(const std::string& path) {
+  Rgb8Image img;
+  int channels = 0;
+  uint8_t* data = stbi_load(path.c_str(), &img.width, &img.height, &channels, 3);
+  if (!data) return img;
+  img.rgb.assign(data, data + size_t(img.width) * size_t(img.height) * 3);
+  stbi_image_free(data);
+  return img;
+}
+
+// null when the file is missing; discarded (is_discarded()) when malformed.
+inline nlohmann::json load_json(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return nullptr;
+  return nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
+}
+
+inline bool have_xvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
+
+// Runs the viewer on the Cornell box at width x height with `script`
+// (written into dir as script.txt). Under ASan, LeakSanitizer is off for the
+// viewer process only: the blocks it reports there were allocated by the
+// Mesa/X11 driver, which is unloaded before the leak check runs, so no
+// suppression can name them (frames show as "<unknown module>"). Every other
+// test keeps leak checking, and GuiSoak bounds the viewer's resident memory.
+inline CommandResult run_viewer(const TempDir& dir, const std::string& script, int width, int height,
+                                const std::string& args = "") {
+  const std::string path = dir.write("script.txt", script);
+  return run_command("ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
+                     "xvfb-run -a -s \"-screen 0 1280x800x24\" " + pathview_exe() + " view --width " +
+                     std::to_string(width) + " --height " + std::to_string(height) + " " + args + " --script " + path);
+}
+
+}  // namespace pv::test
+
+#define REQUIRE_XVFB() \
+  if (!::pv::test::have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed"
