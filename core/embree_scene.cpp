@@ -52,7 +52,7 @@ EmbreeScene::EmbreeScene(const Scene& scene) {
   rtcCommitScene(scene_);
   if (!error_.empty()) {
     const std::string why = error_;
-        rtcReleaseScene(scene_);
+    rtcReleaseScene(scene_);
     rtcReleaseDevice(device_);
     throw SceneError("cannot build Embree scene: " + why);
   }
@@ -84,6 +84,38 @@ std::optional<RayHit> EmbreeScene::intersect(const Ray& ray) const {
   rtcIntersect1(scene_, &ctx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   return RayHit{rh.ray.tfar, rh.hit.primID, rh.hit.u, rh.hit.v};
+}
+
+void EmbreeScene::intersect_packet(const Ray* rays, int count, std::optional<RayHit>* hits) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  alignas(32) RTCRayHit8 rh;
+  alignas(32) int valid[kPacketSize];
+  for (int k = 0; k < kPacketSize; ++k) {
+    const bool on = k < count;
+    const Ray& ray = rays[on ? k : 0];
+    valid[k] = on ? -1 : 0;
+    rh.ray.org_x[k] = ray.o.x;
+    rh.ray.org_y[k] = ray.o.y;
+    rh.ray.org_z[k] = ray.o.z;
+    rh.ray.dir_x[k] = ray.d.x;
+    rh.ray.dir_y[k] = ray.d.y;
+    rh.ray.dir_z[k] = ray.d.z;
+    rh.ray.tnear[k] = 0.0f;
+    rh.ray.tfar[k] = ray.tmax;
+    rh.ray.time[k] = 0.0f;
+    rh.ray.mask[k] = 0xffffffffu;
+    rh.ray.id[k] = unsigned(k);
+    rh.ray.flags[k] = 0;
+    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect8(valid, scene_, &ctx, &rh);
+  for (int k = 0; k < count; ++k) {
+    if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) hits[k].reset();
+    else hits[k] = RayHit{rh.ray.tfar[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k]};
+  }
 }
 
 bool EmbreeScene::occluded(const Ray& ray) const {

@@ -20,6 +20,8 @@ struct RayHit {
   float u, v;  // Embree barycentrics: p = (1-u-v) p0 + u p1 + v p2
 };
 
+inline constexpr int kPacketSize = 8;
+
 class EmbreeScene {
  public:
   explicit EmbreeScene(const Scene& scene);
@@ -29,6 +31,9 @@ class EmbreeScene {
 
   // Closest hit along the ray in (0, ray.tmax), via rtcIntersect1.
   std::optional<RayHit> intersect(const Ray& ray) const;
+  // Closest hits of up to kPacketSize coherent rays (camera rays of adjacent
+  // pixels) at once, via rtcIntersect8: Embree traverses the packet together.
+  void intersect_packet(const Ray* rays, int count, std::optional<RayHit>* hits) const;
   // Whether anything blocks the ray in (0, ray.tmax), via rtcOccluded1.
   bool occluded(const Ray& ray) const;
 

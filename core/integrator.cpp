@@ -4,14 +4,6 @@
 
 namespace pv {
 
-SurfacePoint surface_point(const Scene& scene, const RayHit& hit) {
-  const uvec3 idx = scene.triangles[hit.prim];
-  const vec3 p0 = scene.positions[idx.x], p1 = scene.positions[idx.y], p2 = scene.positions[idx.z];
-  const float b0 = 1.0f - hit.u - hit.v;
-  return SurfacePoint{b0 * p0 + hit.u * p1 + hit.v * p2, barycentric_error(p0, p1, p2, b0, hit.u, hit.v, scene.tilt_errors[hit.prim]),
-                      scene.normals[hit.prim]};
-}
-
 namespace {
 
 struct DirectLight {
@@ -26,7 +18,7 @@ DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, 
                           const Material& m, Rng& rng) {
   const float u_select = rng.next_float();
   const vec2 u_point = rng.next_2d();
-  const auto ls = sample_light(ctx.scene, ctx.lights, sp.p, u_select, u_point);
+  const auto ls = sample_light(ctx.lights, sp.p, u_select, u_point);
   if (!ls) return {};  // behind the emitter's face
   const float cos_surface = glm::dot(n, ls->wi);
   if (cos_surface <= 0.0f) return {};  // below the shading point's hemisphere
@@ -39,7 +31,7 @@ DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, 
 
 }  // namespace
 
-PathSample trace_path(const IntegratorContext& ctx, Ray ray, Rng& rng) {
+PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng) {
   const RenderSettings& s = ctx.settings;
   const int max_bounces = s.unlimited_bounces() ? kHardBounceCap : s.max_bounces;
   PathSample out;
@@ -50,7 +42,7 @@ PathSample trace_path(const IntegratorContext& ctx, Ray ray, Rng& rng) {
     // always added, whatever the NEE setting).
     ++out.extension_rays;
     if (ctx.record) ctx.record->push_back({ray, false});
-    const auto hit = ctx.embree.intersect(ray);
+    if (bounce > 0) hit = ctx.embree.intersect(ray);
     if (!hit) {
       out.radiance += beta * s.environment;
       break;

@@ -38,10 +38,21 @@ struct PathSample {
 };
 
 // The surface point hit by a ray, reconstructed from barycentrics (more
-// accurate than o + t d), with its error bound.
-SurfacePoint surface_point(const Scene& scene, const RayHit& hit);
+// accurate than o + t d), with its triangle's error bound.
+inline SurfacePoint surface_point(const Scene& scene, const RayHit& hit) {
+  const uvec3 idx = scene.triangles[hit.prim];
+  const vec3 p = (1.0f - hit.u - hit.v) * scene.positions[idx.x] + hit.u * scene.positions[idx.y] +
+                 hit.v * scene.positions[idx.z];
+  return SurfacePoint{p, scene.normals[hit.prim], scene.error_bounds[hit.prim]};
+}
 
-// Estimates the radiance arriving along a camera ray (unit direction).
-PathSample trace_path(const IntegratorContext& ctx, Ray ray, Rng& rng);
+// Estimates the radiance arriving along a camera ray (unit direction), given
+// the ray's closest hit (found by the caller, e.g. in a packet of camera rays).
+PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng);
+
+// The same, intersecting the camera ray itself.
+inline PathSample trace_path(const IntegratorContext& ctx, const Ray& ray, Rng& rng) {
+  return trace_path(ctx, ray, ctx.embree.intersect(ray), rng);
+}
 
 }  // namespace pv

@@ -10,9 +10,21 @@
 
 namespace pv {
 
+// What sampling one emitter needs, gathered at load time so that a light
+// sample reads one record instead of the index, vertex, normal, area and
+// material arrays.
+struct LightTriangle {
+  vec3 p0, p1, p2;
+  vec3 n;           // unit geometric normal; the emitting side
+  vec3 radiance;    // Ke
+  float pdf_area;   // selection pmf / area: the density of a point, per unit area
+  float p_error;    // Scene::error_bounds of the triangle
+};
+
 struct LightSet {
-  std::vector<uint32_t> triangles;    // emissive triangle ids
-  DiscreteDistribution selection;     // over `triangles`, proportional to power
+  std::vector<uint32_t> triangles;     // emissive triangle ids, ascending
+  std::vector<LightTriangle> records;  // parallel to `triangles`
+  AliasTable selection;                // over `triangles`, proportional to power
   bool empty() const { return triangles.empty(); }
 };
 
@@ -33,11 +45,33 @@ struct LightSample {
 // converts the area density to solid angle at ref:
 //   pdf_w = pmf(light) / area * distance^2 / cos_light.
 // Returns nothing when the point lies behind the emitter's face (one-sided).
-std::optional<LightSample> sample_light(const Scene& scene, const LightSet& lights, const vec3& ref, float u_select,
-                                        vec2 u_point);
+// Inline: it runs once per bounce with NEE, and the record makes it short.
+inline std::optional<LightSample> sample_light(const LightSet& lights, const vec3& ref, float u_select, vec2 u_point) {
+  // Choose the light; with a single emitter there is nothing to choose.
+  const size_t index = lights.records.size() > 1 ? lights.selection.sample(u_select).index : 0;
+  const LightTriangle& l = lights.records[index];
+
+  // Uniform point on the triangle.
+  const vec2 b = sample_uniform_triangle(u_point);
+  const vec3 p = (1.0f - b.x - b.y) * l.p0 + b.x * l.p1 + b.y * l.p2;
+
+  // One-sided emitter: only its front face (along n) emits.
+  const vec3 to_light = p - ref;
+  const float dist2 = glm::dot(to_light, to_light);
+  if (!(dist2 > 0.0f)) return std::nullopt;
+  const float dist = std::sqrt(dist2);
+  const vec3 wi = to_light / dist;
+  const float cos_light = -glm::dot(l.n, wi);
+  if (cos_light <= 0.0f) return std::nullopt;
+
+  // Area density becomes solid-angle density by the Jacobian r^2 / cos_light.
+  const float pdf = l.pdf_area * dist2 / cos_light;
+  if (!(pdf > 0.0f) || !std::isfinite(pdf)) return std::nullopt;
+  return LightSample{SurfacePoint{p, l.n, l.p_error}, l.radiance, wi, dist, pdf};
+}
 
 // Solid-angle density with which sample_light would produce the point `p_light`
 // on triangle `tri`, seen from `ref`. 0 if the triangle is not a light.
-float pdf_light(const Scene& scene, const LightSet& lights, const vec3& ref, uint32_t tri, const vec3& p_light);
+float pdf_light(const LightSet& lights, const vec3& ref, uint32_t tri, const vec3& p_light);
 
 }  // namespace pv

@@ -18,21 +18,9 @@ struct Ray {
 // its position (pbrt-v4 style), and the unit geometric normal.
 struct SurfacePoint {
   vec3 p;
-  vec3 p_error;  // per-axis absolute error bound of p
   vec3 ng;
+  float p_error;  // bound on the absolute error of every coordinate of p
 };
-
-// Error bound of a point computed by barycentric interpolation b0 p0 + b1 p1 + b2 p2.
-// pbrt's bound is gamma(7) |b_i p_i| (about 2^-21 relative); we take 2^-17, 64
-// float ulps, since Embree's hit distance is not computed with pbrt's
-// conservative rounding. It scales with the coordinates, so the scene's scale
-// and position do not matter. `tilt_error` is the triangle's plane_tilt_error,
-// computed once at load time (Scene::tilt_errors).
-inline vec3 barycentric_error(const vec3& p0, const vec3& p1, const vec3& p2, float b0, float b1, float b2,
-                              float tilt_error) {
-  constexpr float kErrorScale = 0x1p-17f;
-  return kErrorScale * (glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2)) + vec3(tilt_error);
-}
 
 // Embree intersects against the plane of its own float normal e1 x e2, which
 // is tilted from the true plane by the rounding of that cross product: large
@@ -49,6 +37,20 @@ inline float plane_tilt_error(const vec3& p0, const vec3& p1, const vec3& p2) {
   const double tilt = len_exact > 0.0 && len_float > 0.0 ? glm::length(n_float / len_float - n_exact / len_exact) : 1.0;
   const float extent = glm::max(glm::length(e1), glm::max(glm::length(e2), glm::length(p2 - p1)));
   return 16.0f * float(tilt) * extent;
+}
+
+// Error bound of any point interpolated on a triangle, b0 p0 + b1 p1 + b2 p2
+// with barycentrics summing to 1: at most 2^-17 (64 float ulps) of the largest
+// vertex coordinate, plus the tilt term above. pbrt's per-point bound is
+// gamma(7) |b_i p_i| (about 2^-21 relative); we take 2^-17, since Embree's hit
+// distance is not computed with pbrt's conservative rounding, and bound
+// sum |b_i p_i| by max |p_i| so the whole bound is one number per triangle,
+// computed once at load time (Scene::error_bounds). It scales with the
+// coordinates, so the scene's scale and position do not matter.
+inline float triangle_error_bound(const vec3& p0, const vec3& p1, const vec3& p2) {
+  constexpr float kErrorScale = 0x1p-17f;
+  const vec3 largest = glm::max(glm::abs(p0), glm::max(glm::abs(p1), glm::abs(p2)));
+  return kErrorScale * max_component(largest) + plane_tilt_error(p0, p1, p2);
 }
 
 // The next float towards +inf / -inf: std::nextafter's result (infinities and
@@ -68,14 +70,12 @@ inline float next_float_down(float v) {
 }
 
 // Moves p off its surface along the normal, to the side of w, then rounds away
-// from p so the offset survives the addition. The distance is the largest
-// per-axis error, not pbrt's projection onto the normal: Embree's error in the
-// next ray's hit distance grows with all of the origin's coordinates, so a
+// from p so the offset survives the addition. The distance is the error bound
+// of every coordinate, not pbrt's projection onto the normal: Embree's error in
+// the next ray's hit distance grows with all of the origin's coordinates, so a
 // plane such as y = 0 (exact along its normal) still needs an offset.
 inline vec3 offset_ray_origin(const SurfacePoint& s, const vec3& w) {
-  const float d = max_component(s.p_error);
-  vec3 offset = d * s.ng;
-  if (glm::dot(w, s.ng) < 0.0f) offset = -offset;
+  const vec3 offset = (glm::dot(w, s.ng) < 0.0f ? -s.p_error : s.p_error) * s.ng;
   vec3 po = s.p + offset;
   for (int i = 0; i < 3; ++i) {
     if (offset[i] > 0.0f) po[i] = next_float_up(po[i]);

@@ -67,22 +67,36 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local) 
   if (record) record->clear();
   const IntegratorContext ctx{scene_->scene, *scene_->embree, scene_->lights, settings_, nee_active_, record};
 
+  // Camera rays go to Embree in packets of adjacent pixels along a row (they
+  // are coherent); each path then continues on its own.
+  Rng rngs[kPacketSize];
+  FilterSample filter_samples[kPacketSize];
+  Ray rays[kPacketSize];
+  std::optional<RayHit> hits[kPacketSize];
   for (int y = y0; y < y1; ++y) {
-    for (int x = x0; x < x1; ++x) {
-      // Seeded by pixel and sample index: independent of thread and tile.
-      Rng rng(uint64_t(y) * uint64_t(settings_.width) + uint64_t(x), sample_index, settings_.seed);
-      const FilterSample fs = sample_filter(settings_.filter, rng.next_2d());
-      const vec3 dir = camera_.direction(float(x) + 0.5f + fs.offset.x, float(y) + 0.5f + fs.offset.y);
-      const PathSample ps = trace_path(ctx, Ray{camera_.origin(), dir, kInf}, rng);
-      local.paths += 1;
-      local.extension_rays += ps.extension_rays;
-      local.shadow_rays += ps.shadow_rays;
-      // Every sample is checked: a non-finite one is counted, never added.
-      if (!is_finite(ps.radiance) || !std::isfinite(fs.weight)) {
-        ++local.nonfinite;
-        continue;
+    for (int xp = x0; xp < x1; xp += kPacketSize) {
+      const int count = std::min(kPacketSize, x1 - xp);
+      for (int k = 0; k < count; ++k) {
+        const int x = xp + k;
+        // Seeded by pixel and sample index: independent of thread and tile.
+        rngs[k] = Rng(uint64_t(y) * uint64_t(settings_.width) + uint64_t(x), sample_index, settings_.seed);
+        filter_samples[k] = sample_filter(settings_.filter, rngs[k].next_2d());
+        const vec2 film = vec2(float(x), float(y)) + 0.5f + filter_samples[k].offset;
+        rays[k] = Ray{camera_.origin(), camera_.direction(film.x, film.y), kInf};
       }
-      film_.add_sample(x, y, sample_index, ps.radiance, fs.weight);
+      scene_->embree->intersect_packet(rays, count, hits);
+      for (int k = 0; k < count; ++k) {
+        const PathSample ps = trace_path(ctx, rays[k], hits[k], rngs[k]);
+        local.paths += 1;
+        local.extension_rays += ps.extension_rays;
+        local.shadow_rays += ps.shadow_rays;
+        // Every sample is checked: a non-finite one is counted, never added.
+        if (!is_finite(ps.radiance) || !std::isfinite(filter_samples[k].weight)) {
+          ++local.nonfinite;
+          continue;
+        }
+        film_.add_sample(xp + k, y, sample_index, ps.radiance, filter_samples[k].weight);
+      }
     }
   }
 }

@@ -21,6 +21,7 @@ inline uint64_t mix_bits(uint64_t v) {
 // PCG32 (O'Neill 2014): small state, fast, statistically strong.
 class Rng {
  public:
+  Rng() = default;  // a placeholder, to be assigned a seeded stream
   // One independent stream per (pixel, sample, seed).
   Rng(uint64_t pixel_index, uint64_t sample_index, uint64_t seed) {
     const uint64_t stream = mix_bits(pixel_index ^ mix_bits(seed + 0x9e3779b97f4a7c15ULL));

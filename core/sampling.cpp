@@ -2,23 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace pv {
-
-vec2 sample_concentric_disk(vec2 u) {
-  const vec2 o = 2.0f * u - vec2(1.0f);
-  if (o.x == 0.0f && o.y == 0.0f) return vec2(0.0f);
-  float r, theta;
-  if (std::abs(o.x) > std::abs(o.y)) {
-    r = o.x;
-    theta = (kPi / 4.0f) * (o.y / o.x);
-  } else {
-    r = o.y;
-    theta = (kPi / 2.0f) - (kPi / 4.0f) * (o.x / o.y);
-  }
-  return r * vec2(std::cos(theta), std::sin(theta));
-}
 
 vec2 invert_concentric_disk(vec2 p) {
   const float r = std::sqrt(p.x * p.x + p.y * p.y);
@@ -40,12 +27,6 @@ vec2 invert_concentric_disk(vec2 p) {
     a = -(phi - 3.0f * kPi / 2.0f) * b / (kPi / 4.0f);
   }
   return 0.5f * (vec2(a, b) + vec2(1.0f));
-}
-
-vec3 sample_cosine_hemisphere(vec2 u) {
-  const vec2 d = sample_concentric_disk(u);
-  const float z = std::sqrt(std::max(0.0f, 1.0f - d.x * d.x - d.y * d.y));
-  return {d.x, d.y, z};
 }
 
 vec2 invert_cosine_hemisphere(const vec3& w) { return invert_concentric_disk(vec2(w.x, w.y)); }
@@ -72,34 +53,43 @@ float sample_tent(float u, float r) {
   return r - r * std::sqrt(1.0f - v);
 }
 
-DiscreteDistribution::DiscreteDistribution(std::span<const float> weights) {
-  cdf_.resize(weights.size() + 1);
-  pmf_.resize(weights.size());
+AliasTable::AliasTable(std::span<const float> weights) {
+  const size_t n = weights.size();
+  if (n == 0) throw std::invalid_argument("AliasTable: no weights");
+  if (n > std::numeric_limits<uint32_t>::max()) throw std::invalid_argument("AliasTable: too many weights");
   double sum = 0.0;
-  cdf_[0] = 0.0;
-  for (size_t i = 0; i < weights.size(); ++i) {
-    if (!(weights[i] >= 0.0f) || !std::isfinite(weights[i]))
-      throw std::invalid_argument("DiscreteDistribution: weights must be finite and non-negative");
-    sum += weights[i];
-    cdf_[i + 1] = sum;
+  for (float w : weights) {
+    if (!(w >= 0.0f) || !std::isfinite(w)) throw std::invalid_argument("AliasTable: weights must be finite and non-negative");
+    sum += w;
   }
-  if (!(sum > 0.0)) throw std::invalid_argument("DiscreteDistribution: weights sum to zero");
+  if (!(sum > 0.0)) throw std::invalid_argument("AliasTable: weights sum to zero");
   total_ = sum;
-  for (size_t i = 0; i < weights.size(); ++i) {
-    cdf_[i + 1] /= sum;
+  pmf_.resize(n);
+  buckets_.resize(n);
+  // Each item's share in units of one bucket; fill the small ones from the large.
+  std::vector<double> share(n);
+  std::vector<uint32_t> small, large;
+  for (size_t i = 0; i < n; ++i) {
     pmf_[i] = static_cast<float>(weights[i] / sum);
+    share[i] = weights[i] / sum * double(n);
+    (share[i] < 1.0 ? small : large).push_back(uint32_t(i));
   }
-  cdf_.back() = 1.0;
-}
-
-DiscreteDistribution::Sample DiscreteDistribution::sample(float u) const {
-  // First i with cdf_[i+1] > u; zero-weight items (empty intervals) are never chosen.
-  const auto it = std::upper_bound(cdf_.begin() + 1, cdf_.end(), static_cast<double>(u));
-  size_t i = std::min(static_cast<size_t>(it - cdf_.begin() - 1), pmf_.size() - 1);
-  while (pmf_[i] == 0.0f && i > 0) --i;  // u == 1 edge: step back to a real item
-  const double width = cdf_[i + 1] - cdf_[i];
-  const float rem = width > 0.0 ? static_cast<float>((u - cdf_[i]) / width) : 0.0f;
-  return {i, pmf_[i], std::min(rem, 0x1.fffffep-1f)};
+  while (!small.empty() && !large.empty()) {
+    const uint32_t s = small.back(), l = large.back();
+    small.pop_back();
+    buckets_[s] = {static_cast<float>(share[s]), l};
+    share[l] -= 1.0 - share[s];
+    if (share[l] < 1.0) {
+      large.pop_back();
+      small.push_back(l);
+    }
+  }
+  // Whatever is left has a share of 1 up to rounding. A zero-weight item must
+  // still never be picked: give its bucket wholly to a positive item.
+  const uint32_t positive = uint32_t(std::find_if(weights.begin(), weights.end(), [](float w) { return w > 0.0f; }) -
+                                     weights.begin());
+  for (const auto* rest : {&small, &large})
+    for (uint32_t i : *rest) buckets_[i] = weights[i] > 0.0f ? Bucket{1.0f, i} : Bucket{0.0f, positive};
 }
 
 }  // namespace pv

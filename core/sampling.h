@@ -4,19 +4,45 @@
 
 #include "math.h"
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
 namespace pv {
 
+// (cos x, sin x) for |x| <= pi/4 by minimax polynomials (the Cephes
+// coefficients), accurate to about 1 float ulp there.
+inline vec2 cos_sin_quarter(float x) {
+  const float x2 = x * x;
+  const float s = x + x * x2 * (-1.6666654611e-1f + x2 * (8.3321608736e-3f + x2 * -1.9515295891e-4f));
+  const float c = 1.0f - 0.5f * x2 +
+                  x2 * x2 * (4.166664568298827e-2f + x2 * (-1.388731625493765e-3f + x2 * 2.443315711809948e-5f));
+  return {c, s};
+}
+
 // Shirley-Chiu concentric map from [0,1)^2 to the unit disk (area preserving).
-vec2 sample_concentric_disk(vec2 u);
+// The angle always lies within pi/4 of an axis, so a short polynomial gives its
+// sine and cosine to about 1 float ulp (no libm call in the path loop).
+inline vec2 sample_concentric_disk(vec2 u) {
+  const vec2 o = 2.0f * u - vec2(1.0f);
+  if (o.x == 0.0f && o.y == 0.0f) return vec2(0.0f);
+  const bool x_major = std::abs(o.x) > std::abs(o.y);
+  const float r = x_major ? o.x : o.y;
+  const float phi = (kPi / 4.0f) * (x_major ? o.y / o.x : o.x / o.y);  // in [-pi/4, pi/4]
+  const vec2 cs = cos_sin_quarter(phi);
+  // x-major: theta = phi; y-major: theta = pi/2 - phi, so cos and sin swap.
+  return r * (x_major ? cs : vec2(cs.y, cs.x));
+}
 // Inverse of sample_concentric_disk for points inside the unit disk.
 vec2 invert_concentric_disk(vec2 p);
 
 // Cosine-weighted direction on the hemisphere around +z (Malley's method).
-vec3 sample_cosine_hemisphere(vec2 u);
+inline vec3 sample_cosine_hemisphere(vec2 u) {
+  const vec2 d = sample_concentric_disk(u);
+  return {d.x, d.y, std::sqrt(std::max(0.0f, 1.0f - d.x * d.x - d.y * d.y))};
+}
 inline float pdf_cosine_hemisphere(float cos_theta) { return cos_theta > 0.0f ? cos_theta * kInvPi : 0.0f; }
 vec2 invert_cosine_hemisphere(const vec3& w);
 
@@ -34,24 +60,37 @@ inline float pdf_tent(float x, float r) {
 }
 
 // A discrete distribution over n items proportional to non-negative weights,
-// sampled by inverting its CDF (binary search).
-class DiscreteDistribution {
+// sampled in constant time with Walker's alias method (Vose's construction):
+// u picks a bucket, and the bucket's threshold picks its own item or its alias.
+// Items of zero weight are never chosen.
+class AliasTable {
  public:
-  DiscreteDistribution() = default;
-  explicit DiscreteDistribution(std::span<const float> weights);
+  AliasTable() = default;
+  explicit AliasTable(std::span<const float> weights);
 
   struct Sample {
     size_t index;
     float pmf;
     float u_remapped;  // the leftover uniform in [0,1), reusable for another choice
   };
-  Sample sample(float u) const;
+  Sample sample(float u) const {
+    const float scaled = u * float(buckets_.size());
+    const size_t i = std::min(size_t(scaled), buckets_.size() - 1);
+    const Bucket& b = buckets_[i];
+    const float up = std::min(scaled - float(i), 0x1.fffffep-1f);
+    if (up < b.threshold) return {i, pmf_[i], std::min(up / b.threshold, 0x1.fffffep-1f)};
+    return {b.alias, pmf_[b.alias], std::min((up - b.threshold) / (1.0f - b.threshold), 0x1.fffffep-1f)};
+  }
   float pmf(size_t i) const { return i < pmf_.size() ? pmf_[i] : 0.0f; }
   size_t size() const { return pmf_.size(); }
   double total() const { return total_; }
 
  private:
-  std::vector<double> cdf_;  // cdf_[i] = sum of pmf of items < i; cdf_.back() = 1
+  struct Bucket {
+    float threshold;  // probability of keeping the bucket's own item
+    uint32_t alias;   // the item chosen otherwise
+  };
+  std::vector<Bucket> buckets_;
   std::vector<float> pmf_;
   double total_ = 0.0;
 };

@@ -51,7 +51,7 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
     s.material_ids.push_back(material_ids[t]);
     s.normals.push_back(vec3(c / len));
     s.areas.push_back(area);
-    s.tilt_errors.push_back(plane_tilt_error(p0, p1, p2));
+    s.error_bounds.push_back(triangle_error_bound(p0, p1, p2));
     s.bounds.extend(p0);
     s.bounds.extend(p1);
     s.bounds.extend(p2);

@@ -41,7 +41,7 @@ struct Scene {
   // Derived by make_scene, one entry per triangle.
   std::vector<vec3> normals;  // unit geometric normal, (p1-p0) x (p2-p0)
   std::vector<float> areas;
-  std::vector<float> tilt_errors;  // plane_tilt_error: part of the ray-offset bound (ray.h)
+  std::vector<float> error_bounds;  // triangle_error_bound: how far rays leave the surface (ray.h)
   Bounds3 bounds;
 
   std::optional<CameraSpec> camera;   // the scene's own camera, if it has one

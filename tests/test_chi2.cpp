@@ -93,7 +93,7 @@ TEST(Chi2, LightSelectionByPower) {
   // Weights with zeros and a wide range.
   const std::vector<float> w = {0.0f, 1.0f, 3.0f, 0.0f, 1e-3f, 7.5f, 2.0f, 0.5f, 0.0f, 12.0f, 4.0f, 0.25f,
                                 6.0f, 1.5f, 9.0f, 0.75f, 3.5f, 2.5f, 5.0f, 8.0f, 0.1f, 1.1f, 2.2f, 3.3f, 4.4f};
-  const DiscreteDistribution d(w);
+  const AliasTable d(w);
   double total = 0.0;
   for (float x : w) total += x;
   std::vector<double> hist(w.size(), 0.0), expected(w.size()), remapped(50, 0.0);
@@ -157,7 +157,7 @@ TEST(Chi2, LightSamplingSolidAnglePdf) {
   Rng rng(5, 0, 0);
   int produced = 0;
   for (int i = 0; i < kSamples; ++i) {
-    const auto ls = sample_light(scene, lights, ref, rng.next_float(), rng.next_2d());
+    const auto ls = sample_light(lights, ref, rng.next_float(), rng.next_2d());
     if (!ls) continue;
     ++produced;
     hist[size_t(bins.index(ls->wi))] += 1.0;
@@ -166,7 +166,7 @@ TEST(Chi2, LightSamplingSolidAnglePdf) {
   const auto pdf = [&](const vec3& w) -> double {
     const auto h = first_hit(w);
     if (!h) return 0.0;
-    return pdf_light(scene, lights, ref, h->prim, surface_point(scene, *h).p);
+    return pdf_light(lights, ref, h->prim, surface_point(scene, *h).p);
   };
   const auto region = [&](const vec3& w) {
     const auto h = first_hit(w);

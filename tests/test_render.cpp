@@ -190,11 +190,12 @@ TEST(Lights, SelectionIsProportionalToPower) {
   EXPECT_DOUBLE_EQ(total, 0.5 * 1 + 2 * 4 + 2 * 1);
   for (size_t i = 0; i < lights.triangles.size(); ++i)
     EXPECT_NEAR(lights.selection.pmf(i), light_power_weight(s, lights.triangles[i]) / total, 1e-6);
-  // Stratified u: the observed frequencies match the pmf to within 1/N.
+  // Stratified u: the observed frequencies match the pmf to within 1/N per
+  // alias bucket an item can be reached from (at most one per item, plus its own).
   const int n = 100000;
   std::vector<int> counts(3, 0);
   for (int i = 0; i < n; ++i) ++counts[lights.selection.sample((i + 0.5f) / n).index];
-  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(double(counts[i]) / n, lights.selection.pmf(i), 2.0 / n);
+  for (size_t i = 0; i < 3; ++i) EXPECT_NEAR(double(counts[i]) / n, lights.selection.pmf(i), (lights.selection.size() + 1.0) / n);
 }
 
 TEST(Skip, NoEmittersMeansNoShadowRays) {

@@ -135,10 +135,7 @@ TEST(Stability, SpawnedRaysNeverRehitTheirTriangle) {
       const uvec3 lt = scene.triangles[1];
       const vec3 pl = (1.0f - bl.x - bl.y) * scene.positions[lt.x] + bl.x * scene.positions[lt.y] +
                       bl.y * scene.positions[lt.z];
-      const SurfacePoint light_point{pl, barycentric_error(scene.positions[lt.x], scene.positions[lt.y],
-                                                           scene.positions[lt.z], 1.0f - bl.x - bl.y, bl.x, bl.y,
-                                                           scene.tilt_errors[1]),
-                                     scene.normals[1]};
+      const SurfacePoint light_point{pl, scene.normals[1], scene.error_bounds[1]};
       ++shadow_checked;
       if (embree.occluded(spawn_ray_to(sp, light_point))) ++occluded;
     }
