@@ -23,3 +23,5 @@ target_include_directories(pathview_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pathview_core
   PUBLIC glm::glm TBB::tbb embree
   PRIVATE tinyobjloader::tinyobjloader tinyexr::tinyexr PkgConfig::STB nlohmann_json::nlohmann_json)
+# The path loop never reads errno: let sqrt be one instruction, not a call guard.
+target_compile_options(pathview_core PRIVATE -fno-math-errno)
