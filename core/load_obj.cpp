@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 #include <tiny_obj_loader.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -136,6 +138,189 @@ std::vector<std::string> split_lines(const std::string& text) {
 
 vec3 to_vec3(const tinyobj::real_t* v) { return vec3(float(v[0]), float(v[1]), float(v[2])); }
 
+// The colour the renderer uses for one tinyobjloader read: a non-finite
+// component becomes 0, the rest is clamped to [0, hi] (Kd: 1, Ke: no limit).
+vec3 usable_colour(vec3 c, float hi) {
+  for (int k = 0; k < 3; ++k) c[k] = std::isfinite(c[k]) ? std::clamp(c[k], 0.0f, hi) : 0.0f;
+  return c;
+}
+vec3 usable_kd(const vec3& kd) { return usable_colour(kd, 1.0f); }
+vec3 usable_ke(const vec3& ke) { return usable_colour(ke, std::numeric_limits<float>::infinity()); }
+
+// A decimal number as the MTL format writes one: [+-]digits[.digits][e[+-]digits]
+// (or .digits). Unlike strtod, no hex, "nan" or "inf": tinyobjloader reads none.
+bool is_decimal_number(std::string_view t) {
+  size_t i = 0, digits = 0;
+  auto skip_digits = [&] {
+    size_t n = 0;
+    while (i < t.size() && t[i] >= '0' && t[i] <= '9') ++i, ++n;
+    return n;
+  };
+  if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+  digits += skip_digits();
+  if (i < t.size() && t[i] == '.') {
+    ++i;
+    digits += skip_digits();
+  }
+  if (digits == 0) return false;
+  if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    if (skip_digits() == 0) return false;
+  }
+  return i == t.size();
+}
+
+bool is_nan_or_inf(std::string_view t) {
+  if (!t.empty() && (t[0] == '+' || t[0] == '-')) t.remove_prefix(1);
+  std::string lower(t.substr(0, 16));
+  for (char& ch : lower) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  return lower == "nan" || lower == "inf" || lower == "infinity";
+}
+
+// A token as quoted in a warning: at most 24 characters.
+std::string shown(std::string_view t) {
+  return t.size() <= 24 ? std::string(t) : std::string(t.substr(0, 24)) + "...";
+}
+
+// "'a' is not a number" / "'a', 'b' are not numbers".
+std::string listed(const std::vector<std::string>& tokens, const std::string& one, const std::string& many) {
+  std::string out;
+  for (size_t i = 0; i < tokens.size(); ++i) out += (i ? ", " : "") + tokens[i];
+  return out + (tokens.size() == 1 ? one : many);
+}
+
+// What tinyobjloader reads for a single Kd/Ke line: parse the line alone.
+vec3 tinyobj_colour(std::string_view line, bool kd) {
+  std::istringstream in{std::string(line)};
+  std::map<std::string, int> names;
+  std::vector<tinyobj::material_t> one;
+  std::string warn, err;
+  tinyobj::LoadMtl(&names, &one, &in, &warn, &err);
+  return one.empty() ? vec3(0.0f) : to_vec3(kd ? one.back().diffuse : one.back().emission);
+}
+
+constexpr size_t kMaxMtlWarnings = 20;  // per MTL file; the rest are counted
+
+// Checks, with line numbers, the MTL statements whose values are rendered (Kd
+// and Ke; convert_materials only tests the others for presence) for what
+// tinyobjloader silently reads as 0 or as infinity: words, nan/inf, too few or
+// too many numbers, overflow; and negative values, which are clamped to 0.
+// Returns one warning per bad line, "FILE:LINE: Kd: ...; read as r g b", with
+// the colour the renderer will use (usable_kd/usable_ke of what was read).
+std::vector<std::string> scan_mtl_text(const std::string& text, const std::string& file) {
+  std::vector<std::string> warnings;
+  size_t bad_lines = 0;
+  size_t line_no = 0;
+  size_t pos = 0;
+  while (pos < text.size()) {
+    // Lines end at \n, \r\n or \r, as tinyobjloader splits them.
+    size_t end = text.find_first_of("\r\n", pos);
+    if (end == std::string::npos) end = text.size();
+    ++line_no;
+    std::string_view line(text.data() + pos, end - pos);
+    pos = end + (text.compare(end, 2, "\r\n") == 0 ? 2 : 1);
+    line = line.substr(0, line.find('\0'));  // tinyobjloader reads up to a NUL
+    const size_t first = line.find_first_not_of(" \t");
+    if (first == std::string_view::npos) continue;
+    line = line.substr(first, line.find_last_not_of(" \t") + 1 - first);
+    if (line.size() < 2 || line[0] != 'K' || (line[1] != 'd' && line[1] != 'e')) continue;
+    if (line.size() > 2 && line[2] != ' ' && line[2] != '\t') continue;  // another keyword
+    const bool kd = line[1] == 'd';
+
+    std::vector<std::string_view> tokens;
+    for (size_t i = 2; (i = line.find_first_not_of(" \t", i)) != std::string_view::npos;) {
+      const size_t j = std::min(line.find_first_of(" \t", i), line.size());
+      tokens.push_back(line.substr(i, j - i));
+      i = j;
+    }
+    // Fast path: three plain numbers (no sign, no exponent) are read exactly.
+    auto plain = [](std::string_view t) {
+      return t.size() <= 30 && t.find_first_of("-eE") == std::string_view::npos && is_decimal_number(t);
+    };
+    if (tokens.size() == 3 && plain(tokens[0]) && plain(tokens[1]) && plain(tokens[2])) continue;
+    std::vector<std::string> problems;
+    std::string value;
+    if (tokens.empty()) {
+      problems.push_back("no values");
+      value = "the statement is ignored";
+    } else {
+      const vec3 read = tinyobj_colour(line, kd);
+      if (tokens[0] == "spectral" || tokens[0] == "xyz") {
+        problems.push_back("'" + std::string(tokens[0]) + "' colours are not supported");
+      } else {
+        if (tokens.size() != 3)
+          problems.push_back("expected 3 numbers (r g b), got " + std::to_string(tokens.size()));
+        std::vector<std::string> words, non_finite, overflow, negative;
+        for (size_t k = 0; k < tokens.size() && k < 3; ++k) {
+          if (!is_decimal_number(tokens[k]))
+            (is_nan_or_inf(tokens[k]) ? non_finite : words).push_back("'" + shown(tokens[k]) + "'");
+          else if (!std::isfinite(read[int(k)]))
+            overflow.push_back(shown(tokens[k]));
+          else if (read[int(k)] < 0.0f)
+            negative.push_back(shown(tokens[k]));
+        }
+        if (!words.empty()) problems.push_back(listed(words, " is not a number", " are not numbers"));
+        if (!non_finite.empty())
+          problems.push_back(listed(non_finite, " is not a finite number", " are not finite numbers"));
+        if (!overflow.empty())
+          problems.push_back(listed(overflow, " is beyond the float range", " are beyond the float range"));
+        if (!negative.empty()) problems.push_back(listed(negative, " is negative", " are negative"));
+      }
+      if (!problems.empty()) {
+        const vec3 used = kd ? usable_kd(read) : usable_ke(read);
+        std::ostringstream o;
+        o << "read as " << used.x << ' ' << used.y << ' ' << used.z;
+        value = o.str();
+      }
+    }
+    if (problems.empty()) continue;
+    if (++bad_lines > kMaxMtlWarnings) continue;
+    std::string msg = file + ":" + std::to_string(line_no) + ": " + (kd ? "Kd: " : "Ke: ");
+    for (const std::string& p : problems) msg += p + "; ";
+    warnings.push_back(msg + value);
+  }
+  if (bad_lines > kMaxMtlWarnings)
+    warnings.push_back(file + ": " + std::to_string(bad_lines - kMaxMtlWarnings) + " more bad Kd/Ke lines not listed");
+  return warnings;
+}
+
+// Opens MTL files as tinyobj::MaterialFileReader does (the name joined to each
+// ':'-separated folder of mtl_dir in turn, the first that opens wins, the same
+// warning when none does), checks each with scan_mtl_text, then parses the same
+// text with tinyobj::LoadMtl. tinyobjloader's mtllib handling decides which
+// names are opened, so exactly the files it loads are checked.
+class CheckedMaterialReader : public tinyobj::MaterialReader {
+ public:
+  explicit CheckedMaterialReader(std::string mtl_dir) : mtl_dir_(std::move(mtl_dir)) {}
+
+  bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
+                  std::map<std::string, int>* names, std::string* warn, std::string* err) override {
+    std::vector<std::string> dirs;
+    std::istringstream split(mtl_dir_);
+    for (std::string d; std::getline(split, d, ':');) dirs.push_back(d);
+    if (dirs.empty()) dirs.push_back("");  // an empty mtl_dir: the name as it is
+    for (const std::string& dir : dirs) {
+      const std::string file = dir.empty() ? name : dir.back() == '/' ? dir + name : dir + "/" + name;
+      std::ifstream f(file);
+      if (!f) continue;
+      const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+      const std::vector<std::string> found = scan_mtl_text(text, file);
+      warnings.insert(warnings.end(), found.begin(), found.end());
+      std::istringstream in(text);
+      tinyobj::LoadMtl(names, materials, &in, warn, err);
+      return true;
+    }
+    if (warn) *warn += "Material file [ " + name + " ] not found in a path : " + mtl_dir_ + "\n";
+    return false;
+  }
+
+  std::vector<std::string> warnings;  // from scan_mtl_text, each naming its MTL file and line
+
+ private:
+  std::string mtl_dir_;
+};
+
 // Converts MTL materials, collecting one warning per unsupported feature.
 std::vector<Material> convert_materials(const std::vector<tinyobj::material_t>& mtl, const std::string& path,
                                         std::vector<std::string>& warnings) {
@@ -144,8 +329,6 @@ std::vector<Material> convert_materials(const std::vector<tinyobj::material_t>& 
   for (const tinyobj::material_t& m : mtl) {
     Material mat;
     mat.name = m.name;
-    mat.kd = to_vec3(m.diffuse);
-    mat.ke = to_vec3(m.emission);
     auto note = [&](const std::string& feature) { unsupported[feature].push_back(m.name); };
     if (to_vec3(m.specular) != vec3(0.0f)) note("Ks (specular reflection) is not supported, ignored");
     if (m.dissolve < 1.0f) note("d/Tr (transparency) is not supported, ignored");
@@ -164,16 +347,15 @@ std::vector<Material> convert_materials(const std::vector<tinyobj::material_t>& 
     }
     for (const auto& [key, value] : m.unknown_parameter) note("unknown statement '" + key + "' ignored");
 
-    if (!is_finite(mat.kd) || !is_finite(mat.ke))
-      throw SceneError(path + ": material '" + m.name + "' has a non-finite Kd or Ke");
-    const vec3 kd_clamped = glm::clamp(mat.kd, vec3(0.0f), vec3(1.0f));
-    if (kd_clamped != mat.kd) {
-      note("Kd outside [0,1], clamped");
-      mat.kd = kd_clamped;
-    }
-    if (glm::any(glm::lessThan(mat.ke, vec3(0.0f)))) {
-      note("negative Ke, clamped to 0");
-      mat.ke = glm::max(mat.ke, vec3(0.0f));
+    // Non-finite and negative values become 0; scan_mtl_text named their lines.
+    const vec3 kd = to_vec3(m.diffuse);
+    mat.kd = usable_kd(kd);
+    mat.ke = usable_ke(to_vec3(m.emission));
+    for (int k = 0; k < 3; ++k) {
+      if (std::isfinite(kd[k]) && kd[k] > 1.0f) {
+        note("Kd above 1, clamped to 1");
+        break;
+      }
     }
     out.push_back(mat);
   }
@@ -235,7 +417,7 @@ Scene load_obj_text(const std::string& text, const std::string& path, const std:
   std::vector<tinyobj::material_t> mtl_materials;
   std::string tiny_warn, tiny_err;
   std::istringstream stream(text);
-  tinyobj::MaterialFileReader material_reader(mtl_dir);
+  CheckedMaterialReader material_reader(mtl_dir);
   const bool ok = tinyobj::LoadObj(&attrib, &shapes, &mtl_materials, &tiny_warn, &tiny_err, &stream,
                                    &material_reader, /*triangulate=*/true, /*default_vcols_fallback=*/false);
   if (!ok) {
@@ -249,6 +431,7 @@ Scene load_obj_text(const std::string& text, const std::string& path, const std:
                        (count == 1 ? "" : "s") + " (only triangles and polygons are rendered)");
   for (const std::string& w : split_lines(tiny_warn)) warnings.push_back(path + ": " + w);
   for (const std::string& e : split_lines(tiny_err)) warnings.push_back(path + ": " + e);
+  warnings.insert(warnings.end(), material_reader.warnings.begin(), material_reader.warnings.end());
 
   std::vector<vec3> positions(attrib.vertices.size() / 3);
   for (size_t i = 0; i < positions.size(); ++i) {

@@ -9,7 +9,8 @@
 namespace pv {
 
 // Throws SceneError with a one-line message naming the file (and line where
-// known). Unsupported MTL features and dropped geometry become warnings.
+// known). Unsupported MTL features, unreadable MTL colours (FILE.mtl:LINE) and
+// dropped geometry become warnings.
 Scene load_obj(const std::string& path);
 
 // The same from OBJ text already in memory (no camera sidecar); `path` names

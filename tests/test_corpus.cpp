@@ -35,6 +35,8 @@ const std::map<std::string, std::string> kExpected = {
     {"missing-mtl.obj", ""},
     {"missing-usemtl.obj", ""},
     {"mixed-vt-vn-indices.obj", ""},
+    {"mtl-many-bad-lines.obj", ""},
+    {"mtl-unparsable-values.obj", ""},
     {"nan-coordinate.obj", ":3: vertex 3 has a non-finite coordinate"},
     {"negative-out-of-range.obj", ":4: face index -7 points before the first vertex"},
     {"negative-relative-indices.obj", ""},
@@ -103,10 +105,56 @@ TEST(Corpus, WarningsSayWhatWasIgnored) {
   EXPECT_TRUE(has(u, "ignored 1 'frobnicate' statement"));
   EXPECT_TRUE(has(u, "ignored 1 'l' statement"));
   const Scene m = load_obj(kCorpus + "/odd-mtl-values.obj");
-  EXPECT_TRUE(has(m, "material 'negative': Kd outside [0,1], clamped"));
-  EXPECT_TRUE(has(m, "negative Ke, clamped to 0"));
+  const std::string mtl = kCorpus + "/odd-values.mtl";
+  EXPECT_TRUE(has(m, "material 'negative': Kd above 1, clamped to 1"));
+  EXPECT_TRUE(has(m, mtl + ":2: Kd: -0.5 is negative; read as 0 1 0.5"));
+  EXPECT_TRUE(has(m, mtl + ":3: Ke: -1, -1, -1 are negative; read as 0 0 0"));
+  EXPECT_TRUE(has(m, mtl + ":7: Ke: 'nan', 'nan', 'nan' are not finite numbers; read as 0 0 0"));
+  EXPECT_TRUE(has(m, mtl + ":10: Kd: 'red', 'green', 'blue' are not numbers; read as 0 0 0"));
+  EXPECT_TRUE(has(m, mtl + ":11: Ke: no values; the statement is ignored"));
   EXPECT_EQ(load_obj(kCorpus + "/polygon-300-vertices.obj").triangles.size(), 298u);
   EXPECT_EQ(load_obj(kCorpus + "/concave-star-polygon.obj").triangles.size(), 8u);
+}
+
+// Each bad Kd/Ke line is one warning naming the MTL file, the line and the
+// statement, and the value the renderer uses; in order, then capped per file.
+TEST(Corpus, MtlValueWarningsNameFileLineAndStatement) {
+  auto mtl_warnings = [](const Scene& s, const std::string& mtl) {
+    std::vector<std::string> out;
+    for (const auto& w : s.warnings)
+      if (w.rfind(mtl + ":", 0) == 0) out.push_back(w);
+    return out;
+  };
+  const std::string mtl = kCorpus + "/mtl-unparsable-values.mtl";
+  const Scene s = load_obj(kCorpus + "/mtl-unparsable-values.obj");
+  const std::vector<std::string> expected = {
+      mtl + ":3: Kd: 'red', 'green', 'blue' are not numbers; read as 0 0 0",
+      mtl + ":6: Ke: 'nan', 'inf', '-inf' are not finite numbers; read as 0 0 0",
+      mtl + ":8: Kd: expected 3 numbers (r g b), got 1; read as 0.5 0 0",
+      mtl + ":10: Kd: expected 3 numbers (r g b), got 4; read as 0.1 0.2 0.3",
+      mtl + ":12: Kd: 1e999 is beyond the float range; read as 0 0.5 0.5",
+      mtl + ":13: Ke: 1e39 is beyond the float range; read as 1 0 1",
+      mtl + ":15: Ke: -2, -0.5 are negative; read as 0 4 0",
+      mtl + ":17: Kd: 'xyz' colours are not supported; read as 0 0.3 0.3",
+      mtl + ":19: Ke: no values; the statement is ignored",
+      mtl + ":21: Kd: '0.25abc' is not a number; read as 0.25 0.5 0.75",
+  };
+  EXPECT_EQ(mtl_warnings(s, mtl), expected);
+  std::map<std::string, Material> by_name;
+  for (const Material& m : s.materials) by_name[m.name] = m;
+  EXPECT_EQ(by_name["overflow"].kd, vec3(0.0f, 0.5f, 0.5f));
+  EXPECT_EQ(by_name["overflow"].ke, vec3(1.0f, 0.0f, 1.0f));
+  EXPECT_EQ(by_name["nan_emitter"].ke, vec3(0.0f));
+  EXPECT_EQ(by_name["good"].kd, vec3(0.2f, 0.4f, 0.6f));
+  EXPECT_EQ(by_name["good"].ke, vec3(15.0f, 2.0f, 3.0f));
+
+  // CRLF line endings: the lines still count from 1.
+  const std::string many = kCorpus + "/mtl-many-bad-lines.mtl";
+  const auto capped = mtl_warnings(load_obj(kCorpus + "/mtl-many-bad-lines.obj"), many);
+  ASSERT_EQ(capped.size(), 21u);
+  EXPECT_EQ(capped.front(), many + ":3: Kd: 'grey0' is not a number; read as 0 0.5 0.5");
+  EXPECT_EQ(capped[19], many + ":41: Kd: 'grey19' is not a number; read as 0 0.5 0.5");
+  EXPECT_EQ(capped.back(), many + ": 5 more bad Kd/Ke lines not listed");
 }
 
 TEST(Corpus, CommandLineExitsZeroOrTwo) {

@@ -7,6 +7,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <stdexcept>
+
 namespace pv {
 namespace {
 
@@ -141,21 +144,115 @@ TEST(Loader, UnsupportedMtlFeaturesWarnOncePerFeature) {
             "newmtl b\nKd 2 -1 0.5\nKs 0.1 0.1 0.1\nKe -1 3 0\n");
   const Scene s = load_obj(dir.write("m.obj", "mtllib m.mtl\n" + std::string(kTriangle) +
                                                   "v 0 0 1\nusemtl a\nf 1 2 3\nusemtl b\nf 1 2 4\n"));
-  int specular = 0, textures = 0, clamped = 0;
+  int specular = 0, textures = 0, clamped = 0, negative = 0;
   for (const auto& w : s.warnings) {
     specular += w.find("Ks") != std::string::npos;
     textures += w.find("texture") != std::string::npos;
     clamped += w.find("clamped") != std::string::npos;
+    negative += w.find("is negative") != std::string::npos;
   }
   EXPECT_EQ(specular, 1) << "one warning naming both materials";
   EXPECT_EQ(textures, 1);
-  EXPECT_EQ(clamped, 2);  // Kd outside [0,1], negative Ke
+  EXPECT_EQ(clamped, 1);   // Kd above 1
+  EXPECT_EQ(negative, 2);  // one per line: Kd -1, Ke -1
+  const std::string mtl = (dir.path() / "m.mtl").string();
+  EXPECT_NE(std::find(s.warnings.begin(), s.warnings.end(), mtl + ":6: Kd: -1 is negative; read as 1 0 0.5"),
+            s.warnings.end());
+  EXPECT_NE(std::find(s.warnings.begin(), s.warnings.end(), mtl + ":8: Ke: -1 is negative; read as 0 3 0"),
+            s.warnings.end());
   for (uint32_t t = 0; t < s.triangles.size(); ++t) {
     if (s.material_of(t).name == "b") {
       EXPECT_EQ(s.material_of(t).kd, vec3(1.0f, 0.0f, 0.5f));
       EXPECT_EQ(s.material_of(t).ke, vec3(0.0f, 3.0f, 0.0f));
     }
   }
+}
+
+// The warnings that name a given MTL file, in order.
+std::vector<std::string> warnings_about(const Scene& s, const std::string& mtl) {
+  std::vector<std::string> out;
+  for (const auto& w : s.warnings)
+    if (w.rfind(mtl + ":", 0) == 0) out.push_back(w);
+  return out;
+}
+
+const Material& material_named(const Scene& s, const std::string& name) {
+  for (const Material& m : s.materials)
+    if (m.name == name) return m;
+  throw std::runtime_error("no material " + name);
+}
+
+TEST(Loader, MtlUnreadableColoursWarnWithTheLine) {
+  TempDir dir;
+  const std::string mtl = dir.write("m.mtl",
+                                    "newmtl a\nKd red 0.5 0.5\nKe nan 2 2\n"
+                                    "newmtl b\nKd 0.5\nKe 1e999 1 -3\n");
+  const Scene s = load_obj(dir.write("m.obj", "mtllib m.mtl\n" + std::string(kTriangle) +
+                                                  "v 0 0 1\nusemtl a\nf 1 2 3\nusemtl b\nf 1 2 4\n"));
+  const std::vector<std::string> expected = {
+      mtl + ":2: Kd: 'red' is not a number; read as 0 0.5 0.5",
+      mtl + ":3: Ke: 'nan' is not a finite number; read as 0 2 2",
+      mtl + ":5: Kd: expected 3 numbers (r g b), got 1; read as 0.5 0 0",
+      mtl + ":6: Ke: 1e999 is beyond the float range; -3 is negative; read as 0 1 0",
+  };
+  EXPECT_EQ(warnings_about(s, mtl), expected);
+  EXPECT_EQ(material_named(s, "a").kd, vec3(0.0f, 0.5f, 0.5f));
+  EXPECT_EQ(material_named(s, "a").ke, vec3(0.0f, 2.0f, 2.0f));
+  EXPECT_EQ(material_named(s, "b").kd, vec3(0.5f, 0.0f, 0.0f));
+  EXPECT_EQ(material_named(s, "b").ke, vec3(0.0f, 1.0f, 0.0f));  // the infinity never reaches the scene
+}
+
+TEST(Loader, MtlCleanColoursGiveNoWarnings) {
+  TempDir dir;
+  dir.write("m.mtl", "newmtl a\r\nKd 0.25 .5 1.\r\nKe +1e1 2E-1 0\r\n# Kd red\r\n\tKe  0.5e+1\t1 2 \r\n");
+  const Scene s = load_obj(dir.write("m.obj", "mtllib m.mtl\n" + std::string(kTriangle) + "usemtl a\nf 1 2 3\n"));
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+  EXPECT_EQ(material_named(s, "a").kd, vec3(0.25f, 0.5f, 1.0f));
+  EXPECT_EQ(material_named(s, "a").ke, vec3(5.0f, 1.0f, 2.0f));
+}
+
+TEST(Loader, MtlWarningsAreCappedPerFile) {
+  TempDir dir;
+  std::string bad;
+  for (int i = 0; i < 25; ++i) bad += "Ke x 0 0\n";
+  const std::string a = dir.write("a.mtl", "newmtl a\n" + bad);
+  const std::string b = dir.write("b.mtl", "newmtl b\n" + bad + bad);
+  const Scene s = load_obj(dir.write("m.obj", "mtllib a.mtl\nmtllib b.mtl\n" + std::string(kTriangle) + "f 1 2 3\n"));
+  const auto wa = warnings_about(s, a), wb = warnings_about(s, b);
+  ASSERT_EQ(wa.size(), 21u);
+  EXPECT_EQ(wa[0], a + ":2: Ke: 'x' is not a number; read as 0 0 0");
+  EXPECT_EQ(wa[19], a + ":21: Ke: 'x' is not a number; read as 0 0 0");
+  EXPECT_EQ(wa[20], a + ": 5 more bad Kd/Ke lines not listed");
+  ASSERT_EQ(wb.size(), 21u);
+  EXPECT_EQ(wb[20], b + ": 30 more bad Kd/Ke lines not listed");
+}
+
+// The fuzzer's entry: OBJ text in memory, MTL files looked up in mtl_dir.
+TEST(Loader, LoadObjTextWithoutMtlOnDisk) {
+  TempDir dir;
+  const std::string text = "mtllib gone.mtl\n" + std::string(kTriangle) + "usemtl a\nf 1 2 3\n";
+  const std::string empty_dir = dir.path().string() + "/";
+  const Scene s = load_obj_text(text, "mem.obj", empty_dir);
+  ASSERT_EQ(s.triangles.size(), 1u);
+  EXPECT_EQ(s.material_of(0).kd, vec3(0.5f));
+  std::vector<std::string> about_gone;
+  for (const auto& w : s.warnings)
+    if (w.find("gone.mtl") != std::string::npos) about_gone.push_back(w);
+  const std::vector<std::string> expected = {"mem.obj: Material file [ gone.mtl ] not found in a path : " + empty_dir};
+  EXPECT_EQ(about_gone, expected) << "one warning for a missing MTL file";
+  EXPECT_EQ(load_obj_text(text, "mem.obj", "").triangles.size(), 1u);
+  EXPECT_EQ(load_obj_text(std::string(kTriangle) + "f 1 2 3\n", "mem.obj", "").triangles.size(), 1u);
+}
+
+// mtl_dir may list folders separated by ':', tried in order as tinyobjloader does.
+TEST(Loader, MtlIsCheckedInTheFolderItIsFoundIn) {
+  TempDir dir;
+  const std::string mtl = dir.write("m.mtl", "newmtl a\nKd 0.5 red 0.5\n");
+  const std::string text = "mtllib m.mtl\n" + std::string(kTriangle) + "usemtl a\nf 1 2 3\n";
+  const Scene s = load_obj_text(text, "mem.obj", "/nonexistent-folder:" + dir.path().string());
+  const std::vector<std::string> expected = {mtl + ":2: Kd: 'red' is not a number; read as 0.5 0 0.5"};
+  EXPECT_EQ(warnings_about(s, mtl), expected);
+  EXPECT_EQ(material_named(s, "a").kd, vec3(0.5f, 0.0f, 0.5f));
 }
 
 TEST(Loader, Utf16IsRejectedAndCrlfWorks) {
