@@ -225,8 +225,9 @@ TEST(GuiSoak, ThousandsOfFramesOfRandomChangesNoCrashNoLeakNoNonFiniteSample) {
               (unsigned long long)seed, last["frames"].get<int>(), last["restarts"].get<int>(),
               plan.screenshots.size(), trace.c_str());
   ASSERT_GT(warm, 0) << "no VmRSS in dump-state";
-  if (!kSanitized)
+  if (!kSanitized) {
     EXPECT_LT(highest - warm, kRssGrowthBoundKib) << "RSS MiB over the soak: " << trace;
+  }
 
   // Every screenshot is a whole PNG; the last is the Cornell box at the final size.
   for (const std::string& path : plan.screenshots) {

@@ -52,8 +52,12 @@ TEST(Loader, CornellBoxGeometryMaterialsAndCamera) {
       EXPECT_EQ(m.ke, vec3(17.0f, 12.0f, 4.0f));
       EXPECT_NEAR(s.normals[t].y, -1.0f, 1e-6f) << "light must face down";
     }
-    if (m.name == "red") EXPECT_EQ(m.kd, vec3(0.63f, 0.065f, 0.05f));
-    if (m.name == "green") EXPECT_EQ(m.kd, vec3(0.14f, 0.45f, 0.091f));
+    if (m.name == "red") {
+      EXPECT_EQ(m.kd, vec3(0.63f, 0.065f, 0.05f));
+    }
+    if (m.name == "green") {
+      EXPECT_EQ(m.kd, vec3(0.14f, 0.45f, 0.091f));
+    }
   }
   EXPECT_EQ(emissive, 2);
   EXPECT_NEAR(light_area, 130.0f * 105.0f, 0.01f);

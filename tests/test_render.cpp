@@ -89,7 +89,9 @@ TEST(Render, DiffuseSphereInConstantEnvironmentShowsRhoTimesL) {
         // cancels the BSDF), so the spread is only float rounding: allow a few
         // float ulps on top of the k-sigma bound.
         const double rounding = 8.0 * std::numeric_limits<float>::epsilon() * expected;
-        if (s.rr_alpha > 0.0f) EXPECT_GT(me.std_error, 1e-3 * expected) << "roulette must add variance";
+        if (s.rr_alpha > 0.0f) {
+          EXPECT_GT(me.std_error, 1e-3 * expected) << "roulette must add variance";
+        }
         EXPECT_NEAR(me.mean, expected, kSigmas * me.std_error + rounding)
             << "channel " << c << " nee " << nee << " max_bounces " << max_bounces << " se " << me.std_error;
         for (auto [x, y] : regions.background) ASSERT_FLOAT_EQ(r->film().mean(x, y)[c], env[c]);
@@ -154,6 +156,58 @@ TEST(Render, SameSeedIsBitIdenticalForAnyThreadCount) {
   s.seed = 43;
   const std::vector<vec4> other = render(cornell_box(), s, *cornell_box()->scene.camera)->film().weighted_sums();
   EXPECT_NE(std::memcmp(other.data(), reference.data(), other.size() * sizeof(vec4)), 0) << "seed must matter";
+}
+
+// Camera rays go to Embree in packets of 8 (rtcIntersect8). A packet, full or
+// partial, must find what single rays find: the same triangle, and distance and
+// barycentrics within Embree's float rounding (the kernels differ).
+TEST(Render, CameraRayPacketsMatchSingleRays) {
+  const PreparedScene& scene = *cornell_box();
+  const Camera camera(*scene.scene.camera, 64, 64);
+  int compared = 0, misses = 0, reversed_misses = 0;
+  for (int count = 1; count <= kPacketSize; ++count) {
+    for (int row = 0; row < 64; row += 7) {
+      Ray rays[kPacketSize];
+      for (int k = 0; k < count; ++k) rays[k] = Ray{camera.origin(), camera.direction(8.0f * k + 0.3f, row + 0.6f), kInf};
+      if (count == 3) rays[1].d = -rays[1].d;  // out through the open front: a miss inside a packet
+      std::optional<RayHit> hits[kPacketSize];
+      scene.embree->intersect_packet(rays, count, hits);
+      for (int k = 0; k < count; ++k) {
+        const auto single = scene.embree->intersect(rays[k]);
+        ASSERT_EQ(single.has_value(), hits[k].has_value()) << count << " " << row << " " << k;
+        if (!single) {
+          ++misses;
+          reversed_misses += count == 3 && k == 1;
+          continue;
+        }
+        EXPECT_EQ(single->prim, hits[k]->prim);
+        EXPECT_NEAR(single->t, hits[k]->t, 1e-5f * single->t);
+        EXPECT_NEAR(single->u, hits[k]->u, 1e-4f);
+        EXPECT_NEAR(single->v, hits[k]->v, 1e-4f);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_EQ(compared + misses, 10 * (1 + 2 + 3 + 4 + 5 + 6 + 7 + 8));
+  EXPECT_EQ(reversed_misses, 10);  // every reversed ray leaves through the open front
+  EXPECT_GT(compared, 150);        // most rays see the box (the rest pass beside it)
+}
+
+// An image width that is a multiple of neither the tile (16) nor the packet
+// (8): every pixel still gets exactly one path per pass.
+TEST(Render, PartialPacketsRenderEveryPixel) {
+  RenderSettings s;
+  s.width = 13;
+  s.height = 5;
+  s.spp = 3;
+  const auto r = render(cornell_box(), s, *cornell_box()->scene.camera);
+  EXPECT_EQ(r->stats().paths, uint64_t(13 * 5 * 3));
+  EXPECT_EQ(r->stats().nonfinite, 0u);
+  for (int y = 0; y < 5; ++y)
+    for (int x = 0; x < 13; ++x) EXPECT_EQ(r->film().pixel(x, y).count, 3u) << x << " " << y;
+  // The middle of the image (the box's back wall) is lit in the last partial packet too.
+  EXPECT_GT(luminance(r->film().mean(8, 2)), 0.0f);
+  EXPECT_GT(luminance(r->film().mean(6, 2)), 0.0f);
 }
 
 TEST(Render, AbortedPassKeepsTheFilmConsistent) {
