@@ -14,8 +14,8 @@ struct DirectLight {
 // Next-event estimation: one light point, one shadow ray. The light sample's
 // pdf is already in solid angle (the G term's r^2 / cos_light lives there), so
 // the estimate is f * Le * cos_surface / pdf_w.
-DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const vec3& n, const vec3& wo,
-                          const Material& m, Rng& rng) {
+DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const vec3& origin, const vec3& n,
+                          const vec3& wo, const Material& m, Rng& rng) {
   const float u_select = rng.next_float();
   const vec2 u_point = rng.next_2d();
   const auto ls = sample_light(ctx.lights, sp.p, u_select, u_point);
@@ -23,7 +23,7 @@ DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, 
   const float cos_surface = glm::dot(n, ls->wi);
   if (cos_surface <= 0.0f) return {};  // below the shading point's hemisphere
   const vec3 f = eval_bsdf(m, n, wo, ls->wi);
-  const Ray shadow = spawn_ray_to(sp, ls->point);
+  const Ray shadow = spawn_ray_to(origin, ls->point);
   if (ctx.record) ctx.record->push_back({shadow, true});
   if (ctx.embree.occluded(shadow)) return {vec3(0.0f), true};
   return {f * ls->radiance * (cos_surface / ls->pdf), true};
@@ -58,12 +58,14 @@ PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHi
     if (bounce >= max_bounces) break;
     if (m.kd == vec3(0.0f)) break;  // black surface: nothing more can arrive
 
-    // Two-sided Lambertian: shade with the geometric normal facing wo.
+    // Two-sided Lambertian: shade with the geometric normal facing wo. Both
+    // the shadow ray and the next ray leave on n's side: one offset origin.
     const vec3 n = front ? sp.ng : -sp.ng;
+    const vec3 origin = offset_ray_origin(sp, n);
 
     // Sample a light.
     if (ctx.nee) {
-      const DirectLight d = sample_direct(ctx, sp, n, wo, m, rng);
+      const DirectLight d = sample_direct(ctx, sp, origin, n, wo, m, rng);
       out.shadow_rays += d.traced;
       out.radiance += beta * d.contribution;
     }
@@ -80,7 +82,7 @@ PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHi
       beta /= 1.0f - s.rr_alpha;
     }
 
-    ray = spawn_ray(sp, bs->wi);
+    ray = Ray{origin, bs->wi, kInf};
   }
   return out;
 }

@@ -5,6 +5,7 @@
 
 #include <bit>
 #include <cstdint>
+#include <limits>
 
 namespace pv {
 
@@ -53,20 +54,17 @@ inline float triangle_error_bound(const vec3& p0, const vec3& p1, const vec3& p2
   return kErrorScale * max_component(largest) + plane_tilt_error(p0, p1, p2);
 }
 
-// The next float towards +inf / -inf: std::nextafter's result (infinities and
-// signed zeros included) without its library call, which the path loop makes
-// up to nine times a bounce (pbrt-v4's NextFloatUp / NextFloatDown).
-inline float next_float_up(float v) {
-  if (std::isinf(v) && v > 0.0f) return v;
-  if (v == 0.0f) v = 0.0f;  // -0 -> +0
+// The next float after the finite v in the direction of sign(dir), v itself
+// if dir is 0: std::nextafter(v, dir * inf) without its library call, which
+// the path loop would make six times a bounce (pbrt-v4's NextFloatUp/Down in
+// one). One step of the bit pattern: +1 moves away from 0 when v and dir share
+// a sign, -1 towards it; 0 steps to the smallest denormal of dir's sign.
+inline float next_float_along(float v, float dir) {
+  if (dir == 0.0f) return v;
+  if (v == 0.0f) return dir > 0.0f ? std::numeric_limits<float>::denorm_min() : -std::numeric_limits<float>::denorm_min();
   const uint32_t bits = std::bit_cast<uint32_t>(v);
-  return std::bit_cast<float>(v >= 0.0f ? bits + 1u : bits - 1u);
-}
-inline float next_float_down(float v) {
-  if (std::isinf(v) && v < 0.0f) return v;
-  if (v == 0.0f) v = -0.0f;  // +0 -> -0
-  const uint32_t bits = std::bit_cast<uint32_t>(v);
-  return std::bit_cast<float>(v > 0.0f ? bits - 1u : bits + 1u);
+  const bool away = (bits >> 31) == (std::bit_cast<uint32_t>(dir) >> 31);
+  return std::bit_cast<float>(away ? bits + 1u : bits - 1u);
 }
 
 // Moves p off its surface along the normal, to the side of w, then rounds away
@@ -77,23 +75,23 @@ inline float next_float_down(float v) {
 inline vec3 offset_ray_origin(const SurfacePoint& s, const vec3& w) {
   const vec3 offset = (glm::dot(w, s.ng) < 0.0f ? -s.p_error : s.p_error) * s.ng;
   vec3 po = s.p + offset;
-  for (int i = 0; i < 3; ++i) {
-    if (offset[i] > 0.0f) po[i] = next_float_up(po[i]);
-    else if (offset[i] < 0.0f) po[i] = next_float_down(po[i]);
-  }
+  for (int i = 0; i < 3; ++i) po[i] = next_float_along(po[i], offset[i]);
   return po;
 }
 
 // A ray leaving surface point s in unit direction dir.
 inline Ray spawn_ray(const SurfacePoint& s, const vec3& dir) { return Ray{offset_ray_origin(s, dir), dir, kInf}; }
 
-// A shadow segment from surface point `from` to surface point `to`: both ends are
-// offset off their surfaces, and tmax = 1 along the unnormalised direction, so
-// neither endpoint's own triangle can occlude it.
+// A shadow segment from an origin already offset off its surface (by
+// offset_ray_origin) to surface point `to`, whose end is offset too; tmax = 1
+// along the unnormalised direction, so neither endpoint's own triangle can
+// occlude it.
+inline Ray spawn_ray_to(const vec3& origin, const SurfacePoint& to) {
+  const vec3 t = offset_ray_origin(to, origin - to.p);
+  return Ray{origin, t - origin, 1.0f};
+}
 inline Ray spawn_ray_to(const SurfacePoint& from, const SurfacePoint& to) {
-  const vec3 o = offset_ray_origin(from, to.p - from.p);
-  const vec3 t = offset_ray_origin(to, o - to.p);
-  return Ray{o, t - o, 1.0f};
+  return spawn_ray_to(offset_ray_origin(from, to.p - from.p), to);
 }
 
 }  // namespace pv

@@ -120,15 +120,5 @@ TEST(BenchSmoke, ConfigsMergeAliasesAndErrorsVanishOnTheReference) {
   EXPECT_NEAR(e.relmse, 0.5 * 0.01 / bench::kRelMseEpsilon, 1e-6);
 }
 
-// The path loop's replacement for std::nextafter must give its exact results.
-TEST(BenchSmoke, NextFloatMatchesNextafter) {
-  const float values[] = {0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, -1e-30f, 278.0f, -559.2f, 3.4e38f, -3.4e38f,
-                          std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(), kInf, -kInf};
-  for (float v : values) {
-    EXPECT_EQ(std::bit_cast<uint32_t>(next_float_up(v)), std::bit_cast<uint32_t>(std::nextafter(v, kInf))) << v;
-    EXPECT_EQ(std::bit_cast<uint32_t>(next_float_down(v)), std::bit_cast<uint32_t>(std::nextafter(v, -kInf))) << v;
-  }
-}
-
 }  // namespace
 }  // namespace pv::test

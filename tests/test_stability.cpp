@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
+
 #include <cstring>
 #include <random>
 
@@ -144,6 +146,19 @@ TEST(Stability, SpawnedRaysNeverRehitTheirTriangle) {
   EXPECT_EQ(rehits, 0) << "of " << checked;
   EXPECT_EQ(wrong_side, 0) << "of " << checked;
   EXPECT_EQ(occluded, 0) << "of " << shadow_checked << " shadow rays";
+}
+
+// The offset's rounding step must be std::nextafter's exact result, for every
+// sign of value and direction, zeros, tiny and huge values.
+TEST(Stability, NextFloatAlongMatchesNextafter) {
+  const float values[] = {0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, -1e-30f, 278.0f, -559.2f, 3.4e38f, -3.4e38f,
+                          std::numeric_limits<float>::min(), -std::numeric_limits<float>::min()};
+  for (float v : values)
+    for (float dir : {1.0f, -1.0f, 1e-20f, -1e-20f}) {
+      const float expected = std::nextafter(v, dir > 0.0f ? kInf : -kInf);
+      EXPECT_EQ(std::bit_cast<uint32_t>(next_float_along(v, dir)), std::bit_cast<uint32_t>(expected)) << v << " " << dir;
+    }
+  for (float v : values) EXPECT_EQ(std::bit_cast<uint32_t>(next_float_along(v, 0.0f)), std::bit_cast<uint32_t>(v));
 }
 
 // ---- hard geometry -------------------------------------------------------------
