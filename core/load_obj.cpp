@@ -200,6 +200,45 @@ vec3 tinyobj_colour(std::string_view line, bool kd) {
   return one.empty() ? vec3(0.0f) : to_vec3(kd ? one.back().diffuse : one.back().emission);
 }
 
+// The MTL format allows one number for a colour: "Kd 0.5" is grey, g and b
+// equal to r. tinyobjloader reads it as (0.5, 0, 0), so such Kd/Ke lines are
+// spelled out as three numbers before it parses them (lines keep their
+// numbers and endings).
+std::string expand_grey_colours(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  size_t pos = 0;
+  while (pos < text.size()) {
+    size_t end = text.find_first_of("\r\n", pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line(text.data() + pos, end - pos);
+    const size_t first = line.find_first_not_of(" \t");
+    std::string_view value;
+    if (first != std::string_view::npos && line.size() > first + 2 && line[first] == 'K' &&
+        (line[first + 1] == 'd' || line[first + 1] == 'e') && (line[first + 2] == ' ' || line[first + 2] == '\t')) {
+      const size_t v0 = line.find_first_not_of(" \t", first + 2);
+      if (v0 != std::string_view::npos) {
+        const size_t v1 = std::min(line.find_first_of(" \t", v0), line.size());
+        if (line.find_first_not_of(" \t", v1) == std::string_view::npos && is_decimal_number(line.substr(v0, v1 - v0)))
+          value = line.substr(v0, v1 - v0);
+      }
+    }
+    if (value.empty()) {
+      out.append(line);
+    } else {
+      out.append(line.substr(0, first + 2)).append(" ").append(value).append(" ").append(value).append(" ").append(value);
+    }
+    // One line ending (\n, \r\n or \r), copied as it is.
+    pos = end;
+    if (pos < text.size()) {
+      const size_t ending = text.compare(pos, 2, "\r\n") == 0 ? 2 : 1;
+      out.append(text, pos, ending);
+      pos += ending;
+    }
+  }
+  return out;
+}
+
 constexpr size_t kMaxMtlWarnings = 20;  // per MTL file; the rest are counted
 
 // Checks, with line numbers, the MTL statements whose values are rendered (Kd
@@ -250,7 +289,7 @@ std::vector<std::string> scan_mtl_text(const std::string& text, const std::strin
         problems.push_back("'" + std::string(tokens[0]) + "' colours are not supported");
       } else {
         if (tokens.size() != 3)
-          problems.push_back("expected 3 numbers (r g b), got " + std::to_string(tokens.size()));
+          problems.push_back("expected 3 numbers (r g b) or 1 (grey), got " + std::to_string(tokens.size()));
         std::vector<std::string> words, non_finite, overflow, negative;
         for (size_t k = 0; k < tokens.size() && k < 3; ++k) {
           if (!is_decimal_number(tokens[k]))
@@ -304,7 +343,8 @@ class CheckedMaterialReader : public tinyobj::MaterialReader {
       const std::string file = dir.empty() ? name : dir.back() == '/' ? dir + name : dir + "/" + name;
       std::ifstream f(file);
       if (!f) continue;
-      const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+      const std::string text =
+          expand_grey_colours(std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>()));
       const std::vector<std::string> found = scan_mtl_text(text, file);
       warnings.insert(warnings.end(), found.begin(), found.end());
       std::istringstream in(text);

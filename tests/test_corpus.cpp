@@ -130,8 +130,7 @@ TEST(Corpus, MtlValueWarningsNameFileLineAndStatement) {
   const std::vector<std::string> expected = {
       mtl + ":3: Kd: 'red', 'green', 'blue' are not numbers; read as 0 0 0",
       mtl + ":6: Ke: 'nan', 'inf', '-inf' are not finite numbers; read as 0 0 0",
-      mtl + ":8: Kd: expected 3 numbers (r g b), got 1; read as 0.5 0 0",
-      mtl + ":10: Kd: expected 3 numbers (r g b), got 4; read as 0.1 0.2 0.3",
+      mtl + ":10: Kd: expected 3 numbers (r g b) or 1 (grey), got 4; read as 0.1 0.2 0.3",
       mtl + ":12: Kd: 1e999 is beyond the float range; read as 0 0.5 0.5",
       mtl + ":13: Ke: 1e39 is beyond the float range; read as 1 0 1",
       mtl + ":15: Ke: -2, -0.5 are negative; read as 0 4 0",
@@ -146,6 +145,7 @@ TEST(Corpus, MtlValueWarningsNameFileLineAndStatement) {
   EXPECT_EQ(by_name["overflow"].ke, vec3(1.0f, 0.0f, 1.0f));
   EXPECT_EQ(by_name["nan_emitter"].ke, vec3(0.0f));
   EXPECT_EQ(by_name["good"].kd, vec3(0.2f, 0.4f, 0.6f));
+  EXPECT_EQ(by_name["grey"].kd, vec3(0.5f));  // "Kd 0.5": one number is grey, no warning
   EXPECT_EQ(by_name["good"].ke, vec3(15.0f, 2.0f, 3.0f));
 
   // CRLF line endings: the lines still count from 1.

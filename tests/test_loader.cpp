@@ -190,19 +190,19 @@ TEST(Loader, MtlUnreadableColoursWarnWithTheLine) {
   TempDir dir;
   const std::string mtl = dir.write("m.mtl",
                                     "newmtl a\nKd red 0.5 0.5\nKe nan 2 2\n"
-                                    "newmtl b\nKd 0.5\nKe 1e999 1 -3\n");
+                                    "newmtl b\nKd 0.5 0.25\nKe 1e999 1 -3\n");
   const Scene s = load_obj(dir.write("m.obj", "mtllib m.mtl\n" + std::string(kTriangle) +
                                                   "v 0 0 1\nusemtl a\nf 1 2 3\nusemtl b\nf 1 2 4\n"));
   const std::vector<std::string> expected = {
       mtl + ":2: Kd: 'red' is not a number; read as 0 0.5 0.5",
       mtl + ":3: Ke: 'nan' is not a finite number; read as 0 2 2",
-      mtl + ":5: Kd: expected 3 numbers (r g b), got 1; read as 0.5 0 0",
+      mtl + ":5: Kd: expected 3 numbers (r g b) or 1 (grey), got 2; read as 0.5 0.25 0",
       mtl + ":6: Ke: 1e999 is beyond the float range; -3 is negative; read as 0 1 0",
   };
   EXPECT_EQ(warnings_about(s, mtl), expected);
   EXPECT_EQ(material_named(s, "a").kd, vec3(0.0f, 0.5f, 0.5f));
   EXPECT_EQ(material_named(s, "a").ke, vec3(0.0f, 2.0f, 2.0f));
-  EXPECT_EQ(material_named(s, "b").kd, vec3(0.5f, 0.0f, 0.0f));
+  EXPECT_EQ(material_named(s, "b").kd, vec3(0.5f, 0.25f, 0.0f));
   EXPECT_EQ(material_named(s, "b").ke, vec3(0.0f, 1.0f, 0.0f));  // the infinity never reaches the scene
 }
 
@@ -213,6 +213,21 @@ TEST(Loader, MtlCleanColoursGiveNoWarnings) {
   EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
   EXPECT_EQ(material_named(s, "a").kd, vec3(0.25f, 0.5f, 1.0f));
   EXPECT_EQ(material_named(s, "a").ke, vec3(5.0f, 1.0f, 2.0f));
+}
+
+// The MTL format: a colour given as one number is grey (g = b = r), which
+// tinyobjloader alone reads as (r, 0, 0). With any line ending, and without
+// shifting the line numbers of later warnings.
+TEST(Loader, MtlSingleNumberColourIsGrey) {
+  TempDir dir;
+  const std::string mtl = dir.write("m.mtl", "newmtl a\r\nKd 0.5\r\n\tKe  2 \rnewmtl b\nKd .25\nKe 1 red 1\n");
+  const Scene s = load_obj(dir.write("m.obj", "mtllib m.mtl\n" + std::string(kTriangle) +
+                                                  "v 0 0 1\nusemtl a\nf 1 2 3\nusemtl b\nf 1 2 4\n"));
+  EXPECT_EQ(material_named(s, "a").kd, vec3(0.5f));
+  EXPECT_EQ(material_named(s, "a").ke, vec3(2.0f));
+  EXPECT_EQ(material_named(s, "b").kd, vec3(0.25f));
+  const std::vector<std::string> expected = {mtl + ":6: Ke: 'red' is not a number; read as 1 0 1"};
+  EXPECT_EQ(warnings_about(s, mtl), expected);
 }
 
 TEST(Loader, MtlWarningsAreCappedPerFile) {
