@@ -102,6 +102,43 @@ TEST(GuiViewer, WindowShowsExactlyWhatTheScreenshotSaves) {
   EXPECT_LE(worst, 1) << "the display shader and the CPU mirror disagree";
 }
 
+// Resizing the window re-renders at the new viewport size: the screenshot has
+// the new size, shows the box (red wall left of the middle, green right of it),
+// and the window shows that very image.
+TEST(GuiViewer, ResizeRendersAtTheNewViewportSize) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const std::string shot = (dir.path() / "wide.png").string(), window = (dir.path() / "window.png").string();
+  constexpr int kWide = 224, kLow = 96;
+  const auto r = run_view(dir, "set overlay off\nset target-spp 8\nwait-spp 2\nresize " + std::to_string(kWide) + " " +
+                                   std::to_string(kLow) + "\nwait-spp 8\nscreenshot " + shot +
+                                   "\nscreenshot-window " + window + "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Rgb8Image img = load_png(shot), w = load_png(window);
+  ASSERT_EQ(img.width, kWide) << r.err;
+  ASSERT_EQ(img.height, kLow);
+  ASSERT_EQ(w.height, kLow);
+  ASSERT_GT(w.width, kWide);  // the panel is to the right of the image
+  int worst = 0;
+  for (int y = 0; y < kLow; ++y)
+    for (int x = 0; x < kWide; ++x) {
+      const glm::ivec3 d = glm::abs(img.at(x, y) - w.at(x, y));
+      worst = std::max({worst, d.x, d.y, d.z});
+    }
+  EXPECT_LE(worst, 1) << "the window must show the resized render";
+  // Along the middle row: the reddest pixel is left of centre, the greenest right.
+  int reddest = -1, greenest = -1, red_margin = 0, green_margin = 0;
+  for (int x = 0; x < kWide; ++x) {
+    const glm::ivec3 c = img.at(x, kLow / 2);
+    if (c.x - c.y > red_margin) red_margin = c.x - c.y, reddest = x;
+    if (c.y - c.x > green_margin) green_margin = c.y - c.x, greenest = x;
+  }
+  EXPECT_GT(red_margin, 30);
+  EXPECT_GT(green_margin, 10);
+  EXPECT_LT(reddest, kWide / 2);
+  EXPECT_GT(greenest, kWide / 2);
+}
+
 TEST(GuiViewer, OrbitChangesTheImageAndRestartsAccumulation) {
   REQUIRE_XVFB();
   test::TempDir dir;
