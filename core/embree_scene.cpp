@@ -33,19 +33,29 @@ EmbreeScene::EmbreeScene(const Scene& scene) {
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
 
   RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                               3 * sizeof(float), scene.positions.size()));
-  auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                 3 * sizeof(uint32_t), scene.triangles.size()));
-  if (!vertices || !indices) {
+  // Embree reads the scene's own arrays rather than copies (about 18 of the
+  // ~126 bytes a triangle costs). Vertices are read with 16-byte loads, so the
+  // vertex array needs 4 readable bytes past its end: make_scene reserves one
+  // more vertex; a Scene without that room (a copy) is copied into Embree.
+  bool ok = true;
+  if (scene.positions.capacity() > scene.positions.size()) {
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, scene.positions.data(), 0,
+                               sizeof(vec3), scene.positions.size());
+  } else if (auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+                 geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, sizeof(vec3), scene.positions.size()))) {
+    std::memcpy(vertices, scene.positions.data(), scene.positions.size() * sizeof(vec3));
+  } else {
+    ok = false;
+  }
+  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, scene.triangles.data(), 0,
+                             sizeof(uvec3), scene.triangles.size());
+  if (!ok || !error_.empty()) {
     rtcReleaseGeometry(geom);
     const std::string why = error_;
     rtcReleaseScene(scene_);
     rtcReleaseDevice(device_);
-    throw SceneError("cannot allocate Embree buffers (" + why + ")");
+    throw SceneError("cannot set up Embree buffers (" + why + ")");
   }
-  std::memcpy(vertices, scene.positions.data(), scene.positions.size() * sizeof(vec3));
-  std::memcpy(indices, scene.triangles.data(), scene.triangles.size() * sizeof(uvec3));
   rtcCommitGeometry(geom);
   rtcAttachGeometry(scene_, geom);
   rtcReleaseGeometry(geom);

@@ -24,6 +24,8 @@ inline constexpr int kPacketSize = 8;
 
 class EmbreeScene {
  public:
+  // Embree reads `scene`'s vertex and index arrays in place: the scene must
+  // outlive this object and keep those arrays unchanged.
   explicit EmbreeScene(const Scene& scene);
   ~EmbreeScene();
   EmbreeScene(const EmbreeScene&) = delete;

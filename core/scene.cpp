@@ -62,6 +62,9 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
   if (s.triangles.empty()) throw SceneError(source + ": no triangles" + (degenerate ? " with non-zero area" : ""));
 
   s.positions = std::move(positions);
+  // Room for one more vertex: Embree reads the array in place with 16-byte
+  // loads, 4 bytes past the last vertex (embree_scene.cpp).
+  s.positions.reserve(s.positions.size() + 1);
   s.materials = std::move(materials);
   return s;
 }

@@ -193,6 +193,33 @@ TEST(Render, CameraRayPacketsMatchSingleRays) {
   EXPECT_GT(compared, 150);        // most rays see the box (the rest pass beside it)
 }
 
+// Embree reads make_scene's vertex array in place, which needs room past the
+// last vertex; a Scene copied without that room is copied into Embree instead.
+// Both find exactly the same hits.
+TEST(Render, EmbreeSharesTheVertexArrayOrCopiesIt) {
+  const Scene& original = cornell_box()->scene;
+  EXPECT_GT(original.positions.capacity(), original.positions.size()) << "make_scene must leave room for Embree";
+  Scene copy = original;
+  copy.positions.shrink_to_fit();
+  ASSERT_EQ(copy.positions.capacity(), copy.positions.size());
+  const EmbreeScene copied(copy);
+  const Camera camera(*original.camera, 32, 32);
+  int hits = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      const Ray ray{camera.origin(), camera.direction(x + 0.5f, y + 0.5f), kInf};
+      const auto a = cornell_box()->embree->intersect(ray), b = copied.intersect(ray);
+      ASSERT_EQ(a.has_value(), b.has_value());
+      if (!a) continue;
+      ++hits;
+      EXPECT_EQ(a->prim, b->prim);
+      EXPECT_EQ(a->t, b->t);
+      EXPECT_EQ(a->u, b->u);
+      EXPECT_EQ(a->v, b->v);
+    }
+  EXPECT_GT(hits, 500);
+}
+
 // An image width that is a multiple of neither the tile (16) nor the packet
 // (8): every pixel still gets exactly one path per pass.
 TEST(Render, PartialPacketsRenderEveryPixel) {
