@@ -67,6 +67,13 @@ case "${1:-build}" in
     cmake --build build/fuzz -j "$jobs" --target fuzz_load_obj
     mkdir -p build/fuzz/corpus build/fuzz/artifacts
     cp -n tests/corpus/*.obj build/fuzz/corpus/ 2>/dev/null || true
+    # Seeds with their MTL inline (after a "#mtl" line: see tests/fuzz/fuzz_load_obj.cpp).
+    for obj in tests/corpus/*.obj; do
+      mtl=$(sed -n 's/^mtllib[[:space:]]*//p' "$obj" | head -n 1 | tr -d '\r')
+      if [ -n "$mtl" ] && [ -f "tests/corpus/$mtl" ]; then
+        { grep -v '^mtllib' "$obj"; printf '\n#mtl\n'; cat "tests/corpus/$mtl"; } >"build/fuzz/corpus/$(basename "$obj" .obj)-mtl-inline.obj"
+      fi
+    done
     ./build/fuzz/tests/fuzz/fuzz_load_obj build/fuzz/corpus -max_len=16384 -timeout=10 -rss_limit_mb=4096 \
       -artifact_prefix=build/fuzz/artifacts/ -max_total_time="${2:-600}" ;;
   *) echo "usage: $0 [build|view|test|test-release|test-asan|test-tsan|fuzz [SECONDS]]" >&2; exit 2 ;;

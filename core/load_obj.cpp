@@ -341,10 +341,19 @@ class CheckedMaterialReader : public tinyobj::MaterialReader {
     if (dirs.empty()) dirs.push_back("");  // an empty mtl_dir: the name as it is
     for (const std::string& dir : dirs) {
       const std::string file = dir.empty() ? name : dir.back() == '/' ? dir + name : dir + "/" + name;
-      std::ifstream f(file);
+      // A folder (an empty or folder name after mtllib) is not an MTL file:
+      // reading one fails with an I/O exception, so it counts as not found.
+      std::error_code ec;
+      if (!fs::is_regular_file(file, ec)) continue;
+      std::ifstream f(file, std::ios::binary);
       if (!f) continue;
-      const std::string text =
-          expand_grey_colours(std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>()));
+      std::string raw;
+      try {
+        raw.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+      } catch (const std::exception& e) {
+        throw SceneError(file + ": read error: " + e.what());
+      }
+      const std::string text = expand_grey_colours(raw);
       const std::vector<std::string> found = scan_mtl_text(text, file);
       warnings.insert(warnings.end(), found.begin(), found.end());
       std::istringstream in(text);

@@ -36,6 +36,8 @@ const std::map<std::string, std::string> kExpected = {
     {"missing-usemtl.obj", ""},
     {"mixed-vt-vn-indices.obj", ""},
     {"mtl-many-bad-lines.obj", ""},
+    {"mtllib-empty-name.obj", ""},
+    {"mtllib-names-a-folder.obj", ""},
     {"mtl-unparsable-values.obj", ""},
     {"nan-coordinate.obj", ":3: vertex 3 has a non-finite coordinate"},
     {"negative-out-of-range.obj", ":4: face index -7 points before the first vertex"},

@@ -230,6 +230,23 @@ TEST(Loader, MtlSingleNumberColourIsGrey) {
   EXPECT_EQ(warnings_about(s, mtl), expected);
 }
 
+// `mtllib` naming a folder (or nothing, which names the search folder) used to
+// reach the reader as a file to open; reading a folder throws an I/O
+// exception. It is a material file that is not found: a warning, grey default.
+TEST(Loader, MtllibNamingAFolderIsNotFound) {
+  TempDir dir;
+  std::filesystem::create_directory(dir.path() / "sub");
+  for (const std::string name : {"sub", "", "."}) {
+    SCOPED_TRACE("mtllib '" + name + "'");
+    const Scene s = load_obj(dir.write("m.obj", "mtllib " + name + "\n" + std::string(kTriangle) + "f 1 2 3\n"));
+    ASSERT_EQ(s.materials.size(), 1u);
+    EXPECT_EQ(s.materials[0].kd, vec3(0.5f));
+    bool not_found = false;
+    for (const std::string& w : s.warnings) not_found |= w.find("not found") != std::string::npos;
+    EXPECT_TRUE(not_found);
+  }
+}
+
 TEST(Loader, MtlWarningsAreCappedPerFile) {
   TempDir dir;
   std::string bad;
