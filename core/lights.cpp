@@ -23,10 +23,10 @@ LightSet make_light_set(const Scene& scene) {
   for (size_t i = 0; i < set.triangles.size(); ++i) {
     const uint32_t t = set.triangles[i];
     const uvec3 idx = scene.triangles[t];
-    const float pmf = set.triangles.size() > 1 ? set.selection.pmf(i) : 1.0f;
     set.records.push_back(LightTriangle{scene.positions[idx.x], scene.positions[idx.y], scene.positions[idx.z],
                                         scene.normals[t], scene.material_of(t).ke,
-                                        pmf * pdf_uniform_triangle(scene.areas[t]), scene.error_bounds[t]});
+                                        set.selection.pmf(i) * pdf_uniform_triangle(scene.areas[t]),
+                                        scene.error_bounds[t]});
   }
   return set;
 }

@@ -200,45 +200,6 @@ vec3 tinyobj_colour(std::string_view line, bool kd) {
   return one.empty() ? vec3(0.0f) : to_vec3(kd ? one.back().diffuse : one.back().emission);
 }
 
-// The MTL format allows one number for a colour: "Kd 0.5" is grey, g and b
-// equal to r. tinyobjloader reads it as (0.5, 0, 0), so such Kd/Ke lines are
-// spelled out as three numbers before it parses them (lines keep their
-// numbers and endings).
-std::string expand_grey_colours(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  size_t pos = 0;
-  while (pos < text.size()) {
-    size_t end = text.find_first_of("\r\n", pos);
-    if (end == std::string::npos) end = text.size();
-    const std::string_view line(text.data() + pos, end - pos);
-    const size_t first = line.find_first_not_of(" \t");
-    std::string_view value;
-    if (first != std::string_view::npos && line.size() > first + 2 && line[first] == 'K' &&
-        (line[first + 1] == 'd' || line[first + 1] == 'e') && (line[first + 2] == ' ' || line[first + 2] == '\t')) {
-      const size_t v0 = line.find_first_not_of(" \t", first + 2);
-      if (v0 != std::string_view::npos) {
-        const size_t v1 = std::min(line.find_first_of(" \t", v0), line.size());
-        if (line.find_first_not_of(" \t", v1) == std::string_view::npos && is_decimal_number(line.substr(v0, v1 - v0)))
-          value = line.substr(v0, v1 - v0);
-      }
-    }
-    if (value.empty()) {
-      out.append(line);
-    } else {
-      out.append(line.substr(0, first + 2)).append(" ").append(value).append(" ").append(value).append(" ").append(value);
-    }
-    // One line ending (\n, \r\n or \r), copied as it is.
-    pos = end;
-    if (pos < text.size()) {
-      const size_t ending = text.compare(pos, 2, "\r\n") == 0 ? 2 : 1;
-      out.append(text, pos, ending);
-      pos += ending;
-    }
-  }
-  return out;
-}
-
 constexpr size_t kMaxMtlWarnings = 20;  // per MTL file; the rest are counted
 
 // Checks, with line numbers, the MTL statements whose values are rendered (Kd
@@ -247,8 +208,19 @@ constexpr size_t kMaxMtlWarnings = 20;  // per MTL file; the rest are counted
 // too many numbers, overflow; and negative values, which are clamped to 0.
 // Returns one warning per bad line, "FILE:LINE: Kd: ...; read as r g b", with
 // the colour the renderer will use (usable_kd/usable_ke of what was read).
-std::vector<std::string> scan_mtl_text(const std::string& text, const std::string& file) {
+//
+// Also returns the text for tinyobjloader to parse: the MTL format allows one
+// number for a colour ("Kd 0.5" is grey, g and b equal to r), which
+// tinyobjloader alone reads as (0.5, 0, 0), so such lines are spelled out as
+// three numbers; every other line, and every line ending, is kept as it is.
+struct MtlScan {
   std::vector<std::string> warnings;
+  std::string text;
+};
+MtlScan scan_mtl_text(const std::string& text, const std::string& file) {
+  MtlScan scan;
+  std::vector<std::string>& warnings = scan.warnings;
+  scan.text.reserve(text.size());
   size_t bad_lines = 0;
   size_t line_no = 0;
   size_t pos = 0;
@@ -258,7 +230,10 @@ std::vector<std::string> scan_mtl_text(const std::string& text, const std::strin
     if (end == std::string::npos) end = text.size();
     ++line_no;
     std::string_view line(text.data() + pos, end - pos);
-    pos = end + (text.compare(end, 2, "\r\n") == 0 ? 2 : 1);
+    const size_t line_start = scan.text.size(), line_length = end - pos;  // in scan.text, without the ending
+    const size_t next = std::min(end + (text.compare(end, 2, "\r\n") == 0 ? 2 : 1), text.size());
+    scan.text.append(text, pos, next - pos);
+    pos = next;
     line = line.substr(0, line.find('\0'));  // tinyobjloader reads up to a NUL
     const size_t first = line.find_first_not_of(" \t");
     if (first == std::string_view::npos) continue;
@@ -272,6 +247,14 @@ std::vector<std::string> scan_mtl_text(const std::string& text, const std::strin
       const size_t j = std::min(line.find_first_of(" \t", i), line.size());
       tokens.push_back(line.substr(i, j - i));
       i = j;
+    }
+    std::string grey_line;  // "Kd v v v" for a one-number colour
+    if (tokens.size() == 1 && is_decimal_number(tokens[0])) {
+      const std::string v(tokens[0]);
+      grey_line = std::string(line.substr(0, 2)) + " " + v + " " + v + " " + v;
+      scan.text.replace(line_start, line_length, grey_line);
+      line = grey_line;
+      tokens = {line.substr(3, v.size()), line.substr(4 + v.size(), v.size()), line.substr(5 + 2 * v.size(), v.size())};
     }
     // Fast path: three plain numbers (no sign, no exponent) are read exactly.
     auto plain = [](std::string_view t) {
@@ -321,7 +304,7 @@ std::vector<std::string> scan_mtl_text(const std::string& text, const std::strin
   }
   if (bad_lines > kMaxMtlWarnings)
     warnings.push_back(file + ": " + std::to_string(bad_lines - kMaxMtlWarnings) + " more bad Kd/Ke lines not listed");
-  return warnings;
+  return scan;
 }
 
 // Opens MTL files as tinyobj::MaterialFileReader does (the name joined to each
@@ -353,10 +336,9 @@ class CheckedMaterialReader : public tinyobj::MaterialReader {
       } catch (const std::exception& e) {
         throw SceneError(file + ": read error: " + e.what());
       }
-      const std::string text = expand_grey_colours(raw);
-      const std::vector<std::string> found = scan_mtl_text(text, file);
-      warnings.insert(warnings.end(), found.begin(), found.end());
-      std::istringstream in(text);
+      MtlScan scan = scan_mtl_text(raw, file);
+      warnings.insert(warnings.end(), scan.warnings.begin(), scan.warnings.end());
+      std::istringstream in(std::move(scan.text));
       tinyobj::LoadMtl(names, materials, &in, warn, err);
       return true;
     }

@@ -31,6 +31,23 @@ std::shared_ptr<const PreparedScene> prepare_scene(Scene scene) {
   return p;
 }
 
+void for_each_tile(tbb::task_arena& arena, int n_tiles, const std::function<void(int tile)>& body) {
+  const char fork_token = 0, join_token = 0;
+  tsan_release(&fork_token);
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, n_tiles, 1),
+        [&](const tbb::blocked_range<int>& r) {
+          tsan_acquire(&fork_token);
+          set_flush_denormals();
+          for (int t = r.begin(); t != r.end(); ++t) body(t);
+          tsan_release(&join_token);
+        },
+        tbb::simple_partitioner());
+  });
+  tsan_acquire(&join_token);
+}
+
 Renderer::Renderer(std::shared_ptr<const PreparedScene> scene, const RenderSettings& settings,
                    const CameraSpec& camera)
     : scene_(std::move(scene)),
@@ -108,28 +125,13 @@ RenderStats Renderer::render_pass(const std::atomic<bool>* stop) {
 
   tbb::enumerable_thread_specific<RenderStats> per_thread;
   std::atomic<bool> aborted{false};
-  // TBB's fork (before any chunk) and join (after every chunk), for TSan.
-  const char fork_token = 0, join_token = 0;
-  tsan_release(&fork_token);
-  arena_->execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, n_tiles, 1),
-        [&](const tbb::blocked_range<int>& r) {
-          tsan_acquire(&fork_token);
-          set_flush_denormals();
-          RenderStats& local = per_thread.local();
-          for (int t = r.begin(); t != r.end(); ++t) {
-            if (stop && stop->load(std::memory_order_relaxed)) {
-              aborted.store(true, std::memory_order_relaxed);
-              break;
-            }
-            render_tile(t, sample_index, local);
-          }
-          tsan_release(&join_token);
-        },
-        tbb::simple_partitioner());
+  for_each_tile(*arena_, n_tiles, [&](int tile) {
+    if (stop && stop->load(std::memory_order_relaxed)) {
+      aborted.store(true, std::memory_order_relaxed);
+      return;
+    }
+    render_tile(tile, sample_index, per_thread.local());
   });
-  tsan_acquire(&join_token);
 
   RenderStats pass;
   for (const RenderStats& s : per_thread) pass += s;

@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +29,14 @@ struct PreparedScene {
   LightSet lights;
 };
 std::shared_ptr<const PreparedScene> prepare_scene(Scene scene);
+
+// Runs body(tile) for every tile in [0, n_tiles) on `arena`'s threads, one
+// tile per task, with denormals flushed on each thread. TBB's fork and join
+// happen inside libtbb, which ThreadSanitizer does not see, so they are
+// declared to it here: everything before the call happens before every
+// body, and every body before the return. The render pass and the bench's
+// ray replay both use it.
+void for_each_tile(tbb::task_arena& arena, int n_tiles, const std::function<void(int tile)>& body);
 
 // Counters of work done; summed over passes.
 struct RenderStats {

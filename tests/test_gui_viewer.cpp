@@ -37,6 +37,18 @@ glm::dvec3 mean_rgb(const Rgb8Image& img, double x0, double y0, double x1, doubl
   return n ? sum / double(n) : sum;
 }
 
+// Largest channel difference between `image` and the same-sized top-left
+// part of `window` (the window capture has the panel to the right).
+int largest_difference_in(const Rgb8Image& image, const Rgb8Image& window) {
+  int worst = 0;
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x) {
+      const glm::ivec3 d = glm::abs(image.at(x, y) - window.at(x, y));
+      worst = std::max({worst, d.x, d.y, d.z});
+    }
+  return worst;
+}
+
 TEST(GuiViewer, CornellBoxScreenshotShowsLightAndColouredWalls) {
   REQUIRE_XVFB();
   test::TempDir dir;
@@ -93,13 +105,7 @@ TEST(GuiViewer, WindowShowsExactlyWhatTheScreenshotSaves) {
   ASSERT_EQ(a.width, kSize) << r.err;
   ASSERT_GT(w.width, kSize);  // the panel is to the right of the image
   ASSERT_EQ(w.height, kSize);
-  int worst = 0;
-  for (int y = 0; y < kSize; ++y)
-    for (int x = 0; x < kSize; ++x) {
-      const glm::ivec3 d = glm::abs(a.at(x, y) - w.at(x, y));
-      worst = std::max({worst, d.x, d.y, d.z});
-    }
-  EXPECT_LE(worst, 1) << "the display shader and the CPU mirror disagree";
+  EXPECT_LE(largest_difference_in(a, w), 1) << "the display shader and the CPU mirror disagree";
 }
 
 // Resizing the window re-renders at the new viewport size: the screenshot has
@@ -119,13 +125,7 @@ TEST(GuiViewer, ResizeRendersAtTheNewViewportSize) {
   ASSERT_EQ(img.height, kLow);
   ASSERT_EQ(w.height, kLow);
   ASSERT_GT(w.width, kWide);  // the panel is to the right of the image
-  int worst = 0;
-  for (int y = 0; y < kLow; ++y)
-    for (int x = 0; x < kWide; ++x) {
-      const glm::ivec3 d = glm::abs(img.at(x, y) - w.at(x, y));
-      worst = std::max({worst, d.x, d.y, d.z});
-    }
-  EXPECT_LE(worst, 1) << "the window must show the resized render";
+  EXPECT_LE(largest_difference_in(img, w), 1) << "the window must show the resized render";
   // Along the middle row: the reddest pixel is left of centre, the greenest right.
   int reddest = -1, greenest = -1, red_margin = 0, green_margin = 0;
   for (int x = 0; x < kWide; ++x) {

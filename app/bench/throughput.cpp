@@ -2,9 +2,7 @@
 
 #include "measure.h"
 #include "progress.h"
-#include "tsan_annotations.h"
 
-#include <tbb/parallel_for.h>
 #include <tbb/info.h>
 
 #include <atomic>
@@ -15,25 +13,13 @@ double replay_recorded_rays(const Renderer& renderer) {
   const auto& record = renderer.recorded_rays();
   const EmbreeScene& embree = *renderer.scene().embree;
   std::atomic<uint64_t> hits{0};  // keeps the results observable
-  // TBB's fork and join, for TSan (as in Renderer::render_pass).
-  const char fork_token = 0, join_token = 0;
   const Stopwatch watch;
-  tsan_release(&fork_token);
-  renderer.arena().execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, record.size(), 1),
-        [&](const tbb::blocked_range<size_t>& r) {
-          tsan_acquire(&fork_token);
-          set_flush_denormals();
-          uint64_t local = 0;
-          for (size_t t = r.begin(); t != r.end(); ++t)
-            for (const RecordedRay& rr : record[t]) local += rr.shadow ? embree.occluded(rr.ray) : embree.intersect(rr.ray).has_value();
-          hits.fetch_add(local, std::memory_order_relaxed);
-          tsan_release(&join_token);
-        },
-        tbb::simple_partitioner());
+  for_each_tile(renderer.arena(), int(record.size()), [&](int tile) {
+    uint64_t local = 0;
+    for (const RecordedRay& rr : record[size_t(tile)])
+      local += rr.shadow ? embree.occluded(rr.ray) : embree.intersect(rr.ray).has_value();
+    hits.fetch_add(local, std::memory_order_relaxed);
   });
-  tsan_acquire(&join_token);
   return watch.seconds();
 }
 
