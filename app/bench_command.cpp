@@ -125,7 +125,7 @@ std::string command_line(const BenchCommand& cmd, const BenchPlan& p) {
   if (p.throughput || p.sizes) o << " --rounds " << p.rounds;
   if (p.throughput) o << " --throughput-size " << p.throughput_size;
   if (p.sizes) o << " --scene-sizes " << p.scene_sizes << " --sizes-size " << p.sizes_size;
-  o << " --nee " << (s.nee ? "on" : "off") << " --rr " << s.rr_alpha << " --max-bounces " << s.max_bounces
+  o << " --light-sampling " << to_string(s.light_sampling) << " --rr " << s.rr_alpha << " --max-bounces " << s.max_bounces
     << " --seed " << s.seed;
   if (s.threads > 0) o << " --threads " << s.threads;
   return o.str();

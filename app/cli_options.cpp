@@ -69,8 +69,14 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
       ->type_name("DEG");
 
   cmd.add_option_function<std::string>(
-         "--nee", [&s](const std::string& v) { s.nee = (v == "on"); },
-         "Next-event estimation (light sampling): on|off [on]")
+         "--light-sampling", [&s](const std::string& v) { s.light_sampling = *parse_light_sampling(v); },
+         "How paths find light: bsdf (only by hitting emitters), nee (a light sample at every bounce), "
+         "mis (both, power heuristic) [mis]")
+      ->check(CLI::IsMember({"bsdf", "nee", "mis"}))
+      ->type_name("bsdf|nee|mis");
+  cmd.add_option_function<std::string>(
+         "--nee", [&s](const std::string& v) { s.light_sampling = v == "on" ? LightSampling::nee : LightSampling::bsdf; },
+         "Alias: --nee on = --light-sampling nee, --nee off = --light-sampling bsdf")
       ->check(CLI::IsMember({"on", "off"}))
       ->type_name("on|off");
   cmd.add_option("--rr", s.rr_alpha, "Russian-roulette termination probability alpha in [0,1), 0 = off")
@@ -122,7 +128,7 @@ std::string to_render_command(const std::string& scene_path, const RenderSetting
   cmd << "pathview render " << (scene_path.empty() ? "SCENE.obj" : scene_path) << " --out " << out  //
       << " --width " << s.width << " --height " << s.height << " --spp " << s.spp                   //
       << " --eye " << format_vec3(c.eye) << " --target " << format_vec3(c.target) << " --up " << format_vec3(c.up)
-      << " --fov " << c.fov_y_deg << " --nee " << (s.nee ? "on" : "off") << " --rr " << s.rr_alpha << " --rr-start "
+      << " --fov " << c.fov_y_deg << " --light-sampling " << to_string(s.light_sampling) << " --rr " << s.rr_alpha << " --rr-start "
       << s.rr_start << " --max-bounces " << s.max_bounces << " --filter " << to_string(s.filter);
   if (s.environment != vec3(0.0f)) cmd << " --env " << format_vec3(s.environment);
   cmd << " --seed " << s.seed;

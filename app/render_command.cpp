@@ -45,7 +45,7 @@ int run_render(const RenderCommand& cmd) {
     return 2;
   }
   std::vector<std::string> warnings = prepared->scene.warnings;
-  if (prepared->lights.empty() && o.settings.nee)
+  if (prepared->lights.empty() && o.settings.light_sampling != LightSampling::bsdf)
     warnings.push_back("scene has no emitters: light sampling is skipped");
 
   const CameraSpec camera = resolve_camera(o, prepared->scene);

@@ -14,7 +14,7 @@ RenderReport make_report(const Renderer& r, const std::string& scene, const std:
   rep.settings = r.settings();
   rep.camera = r.camera();
   rep.stats = r.stats();
-  rep.nee_active = r.nee_active();
+  rep.light_sampling_active = r.light_sampling();
   rep.estimated_relative_error = estimate_relative_error(r.film());
   rep.outputs = outputs;
   rep.warnings = warnings;
@@ -25,7 +25,7 @@ nlohmann::json to_json(const RenderSettings& s) {
   return {{"width", s.width},
           {"height", s.height},
           {"spp", s.spp},
-          {"nee", s.nee},
+          {"light_sampling", to_string(s.light_sampling)},
           {"rr", s.rr_alpha},
           {"rr_start", s.rr_start},
           {"max_bounces", s.max_bounces},
@@ -53,7 +53,7 @@ nlohmann::json to_json(const RenderReport& r) {
                       {"outputs", r.outputs},
                       {"settings", to_json(r.settings)},
                       {"camera", to_json(r.camera)},
-                      {"nee_active", r.nee_active},
+                      {"light_sampling_active", to_string(r.light_sampling_active)},
                       {"spp", st.passes},
                       {"seconds", st.seconds},
                       {"paths", st.paths},

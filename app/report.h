@@ -16,7 +16,7 @@ struct RenderReport {
   RenderSettings settings;
   CameraSpec camera;
   RenderStats stats;
-  bool nee_active = false;
+  LightSampling light_sampling_active = LightSampling::mis;  // bsdf when the scene has no emitter
   double estimated_relative_error = -1.0;  // from the half-buffers; < 0 if unknown
   std::vector<std::string> outputs;
   std::vector<std::string> warnings;

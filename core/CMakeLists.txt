@@ -9,6 +9,8 @@ add_library(pathview_core STATIC
   image_io.cpp image_io.h
   integrator.cpp integrator.h
   lights.cpp lights.h
+  material.cpp material.h
+  microfacet.h
   load_obj.cpp load_obj.h
   math.h
   ray.h

@@ -1,6 +1,6 @@
 // Integrator: the unidirectional path tracer. One camera ray in, one radiance
-// estimate out, with one extension ray per bounce and, with next-event
-// estimation, one shadow ray per bounce.
+// estimate out, with one extension ray per bounce and, with light sampling
+// (nee or mis), one shadow ray per non-delta bounce.
 #pragma once
 
 #include "embree_scene.h"
@@ -27,7 +27,7 @@ struct IntegratorContext {
   const EmbreeScene& embree;
   const LightSet& lights;
   const RenderSettings& settings;
-  bool nee;  // settings.nee and the scene has emitters
+  LightSampling light_sampling;  // settings.light_sampling; bsdf when the scene has no emitter
   RayRecord* record = nullptr;  // if set, every ray cast is appended, in order
 };
 
@@ -46,8 +46,24 @@ inline SurfacePoint surface_point(const Scene& scene, const RayHit& hit) {
   return SurfacePoint{p, scene.normals[hit.prim], scene.error_bounds[hit.prim]};
 }
 
+// The light sampling a scene allows: without emitters there is nothing to sample.
+inline LightSampling effective_light_sampling(LightSampling requested, const LightSet& lights) {
+  return lights.empty() ? LightSampling::bsdf : requested;
+}
+
+// The power heuristic with beta = 2 (Veach 1997, eq. 9.13) for a sample drawn
+// from the strategy of density pdf_a, the other strategy having density
+// pdf_b: pdf_a^2 / (pdf_a^2 + pdf_b^2), written without squaring large pdfs.
+inline float power_heuristic(float pdf_a, float pdf_b) {
+  if (!(pdf_a > 0.0f)) return 0.0f;
+  const float r = pdf_b / pdf_a;
+  return 1.0f / (1.0f + r * r);
+}
+
 // Estimates the radiance arriving along a camera ray (unit direction), given
 // the ray's closest hit (found by the caller, e.g. in a packet of camera rays).
+// The path loop is specialised for all-Lambertian scenes
+// (Scene::features.only_lambert), which skip the material dispatch.
 PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng);
 
 // The same, intersecting the camera ray itself.

@@ -20,13 +20,13 @@ LightSet make_light_set(const Scene& scene) {
   }
   if (weights.empty()) return set;
   set.selection = AliasTable(weights);
+  set.inv_total_power = float(1.0 / set.selection.total());
   for (size_t i = 0; i < set.triangles.size(); ++i) {
     const uint32_t t = set.triangles[i];
     const uvec3 idx = scene.triangles[t];
     set.records.push_back(LightTriangle{scene.positions[idx.x], scene.positions[idx.y], scene.positions[idx.z],
                                         scene.normals[t], scene.material_of(t).ke,
-                                        set.selection.pmf(i) * pdf_uniform_triangle(scene.areas[t]),
-                                        scene.error_bounds[t]});
+                                        set.pdf_area(scene.material_of(t).ke), scene.error_bounds[t]});
   }
   return set;
 }

@@ -25,7 +25,13 @@ struct LightSet {
   std::vector<uint32_t> triangles;     // emissive triangle ids, ascending
   std::vector<LightTriangle> records;  // parallel to `triangles`
   AliasTable selection;                // over `triangles`, proportional to power
+  float inv_total_power = 0.0f;        // 1 / sum of light_power_weight
   bool empty() const { return triangles.empty(); }
+
+  // Area density of a light point on an emitter of radiance ke: choosing a
+  // triangle in proportion to area x luminance(ke), then a point uniformly by
+  // area, gives luminance(ke) / total, whichever the triangle.
+  float pdf_area(const vec3& ke) const { return luminance(ke) * inv_total_power; }
 };
 
 // Power of a one-sided Lambertian emitter up to the constant pi: area x luminance(Ke).
@@ -73,5 +79,12 @@ inline std::optional<LightSample> sample_light(const LightSet& lights, const vec
 // Solid-angle density with which sample_light would produce the point `p_light`
 // on triangle `tri`, seen from `ref`. 0 if the triangle is not a light.
 float pdf_light(const LightSet& lights, const vec3& ref, uint32_t tri, const vec3& p_light);
+
+// The same for a point that a ray from the reference point hit at distance t
+// on the front of an emitter of radiance ke, cos_light the cosine there
+// (what MIS needs at an emitter hit, without looking the triangle up).
+inline float pdf_light_hit(const LightSet& lights, const vec3& ke, float t, float cos_light) {
+  return cos_light > 0.0f ? lights.pdf_area(ke) * (t * t) / cos_light : 0.0f;
+}
 
 }  // namespace pv

@@ -12,6 +12,7 @@
 #include <limits>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <set>
@@ -213,13 +214,36 @@ constexpr size_t kMaxMtlWarnings = 20;  // per MTL file; the rest are counted
 // number for a colour ("Kd 0.5" is grey, g and b equal to r), which
 // tinyobjloader alone reads as (0.5, 0, 0), so such lines are spelled out as
 // three numbers; every other line, and every line ending, is kept as it is.
+//
+// And it records, per material, which statements it has and on which line
+// (MtlBlock), in the order tinyobjloader adds the materials, so the mapping
+// can tell "absent" from tinyobjloader's defaults and name lines in warnings.
+struct MtlBlock {
+  std::string file;
+  size_t line = 0;                        // of its newmtl statement; 0 before any
+  std::string name;
+  std::map<std::string, size_t> keys;     // statement -> line of its last occurrence
+  bool has(const std::string& key) const { return keys.count(key) > 0; }
+  // "FILE:LINE" of a statement, else of the newmtl line, else the file.
+  std::string where(const std::string& key = "") const {
+    const auto it = keys.find(key);
+    const size_t l = it != keys.end() ? it->second : line;
+    return l ? file + ":" + std::to_string(l) : file;
+  }
+};
 struct MtlScan {
   std::vector<std::string> warnings;
   std::string text;
+  std::vector<MtlBlock> blocks;
 };
 MtlScan scan_mtl_text(const std::string& text, const std::string& file) {
   MtlScan scan;
   std::vector<std::string>& warnings = scan.warnings;
+  // tinyobjloader adds a material at each newmtl that follows a named one,
+  // and the current one at the end of the file.
+  MtlBlock block{file, 0, "", {}};
+  static const std::set<std::string_view> kTracked = {"Kd", "Ks", "Ke", "Ns", "Ni", "d",  "Tr",
+                                                      "Tf", "Kt", "illum", "Pr", "Pm"};
   scan.text.reserve(text.size());
   size_t bad_lines = 0;
   size_t line_no = 0;
@@ -238,6 +262,13 @@ MtlScan scan_mtl_text(const std::string& text, const std::string& file) {
     const size_t first = line.find_first_not_of(" \t");
     if (first == std::string_view::npos) continue;
     line = line.substr(first, line.find_last_not_of(" \t") + 1 - first);
+    const std::string_view keyword = line.substr(0, std::min(line.find_first_of(" \t"), line.size()));
+    if (keyword == "newmtl" && line.size() > 6) {
+      if (!block.name.empty()) scan.blocks.push_back(std::move(block));
+      block = MtlBlock{file, line_no, std::string(line.substr(7)), {}};
+      continue;
+    }
+    if (kTracked.count(keyword) && keyword.size() < line.size()) block.keys[std::string(keyword)] = line_no;
     if (line.size() < 2 || line[0] != 'K' || (line[1] != 'd' && line[1] != 'e')) continue;
     if (line.size() > 2 && line[2] != ' ' && line[2] != '\t') continue;  // another keyword
     const bool kd = line[1] == 'd';
@@ -304,6 +335,7 @@ MtlScan scan_mtl_text(const std::string& text, const std::string& file) {
   }
   if (bad_lines > kMaxMtlWarnings)
     warnings.push_back(file + ": " + std::to_string(bad_lines - kMaxMtlWarnings) + " more bad Kd/Ke lines not listed");
+  scan.blocks.push_back(std::move(block));
   return scan;
 }
 
@@ -339,7 +371,13 @@ class CheckedMaterialReader : public tinyobj::MaterialReader {
       MtlScan scan = scan_mtl_text(raw, file);
       warnings.insert(warnings.end(), scan.warnings.begin(), scan.warnings.end());
       std::istringstream in(std::move(scan.text));
+      const size_t before = materials->size();
       tinyobj::LoadMtl(names, materials, &in, warn, err);
+      // One block per material added; should the counts ever differ, the
+      // materials keep their file but no statement lines.
+      const size_t added = materials->size() - before;
+      if (scan.blocks.size() != added) scan.blocks.assign(added, MtlBlock{file, 0, "", {}});
+      blocks.insert(blocks.end(), scan.blocks.begin(), scan.blocks.end());
       return true;
     }
     if (warn) *warn += "Material file [ " + name + " ] not found in a path : " + mtl_dir_ + "\n";
@@ -347,26 +385,108 @@ class CheckedMaterialReader : public tinyobj::MaterialReader {
   }
 
   std::vector<std::string> warnings;  // from scan_mtl_text, each naming its MTL file and line
+  std::vector<MtlBlock> blocks;       // parallel to the materials tinyobjloader read
 
  private:
   std::string mtl_dir_;
 };
 
-// Converts MTL materials, collecting one warning per unsupported feature.
-std::vector<Material> convert_materials(const std::vector<tinyobj::material_t>& mtl, const std::string& path,
-                                        std::vector<std::string>& warnings) {
+// A value of a number statement clamped to [lo, hi]; non-finite becomes lo.
+float usable_number(float v, float lo, float hi) { return std::isfinite(v) ? std::clamp(v, lo, hi) : lo; }
+
+// The MTL mapping (README, "Materials"): what one MTL material renders as.
+// `note` collects a feature shared by many materials (reported once, with
+// the material names); `warn` a problem of this material (with file and line).
+Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
+                           const std::function<void(const std::string&)>& note,
+                           const std::function<void(const std::string& key, const std::string&)>& warn) {
+  // Colours: non-finite and negative values become 0 (scan_mtl_text named
+  // their lines); reflectances above 1 are clamped.
+  const vec3 kd = usable_kd(to_vec3(t.diffuse));
+  const vec3 ke = usable_ke(to_vec3(t.emission));
+  const vec3 ks = usable_kd(to_vec3(t.specular));
+  const vec3 ks_raw = to_vec3(t.specular);
+  if (glm::any(glm::greaterThan(to_vec3(t.diffuse), vec3(1.0f)))) note("Kd above 1, clamped to 1");
+  if (glm::any(glm::greaterThan(ks_raw, vec3(1.0f)))) warn("Ks", "Ks above 1 would reflect more light than arrives; clamped to 1");
+
+  const bool has_illum = b.has("illum");
+  const int illum = t.illum;
+  const bool has_ks = max_component(ks) > 0.0f;
+  const bool has_tf = b.has("Tf") || b.has("Kt");
+  const vec3 tf = has_tf ? usable_kd(to_vec3(t.transmittance)) : vec3(1.0f);
+  const bool see_through = (b.has("d") || b.has("Tr")) && t.dissolve < 1.0f;
+  const bool tinted = has_tf && glm::any(glm::lessThan(tf, vec3(1.0f)));
+  const float ni = t.ior;
+  if (b.has("Ni") && !(std::isfinite(ni) && ni >= 0.001f && ni <= 1000.0f)) warn("Ni", "Ni must be in [0.001, 1000]; using 1.5");
+  const float eta = b.has("Ni") && std::isfinite(ni) && ni >= 0.001f && ni <= 1000.0f ? ni : 1.5f;
+  // Roughness from the Phong exponent; a mirror when Ns is absent or >= 1000.
+  const float ns = usable_number(t.shininess, 0.0f, 1e30f);
+  const float alpha_ns = !b.has("Ns") || ns >= 1000.0f ? 0.0f : alpha_from_phong_exponent(ns);
+
+  Material m = make_lambert(kd, ke);
+  m.name = t.name;
+  const auto lambert = [&](const std::string& key, const std::string& why) {
+    warn(key, why + "; rendered as Lambert Kd");
+    return m;
+  };
+
+  // The PBR extension wins over illum (exporters write both).
+  if (b.has("Pr") || b.has("Pm")) {
+    const float pm = usable_number(t.metallic, 0.0f, 1.0f), pr = usable_number(t.roughness, 0.0f, 1.0f);
+    if (pm != t.metallic || pr != t.roughness) warn(b.has("Pm") ? "Pm" : "Pr", "Pr and Pm must be in [0, 1]; clamped");
+    if (see_through) warn("d", "d < 1 (transparency) is not supported with Pr/Pm; rendered opaque");
+    const float alpha = pr * pr;
+    // Metallic-roughness: the specular reflectance blends from a dielectric's
+    // 0.04 to the base colour, the diffuse base fades with Pm.
+    Material r = pm >= 1.0f ? make_conductor(kd, alpha) : make_plastic(kd * (1.0f - pm), glm::mix(vec3(0.04f), kd, pm), alpha);
+    r.name = t.name;
+    r.ke = ke;
+    return r;
+  }
+  const bool glass_illum = illum == 4 || illum == 6 || illum == 7 || illum == 9;
+  if (glass_illum || ((see_through || tinted) && b.has("Ni") && ni > 1.0f)) {
+    Material r = make_dielectric(eta, alpha_ns, tf);
+    r.name = t.name;
+    r.ke = ke;
+    return r;
+  }
+  if (see_through) warn(b.has("d") ? "d" : "Tr", "d < 1 without Ni > 1 (coverage) is not supported; rendered opaque");
+  if (illum == 3 || illum == 5 || illum == 8) {
+    if (!has_ks) return lambert("illum", "illum " + std::to_string(illum) + " is a mirror but Ks is 0 or absent");
+    Material r = make_conductor(ks, alpha_ns);
+    r.name = t.name;
+    r.ke = ke;
+    return r;
+  }
+  if (has_illum && (illum < 0 || illum > 2))
+    return lambert("illum", "illum " + std::to_string(illum) + " is not supported");
+  if (has_ks) {
+    // illum 2, or no illum at all: a glossy coat over the diffuse base.
+    if (has_illum && illum < 2)
+      return lambert("Ks", "Ks > 0 with illum " + std::to_string(illum) + " (no specular term)");
+    Material r = make_plastic(kd, ks, alpha_from_phong_exponent(b.has("Ns") ? ns : 1.0f));
+    r.name = t.name;
+    r.ke = ke;
+    return r;
+  }
+  return m;
+}
+
+// Converts MTL materials (material_from_mtl), collecting one warning per
+// unsupported feature.
+std::vector<Material> convert_materials(const std::vector<tinyobj::material_t>& mtl, const std::vector<MtlBlock>& blocks,
+                                        const std::string& path, std::vector<std::string>& warnings) {
   std::map<std::string, std::vector<std::string>> unsupported;  // feature -> material names
   std::vector<Material> out;
-  for (const tinyobj::material_t& m : mtl) {
-    Material mat;
-    mat.name = m.name;
+  for (size_t i = 0; i < mtl.size(); ++i) {
+    const tinyobj::material_t& m = mtl[i];
+    const MtlBlock block = i < blocks.size() ? blocks[i] : MtlBlock{path, 0, m.name, {}};
     auto note = [&](const std::string& feature) { unsupported[feature].push_back(m.name); };
-    if (to_vec3(m.specular) != vec3(0.0f)) note("Ks (specular reflection) is not supported, ignored");
-    if (m.dissolve < 1.0f) note("d/Tr (transparency) is not supported, ignored");
-    if (m.ior != 1.0f && m.illum > 2) note("Ni (refraction) is not supported, ignored");
-    if (m.illum > 2) note("illum " + std::to_string(m.illum) + " is not supported (only 0-2, diffuse), rendered as diffuse");
-    if (m.roughness != 0.0f || m.metallic != 0.0f || m.sheen != 0.0f || m.clearcoat_thickness != 0.0f)
-      note("the PBR extension (Pr/Pm/Ps/Pc) is not supported, ignored");
+    auto warn = [&](const std::string& key, const std::string& what) {
+      warnings.push_back(block.where(key) + ": material '" + m.name + "': " + what);
+    };
+    if (m.sheen != 0.0f || m.clearcoat_thickness != 0.0f)
+      note("the PBR sheen and clearcoat (Ps/Pc) are not supported, ignored");
     for (const std::string* tex : {&m.ambient_texname, &m.diffuse_texname, &m.specular_texname,
                                    &m.specular_highlight_texname, &m.bump_texname, &m.displacement_texname,
                                    &m.alpha_texname, &m.reflection_texname, &m.roughness_texname,
@@ -377,18 +497,7 @@ std::vector<Material> convert_materials(const std::vector<tinyobj::material_t>& 
       }
     }
     for (const auto& [key, value] : m.unknown_parameter) note("unknown statement '" + key + "' ignored");
-
-    // Non-finite and negative values become 0; scan_mtl_text named their lines.
-    const vec3 kd = to_vec3(m.diffuse);
-    mat.kd = usable_kd(kd);
-    mat.ke = usable_ke(to_vec3(m.emission));
-    for (int k = 0; k < 3; ++k) {
-      if (std::isfinite(kd[k]) && kd[k] > 1.0f) {
-        note("Kd above 1, clamped to 1");
-        break;
-      }
-    }
-    out.push_back(mat);
+    out.push_back(material_from_mtl(m, block, note, warn));
   }
   for (const auto& [feature, names] : unsupported) {
     std::string list;
@@ -471,7 +580,7 @@ Scene load_obj_text(const std::string& text, const std::string& path, const std:
       throw SceneError(path + ": vertex " + std::to_string(i + 1) + " has a non-finite coordinate");
   }
 
-  std::vector<Material> materials = convert_materials(mtl_materials, path, warnings);
+  std::vector<Material> materials = convert_materials(mtl_materials, material_reader.blocks, path, warnings);
   const int n_file_materials = static_cast<int>(materials.size());
   std::optional<uint32_t> default_material;
   auto get_default = [&]() {

@@ -54,7 +54,7 @@ Renderer::Renderer(std::shared_ptr<const PreparedScene> scene, const RenderSetti
       settings_(settings),
       camera_spec_(camera),
       camera_(camera, settings.width, settings.height),
-      nee_active_(settings.nee && !scene_->lights.empty()),
+      light_sampling_(effective_light_sampling(settings.light_sampling, scene_->lights)),
       film_(settings.width, settings.height),
       arena_(std::make_unique<tbb::task_arena>(settings.threads > 0 ? settings.threads
                                                                      : tbb::info::default_concurrency())) {}
@@ -82,7 +82,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local) 
   const int x1 = std::min(x0 + kTileSize, settings_.width), y1 = std::min(y0 + kTileSize, settings_.height);
   RayRecord* record = record_rays_ ? &recorded_rays_[size_t(tile)] : nullptr;
   if (record) record->clear();
-  const IntegratorContext ctx{scene_->scene, *scene_->embree, scene_->lights, settings_, nee_active_, record};
+  const IntegratorContext ctx{scene_->scene, *scene_->embree, scene_->lights, settings_, light_sampling_, record};
 
   // Camera rays go to Embree in packets of adjacent pixels along a row (they
   // are coherent); each path then continues on its own.

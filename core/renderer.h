@@ -67,7 +67,8 @@ class Renderer {
   const RenderSettings& settings() const { return settings_; }
   const CameraSpec& camera() const { return camera_spec_; }
   const PreparedScene& scene() const { return *scene_; }
-  bool nee_active() const { return nee_active_; }
+  // The light sampling really used: bsdf when the scene has no emitter.
+  LightSampling light_sampling() const { return light_sampling_; }
 
   // Clears the film and the stats.
   void reset();
@@ -89,7 +90,7 @@ class Renderer {
   RenderSettings settings_;
   CameraSpec camera_spec_;
   Camera camera_;
-  bool nee_active_;
+  LightSampling light_sampling_;
   Film film_;
   RenderStats stats_;
   uint32_t next_sample_index_ = 0;  // advances on every pass, aborted or not

@@ -1,10 +1,31 @@
 #include "scene.h"
 
+#include "microfacet.h"
 #include "ray.h"
 
 #include <cmath>
 
 namespace pv {
+
+namespace {
+
+// The kinds and lobes used by the materials that some triangle refers to.
+MaterialFeatures material_features(const Scene& s) {
+  std::vector<bool> used(s.materials.size(), false);
+  for (uint32_t id : s.material_ids) used[id] = true;
+  MaterialFeatures f;
+  for (size_t i = 0; i < s.materials.size(); ++i) {
+    if (!used[i]) continue;
+    const Material& m = s.materials[i];
+    if (m.kind != MaterialKind::lambert) f.only_lambert = false;
+    const bool smooth = effectively_smooth(m.alpha) || (m.kind == MaterialKind::dielectric && m.eta == 1.0f);
+    if (m.kind != MaterialKind::lambert && smooth) f.has_delta = true;
+    if (m.kind == MaterialKind::dielectric) f.has_transmission = true;
+  }
+  return f;
+}
+
+}  // namespace
 
 Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std::vector<uint32_t> material_ids,
                  std::vector<Material> materials, std::string source) {
@@ -13,10 +34,8 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
   if (materials.empty()) materials.push_back(Material{});
   if (material_ids.size() != triangles.size())
     throw SceneError(source + ": internal error: material id count does not match triangle count");
-  for (const Material& m : materials) {
-    if (!is_finite(m.kd) || !is_finite(m.ke))
-      throw SceneError(source + ": material '" + m.name + "' has a non-finite Kd or Ke");
-  }
+  for (Material& m : materials)
+    if (auto err = finalize_material(m)) throw SceneError(source + ": " + *err);
   for (size_t i = 0; i < positions.size(); ++i) {
     if (!is_finite(positions[i]))
       throw SceneError(source + ": vertex " + std::to_string(i + 1) + " has a non-finite coordinate");
@@ -66,6 +85,7 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
   // loads, 4 bytes past the last vertex (embree_scene.cpp).
   s.positions.reserve(s.positions.size() + 1);
   s.materials = std::move(materials);
+  s.features = material_features(s);
   return s;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "camera.h"
+#include "material.h"
 #include "math.h"
 
 #include <cstdint>
@@ -24,19 +25,12 @@ class SceneError : public std::runtime_error {
 // scene must stay finite in float arithmetic (1e36 < 3.4e38).
 inline constexpr float kMaxCoordinate = 1e18f;
 
-// Materials are data: a Lambertian reflectance plus an optional emission.
-struct Material {
-  std::string name = "default";
-  vec3 kd{0.5f};  // diffuse reflectance in [0,1]
-  vec3 ke{0.0f};  // emitted radiance (one-sided, along the geometric normal)
-  bool emissive() const { return ke.x > 0.0f || ke.y > 0.0f || ke.z > 0.0f; }
-};
-
 struct Scene {
   std::vector<vec3> positions;
   std::vector<uvec3> triangles;
   std::vector<uint32_t> material_ids;  // one per triangle
-  std::vector<Material> materials;
+  std::vector<Material> materials;  // finalized (finalize_material)
+  MaterialFeatures features;        // what the triangles' materials use
 
   // Derived by make_scene, one entry per triangle.
   std::vector<vec3> normals;  // unit geometric normal, (p1-p0) x (p2-p0)
@@ -52,7 +46,7 @@ struct Scene {
 };
 
 // Validates and finalises raw geometry: rejects out-of-range indices, non-finite
-// positions and bad materials with a SceneError; drops zero-area triangles with
+// positions and bad materials (finalize_material) with a SceneError; drops zero-area triangles with
 // a warning; computes normals, areas and bounds. Throws if no triangle is left.
 Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std::vector<uint32_t> material_ids,
                  std::vector<Material> materials, std::string source = "<memory>");

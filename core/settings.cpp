@@ -20,6 +20,21 @@ std::optional<FilterType> parse_filter(const std::string& s) {
   return std::nullopt;
 }
 
+const char* to_string(LightSampling l) {
+  switch (l) {
+    case LightSampling::bsdf: return "bsdf";
+    case LightSampling::nee: return "nee";
+    case LightSampling::mis: return "mis";
+  }
+  return "?";
+}
+
+std::optional<LightSampling> parse_light_sampling(const std::string& s) {
+  for (LightSampling l : kAllLightSampling)
+    if (s == to_string(l)) return l;
+  return std::nullopt;
+}
+
 std::optional<std::string> validate(const RenderSettings& s) {
   constexpr int kMaxSide = 16384;
   if (s.width < 1 || s.width > kMaxSide || s.height < 1 || s.height > kMaxSide)

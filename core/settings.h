@@ -15,11 +15,21 @@ enum class FilterType { box, tent, gaussian };
 const char* to_string(FilterType f);
 std::optional<FilterType> parse_filter(const std::string& s);
 
+// How a path finds light:
+//   bsdf: only by BSDF-sampled rays that happen to hit an emitter (brute force);
+//   nee:  a light sample (shadow ray) at every non-delta vertex, and emitters
+//         hit by BSDF-sampled rays count only after a delta bounce;
+//   mis:  both, weighted by the power heuristic (beta = 2; Veach 1997, ch. 9).
+enum class LightSampling { bsdf, nee, mis };
+const char* to_string(LightSampling l);
+std::optional<LightSampling> parse_light_sampling(const std::string& s);
+inline constexpr LightSampling kAllLightSampling[] = {LightSampling::bsdf, LightSampling::nee, LightSampling::mis};
+
 struct RenderSettings {
   int width = 512;
   int height = 512;
   int spp = 64;               // samples (passes) per pixel for a finished render
-  bool nee = true;            // next-event estimation (light sampling)
+  LightSampling light_sampling = LightSampling::mis;
   float rr_alpha = 0.25f;     // Russian-roulette termination probability, 0 = off
   int rr_start = 3;           // first bounce at which roulette is played
   int max_bounces = -1;       // 0 = emission only, 1 = direct only, -1 = unlimited (needs rr_alpha >= 0.01)

@@ -27,10 +27,10 @@ constexpr double kSensitivity = 0.05;
 constexpr double kRoundingFloor = 2e-5;
 constexpr std::array<float, 4> kRussianRoulette = {0.0f, 0.25f, 0.5f, 0.9f};
 
-RenderSettings base_settings(int size, int spp, bool nee, float rr_alpha, int max_bounces) {
+RenderSettings base_settings(int size, int spp, LightSampling mode, float rr_alpha, int max_bounces) {
   RenderSettings s;
   s.width = s.height = size;
-  s.nee = nee;
+  s.light_sampling = mode;
   s.rr_alpha = rr_alpha;
   s.rr_start = 0;  // play roulette from the first bounce, so every alpha matters
   s.max_bounces = max_bounces;
@@ -42,7 +42,7 @@ RenderSettings base_settings(int size, int spp, bool nee, float rr_alpha, int ma
 }
 
 std::string describe(const RenderSettings& s) {
-  return std::string("nee=") + (s.nee ? "on" : "off") + " rr_alpha=" + std::to_string(s.rr_alpha) +
+  return std::string("light_sampling=") + to_string(s.light_sampling) + " rr_alpha=" + std::to_string(s.rr_alpha) +
          " max_bounces=" + std::to_string(s.max_bounces) + " spp=" + std::to_string(s.spp);
 }
 
@@ -66,7 +66,7 @@ void expect_analytic(const std::shared_ptr<const PreparedScene>& scene, const Ca
 // rho * L (with rho = 1, exactly L: no energy gained or lost), and with
 // max_bounces = 0 (emission only) it is black.
 
-void furnace_sphere(bool nee) {
+void furnace_sphere(LightSampling mode) {
   const CameraSpec camera{vec3(0.0f, 0.0f, 4.0f), vec3(0.0f), vec3(0.0f, 1.0f, 0.0f), 12.0f};  // sphere fills the image
   for (const float rho : {1.0f, 0.6f}) {
     std::vector<vec3> positions;
@@ -80,7 +80,7 @@ void furnace_sphere(bool nee) {
     for (const float alpha : kRussianRoulette) {
       for (const int bounces : {0, 1, 3, -1}) {
         if (bounces < 0 && alpha == 0.0f) continue;  // unlimited needs roulette
-        RenderSettings s = base_settings(16, 256, nee, alpha, bounces);
+        RenderSettings s = base_settings(16, 256, mode, alpha, bounces);
         s.environment = env;
         const vec3 value = bounces == 0 ? vec3(0.0f) : rho * env;
         expect_analytic(scene, camera, s, [&](int, int) { return value; });
@@ -89,8 +89,9 @@ void furnace_sphere(bool nee) {
   }
 }
 
-TEST(Analytic, WhiteFurnaceSphereNeeOff) { furnace_sphere(false); }
-TEST(Analytic, WhiteFurnaceSphereNeeOn) { furnace_sphere(true); }
+TEST(Analytic, WhiteFurnaceSphereBsdf) { furnace_sphere(LightSampling::bsdf); }
+TEST(Analytic, WhiteFurnaceSphereNee) { furnace_sphere(LightSampling::nee); }
+TEST(Analytic, WhiteFurnaceSphereMis) { furnace_sphere(LightSampling::mis); }
 
 // ---- closed furnace -------------------------------------------------------------
 // Inside a closed box whose walls all have albedo rho and emit Le (inwards),
@@ -135,7 +136,7 @@ std::shared_ptr<const PreparedScene> closed_box(const vec3& le, const vec3& rho)
   return prepare_scene(std::move(s));
 }
 
-void closed_furnace(bool nee) {
+void closed_furnace(LightSampling mode) {
   const vec3 le(0.25f, 0.5f, 1.0f);
   const CameraSpec camera{vec3(0.1f, 0.2f, 0.3f), vec3(0.5f, -0.2f, -0.9f), vec3(0.0f, 1.0f, 0.0f), 70.0f};
   for (const float alpha : kRussianRoulette) {
@@ -143,15 +144,16 @@ void closed_furnace(bool nee) {
     const auto scene = closed_box(le, rho);
     for (const int bounces : {0, 1, 2, 4, -1}) {
       if (bounces < 0 && alpha == 0.0f) continue;
-      const RenderSettings settings = base_settings(16, 256, nee, alpha, bounces);
+      const RenderSettings settings = base_settings(16, 256, mode, alpha, bounces);
       const vec3 value = partial_geometric_sum(le, rho, bounces);
       expect_analytic(scene, camera, settings, [&](int, int) { return value; });
     }
   }
 }
 
-TEST(Analytic, ClosedFurnaceNeeOff) { closed_furnace(false); }
-TEST(Analytic, ClosedFurnaceNeeOn) { closed_furnace(true); }
+TEST(Analytic, ClosedFurnaceBsdf) { closed_furnace(LightSampling::bsdf); }
+TEST(Analytic, ClosedFurnaceNee) { closed_furnace(LightSampling::nee); }
+TEST(Analytic, ClosedFurnaceMis) { closed_furnace(LightSampling::mis); }
 
 // ---- Lambertian plane under a square emitter ------------------------------------
 // The irradiance from a Lambertian polygon is Lambert's formula (see
@@ -171,7 +173,7 @@ TEST(Analytic, LambertPolygonFormulaMatchesKnownCase) {
               4.0 * s * std::atan(s), 1e-12);
 }
 
-void lambert_plane(bool nee) {
+void lambert_plane(LightSampling mode) {
   const LambertScene lambert;
   const auto scene = prepare_scene(lambert.build());
   const CameraSpec camera = lambert_camera();
@@ -180,7 +182,7 @@ void lambert_plane(bool nee) {
   for (const float alpha : kRussianRoulette) {
     for (const int bounces : {0, 1, 3, -1}) {
       if (bounces < 0 && alpha == 0.0f) continue;
-      const RenderSettings settings = base_settings(size, nee ? 64 : 256, nee, alpha, bounces);
+      const RenderSettings settings = base_settings(size, mode != LightSampling::bsdf ? 64 : 256, mode, alpha, bounces);
       expect_analytic(scene, camera, settings, [&](int x, int y) {
         return bounces == 0 ? vec3(0.0f) : expected[size_t(y * size + x)];
       });
@@ -188,8 +190,9 @@ void lambert_plane(bool nee) {
   }
 }
 
-TEST(Analytic, LambertPlaneUnderSquareEmitterNeeOff) { lambert_plane(false); }
-TEST(Analytic, LambertPlaneUnderSquareEmitterNeeOn) { lambert_plane(true); }
+TEST(Analytic, LambertPlaneUnderSquareEmitterBsdf) { lambert_plane(LightSampling::bsdf); }
+TEST(Analytic, LambertPlaneUnderSquareEmitterNee) { lambert_plane(LightSampling::nee); }
+TEST(Analytic, LambertPlaneUnderSquareEmitterMis) { lambert_plane(LightSampling::mis); }
 
 }  // namespace
 }  // namespace pv::test

@@ -37,9 +37,9 @@ TEST(BenchSmoke, QuickRunWritesCsvSummaryAndTables) {
   std::istringstream lines(csv);
   std::string header;
   std::getline(lines, header);
-  EXPECT_EQ(header, "config,nee,rr_alpha,rr_start,max_bounces,spp,seconds,paths,extension_rays,shadow_rays,rmse,relmse,mae");
+  EXPECT_EQ(header, "config,light_sampling,rr_alpha,rr_start,max_bounces,spp,seconds,paths,extension_rays,shadow_rays,rmse,relmse,mae");
   // Every configuration appears; those equal to the defaults are merged under one name.
-  for (const std::string name : {"\"nee-off\"", "\"nee-on = rr-0.25 = bounces-inf\"", "\"rr-0\"", "\"rr-0.5\"",
+  for (const std::string name : {"\"bsdf\"", "\"nee\"", "\"mis = rr-0.25 = bounces-inf\"", "\"rr-0\"", "\"rr-0.5\"",
                                   "\"rr-0.75\"", "\"bounces-2\"", "\"bounces-5\""})
     EXPECT_NE(csv.find("\n" + name + ","), std::string::npos) << name;
   size_t rows = 0;
@@ -47,7 +47,7 @@ TEST(BenchSmoke, QuickRunWritesCsvSummaryAndTables) {
     ++rows;
     EXPECT_EQ(std::count(line.begin(), line.end(), ','), 12) << line;
   }
-  EXPECT_GE(rows, 7u);
+  EXPECT_GE(rows, 8u);
 
   const std::string summary = slurp(out / "summary.md");
   for (const char* section : {"## Run time against error", "## Throughput against its limit",
@@ -107,10 +107,13 @@ TEST(BenchSmoke, RecordingRaysKeepsTheImageBitIdentical) {
 
 TEST(BenchSmoke, ConfigsMergeAliasesAndErrorsVanishOnTheReference) {
   std::string error;
-  const auto configs = bench::resolve_configs("nee-off,nee-on,rr-0.25,bounces-2", RenderSettings{}, error);
+  const auto configs = bench::resolve_configs("nee-off,bsdf,mis,rr-0.25,bounces-2,nee-on", RenderSettings{}, error);
   ASSERT_TRUE(configs) << error;
-  ASSERT_EQ(configs->size(), 3u);
-  EXPECT_EQ((*configs)[1].name, "nee-on = rr-0.25");
+  ASSERT_EQ(configs->size(), 4u);
+  EXPECT_EQ((*configs)[0].name, "nee-off = bsdf");
+  EXPECT_EQ((*configs)[1].name, "mis = rr-0.25");
+  EXPECT_EQ((*configs)[3].name, "nee-on");
+  EXPECT_EQ((*configs)[3].settings.light_sampling, LightSampling::nee);
   EXPECT_FALSE(bench::resolve_configs("nee-on,,", RenderSettings{}, error) == std::nullopt);
 
   const std::vector<vec3> a{vec3(1.0f), vec3(0.0f)}, b{vec3(1.0f), vec3(0.1f)};

@@ -53,23 +53,26 @@ TEST(Chi2, CosineHemisphere) {
 
 TEST(Chi2, LambertianBsdfSampling) {
   // A tilted normal and outgoing direction, world-space histogram: tests the
-  // shading frame too.
+  // local frame too (the integrator's Frame::from_normal of the geometric normal).
   const vec3 n = glm::normalize(vec3(0.3f, -0.5f, 0.8f)), wo = glm::normalize(vec3(-0.2f, 0.1f, 1.0f));
-  Material m;
-  m.kd = vec3(0.6f);
+  const Frame frame = Frame::from_normal(n);
+  const vec3 wo_local = frame.to_local(wo);
+  const Material m = make_lambert(vec3(0.6f));
   const SphereBins bins{10, 20};
   std::vector<double> hist(size_t(bins.size()), 0.0);
   Rng rng(2, 0, 0);
   int consistent = 0;
   for (int i = 0; i < kSamples; ++i) {
-    const auto s = sample_bsdf(m, n, wo, rng.next_2d());
+    const auto s = sample_bsdf(m, wo_local, rng.next_float(), rng.next_2d());
     if (!s) continue;
-    hist[size_t(bins.index(s->wi))] += 1.0;
-    consistent += std::abs(s->pdf - pdf_bsdf(m, n, wo, s->wi)) <= 1e-4f * s->pdf &&
-                  glm::all(glm::lessThanEqual(glm::abs(s->f - eval_bsdf(m, n, wo, s->wi)), vec3(1e-6f)));
+    hist[size_t(bins.index(frame.to_world(s->wi)))] += 1.0;
+    const vec3 f_cos_over_pdf = eval_bsdf(m, wo_local, s->wi) * (std::abs(s->wi.z) / s->pdf);
+    consistent += std::abs(s->pdf - pdf_bsdf(m, wo_local, s->wi)) <= 1e-4f * s->pdf && !s->delta &&
+                  glm::all(glm::lessThanEqual(glm::abs(s->weight - f_cos_over_pdf), vec3(1e-5f)));
   }
-  EXPECT_GE(consistent, kSamples - 10) << "sample_bsdf's pdf and f must match pdf_bsdf and eval_bsdf";
-  expect_fits(hist, integrate_sphere_pdf(bins, [&](const vec3& w) { return pdf_bsdf(m, n, wo, w); }, 8));
+  EXPECT_GE(consistent, kSamples - 10) << "sample_bsdf's pdf and weight must match pdf_bsdf and eval_bsdf";
+  expect_fits(hist, integrate_sphere_pdf(
+                        bins, [&](const vec3& w) { return pdf_bsdf(m, wo_local, frame.to_local(w)); }, 8));
 }
 
 TEST(Chi2, UniformTriangle) {

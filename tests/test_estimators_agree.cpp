@@ -35,15 +35,22 @@ const std::shared_ptr<const PreparedScene>& cornell() {
 
 RenderSettings cornell_settings(int spp, uint64_t seed) { return small_settings(kSize, spp, seed); }
 
-TEST(EstimatorsAgree, CornellNeeOnVsOff) {
-  const RenderResult on = render(cornell(), [] { auto s = cornell_settings(1024, 1); s.nee = true; return s; }(),
-                                 cornell_camera());
-  const RenderResult off = render(cornell(), [] { auto s = cornell_settings(4096, 2); s.nee = false; return s; }(),
-                                  cornell_camera());
-  EXPECT_EQ(on.stats.nonfinite, 0u);
-  EXPECT_EQ(off.stats.nonfinite, 0u);
-  expect_images_agree(on.film, off.film, 4);
+// Two light-sampling modes render the same Cornell box (independent seeds).
+void expect_modes_agree(LightSampling a, int spp_a, LightSampling b, int spp_b) {
+  auto settings = [](LightSampling mode, int spp, uint64_t seed) {
+    RenderSettings s = cornell_settings(spp, seed);
+    s.light_sampling = mode;
+    return s;
+  };
+  const RenderResult ra = render(cornell(), settings(a, spp_a, 1 + uint64_t(a)), cornell_camera());
+  const RenderResult rb = render(cornell(), settings(b, spp_b, 11 + uint64_t(b)), cornell_camera());
+  EXPECT_EQ(ra.stats.nonfinite, 0u);
+  EXPECT_EQ(rb.stats.nonfinite, 0u);
+  expect_images_agree(ra.film, rb.film, 4);
 }
+
+TEST(EstimatorsAgree, CornellNeeOnVsOff) { expect_modes_agree(LightSampling::nee, 1024, LightSampling::bsdf, 4096); }
+TEST(EstimatorsAgree, CornellMisVsNee) { expect_modes_agree(LightSampling::mis, 1024, LightSampling::nee, 1024); }
 
 // Russian roulette changes the variance, never the expectation. Reference:
 // no roulette, 40 bounces (the albedo is at most 0.78, so the missing tail is
@@ -120,7 +127,8 @@ TEST(EstimatorsAgree, CornellBounceDecomposition) {
 // eval_filter, the pixel value sum(f L) / sum(f). They must agree per pixel.
 Film uniform_filter_render(const PreparedScene& scene, const RenderSettings& settings, const CameraSpec& spec) {
   const Camera camera(spec, settings.width, settings.height);
-  const IntegratorContext ctx{scene.scene, *scene.embree, scene.lights, settings, settings.nee && !scene.lights.empty()};
+  const IntegratorContext ctx{scene.scene, *scene.embree, scene.lights, settings,
+                              effective_light_sampling(settings.light_sampling, scene.lights)};
   const float r = filter_radius(settings.filter);
   Film film(settings.width, settings.height);
   for (int i = 0; i < settings.spp; ++i) {

@@ -68,9 +68,9 @@ TEST(GuiStress, SessionTakesRestartsPausesAndStopRulesWhileAPassRuns) {
   uint64_t last_serial = 0;
   for (int i = 0; i < rounds; ++i) {
     job.settings.seed = uint64_t(i);
-    job.settings.nee = i % 3 != 0;
+    job.settings.light_sampling = LightSampling(i % 3);
     job.settings.width = 40 + (i % 5) * 4;  // the film changes size under the reader
-    job.compare_nee = i % 7 == 0;
+    job.compare = i % 7 == 0;
     job.preview = i % 4 == 1;
     job.camera = orbit(job.camera, 3.0f, i % 2 ? 1.0f : -1.0f);
     session.start(job);
@@ -105,7 +105,7 @@ TEST(GuiStress, SessionTakesRestartsPausesAndStopRulesWhileAPassRuns) {
   at3.kind = StopRule::Kind::at_spp;
   at3.target_spp = 3;
   session.set_stop_rule(at3);
-  job.compare_nee = true;
+  job.compare = true;
   job.preview = false;
   session.start(job);
   const auto f = wait_finished(session);

@@ -92,7 +92,13 @@ TEST(GuiScript, ParsesCommandsAndReportsTheLineOfAnUnknownOne) {
 TEST(GuiScript, ApplySettingChangesOnlyValidCombinations) {
   ViewParams p;
   EXPECT_FALSE(apply_setting(p, "nee", "off"));
-  EXPECT_FALSE(p.settings.nee);
+  EXPECT_EQ(p.settings.light_sampling, LightSampling::bsdf);
+  EXPECT_FALSE(apply_setting(p, "light-sampling", "mis"));
+  EXPECT_EQ(p.settings.light_sampling, LightSampling::mis);
+  EXPECT_FALSE(apply_setting(p, "nee", "on"));
+  EXPECT_EQ(p.settings.light_sampling, LightSampling::nee);
+  EXPECT_TRUE(apply_setting(p, "light-sampling", "both"));
+  EXPECT_EQ(p.settings.light_sampling, LightSampling::nee);
   EXPECT_FALSE(apply_setting(p, "max-bounces", "3"));
   EXPECT_EQ(p.settings.max_bounces, 3);
   EXPECT_FALSE(apply_setting(p, "rr", "0"));

@@ -87,7 +87,7 @@ TEST(GuiViewer, CornellBoxScreenshotShowsLightAndColouredWalls) {
   ASSERT_TRUE(side.is_object());
   EXPECT_GE(side["spp"].get<int>(), 8);
   EXPECT_GT(side["seconds"].get<double>(), 0.0);
-  EXPECT_TRUE(side["settings"]["nee"].get<bool>());
+  EXPECT_EQ(side["settings"]["light_sampling"], "mis");
   EXPECT_GT(side["estimated_relative_error"].get<double>(), 0.0);
   EXPECT_LT(side["estimated_relative_error"].get<double>(), 1.0);
   EXPECT_NEAR(side["camera"]["eye"][2].get<double>(), -800.0, 1e-3);  // the box's own camera
@@ -179,12 +179,12 @@ TEST(GuiViewer, ToggleNeeShowsInTheReadout) {
   ASSERT_EQ(r.status, 0) << r.err;
   const auto on = load_json((d / "on.json").string()), off = load_json((d / "off.json").string());
   ASSERT_TRUE(on.is_object() && off.is_object()) << r.err;
-  EXPECT_TRUE(on["settings"]["nee"].get<bool>());
-  EXPECT_TRUE(on["sides"][0]["nee_active"].get<bool>());
+  EXPECT_EQ(on["settings"]["light_sampling"], "mis");
+  EXPECT_EQ(on["sides"][0]["light_sampling_active"], "mis");
   EXPECT_GT(on["sides"][0]["shadow_rays"].get<double>(), 0.0);
-  EXPECT_FALSE(off["settings"]["nee"].get<bool>());
-  EXPECT_FALSE(off["sides"][0]["nee"].get<bool>());
-  EXPECT_FALSE(off["sides"][0]["nee_active"].get<bool>());
+  EXPECT_EQ(off["settings"]["light_sampling"], "bsdf");
+  EXPECT_EQ(off["sides"][0]["light_sampling"], "bsdf");
+  EXPECT_EQ(off["sides"][0]["light_sampling_active"], "bsdf");
   EXPECT_EQ(off["sides"][0]["shadow_rays"].get<double>(), 0.0);
   EXPECT_GT(off["generation"].get<int>(), on["generation"].get<int>());
 }
@@ -201,8 +201,8 @@ TEST(GuiViewer, CompareNeeRendersBothSidesWithTheirOwnStats) {
   ASSERT_EQ(s["sides"].size(), 2u);
   const auto& off = s["sides"][0];
   const auto& on = s["sides"][1];
-  EXPECT_FALSE(off["nee"].get<bool>());
-  EXPECT_TRUE(on["nee"].get<bool>());
+  EXPECT_EQ(off["light_sampling"], "bsdf");
+  EXPECT_EQ(on["light_sampling"], "mis");
   EXPECT_GE(off["spp"].get<int>(), 4);
   EXPECT_GE(on["spp"].get<int>(), 4);
   EXPECT_GT(off["seconds"].get<double>(), 0.0);
@@ -210,9 +210,9 @@ TEST(GuiViewer, CompareNeeRendersBothSidesWithTheirOwnStats) {
   EXPECT_LT(on["estimated_relative_error"].get<double>(), 0.7 * off["estimated_relative_error"].get<double>());
   const auto side = load_json((d / "split.json").string());
   ASSERT_TRUE(side.is_object());
-  EXPECT_FALSE(side["compare_nee"]["left"]["settings"]["nee"].get<bool>());
-  EXPECT_TRUE(side["compare_nee"]["right"]["settings"]["nee"].get<bool>());
-  EXPECT_NEAR(side["compare_nee"]["split"].get<double>(), 0.3, 1e-6);
+  EXPECT_EQ(side["compare"]["left"]["settings"]["light_sampling"], "bsdf");
+  EXPECT_EQ(side["compare"]["right"]["settings"]["light_sampling"], "mis");
+  EXPECT_NEAR(side["compare"]["split"].get<double>(), 0.3, 1e-6);
 }
 
 TEST(GuiViewer, TwoScreenshotsToOneFolderNeverOverwrite) {

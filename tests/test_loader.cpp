@@ -155,7 +155,7 @@ TEST(Loader, UnsupportedMtlFeaturesWarnOncePerFeature) {
     clamped += w.find("clamped") != std::string::npos;
     negative += w.find("is negative") != std::string::npos;
   }
-  EXPECT_EQ(specular, 1) << "one warning naming both materials";
+  EXPECT_EQ(specular, 0) << "Ks with illum absent is a plastic coat, not a warning";
   EXPECT_EQ(textures, 1);
   EXPECT_EQ(clamped, 1);   // Kd above 1
   EXPECT_EQ(negative, 2);  // one per line: Kd -1, Ke -1
@@ -165,6 +165,7 @@ TEST(Loader, UnsupportedMtlFeaturesWarnOncePerFeature) {
   EXPECT_NE(std::find(s.warnings.begin(), s.warnings.end(), mtl + ":8: Ke: -1 is negative; read as 0 3 0"),
             s.warnings.end());
   for (uint32_t t = 0; t < s.triangles.size(); ++t) {
+    EXPECT_EQ(s.material_of(t).kind, MaterialKind::plastic);
     if (s.material_of(t).name == "b") {
       EXPECT_EQ(s.material_of(t).kd, vec3(1.0f, 0.0f, 0.5f));
       EXPECT_EQ(s.material_of(t).ke, vec3(0.0f, 3.0f, 0.0f));

@@ -67,12 +67,12 @@ TEST(Render, DiffuseSphereInConstantEnvironmentShowsRhoTimesL) {
   const CameraSpec cam{vec3(0, 0, 5), vec3(0), vec3(0, 1, 0), 30.0f};
   const int size = 48;
   const Regions regions = sphere_regions(size);
-  for (bool nee : {true, false}) {
+  for (LightSampling mode : kAllLightSampling) {
     for (int max_bounces : {1, 3, -1}) {
       RenderSettings s;
       s.width = s.height = size;
       s.spp = 32;
-      s.nee = nee;
+      s.light_sampling = mode;
       s.max_bounces = max_bounces;
       s.rr_alpha = max_bounces < 0 ? 0.5f : 0.0f;
       s.rr_start = 0;
@@ -93,7 +93,7 @@ TEST(Render, DiffuseSphereInConstantEnvironmentShowsRhoTimesL) {
           EXPECT_GT(me.std_error, 1e-3 * expected) << "roulette must add variance";
         }
         EXPECT_NEAR(me.mean, expected, kSigmas * me.std_error + rounding)
-            << "channel " << c << " nee " << nee << " max_bounces " << max_bounces << " se " << me.std_error;
+            << "channel " << c << " " << to_string(mode) << " max_bounces " << max_bounces << " se " << me.std_error;
         for (auto [x, y] : regions.background) ASSERT_FLOAT_EQ(r->film().mean(x, y)[c], env[c]);
       }
     }
@@ -122,10 +122,10 @@ TEST(Render, CornellBoxNeeOnAndOffAgree) {
   s.rr_alpha = 0.0f;
   const auto scene = cornell_box();
   const CameraSpec cam = *scene->scene.camera;
-  s.nee = true;
+  s.light_sampling = LightSampling::nee;
   s.seed = 1;
   const auto on = image_mean(render(scene, s, cam)->film());
-  s.nee = false;
+  s.light_sampling = LightSampling::bsdf;
   s.seed = 2;
   const auto off = image_mean(render(scene, s, cam)->film());
   const double se = std::sqrt(on.std_error * on.std_error + off.std_error * off.std_error);
@@ -284,9 +284,9 @@ TEST(Skip, NoEmittersMeansNoShadowRays) {
   s.width = s.height = 16;
   s.spp = 2;
   s.environment = vec3(1.0f);
-  s.nee = true;
+  s.light_sampling = LightSampling::mis;
   Renderer r(furnace_sphere(vec3(0.5f)), s, CameraSpec{vec3(0, 0, 5), vec3(0), vec3(0, 1, 0), 30.0f});
-  EXPECT_FALSE(r.nee_active());
+  EXPECT_EQ(r.light_sampling(), LightSampling::bsdf);
   r.render_pass();
   r.render_pass();
   EXPECT_EQ(r.stats().shadow_rays, 0u);

@@ -212,7 +212,7 @@ void expect_constant_image(const RenderResult& r, const vec3& value) {
 // any leak through the tessellation's edges would show.
 TEST(Stability, CoincidentFacesAndCameraInsideClosedObject) {
   const vec3 env(0.5f, 1.0f, 2.0f);
-  for (const bool nee : {false, true}) {
+  for (const LightSampling mode : kAllLightSampling) {
     std::vector<vec3> positions;
     std::vector<uvec3> triangles;
     std::vector<uint32_t> mats;
@@ -222,7 +222,7 @@ TEST(Stability, CoincidentFacesAndCameraInsideClosedObject) {
     m.kd = vec3(0.7f);
     const auto scene = prepare_scene(make_scene(positions, triangles, mats, {m}));
     RenderSettings s = small_settings(16, 64, 31);
-    s.nee = nee;
+    s.light_sampling = mode;
     s.environment = env;
     s.max_bounces = 8;
     const CameraSpec outside{vec3(0.0f, 0.0f, 4.0f), vec3(0.0f), vec3(0.0f, 1.0f, 0.0f), 12.0f};
@@ -235,7 +235,7 @@ TEST(Stability, CoincidentFacesAndCameraInsideClosedObject) {
     float max_value = 0.0f;
     for (int y = 0; y < 16; ++y)
       for (int x = 0; x < 16; ++x) max_value = std::max(max_value, max_component(in.film.mean(x, y)));
-    EXPECT_EQ(max_value, 0.0f) << "light leaked into a closed sphere (nee " << nee << ")";
+    EXPECT_EQ(max_value, 0.0f) << "light leaked into a closed sphere (" << to_string(mode) << ")";
   }
 }
 
@@ -247,13 +247,13 @@ TEST(Stability, NeedleTrianglesKeepTheAnalyticAnswer) {
   const auto scene = prepare_scene(lambert.build(2000));
   const CameraSpec camera = lambert_camera();
   const std::vector<vec3> expected = lambert.expected_image(camera, 24, 24);
-  for (const bool nee : {false, true}) {
-    RenderSettings s = small_settings(24, nee ? 128 : 512, 41);
-    s.nee = nee;
+  for (const LightSampling mode : kAllLightSampling) {
+    RenderSettings s = small_settings(24, mode != LightSampling::bsdf ? 128 : 512, 41);
+    s.light_sampling = mode;
     const RenderResult r = render(scene, s, camera);
     EXPECT_EQ(r.stats.nonfinite, 0u);
     const Deviation d = deviation(r.film, [&](int x, int y) { return expected[size_t(y * 24 + x)]; });
-    EXPECT_LE(std::abs(d.difference), kSigma * d.std_error) << "nee " << nee << " mean " << d.mean_value;
+    EXPECT_LE(std::abs(d.difference), kSigma * d.std_error) << to_string(mode) << " mean " << d.mean_value;
     EXPECT_LT(kSigma * d.std_error, 0.05 * d.mean_expected);
   }
 }

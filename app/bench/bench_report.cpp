@@ -26,7 +26,7 @@ std::string mega(double v) { return fmt("%.3g", v * 1e-6); }
 
 std::string describe(const RenderSettings& s) {
   std::ostringstream o;
-  o << "NEE " << (s.nee ? "on" : "off") << ", RR " << s.rr_alpha;
+  o << "light sampling " << to_string(s.light_sampling) << ", RR " << s.rr_alpha;
   if (s.rr_alpha > 0.0f) o << " from bounce " << s.rr_start;
   o << ", max bounces " << (s.unlimited_bounces() ? std::string("unlimited") : std::to_string(s.max_bounces));
   return o.str();
@@ -35,7 +35,7 @@ std::string describe(const RenderSettings& s) {
 // The brute-force baseline: the first configuration without NEE, else the first.
 const ConvergenceRun* baseline(const std::vector<ConvergenceRun>& runs) {
   for (const ConvergenceRun& r : runs)
-    if (!r.config.settings.nee) return &r;
+    if (r.config.settings.light_sampling == LightSampling::bsdf) return &r;
   return runs.empty() ? nullptr : &runs.front();
 }
 
@@ -55,7 +55,7 @@ double target_of(const BenchResults& r) {
 }  // namespace
 
 const std::vector<std::string>& convergence_columns() {
-  static const std::vector<std::string> c = {"config",  "nee",   "rr_alpha", "rr_start",       "max_bounces",
+  static const std::vector<std::string> c = {"config",  "light_sampling",   "rr_alpha", "rr_start",       "max_bounces",
                                              "spp",     "seconds", "paths",  "extension_rays", "shadow_rays",
                                              "rmse",    "relmse",  "mae"};
   return c;
@@ -69,7 +69,7 @@ void write_convergence_csv(const std::string& path, const std::vector<Convergenc
   for (const ConvergenceRun& run : runs) {
     const RenderSettings& s = run.config.settings;
     for (const Checkpoint& c : run.checkpoints) {
-      o << '"' << run.config.name << '"' << "," << (s.nee ? "on" : "off") << "," << s.rr_alpha << "," << s.rr_start
+      o << '"' << run.config.name << '"' << "," << to_string(s.light_sampling) << "," << s.rr_alpha << "," << s.rr_start
         << "," << s.max_bounces << "," << c.spp << "," << c.seconds << "," << c.paths << "," << c.extension_rays
         << "," << c.shadow_rays << "," << c.errors.rmse << "," << c.errors.relmse << "," << c.errors.mae << "\n";
     }

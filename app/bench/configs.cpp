@@ -8,28 +8,32 @@ namespace {
 // A configuration as data: what it changes in the base settings.
 struct ConfigSpec {
   const char* name;
-  bool nee;
+  std::optional<LightSampling> light_sampling;  // unset: the base's
   std::optional<float> rr_alpha;  // unset: the base's (or 0.25 if the base has none and bounces are unlimited)
   std::optional<int> max_bounces;
+  bool listed = true;  // in the default list (false: an alias kept for old command lines)
 };
 
 const std::vector<ConfigSpec>& table() {
   static const std::vector<ConfigSpec> t = {
-      {"nee-off", false, {}, {}},
-      {"nee-on", true, {}, {}},
-      {"rr-0", true, 0.0f, kNoRouletteBounces},
-      {"rr-0.25", true, 0.25f, -1},
-      {"rr-0.5", true, 0.5f, -1},
-      {"rr-0.75", true, 0.75f, -1},
-      {"bounces-2", true, {}, 2},
-      {"bounces-5", true, {}, 5},
-      {"bounces-inf", true, {}, -1},
+      {"bsdf", LightSampling::bsdf, {}, {}},
+      {"nee", LightSampling::nee, {}, {}},
+      {"mis", LightSampling::mis, {}, {}},
+      {"rr-0", {}, 0.0f, kNoRouletteBounces},
+      {"rr-0.25", {}, 0.25f, -1},
+      {"rr-0.5", {}, 0.5f, -1},
+      {"rr-0.75", {}, 0.75f, -1},
+      {"bounces-2", {}, {}, 2},
+      {"bounces-5", {}, {}, 5},
+      {"bounces-inf", {}, {}, -1},
+      {"nee-off", LightSampling::bsdf, {}, {}, false},
+      {"nee-on", LightSampling::nee, {}, {}, false},
   };
   return t;
 }
 
 RenderSettings apply(const ConfigSpec& c, RenderSettings s) {
-  s.nee = c.nee;
+  if (c.light_sampling) s.light_sampling = *c.light_sampling;
   if (c.max_bounces) s.max_bounces = *c.max_bounces;
   if (c.rr_alpha) s.rr_alpha = *c.rr_alpha;
   else if (s.unlimited_bounces() && s.rr_alpha < kMinUnlimitedRR) s.rr_alpha = 0.25f;
@@ -37,7 +41,7 @@ RenderSettings apply(const ConfigSpec& c, RenderSettings s) {
 }
 
 bool same_estimator(const RenderSettings& a, const RenderSettings& b) {
-  return a.nee == b.nee && a.rr_alpha == b.rr_alpha && a.rr_start == b.rr_start && a.max_bounces == b.max_bounces;
+  return a.light_sampling == b.light_sampling && a.rr_alpha == b.rr_alpha && a.rr_start == b.rr_start && a.max_bounces == b.max_bounces;
 }
 
 }  // namespace
@@ -45,7 +49,8 @@ bool same_estimator(const RenderSettings& a, const RenderSettings& b) {
 const std::vector<std::string>& config_names() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> n;
-    for (const ConfigSpec& c : table()) n.push_back(c.name);
+    for (const ConfigSpec& c : table())
+      if (c.listed) n.push_back(c.name);
     return n;
   }();
   return names;

@@ -15,7 +15,8 @@ struct BenchConfig {
   RenderSettings settings;
 };
 
-// Every name --configs accepts, in the default order.
+// Every name of the default --configs list, in order (--configs also takes
+// the aliases nee-off = bsdf and nee-on = nee).
 const std::vector<std::string>& config_names();
 // The default --configs list: all of config_names().
 std::string default_config_list();

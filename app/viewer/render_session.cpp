@@ -26,8 +26,8 @@ float relative_standard_error(const vec3& mean, const vec3& var) {
 SideFrame copy_side(const Renderer& r) {
   const Film& film = r.film();
   SideFrame s;
-  s.nee = r.settings().nee;
-  s.nee_active = r.nee_active();
+  s.light_sampling = r.settings().light_sampling;
+  s.light_sampling_active = r.light_sampling();
   s.width = film.width();
   s.height = film.height();
   s.sums = film.weighted_sums();
@@ -47,7 +47,7 @@ SideFrame copy_side(const Renderer& r) {
 }  // namespace
 
 bool same_settings(const RenderSettings& a, const RenderSettings& b) {
-  return a.width == b.width && a.height == b.height && a.spp == b.spp && a.nee == b.nee && a.rr_alpha == b.rr_alpha &&
+  return a.width == b.width && a.height == b.height && a.spp == b.spp && a.light_sampling == b.light_sampling && a.rr_alpha == b.rr_alpha &&
          a.rr_start == b.rr_start && a.max_bounces == b.max_bounces && a.filter == b.filter && a.seed == b.seed &&
          a.threads == b.threads && a.environment == b.environment;
 }
@@ -55,7 +55,8 @@ bool same_settings(const RenderSettings& a, const RenderSettings& b) {
 bool same_job(const RenderJob& a, const RenderJob& b) {
   return a.scene == b.scene && same_settings(a.settings, b.settings) && a.camera.eye == b.camera.eye &&
          a.camera.target == b.camera.target && a.camera.up == b.camera.up &&
-         a.camera.fov_y_deg == b.camera.fov_y_deg && a.compare_nee == b.compare_nee && a.preview == b.preview;
+         a.camera.fov_y_deg == b.camera.fov_y_deg && a.compare == b.compare &&
+         (!a.compare || (a.compare_left == b.compare_left && a.compare_right == b.compare_right)) && a.preview == b.preview;
 }
 
 uint64_t SessionFrame::spp() const {
@@ -213,10 +214,10 @@ void RenderSession::run() {
     if (rebuild) {
       renderers.clear();
       convergence.clear();
-      if (job.compare_nee) {
-        for (bool nee : {false, true}) {
+      if (job.compare) {
+        for (LightSampling mode : {job.compare_left, job.compare_right}) {
           RenderSettings s = job.settings;
-          s.nee = nee;
+          s.light_sampling = mode;
           renderers.push_back(std::make_unique<Renderer>(job.scene, s, job.camera));
         }
       } else {

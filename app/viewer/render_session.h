@@ -24,7 +24,9 @@ struct RenderJob {
   std::shared_ptr<const PreparedScene> scene;
   RenderSettings settings;  // valid (validate()), resolution included
   CameraSpec camera;        // valid
-  bool compare_nee = false; // two renderers: NEE off and NEE on
+  // Split view: two renderers, one per light-sampling mode (left, right).
+  bool compare = false;
+  LightSampling compare_left = LightSampling::bsdf, compare_right = LightSampling::mis;
   bool preview = false;     // a reduced-resolution job while the camera moves
 };
 bool same_job(const RenderJob& a, const RenderJob& b);
@@ -38,8 +40,8 @@ struct ConvergencePoint {
 
 // One renderer's accumulation, copied out of its Film.
 struct SideFrame {
-  bool nee = true;          // the setting of this side
-  bool nee_active = true;   // NEE really used (the scene has lights)
+  LightSampling light_sampling = LightSampling::mis;         // the setting of this side
+  LightSampling light_sampling_active = LightSampling::mis;  // what was used (bsdf without emitters)
   int width = 0, height = 0;
   std::vector<vec4> sums;            // (sum w L, sum w), row-major from the top
   std::vector<float> pixel_error;    // per-pixel relative standard error of the mean; < 0 undefined
@@ -56,7 +58,7 @@ struct SessionFrame {
   bool preview = false;
   RenderSettings settings;
   CameraSpec camera;
-  std::vector<SideFrame> sides;  // one; two when comparing (NEE off, NEE on)
+  std::vector<SideFrame> sides;  // one; two when comparing (left, right)
   uint64_t spp() const;          // smallest spp over the sides
 };
 

@@ -79,12 +79,12 @@ nlohmann::json screenshot_sidecar(const SessionFrame& frame, const std::string& 
     RenderReport r;
     r.scene = scene;
     r.settings = frame.settings;
-    r.settings.nee = side.nee;
+    r.settings.light_sampling = side.light_sampling;
     r.settings.width = side.width;
     r.settings.height = side.height;
     r.camera = frame.camera;
     r.stats = side.stats;
-    r.nee_active = side.nee_active;
+    r.light_sampling_active = side.light_sampling_active;
     r.estimated_relative_error = side.error;
     r.outputs = {paths.png, paths.exr};
     return to_json(r);
@@ -93,7 +93,7 @@ nlohmann::json screenshot_sidecar(const SessionFrame& frame, const std::string& 
   if (frame.sides.size() > 1) {
     j["scene"] = scene;
     j["camera"] = to_json(frame.camera);
-    j["compare_nee"] = {{"split", display.split}, {"left", side_report(frame.sides[0])},
+    j["compare"] = {{"split", display.split}, {"left", side_report(frame.sides[0])},
                         {"right", side_report(frame.sides[1])}};
     j["spp"] = frame.spp();
   }

@@ -64,7 +64,7 @@ std::optional<long long> parse_integer(const std::string& text) {
 
 const std::vector<std::string>& setting_keys() {
   static const std::vector<std::string> keys = {
-      "nee",    "rr",          "rr-start",    "max-bounces", "filter",  "seed",   "threads", "env",
+      "light-sampling", "nee",    "rr",          "rr-start",    "max-bounces", "filter",  "seed",   "threads", "env",
       "exposure", "tonemap",   "view",        "scale",       "preview", "compare", "split",  "target-spp",
       "target-time", "forever", "paused",     "fov",         "eye",     "target", "up",      "panel", "overlay"};
   return keys;
@@ -80,9 +80,13 @@ std::optional<std::string> apply_setting(ViewParams& params, const std::string& 
     return std::optional<std::string>("set " + key + ": expected " + expected + ", got '" + value + "'");
   };
 
-  if (key == "nee") {
+  if (key == "light-sampling") {
+    const auto l = parse_light_sampling(value);
+    if (!l) return bad("bsdf|nee|mis");
+    s.light_sampling = *l;
+  } else if (key == "nee") {  // alias: on = nee, off = bsdf
     if (!on_off) return bad("on|off");
-    s.nee = *on_off;
+    s.light_sampling = *on_off ? LightSampling::nee : LightSampling::bsdf;
   } else if (key == "rr") {
     if (!number || *number < 0.0 || *number >= 1.0) return bad("a probability in [0,1)");
     s.rr_alpha = float(*number);
@@ -126,7 +130,7 @@ std::optional<std::string> apply_setting(ViewParams& params, const std::string& 
     p.preview_while_moving = *on_off;
   } else if (key == "compare") {
     if (!on_off) return bad("on|off");
-    p.compare_nee = *on_off;
+    p.compare = *on_off;
   } else if (key == "split") {
     if (!number || *number < 0.0 || *number > 1.0) return bad("a fraction in [0,1]");
     p.split = float(*number);

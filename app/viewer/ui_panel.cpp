@@ -32,8 +32,8 @@ std::string format_count(double n) {
 
 namespace {
 
-constexpr unsigned kNeeOffColor = IM_COL32(255, 140, 90, 255);
-constexpr unsigned kNeeOnColor = IM_COL32(110, 200, 255, 255);
+constexpr unsigned kLeftColor = IM_COL32(255, 140, 90, 255);
+constexpr unsigned kRightColor = IM_COL32(110, 200, 255, 255);
 
 void help_marker(const char* text) {
   ImGui::SameLine();
@@ -70,7 +70,7 @@ void stats_table(const SessionFrame& f) {
   std::vector<std::vector<std::pair<const char*, std::string>>> columns;
   for (const SideFrame& s : f.sides) {
     columns.push_back(side_stats(s));
-    if (compare) ImGui::TableSetupColumn(s.nee ? "NEE on" : "NEE off");
+    if (compare) ImGui::TableSetupColumn(to_string(s.light_sampling));
   }
   if (compare) ImGui::TableHeadersRow();
   for (size_t row = 0; row < columns[0].size(); ++row) {
@@ -80,7 +80,7 @@ void stats_table(const SessionFrame& f) {
     for (size_t c = 0; c < columns.size(); ++c) {
       ImGui::TableSetColumnIndex(int(c) + 1);
       const char* text = columns[c][row].second.c_str();
-      if (compare) ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(f.sides[c].nee ? kNeeOnColor : kNeeOffColor), "%s", text);
+      if (compare) ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(c == 0 ? kLeftColor : kRightColor), "%s", text);
       else ImGui::TextUnformatted(text);
     }
   }
@@ -90,8 +90,15 @@ void stats_table(const SessionFrame& f) {
 // The light-transport settings: edits go to `s`, returns true when changed.
 bool transport_settings(RenderSettings& s) {
   bool changed = false;
-  changed |= ImGui::Checkbox("Next-event estimation (N)", &s.nee);
-  help_marker("Sample a light at every bounce (light sampling). Off: paths must hit a light by chance.");
+  int mode = int(s.light_sampling);
+  ImGui::TextUnformatted("Light sampling (N)");
+  for (LightSampling l : kAllLightSampling) {
+    ImGui::SameLine();
+    changed |= ImGui::RadioButton(to_string(l), &mode, int(l));
+  }
+  s.light_sampling = LightSampling(mode);
+  help_marker("bsdf: paths find light only by hitting it. nee: a light sample (shadow ray) at every bounce. "
+              "mis: both, weighted by the power heuristic.");
   changed |= ImGui::SliderFloat("RR probability", &s.rr_alpha, 0.0f, 0.95f, "%.2f");
   help_marker("Russian roulette: a path stops with this probability, survivors are divided by 1 - p. 0 = off.");
   changed |= ImGui::SliderInt("RR start bounce", &s.rr_start, 0, 16);
@@ -198,8 +205,8 @@ PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInf
     if (f) {
       if (f->sides.size() == 1) series.push_back({&f->sides[0].convergence, "error", IM_COL32(120, 230, 140, 255)});
       else {
-        series.push_back({&f->sides[0].convergence, "NEE off", kNeeOffColor});
-        series.push_back({&f->sides[1].convergence, "NEE on", kNeeOnColor});
+        series.push_back({&f->sides[0].convergence, to_string(f->sides[0].light_sampling), kLeftColor});
+        series.push_back({&f->sides[1].convergence, to_string(f->sides[1].light_sampling), kRightColor});
       }
     }
     if (series.empty()) ImGui::TextDisabled("no samples yet");
@@ -207,8 +214,8 @@ PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInf
   }
 
   if (ImGui::CollapsingHeader("Compare NEE", ImGuiTreeNodeFlags_DefaultOpen)) {
-    ImGui::Checkbox("Split view: NEE off | NEE on", &params.compare_nee);
-    if (params.compare_nee) ImGui::SliderFloat("Divider", &params.split, 0.0f, 1.0f, "%.2f");
+    ImGui::Checkbox("Split view (B)", &params.compare);
+    if (params.compare) ImGui::SliderFloat("Divider", &params.split, 0.0f, 1.0f, "%.2f");
   }
 
   if (ImGui::CollapsingHeader("Progress", ImGuiTreeNodeFlags_DefaultOpen)) progress_controls(params, a, info);

@@ -27,7 +27,8 @@ struct ViewParams {
   float resolution_scale = 1.0f;  // render pixels per viewport pixel
   bool preview_while_moving = true;
   int preview_divisor = 4;        // preview renders at 1/divisor of the resolution
-  bool compare_nee = false;       // split view: NEE off (left) | NEE on (right)
+  bool compare = false;           // split view: two light-sampling modes side by side
+  LightSampling compare_left = LightSampling::bsdf, compare_right = LightSampling::mis;
   float split = 0.5f;             // divider position, fraction of the viewport width
   DisplaySettings display;
   ViewMode view = ViewMode::beauty;

@@ -170,7 +170,7 @@ void Viewer::log(const std::string& text, bool error) {
 }
 
 DisplayOptions Viewer::display_options() const {
-  return {params_.view, params_.display, params_.compare_nee ? params_.split : -1.0f};
+  return {params_.view, params_.display, params_.compare ? params_.split : -1.0f};
 }
 
 void Viewer::receive_frame() {
@@ -197,7 +197,7 @@ void Viewer::handle_mouse(float viewport_width, float window_height) {
     for (int b = 0; b < 3; ++b) {
       if (!ImGui::IsMouseClicked(b)) continue;
       drag_button_ = b;
-      dragging_divider_ = b == 0 && params_.compare_nee && std::abs(m.x - divider_x) < 6.0f;
+      dragging_divider_ = b == 0 && params_.compare && std::abs(m.x - divider_x) < 6.0f;
       break;
     }
   }
@@ -228,7 +228,7 @@ void Viewer::handle_mouse(float viewport_width, float window_height) {
   events_.wheel = 0.0;
   // Keep the preview while a camera drag is held still.
   if (drag_button_ >= 0 && !dragging_divider_) camera_changed();
-  if (params_.compare_nee && (dragging_divider_ || (drag_button_ < 0 && over_viewport &&
+  if (params_.compare && (dragging_divider_ || (drag_button_ < 0 && over_viewport &&
                                                     std::abs(m.x - divider_x) < 6.0f)))
     ImGui::SetMouseCursor(ImGuiMouseCursor_ResizeEW);
 }
@@ -243,8 +243,9 @@ void Viewer::handle_keys() {
   if (pressed(GLFW_KEY_S) || pressed(GLFW_KEY_F12)) a.screenshot = true;
   if (pressed(GLFW_KEY_C)) a.copy_command = true;
   if (pressed(GLFW_KEY_SPACE)) params_.paused = !params_.paused;
-  if (pressed(GLFW_KEY_N)) params_.settings.nee = !params_.settings.nee;
-  if (pressed(GLFW_KEY_B)) params_.compare_nee = !params_.compare_nee;
+  if (pressed(GLFW_KEY_N))  // cycle bsdf -> nee -> mis
+    params_.settings.light_sampling = LightSampling((int(params_.settings.light_sampling) + 1) % 3);
+  if (pressed(GLFW_KEY_B)) params_.compare = !params_.compare;
   if (pressed(GLFW_KEY_TAB)) params_.show_panel = !params_.show_panel;
   if (pressed(GLFW_KEY_O)) params_.show_overlay = !params_.show_overlay;
   if (pressed(GLFW_KEY_V)) params_.view = ViewMode((int(params_.view) + 1) % 3);
@@ -363,7 +364,7 @@ void Viewer::apply_params(int viewport_w, int viewport_h, bool restart) {
       drag_button_ >= 0 ||
       std::chrono::duration<double>(Clock::now() - last_camera_change_).count() < kPreviewHoldSeconds;
 
-  RenderJob job{scene_.prepared, params_.settings, params_.camera, params_.compare_nee,
+  RenderJob job{scene_.prepared, params_.settings, params_.camera, params_.compare, params_.compare_left, params_.compare_right,
                 moving && params_.preview_while_moving && params_.preview_divisor > 1};
   if (job.preview) {
     job.settings.width = std::max(1, job.settings.width / params_.preview_divisor);
@@ -382,8 +383,8 @@ void Viewer::write_state(const std::string& path) {
   nlohmann::json sides = nlohmann::json::array();
   if (shown_) {
     for (const SideFrame& s : shown_->sides) {
-      sides.push_back({{"nee", s.nee},
-                       {"nee_active", s.nee_active},
+      sides.push_back({{"light_sampling", to_string(s.light_sampling)},
+                       {"light_sampling_active", to_string(s.light_sampling_active)},
                        {"width", s.width},
                        {"height", s.height},
                        {"spp", s.stats.passes},
@@ -417,7 +418,9 @@ void Viewer::write_state(const std::string& path) {
       {"view", to_string(params_.view)},
       {"exposure", params_.display.exposure},
       {"tonemap", to_string(params_.display.tonemap)},
-      {"compare_nee", params_.compare_nee},
+      {"compare", params_.compare},
+      {"compare_left", to_string(params_.compare_left)},
+      {"compare_right", to_string(params_.compare_right)},
       {"split", params_.split},
       {"paused", params_.paused},
       {"resolution_scale", params_.resolution_scale},
@@ -537,7 +540,7 @@ void Viewer::draw_overlay(float viewport_width, float viewport_height) {
   const SessionFrame* f = shown_.get();
   char buf[160];
   // Split view: the divider and each side's label.
-  if (params_.compare_nee && f && f->sides.size() > 1) {
+  if (params_.compare && f && f->sides.size() > 1) {
     const float x = params_.split * viewport_width;
     dl->AddLine(ImVec2(x, 0), ImVec2(x, viewport_height), IM_COL32(255, 255, 255, 200), 2.0f);
     // Left label at the left edge, right label at the right edge (a row
@@ -545,7 +548,7 @@ void Viewer::draw_overlay(float viewport_width, float viewport_height) {
     float left_end = 0.0f;
     for (int i = 0; i < 2; ++i) {
       const SideFrame& s = f->sides[size_t(i)];
-      std::snprintf(buf, sizeof buf, "NEE %s  %llu spp  err %.3g%%", s.nee ? "on" : "off",
+      std::snprintf(buf, sizeof buf, "%s  %llu spp  err %.3g%%", to_string(s.light_sampling),
                     (unsigned long long)s.stats.passes, s.error >= 0 ? 100.0 * s.error : 0.0);
       const ImVec2 size = ImGui::CalcTextSize(buf);
       ImVec2 pos = i == 0 ? ImVec2(7.0f, 6.0f) : ImVec2(std::max(viewport_width - size.x - 7.0f, 7.0f), 6.0f);

@@ -1,0 +1,119 @@
+#include "material.h"
+
+#include "bsdf.h"
+
+#include <cmath>
+
+namespace pv {
+
+const char* to_string(MaterialKind k) {
+  switch (k) {
+    case MaterialKind::lambert: return "lambert";
+    case MaterialKind::conductor: return "conductor";
+    case MaterialKind::dielectric: return "dielectric";
+    case MaterialKind::plastic: return "plastic";
+  }
+  return "?";
+}
+
+Material make_lambert(const vec3& kd, const vec3& ke) {
+  Material m;
+  m.kind = MaterialKind::lambert;
+  m.kd = kd;
+  m.ke = ke;
+  return m;
+}
+
+Material make_conductor(const vec3& reflectance, float alpha) {
+  Material m;
+  m.kind = MaterialKind::conductor;
+  m.kd = vec3(0.0f);
+  m.ks = reflectance;
+  m.alpha = alpha;
+  return m;
+}
+
+Material make_dielectric(float eta, float alpha, const vec3& tint) {
+  Material m;
+  m.kind = MaterialKind::dielectric;
+  m.kd = vec3(0.0f);
+  m.eta = eta;
+  m.alpha = alpha;
+  m.tint = tint;
+  return m;
+}
+
+Material make_plastic(const vec3& kd, const vec3& ks, float alpha) {
+  Material m;
+  m.kind = MaterialKind::plastic;
+  m.kd = kd;
+  m.ks = ks;
+  m.alpha = alpha;
+  return m;
+}
+
+float alpha_from_phong_exponent(float ns) { return std::sqrt(2.0f / (std::max(ns, 0.0f) + 2.0f)); }
+
+namespace {
+
+bool in_unit_range(const vec3& v) {
+  return is_finite(v) && glm::all(glm::greaterThanEqual(v, vec3(0.0f))) && glm::all(glm::lessThanEqual(v, vec3(1.0f)));
+}
+
+// The coat's directional albedo E(mu) = integral of f_coat cos over the
+// hemisphere, per channel. Schlick's F = f0 (1 - w) + w with w = (1 - cos)^5
+// is linear in f0, so E = f0 A(mu) + B(mu) with A, B from the microfacet
+// terms alone: each is integrated once by visible-normal sampling on a
+// stratified 64 x 64 grid (sample weight F G2 / G1, the same as sample_bsdf's).
+void fill_coat_albedo(Material& m) {
+  constexpr int kGrid = 64;
+  CoatAlbedo& c = m.coat;
+  for (int k = 0; k < kCoatTableSize; ++k) {
+    const float mu = std::max(float(k) / float(kCoatTableSize - 1), 1e-4f);
+    if (effectively_smooth(m.alpha)) {  // a delta coat reflects exactly F(mu)
+      c.e[size_t(k)] = fresnel_schlick(m.ks, mu);
+      continue;
+    }
+    const vec3 wo(std::sqrt(std::max(0.0f, 1.0f - mu * mu)), 0.0f, mu);
+    double a = 0.0, b = 0.0;
+    for (int i = 0; i < kGrid; ++i) {
+      for (int j = 0; j < kGrid; ++j) {
+        const vec2 u((float(i) + 0.5f) / kGrid, (float(j) + 0.5f) / kGrid);
+        const vec3 wm = sample_ggx_visible_normal(wo, m.alpha, u);
+        const vec3 wi = reflect(wo, wm);
+        if (!(wi.z > 0.0f)) continue;
+        const float r = ggx_g2(wo, wi, m.alpha) / ggx_g1(wo, m.alpha);
+        const float w = fresnel_schlick(vec3(0.0f), glm::dot(wo, wm)).x;  // (1 - cos)^5
+        a += double((1.0f - w) * r);
+        b += double(w * r);
+      }
+    }
+    a /= double(kGrid * kGrid);
+    b /= double(kGrid * kGrid);
+    c.e[size_t(k)] = glm::min(vec3(1.0f), m.ks * float(a) + vec3(float(b)));
+  }
+  // 1 - 2 integral E(mu) mu dmu, exact for the linear interpolant of the table.
+  vec3 integral(0.0f);
+  for (int k = 0; k + 1 < kCoatTableSize; ++k) {
+    const float x0 = float(k) / float(kCoatTableSize - 1), x1 = float(k + 1) / float(kCoatTableSize - 1);
+    integral += (x1 - x0) / 6.0f * (c.e[size_t(k)] * (2.0f * x0 + x1) + c.e[size_t(k) + 1] * (x0 + 2.0f * x1));
+  }
+  c.one_minus_average = glm::max(vec3(0.0f), vec3(1.0f) - 2.0f * integral);
+}
+
+}  // namespace
+
+std::optional<std::string> finalize_material(Material& m) {
+  const std::string who = "material '" + m.name + "'";
+  if (!is_finite(m.ke) || glm::any(glm::lessThan(m.ke, vec3(0.0f))))
+    return who + ": emission (Ke) must be finite and non-negative";
+  if (!in_unit_range(m.kd)) return who + ": diffuse reflectance (Kd) must be in [0, 1]";
+  if (!in_unit_range(m.ks)) return who + ": specular reflectance (Ks) must be in [0, 1]";
+  if (!in_unit_range(m.tint)) return who + ": transmittance (Tf) must be in [0, 1]";
+  if (!(m.alpha >= 0.0f && m.alpha <= 1.0f)) return who + ": roughness alpha must be in [0, 1]";
+  if (!(m.eta >= 1e-3f && m.eta <= 1e3f)) return who + ": index of refraction (Ni) must be in [0.001, 1000]";
+  if (m.kind == MaterialKind::plastic) fill_coat_albedo(m);
+  return std::nullopt;
+}
+
+}  // namespace pv

@@ -1,0 +1,68 @@
+// Materials are data: one plain struct with a kind tag and the parameters of
+// every kind; the BSDF functions (bsdf.h) dispatch on the tag. Parameters are
+// validated and derived data (the plastic's coat albedo table) filled in
+// once, by finalize_material(), when the scene is made.
+#pragma once
+
+#include "math.h"
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace pv {
+
+enum class MaterialKind : uint8_t {
+  lambert,     // diffuse reflectance kd
+  conductor,   // metal: GGX (alpha) with Schlick Fresnel on ks; alpha 0 is a perfect mirror
+  dielectric,  // glass: Fresnel reflection + refraction, index eta, transmittance tint; alpha 0 is smooth
+  plastic,     // diffuse kd under a GGX coat with Schlick Fresnel on ks (energy-coupled, at most 1)
+};
+const char* to_string(MaterialKind k);
+
+// Samples of the plastic coat's directional albedo E(cos theta_o) on a uniform
+// grid of cos theta in [0, 1], and its cosine-weighted average.
+inline constexpr int kCoatTableSize = 32;
+struct CoatAlbedo {
+  std::array<vec3, kCoatTableSize> e{};  // E(mu) at mu = i / (kCoatTableSize - 1), per channel
+  vec3 one_minus_average{1.0f};          // 1 - 2 integral E(mu) mu dmu
+};
+
+struct Material {
+  std::string name = "default";
+  vec3 kd{0.5f};   // lambert, plastic: diffuse reflectance in [0, 1]
+  vec3 ke{0.0f};   // emitted radiance (one-sided, along the geometric normal); any kind may emit
+  MaterialKind kind = MaterialKind::lambert;
+  vec3 ks{0.0f};   // conductor: reflectance at normal incidence; plastic: coat reflectance at normal incidence
+  vec3 tint{1.0f}; // dielectric: transmittance per refraction (MTL Tf)
+  float alpha = 0.0f;  // GGX roughness (conductor, dielectric, plastic coat); below kMinRoughAlpha: smooth
+  float eta = 1.5f;    // dielectric: index of refraction of the inside relative to the outside
+  CoatAlbedo coat;     // plastic only; derived by finalize_material
+
+  bool emissive() const { return ke.x > 0.0f || ke.y > 0.0f || ke.z > 0.0f; }
+};
+
+// Material constructors for code and tests (finalize_material still applies).
+Material make_lambert(const vec3& kd, const vec3& ke = vec3(0.0f));
+Material make_conductor(const vec3& reflectance, float alpha);
+Material make_dielectric(float eta, float alpha, const vec3& tint = vec3(1.0f));
+Material make_plastic(const vec3& kd, const vec3& ks, float alpha);
+
+// Checks a material's parameters (finite, in range) and fills in its derived
+// data. Returns an error naming the bad parameter, or nothing.
+std::optional<std::string> finalize_material(Material& m);
+
+// GGX alpha from a Phong exponent (MTL Ns), the usual equivalence
+// alpha = sqrt(2 / (Ns + 2)) (Walter et al. 2007, section 5.2).
+float alpha_from_phong_exponent(float ns);
+
+// The material kinds and lobes a scene uses, recorded when it is made, so the
+// renderer can pick a path loop that skips what the scene does not need.
+struct MaterialFeatures {
+  bool only_lambert = true;  // every material is Lambertian
+  bool has_delta = false;    // some lobe is a delta (mirror, smooth glass, smooth coat)
+  bool has_transmission = false;
+};
+
+}  // namespace pv
