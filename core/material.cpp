@@ -3,6 +3,8 @@
 #include "bsdf.h"
 
 #include <cmath>
+#include <map>
+#include <mutex>
 
 namespace pv {
 
@@ -63,34 +65,60 @@ bool in_unit_range(const vec3& v) {
 // The coat's directional albedo E(mu) = integral of f_coat cos over the
 // hemisphere, per channel. Schlick's F = f0 (1 - w) + w with w = (1 - cos)^5
 // is linear in f0, so E = f0 A(mu) + B(mu) with A, B from the microfacet
-// terms alone: each is integrated once by visible-normal sampling on a
-// stratified 64 x 64 grid (sample weight F G2 / G1, the same as sample_bsdf's).
-void fill_coat_albedo(Material& m) {
-  constexpr int kGrid = 64;
-  CoatAlbedo& c = m.coat;
+// terms alone: each is integrated by visible-normal sampling on a stratified
+// 96 x 96 grid (sample weight F G2 / G1, the same as sample_bsdf's), once per
+// alpha (materials with the same Ns share it).
+struct CoatMoments {
+  std::array<float, kCoatTableSize> a{}, b{};
+};
+CoatMoments integrate_coat_moments(float alpha) {
+  constexpr int kGrid = 96;
+  CoatMoments c;
   for (int k = 0; k < kCoatTableSize; ++k) {
-    const float mu = std::max(float(k) / float(kCoatTableSize - 1), 1e-4f);
-    if (effectively_smooth(m.alpha)) {  // a delta coat reflects exactly F(mu)
-      c.e[size_t(k)] = fresnel_schlick(m.ks, mu);
-      continue;
-    }
+    const float mu = std::max(float(k) / float(kCoatTableSize - 1), 1e-4f);  // mu = 0 has no visible normals
     const vec3 wo(std::sqrt(std::max(0.0f, 1.0f - mu * mu)), 0.0f, mu);
     double a = 0.0, b = 0.0;
     for (int i = 0; i < kGrid; ++i) {
       for (int j = 0; j < kGrid; ++j) {
         const vec2 u((float(i) + 0.5f) / kGrid, (float(j) + 0.5f) / kGrid);
-        const vec3 wm = sample_ggx_visible_normal(wo, m.alpha, u);
+        const vec3 wm = sample_ggx_visible_normal(wo, alpha, u);
         const vec3 wi = reflect(wo, wm);
         if (!(wi.z > 0.0f)) continue;
-        const float r = ggx_g2(wo, wi, m.alpha) / ggx_g1(wo, m.alpha);
+        const float r = ggx_g2(wo, wi, alpha) / ggx_g1(wo, alpha);
         const float w = fresnel_schlick(vec3(0.0f), glm::dot(wo, wm)).x;  // (1 - cos)^5
         a += double((1.0f - w) * r);
         b += double(w * r);
       }
     }
-    a /= double(kGrid * kGrid);
-    b /= double(kGrid * kGrid);
-    c.e[size_t(k)] = glm::min(vec3(1.0f), m.ks * float(a) + vec3(float(b)));
+    c.a[size_t(k)] = float(a / double(kGrid * kGrid));
+    c.b[size_t(k)] = float(b / double(kGrid * kGrid));
+  }
+  return c;
+}
+const CoatMoments& coat_moments(float alpha) {
+  static std::mutex mutex;
+  static std::map<float, CoatMoments> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(alpha);
+  if (it == cache.end()) it = cache.emplace(alpha, integrate_coat_moments(alpha)).first;
+  return it->second;  // std::map never moves its elements
+}
+
+// The base must never add energy: the table is kept above the true albedo
+// by more than the grid's quadrature error (below 5e-4 against a 2000 x 2000
+// grid for alpha in [0.1, 1]), at the cost of at most that much of the base.
+constexpr float kCoatAlbedoMargin = 0.001f;
+
+void fill_coat_albedo(Material& m) {
+  CoatAlbedo& c = m.coat;
+  const bool smooth = effectively_smooth(m.alpha);
+  const CoatMoments* moments = smooth ? nullptr : &coat_moments(m.alpha);
+  for (int k = 0; k < kCoatTableSize; ++k) {
+    const float mu = float(k) / float(kCoatTableSize - 1);
+    // A delta coat reflects exactly F(mu).
+    const vec3 e = smooth ? fresnel_schlick(m.ks, mu)
+                          : m.ks * moments->a[size_t(k)] + vec3(moments->b[size_t(k)] + kCoatAlbedoMargin);
+    c.e[size_t(k)] = glm::min(vec3(1.0f), e);
   }
   // 1 - 2 integral E(mu) mu dmu, exact for the linear interpolant of the table.
   vec3 integral(0.0f);
