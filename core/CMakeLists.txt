@@ -19,6 +19,7 @@ add_library(pathview_core STATIC
   sampling.cpp sampling.h
   scene.cpp scene.h
   settings.cpp settings.h
+  texture.cpp texture.h
   tonemap.cpp tonemap.h
 )
 target_include_directories(pathview_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
