@@ -8,10 +8,10 @@ namespace {
 
 // What the path loop asks of a surface point, in world space: the BSDF
 // towards a light sample, and a sampled continuation. Two versions: any
-// material (the local frame of the geometric normal, the material dispatch of
-// bsdf.h) and, for all-Lambertian scenes, a two-sided Lambert lobe about the
-// geometric normal turned towards wo, which needs no frame for the light
-// sample and no dispatch.
+// material (the local frame of the shading normal, the material dispatch of
+// bsdf.h) and, for all-Lambertian flat-shaded scenes, a two-sided Lambert
+// lobe about the geometric normal turned towards wo, which needs no frame for
+// the light sample and no dispatch.
 struct VertexEval {
   vec3 f_cos{0.0f};  // f(wo, wi) |cos theta_i|
   float pdf = 0.0f;  // pdf_bsdf(wo, wi), for MIS
@@ -27,7 +27,8 @@ struct VertexSample {
 struct LambertVertex {
   const Material& m;
   vec3 n;  // the geometric normal on wo's side
-  LambertVertex(const Material& mat, const SurfacePoint& sp, const vec3& /*wo*/, float cos_o)
+  LambertVertex(const Scene& /*scene*/, const RayHit& /*hit*/, const Material& mat, const SurfacePoint& sp,
+                const vec3& /*wo*/, float cos_o)
       : m(mat), n(cos_o > 0.0f ? sp.ng : -sp.ng) {}
   static bool black(const Material& mat) { return mat.kd == vec3(0.0f); }
   bool has_non_delta_lobe() const { return true; }
@@ -46,26 +47,77 @@ struct LambertVertex {
   }
 };
 
+// Shading normals (vn): the BSDF is evaluated in the frame of the
+// interpolated normal ns, with the shading cosine |wi . ns| (camera paths
+// carry radiance, so the BSDF needs no adjoint correction; Veach 1997, 5.3).
+// The geometric normal ng decides sides. Where the shading frame and ng
+// disagree about a direction's side (the shading lobe reaches below the
+// geometric surface, or a refraction stays above it), the direction is
+// mirrored in the geometric tangent plane: that part of the lobe is folded
+// back to the side ng allows. Nothing leaks through the surface, nothing is
+// lost (the folded BSDF integrates to the shading BSDF's albedo, so a
+// smooth sphere in the white furnace stays rho L), and eval/pdf include the
+// folded part, so light sampling and MIS see the same BSDF that sampling
+// draws from. Where wo itself lies below the shading hemisphere (silhouettes
+// of low-poly meshes) the vertex uses ng, so no facet renders black.
 struct GeneralVertex {
   const Material& m;
-  Frame frame;
-  vec3 wo;  // local
-  GeneralVertex(const Material& mat, const SurfacePoint& sp, const vec3& wo_world, float /*cos_o*/)
-      : m(mat), frame(Frame::from_normal(sp.ng)), wo(frame.to_local(wo_world)) {}
+  vec3 ng;      // geometric normal (world)
+  float cos_o;  // wo . ng
+  Frame frame;  // z = the shading normal
+  vec3 wo;      // local
+  bool folded;  // the shading normal differs from ng: fold as above
+  GeneralVertex(const Scene& scene, const RayHit& hit, const Material& mat, const SurfacePoint& sp,
+                const vec3& wo_world, float cos_geometric)
+      : m(mat), ng(sp.ng), cos_o(cos_geometric), frame(Frame::from_normal(shaded(scene, hit, sp, wo_world))),
+        wo(frame.to_local(wo_world)), folded(frame.n != sp.ng) {}
+  static vec3 shaded(const Scene& scene, const RayHit& hit, const SurfacePoint& sp, const vec3& wo_world) {
+    if (!scene.has_shading_normals()) return sp.ng;
+    const vec3 ns = shading_normal(scene, hit, sp.ng);
+    return glm::dot(ns, wo_world) * glm::dot(sp.ng, wo_world) > 0.0f ? ns : sp.ng;
+  }
   static bool black(const Material& mat) { return mat.kind == MaterialKind::lambert && mat.kd == vec3(0.0f); }
   bool has_non_delta_lobe() const { return pv::has_non_delta_lobe(m); }
-  bool crosses(const vec3& wi_world) const { return glm::dot(frame.n, wi_world) * wo.z < 0.0f; }
+  bool crosses(const vec3& wi_world) const { return glm::dot(ng, wi_world) * cos_o < 0.0f; }
+  vec3 mirrored(const vec3& w) const { return w - 2.0f * glm::dot(w, ng) * ng; }
+  // Whether the shading frame puts w on the side ng puts it on.
+  bool agrees(const vec3& w_world, const vec3& w_local) const { return (wo.z * w_local.z < 0.0f) == crosses(w_world); }
+
   VertexEval eval(const vec3& wi_world) const {
+    VertexEval e;
     const vec3 wi = frame.to_local(wi_world);
-    const vec3 f = eval_bsdf(m, wo, wi);
-    if (f == vec3(0.0f)) return {};
-    return {f * std::abs(wi.z), pdf_bsdf(m, wo, wi)};
+    if (agrees(wi_world, wi)) {
+      const vec3 f = eval_bsdf(m, wo, wi);
+      if (f != vec3(0.0f)) e = {f * std::abs(wi.z), pdf_bsdf(m, wo, wi)};
+    }
+    if (folded) {  // the part of the lobe folded onto wi from its mirror image
+      const vec3 wr_world = mirrored(wi_world), wr = frame.to_local(wr_world);
+      if (!agrees(wr_world, wr)) {
+        const vec3 f = eval_bsdf(m, wo, wr);
+        if (f != vec3(0.0f)) {
+          e.f_cos += f * std::abs(wr.z);
+          e.pdf += pdf_bsdf(m, wo, wr);
+        }
+      }
+    }
+    return e;
   }
   std::optional<VertexSample> sample(Rng& rng) const {
     const float u_lobe = rng.next_float();
     const auto bs = sample_bsdf(m, wo, u_lobe, rng.next_2d());
     if (!bs) return std::nullopt;
-    return VertexSample{frame.to_world(bs->wi), bs->weight, bs->pdf, bs->delta, wo.z * bs->wi.z < 0.0f};
+    vec3 wi = frame.to_world(bs->wi);
+    const bool crosses_shading = wo.z * bs->wi.z < 0.0f;
+    if (!folded) {
+      if (crosses_shading != crosses(wi)) return std::nullopt;  // rounding at grazing angles
+      return VertexSample{wi, bs->weight, bs->pdf, bs->delta, crosses_shading};
+    }
+    if (crosses_shading != crosses(wi)) wi = mirrored(wi);
+    if (bs->delta) return VertexSample{wi, bs->weight, bs->pdf, true, crosses_shading};
+    // The density of the folded direction has both branches: weight by the whole.
+    const VertexEval e = eval(wi);
+    if (!(e.pdf > 0.0f)) return std::nullopt;
+    return VertexSample{wi, e.f_cos / e.pdf, e.pdf, false, crosses_shading};
   }
 };
 
@@ -137,7 +189,7 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
 
     // Reflection leaves on wo's side: the shadow ray and the next ray share
     // one offset origin there.
-    const Vertex v(m, sp, wo_world, cos_o);
+    const Vertex v(ctx.scene, *hit, m, sp, wo_world, cos_o);
     const vec3 origin_wo = offset_ray_origin(sp, wo_world);
 
     // Sample a light, unless every lobe here is a delta.
@@ -169,8 +221,8 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
 }  // namespace
 
 PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng) {
-  return ctx.scene.features.only_lambert ? trace_path_impl<LambertVertex>(ctx, ray, hit, rng)
-                                         : trace_path_impl<GeneralVertex>(ctx, ray, hit, rng);
+  const bool simple = ctx.scene.features.only_lambert && !ctx.scene.has_shading_normals();
+  return simple ? trace_path_impl<LambertVertex>(ctx, ray, hit, rng) : trace_path_impl<GeneralVertex>(ctx, ray, hit, rng);
 }
 
 }  // namespace pv

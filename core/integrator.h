@@ -60,10 +60,30 @@ inline float power_heuristic(float pdf_a, float pdf_b) {
   return 1.0f / (1.0f + r * r);
 }
 
+// The interpolated shading normal at a hit, turned to the geometric normal
+// ng's side; ng itself on flat triangles or where the interpolation cancels.
+inline vec3 shading_normal(const Scene& scene, const RayHit& hit, const vec3& ng) {
+  const uvec3 c = scene.normal_corners[hit.prim];
+  if (c.x == kNoAttribute) return ng;
+  const vec3 n = (1.0f - hit.u - hit.v) * scene.shading_normals[c.x] + hit.u * scene.shading_normals[c.y] +
+                 hit.v * scene.shading_normals[c.z];
+  const float len = glm::length(n);
+  if (!(len > 0.0f) || !std::isfinite(len)) return ng;
+  return glm::dot(n, ng) < 0.0f ? -n / len : n / len;
+}
+
+// Texture coordinates at a hit; (0, 0) where the triangle has none.
+inline vec2 surface_uv(const Scene& scene, const RayHit& hit) {
+  if (!scene.has_uvs()) return vec2(0.0f);
+  const uvec3 c = scene.uv_corners[hit.prim];
+  if (c.x == kNoAttribute) return vec2(0.0f);
+  return (1.0f - hit.u - hit.v) * scene.uvs[c.x] + hit.u * scene.uvs[c.y] + hit.v * scene.uvs[c.z];
+}
+
 // Estimates the radiance arriving along a camera ray (unit direction), given
 // the ray's closest hit (found by the caller, e.g. in a packet of camera rays).
-// The path loop is specialised for all-Lambertian scenes
-// (Scene::features.only_lambert), which skip the material dispatch.
+// The path loop is specialised for all-Lambertian, flat-shaded scenes
+// (Scene::features.only_lambert, no vn), which skip the material dispatch.
 PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng);
 
 // The same, intersecting the camera ray itself.

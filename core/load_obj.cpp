@@ -595,6 +595,20 @@ Scene load_obj_text(const std::string& text, const std::string& path, const std:
   std::vector<uint32_t> material_ids;
   size_t faces_without_material = 0;
   const auto n_vertices = static_cast<long long>(positions.size());
+  // vn and vt per corner, kept only if the file has them (make_scene checks
+  // the indices and the values).
+  SceneAttributes attributes;
+  const bool has_vn = !attrib.normals.empty(), has_vt = !attrib.texcoords.empty();
+  if (has_vn) {
+    attributes.normals.resize(attrib.normals.size() / 3);
+    for (size_t i = 0; i < attributes.normals.size(); ++i) attributes.normals[i] = to_vec3(&attrib.normals[3 * i]);
+  }
+  if (has_vt) {
+    attributes.uvs.resize(attrib.texcoords.size() / 2);
+    for (size_t i = 0; i < attributes.uvs.size(); ++i)
+      attributes.uvs[i] = vec2(float(attrib.texcoords[2 * i]), float(attrib.texcoords[2 * i + 1]));
+  }
+  auto corner_index = [](int i) { return i < 0 ? kNoAttribute : uint32_t(i); };
   for (const tinyobj::shape_t& shape : shapes) {
     const tinyobj::mesh_t& mesh = shape.mesh;
     size_t offset = 0;
@@ -611,6 +625,19 @@ Scene load_obj_text(const std::string& text, const std::string& path, const std:
           tri[k] = static_cast<uint32_t>(vi);
         }
         triangles.push_back(tri);
+        if (has_vn) {
+          uvec3 n;
+          for (int k = 0; k < 3; ++k) n[k] = corner_index(mesh.indices[offset + k].normal_index);
+          // A face with vn on only some corners is flat.
+          if (n.x == kNoAttribute || n.y == kNoAttribute || n.z == kNoAttribute) n = uvec3(kNoAttribute);
+          attributes.normal_corners.push_back(n);
+        }
+        if (has_vt) {
+          uvec3 t;
+          for (int k = 0; k < 3; ++k) t[k] = corner_index(mesh.indices[offset + k].texcoord_index);
+          if (t.x == kNoAttribute || t.y == kNoAttribute || t.z == kNoAttribute) t = uvec3(kNoAttribute);
+          attributes.uv_corners.push_back(t);
+        }
         const int mid = f < mesh.material_ids.size() ? mesh.material_ids[f] : -1;
         if (mid < 0 || mid >= n_file_materials) {
           ++faces_without_material;
@@ -627,7 +654,7 @@ Scene load_obj_text(const std::string& text, const std::string& path, const std:
                        " triangles have no material; using default grey diffuse (Kd 0.5)");
 
   Scene scene = make_scene(std::move(positions), std::move(triangles), std::move(material_ids),
-                           std::move(materials), path);
+                           std::move(materials), path, std::move(attributes));
   warnings.insert(warnings.end(), scene.warnings.begin(), scene.warnings.end());
   scene.warnings = std::move(warnings);
   return scene;

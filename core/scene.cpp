@@ -3,6 +3,7 @@
 #include "microfacet.h"
 #include "ray.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pv {
@@ -28,7 +29,7 @@ MaterialFeatures material_features(const Scene& s) {
 }  // namespace
 
 Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std::vector<uint32_t> material_ids,
-                 std::vector<Material> materials, std::string source) {
+                 std::vector<Material> materials, std::string source, SceneAttributes attributes) {
   Scene s;
   s.source = source;
   if (materials.empty()) materials.push_back(Material{});
@@ -45,6 +46,22 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
 
   const auto n_vertices = static_cast<uint64_t>(positions.size());
   size_t degenerate = 0;
+  // Shading attributes: unit normals (a degenerate or non-finite one is
+  // marked unusable) and corner indices checked against their arrays.
+  const bool has_normals = !attributes.normal_corners.empty(), has_uvs = !attributes.uv_corners.empty();
+  if ((has_normals && attributes.normal_corners.size() != triangles.size()) ||
+      (has_uvs && attributes.uv_corners.size() != triangles.size()))
+    throw SceneError(source + ": internal error: attribute corner count does not match triangle count");
+  std::vector<bool> normal_ok(attributes.normals.size());
+  for (size_t i = 0; i < attributes.normals.size(); ++i) {
+    const vec3 n = attributes.normals[i];
+    const float len = glm::length(n);
+    normal_ok[i] = is_finite(n) && len > 0.0f && std::isfinite(len);
+    attributes.normals[i] = normal_ok[i] ? n / len : vec3(0.0f, 0.0f, 1.0f);
+  }
+  for (vec2& uv : attributes.uvs)
+    if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) uv = vec2(0.0f);
+  size_t flat_faces = 0;  // triangles whose vn could not be used
   s.triangles.reserve(triangles.size());
   for (size_t t = 0; t < triangles.size(); ++t) {
     const uvec3 tri = triangles[t];
@@ -68,7 +85,22 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
     }
     s.triangles.push_back(tri);
     s.material_ids.push_back(material_ids[t]);
-    s.normals.push_back(vec3(c / len));
+    const vec3 ng(c / len);
+    if (has_normals) {
+      // Usable when every corner has a finite, non-zero normal.
+      const uvec3 corners = attributes.normal_corners[t];
+      bool usable = corners.x != kNoAttribute;
+      for (int k = 0; k < 3 && usable; ++k) usable = corners[k] < normal_ok.size() && normal_ok[corners[k]];
+      if (!usable && corners.x != kNoAttribute) ++flat_faces;
+      s.normal_corners.push_back(usable ? corners : uvec3(kNoAttribute));
+    }
+    if (has_uvs) {
+      const uvec3 corners = attributes.uv_corners[t];
+      bool usable = true;
+      for (int k = 0; k < 3; ++k) usable = usable && corners[k] < attributes.uvs.size();
+      s.uv_corners.push_back(usable ? corners : uvec3(kNoAttribute));
+    }
+    s.normals.push_back(ng);
     s.areas.push_back(area);
     s.error_bounds.push_back(triangle_error_bound(p0, p1, p2));
     s.bounds.extend(p0);
@@ -79,6 +111,18 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
     s.warnings.push_back(source + ": dropped " + std::to_string(degenerate) + " degenerate (zero-area) triangle" +
                          (degenerate == 1 ? "" : "s"));
   if (s.triangles.empty()) throw SceneError(source + ": no triangles" + (degenerate ? " with non-zero area" : ""));
+  if (flat_faces > 0)
+    s.warnings.push_back(source + ": " + std::to_string(flat_faces) + " triangle" + (flat_faces == 1 ? "" : "s") +
+                         " with degenerate or non-finite vn normals shaded flat");
+  // Keep the attribute arrays only if some triangle uses them.
+  if (std::all_of(s.normal_corners.begin(), s.normal_corners.end(), [](const uvec3& c) { return c.x == kNoAttribute; }))
+    s.normal_corners.clear();
+  else
+    s.shading_normals = std::move(attributes.normals);
+  if (std::all_of(s.uv_corners.begin(), s.uv_corners.end(), [](const uvec3& c) { return c.x == kNoAttribute; }))
+    s.uv_corners.clear();
+  else
+    s.uvs = std::move(attributes.uvs);
 
   s.positions = std::move(positions);
   // Room for one more vertex: Embree reads the array in place with 16-byte

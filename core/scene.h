@@ -25,6 +25,17 @@ class SceneError : public std::runtime_error {
 // scene must stay finite in float arithmetic (1e36 < 3.4e38).
 inline constexpr float kMaxCoordinate = 1e18f;
 
+// Per-corner shading attributes of a mesh, as an OBJ gives them (vn, vt):
+// arrays of values, and per triangle the value index of each corner
+// (kNoAttribute where a face has none). Empty when the file has none.
+inline constexpr uint32_t kNoAttribute = 0xffffffffu;
+struct SceneAttributes {
+  std::vector<vec3> normals;        // vn, not yet normalised
+  std::vector<uvec3> normal_corners;
+  std::vector<vec2> uvs;            // vt (u right, v up)
+  std::vector<uvec3> uv_corners;
+};
+
 struct Scene {
   std::vector<vec3> positions;
   std::vector<uvec3> triangles;
@@ -38,6 +49,18 @@ struct Scene {
   std::vector<float> error_bounds;  // triangle_error_bound: how far rays leave the surface (ray.h)
   Bounds3 bounds;
 
+  // Smooth shading, when the file has vn / vt (else empty): unit vertex
+  // normals and, per triangle, each corner's index into them; kNoAttribute
+  // for a flat-shaded triangle. A degenerate or non-finite corner normal
+  // makes its triangle flat (counted in the warnings). The winding, not vn,
+  // decides which side is outside (emitters, glass).
+  std::vector<vec3> shading_normals;
+  std::vector<uvec3> normal_corners;
+  std::vector<vec2> uvs;
+  std::vector<uvec3> uv_corners;
+  bool has_shading_normals() const { return !normal_corners.empty(); }
+  bool has_uvs() const { return !uv_corners.empty(); }
+
   std::optional<CameraSpec> camera;   // the scene's own camera, if it has one
   std::vector<std::string> warnings;  // reported once each
   std::string source = "<memory>";
@@ -49,6 +72,6 @@ struct Scene {
 // positions and bad materials (finalize_material) with a SceneError; drops zero-area triangles with
 // a warning; computes normals, areas and bounds. Throws if no triangle is left.
 Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std::vector<uint32_t> material_ids,
-                 std::vector<Material> materials, std::string source = "<memory>");
+                 std::vector<Material> materials, std::string source = "<memory>", SceneAttributes attributes = {});
 
 }  // namespace pv

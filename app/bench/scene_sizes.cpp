@@ -17,7 +17,8 @@ Scene make_sphere_scene(const Scene& base, uint64_t triangles) {
   std::vector<uint32_t> mats = base.material_ids;
   std::vector<Material> materials = base.materials;
   const uint32_t sphere_mat = uint32_t(materials.size());
-  materials.push_back(Material{"bench-sphere", vec3(0.6f), vec3(0.0f)});
+  materials.push_back(make_lambert(vec3(0.6f)));
+  materials.back().name = "bench-sphere";
 
   // A UV sphere: rings x segments quads, two triangles each, segments = 2 rings.
   const uint64_t wanted = triangles > tris.size() ? triangles - tris.size() : 2;
