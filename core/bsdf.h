@@ -56,26 +56,43 @@ inline float pdf_ggx_reflection(float alpha, const vec3& wo, const vec3& wi) {
   return pdf_ggx_visible_normal(wo, wm, alpha) / (4.0f * cos_om);
 }
 
-// Plastic coat albedo E(mu), linearly interpolated from its table.
-inline vec3 coat_albedo(const Material& m, float mu) {
+// The plastic base must never add energy: the coat albedo is taken above
+// the tabulated one by more than the table's quadrature error (below 5e-4
+// against a 2000 x 2000 grid for alpha in [0.1, 1]), at the cost of at most
+// that much of the base.
+inline constexpr float kCoatAlbedoMargin = 0.001f;
+
+// Plastic coat albedo E(mu) per channel: Schlick's exactly for a smooth
+// coat, else E = ks a(mu) + b(mu) interpolated from the coat's moments.
+inline vec3 coat_albedo(const BsdfParams& m, float mu) {
+  if (!m.coat) return fresnel_schlick(m.ks, mu);
   const float x = std::clamp(mu, 0.0f, 1.0f) * float(kCoatTableSize - 1);
   const int i = std::min(int(x), kCoatTableSize - 2);
   const float t = x - float(i);
-  return (1.0f - t) * m.coat.e[size_t(i)] + t * m.coat.e[size_t(i) + 1];
+  const float a = (1.0f - t) * m.coat->a[size_t(i)] + t * m.coat->a[size_t(i) + 1];
+  const float b = (1.0f - t) * m.coat->b[size_t(i)] + t * m.coat->b[size_t(i) + 1];
+  return glm::min(vec3(1.0f), m.ks * a + vec3(b + kCoatAlbedoMargin));
+}
+// 1 - E_avg, E_avg = 2 integral E(mu) mu dmu: for Schlick's F that is
+// ks + (1 - ks) / 21 (2 integral (1 - mu)^5 mu dmu = 1 / 21).
+inline vec3 coat_one_minus_average(const BsdfParams& m) {
+  if (!m.coat) return (vec3(1.0f) - m.ks) * (20.0f / 21.0f);
+  return glm::max(vec3(0.0f), vec3(1.0f - kCoatAlbedoMargin - m.coat->b_average) - m.ks * m.coat->a_average);
 }
 // Plastic: probability of sampling the coat, the coat's share of the albedo at wo.
-inline float coat_probability(const Material& m, const vec3& e_o) {
+inline float coat_probability(const BsdfParams& m, const vec3& e_o) {
   const float spec = luminance(e_o), diff = luminance(m.kd * (vec3(1.0f) - e_o));
   return spec + diff > 0.0f ? spec / (spec + diff) : 0.5f;
 }
 // Plastic diffuse base, coupled to the coat (Kelemen and Szirmay-Kalos 2001):
 // kd (1 - E(mu_o)) (1 - E(mu_i)) / (pi (1 - E_avg)) reflects exactly
 // kd (1 - E(mu_o)) of the light, so coat + base is at most 1 and reciprocal.
-inline vec3 eval_plastic_base(const Material& m, const vec3& e_o, const vec3& e_i) {
+inline vec3 eval_plastic_base(const BsdfParams& m, const vec3& e_o, const vec3& e_i) {
+  const vec3 one_minus_average = coat_one_minus_average(m);
   vec3 f(0.0f);
   for (int c = 0; c < 3; ++c)
-    if (m.coat.one_minus_average[c] > 1e-6f)
-      f[c] = m.kd[c] * (1.0f - e_o[c]) * (1.0f - e_i[c]) / (kPi * m.coat.one_minus_average[c]);
+    if (one_minus_average[c] > 1e-6f)  // no base left under a coat that reflects everything
+      f[c] = m.kd[c] * (1.0f - e_o[c]) * (1.0f - e_i[c]) / (kPi * one_minus_average[c]);
   return f;
 }
 
@@ -104,13 +121,13 @@ inline std::optional<DielectricHalf> dielectric_half(float eta, const vec3& wo, 
 
 // Smooth dielectrics are sampled as delta lobes; so is an index-matched
 // interface (eta 1), where light passes straight through.
-inline bool dielectric_is_delta(const Material& m) { return effectively_smooth(m.alpha) || m.eta == 1.0f; }
+inline bool dielectric_is_delta(const BsdfParams& m) { return effectively_smooth(m.alpha) || m.eta == 1.0f; }
 
 }  // namespace bsdf_detail
 
 // Whether the material has any non-delta lobe: a light sample is useless
 // where it has none.
-inline bool has_non_delta_lobe(const Material& m) {
+inline bool has_non_delta_lobe(const BsdfParams& m) {
   switch (m.kind) {
     case MaterialKind::lambert: return true;
     case MaterialKind::conductor: return !effectively_smooth(m.alpha);
@@ -122,14 +139,14 @@ inline bool has_non_delta_lobe(const Material& m) {
 
 // ---- Lambert ---------------------------------------------------------------------
 
-inline vec3 eval_lambert(const Material& m, const vec3& wo, const vec3& wi) {
+inline vec3 eval_lambert(const BsdfParams& m, const vec3& wo, const vec3& wi) {
   return bsdf_detail::same_side(wo, wi) ? m.kd * kInvPi : vec3(0.0f);
 }
 inline float pdf_lambert(const vec3& wo, const vec3& wi) {
   return bsdf_detail::same_side(wo, wi) ? std::abs(wi.z) * kInvPi : 0.0f;
 }
 // Cosine-weighted on wo's side; the weight f cos / pdf is exactly kd.
-inline std::optional<BsdfSample> sample_lambert(const Material& m, const vec3& wo, vec2 u) {
+inline std::optional<BsdfSample> sample_lambert(const BsdfParams& m, const vec3& wo, vec2 u) {
   if (wo.z == 0.0f) return std::nullopt;
   vec3 wi = sample_cosine_hemisphere(u);
   const float pdf = pdf_cosine_hemisphere(wi.z);
@@ -141,7 +158,7 @@ inline std::optional<BsdfSample> sample_lambert(const Material& m, const vec3& w
 // ---- every kind --------------------------------------------------------------------
 
 // f(wo, wi) of the non-delta lobes.
-inline vec3 eval_bsdf(const Material& m, const vec3& wo, const vec3& wi) {
+inline vec3 eval_bsdf(const BsdfParams& m, const vec3& wo, const vec3& wi) {
   using namespace bsdf_detail;
   switch (m.kind) {
     case MaterialKind::lambert: return eval_lambert(m, wo, wi);
@@ -175,7 +192,7 @@ inline vec3 eval_bsdf(const Material& m, const vec3& wo, const vec3& wi) {
 }
 
 // Solid-angle density with which sample_bsdf produces wi through a non-delta lobe.
-inline float pdf_bsdf(const Material& m, const vec3& wo, const vec3& wi) {
+inline float pdf_bsdf(const BsdfParams& m, const vec3& wo, const vec3& wi) {
   using namespace bsdf_detail;
   switch (m.kind) {
     case MaterialKind::lambert: return pdf_lambert(wo, wi);
@@ -212,7 +229,7 @@ inline float pdf_bsdf(const Material& m, const vec3& wo, const vec3& wi) {
 
 // Samples wi for wo: u_lobe chooses among lobes (plastic: coat or base;
 // glass: reflection or refraction), u the direction within the lobe.
-inline std::optional<BsdfSample> sample_bsdf(const Material& m, const vec3& wo, float u_lobe, vec2 u) {
+inline std::optional<BsdfSample> sample_bsdf(const BsdfParams& m, const vec3& wo, float u_lobe, vec2 u) {
   using namespace bsdf_detail;
   if (wo.z == 0.0f) return std::nullopt;
   switch (m.kind) {

@@ -63,14 +63,9 @@ bool in_unit_range(const vec3& v) {
 }
 
 // The coat's directional albedo E(mu) = integral of f_coat cos over the
-// hemisphere, per channel. Schlick's F = f0 (1 - w) + w with w = (1 - cos)^5
-// is linear in f0, so E = f0 A(mu) + B(mu) with A, B from the microfacet
-// terms alone: each is integrated by visible-normal sampling on a stratified
-// 96 x 96 grid (sample weight F G2 / G1, the same as sample_bsdf's), once per
-// alpha (materials with the same Ns share it).
-struct CoatMoments {
-  std::array<float, kCoatTableSize> a{}, b{};
-};
+// hemisphere, as E = ks a(mu) + b(mu) (CoatMoments): each integrated by
+// visible-normal sampling on a stratified 96 x 96 grid (sample weight
+// F G2 / G1, the same as sample_bsdf's).
 CoatMoments integrate_coat_moments(float alpha) {
   constexpr int kGrid = 96;
   CoatMoments c;
@@ -93,8 +88,18 @@ CoatMoments integrate_coat_moments(float alpha) {
     c.a[size_t(k)] = float(a / double(kGrid * kGrid));
     c.b[size_t(k)] = float(b / double(kGrid * kGrid));
   }
+  // 2 integral f(mu) mu dmu, exact for the linear interpolant of the table.
+  for (int k = 0; k + 1 < kCoatTableSize; ++k) {
+    const float x0 = float(k) / float(kCoatTableSize - 1), x1 = float(k + 1) / float(kCoatTableSize - 1);
+    const float w0 = (x1 - x0) / 3.0f * (2.0f * x0 + x1), w1 = (x1 - x0) / 3.0f * (x0 + 2.0f * x1);
+    c.a_average += w0 * c.a[size_t(k)] + w1 * c.a[size_t(k) + 1];
+    c.b_average += w0 * c.b[size_t(k)] + w1 * c.b[size_t(k) + 1];
+  }
   return c;
 }
+
+}  // namespace
+
 const CoatMoments& coat_moments(float alpha) {
   static std::mutex mutex;
   static std::map<float, CoatMoments> cache;
@@ -103,33 +108,6 @@ const CoatMoments& coat_moments(float alpha) {
   if (it == cache.end()) it = cache.emplace(alpha, integrate_coat_moments(alpha)).first;
   return it->second;  // std::map never moves its elements
 }
-
-// The base must never add energy: the table is kept above the true albedo
-// by more than the grid's quadrature error (below 5e-4 against a 2000 x 2000
-// grid for alpha in [0.1, 1]), at the cost of at most that much of the base.
-constexpr float kCoatAlbedoMargin = 0.001f;
-
-void fill_coat_albedo(Material& m) {
-  CoatAlbedo& c = m.coat;
-  const bool smooth = effectively_smooth(m.alpha);
-  const CoatMoments* moments = smooth ? nullptr : &coat_moments(m.alpha);
-  for (int k = 0; k < kCoatTableSize; ++k) {
-    const float mu = float(k) / float(kCoatTableSize - 1);
-    // A delta coat reflects exactly F(mu).
-    const vec3 e = smooth ? fresnel_schlick(m.ks, mu)
-                          : m.ks * moments->a[size_t(k)] + vec3(moments->b[size_t(k)] + kCoatAlbedoMargin);
-    c.e[size_t(k)] = glm::min(vec3(1.0f), e);
-  }
-  // 1 - 2 integral E(mu) mu dmu, exact for the linear interpolant of the table.
-  vec3 integral(0.0f);
-  for (int k = 0; k + 1 < kCoatTableSize; ++k) {
-    const float x0 = float(k) / float(kCoatTableSize - 1), x1 = float(k + 1) / float(kCoatTableSize - 1);
-    integral += (x1 - x0) / 6.0f * (c.e[size_t(k)] * (2.0f * x0 + x1) + c.e[size_t(k) + 1] * (x0 + 2.0f * x1));
-  }
-  c.one_minus_average = glm::max(vec3(0.0f), vec3(1.0f) - 2.0f * integral);
-}
-
-}  // namespace
 
 std::optional<std::string> finalize_material(Material& m) {
   const std::string who = "material '" + m.name + "'";
@@ -140,7 +118,7 @@ std::optional<std::string> finalize_material(Material& m) {
   if (!in_unit_range(m.tint)) return who + ": transmittance (Tf) must be in [0, 1]";
   if (!(m.alpha >= 0.0f && m.alpha <= 1.0f)) return who + ": roughness alpha must be in [0, 1]";
   if (!(m.eta >= 1e-3f && m.eta <= 1e3f)) return who + ": index of refraction (Ni) must be in [0.001, 1000]";
-  if (m.kind == MaterialKind::plastic) fill_coat_albedo(m);
+  m.coat = m.kind == MaterialKind::plastic && !effectively_smooth(m.alpha) ? &coat_moments(m.alpha) : nullptr;
   return std::nullopt;
 }
 

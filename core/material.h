@@ -21,24 +21,51 @@ enum class MaterialKind : uint8_t {
 };
 const char* to_string(MaterialKind k);
 
-// Samples of the plastic coat's directional albedo E(cos theta_o) on a uniform
-// grid of cos theta in [0, 1], and its cosine-weighted average.
+// The plastic coat's directional albedo E(cos theta_o) for one GGX alpha.
+// Schlick's Fresnel is linear in the reflectance ks, so E = ks a(mu) + b(mu)
+// with a and b from the microfacet terms alone: tabulated on a uniform grid
+// of mu = cos theta in [0, 1], with their cosine-weighted averages
+// 2 integral a(mu) mu dmu (exact for the linear interpolant).
 inline constexpr int kCoatTableSize = 32;
-struct CoatAlbedo {
-  std::array<vec3, kCoatTableSize> e{};  // E(mu) at mu = i / (kCoatTableSize - 1), per channel
-  vec3 one_minus_average{1.0f};          // 1 - 2 integral E(mu) mu dmu
+struct CoatMoments {
+  std::array<float, kCoatTableSize> a{}, b{};
+  float a_average = 0.0f, b_average = 0.0f;
 };
+// Computed once per alpha and shared (thread-safe); the reference stays valid.
+const CoatMoments& coat_moments(float alpha);
 
-struct Material {
-  std::string name = "default";
-  vec3 kd{0.5f};   // lambert, plastic: diffuse reflectance in [0, 1]
-  vec3 ke{0.0f};   // emitted radiance (one-sided, along the geometric normal); any kind may emit
+// What the BSDF functions read: the kind and the parameters of every kind.
+// A Material is one, plus what is not the BSDF; a textured hit evaluates a
+// copy with its textures applied.
+struct BsdfParams {
   MaterialKind kind = MaterialKind::lambert;
-  vec3 ks{0.0f};   // conductor: reflectance at normal incidence; plastic: coat reflectance at normal incidence
-  vec3 tint{1.0f}; // dielectric: transmittance per refraction (MTL Tf)
+  vec3 kd{0.5f};       // lambert, plastic: diffuse reflectance in [0, 1]
+  vec3 ks{0.0f};       // conductor: reflectance at normal incidence; plastic: coat reflectance at normal incidence
+  vec3 tint{1.0f};     // dielectric: transmittance per refraction (MTL Tf)
   float alpha = 0.0f;  // GGX roughness (conductor, dielectric, plastic coat); below kMinRoughAlpha: smooth
   float eta = 1.5f;    // dielectric: index of refraction of the inside relative to the outside
-  CoatAlbedo coat;     // plastic only; derived by finalize_material
+  const CoatMoments* coat = nullptr;  // plastic with a rough coat: coat_moments(alpha), set by finalize_material
+};
+
+// An image texture applied to one parameter: an index into Scene::textures
+// and the MTL -s / -o transform of the texture coordinates.
+struct TextureMap {
+  int32_t texture = -1;  // -1: none
+  vec2 scale{1.0f}, offset{0.0f};
+  bool present() const { return texture >= 0; }
+  vec2 transform(const vec2& uv) const { return uv * scale + offset; }
+};
+struct MaterialMaps {
+  TextureMap kd;     // map_Kd: the diffuse / base colour (replaces Kd)
+  TextureMap ks;     // map_Ks: the specular reflectance (replaces Ks)
+  TextureMap alpha;  // map_d: coverage, in its alpha channel if it has one, else its value
+  bool any() const { return kd.present() || ks.present(); }
+};
+
+struct Material : BsdfParams {
+  std::string name = "default";
+  vec3 ke{0.0f};  // emitted radiance (one-sided, along the geometric normal); any kind may emit
+  MaterialMaps maps;
 
   bool emissive() const { return ke.x > 0.0f || ke.y > 0.0f || ke.z > 0.0f; }
 };
