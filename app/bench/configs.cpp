@@ -1,95 +1,184 @@
 #include "configs.h"
 
+#include <algorithm>
 #include <sstream>
 
 namespace pv::bench {
 namespace {
 
-// A configuration as data: what it changes in the base settings.
-struct ConfigSpec {
+// A variant as data: what it changes in the base settings besides the mode.
+struct Variant {
   const char* name;
-  std::optional<LightSampling> light_sampling;  // unset: the base's
   std::optional<float> rr_alpha;  // unset: the base's (or 0.25 if the base has none and bounces are unlimited)
   std::optional<int> max_bounces;
-  bool listed = true;  // in the default list (false: an alias kept for old command lines)
 };
 
-const std::vector<ConfigSpec>& table() {
-  static const std::vector<ConfigSpec> t = {
-      {"bsdf", LightSampling::bsdf, {}, {}},
-      {"nee", LightSampling::nee, {}, {}},
-      {"mis", LightSampling::mis, {}, {}},
-      {"rr-0", {}, 0.0f, kNoRouletteBounces},
-      {"rr-0.25", {}, 0.25f, -1},
-      {"rr-0.5", {}, 0.5f, -1},
-      {"rr-0.75", {}, 0.75f, -1},
-      {"bounces-2", {}, {}, 2},
-      {"bounces-5", {}, {}, 5},
-      {"bounces-inf", {}, {}, -1},
-      {"nee-off", LightSampling::bsdf, {}, {}, false},
-      {"nee-on", LightSampling::nee, {}, {}, false},
+const std::vector<Variant>& variants() {
+  static const std::vector<Variant> v = {
+      {"rr-0", 0.0f, kNoRouletteBounces}, {"rr-0.25", 0.25f, -1}, {"rr-0.5", 0.5f, -1}, {"rr-0.75", 0.75f, -1},
+      {"bounces-2", {}, 2},               {"bounces-5", {}, 5},   {"bounces-inf", {}, -1},
   };
-  return t;
+  return v;
 }
 
-RenderSettings apply(const ConfigSpec& c, RenderSettings s) {
-  if (c.light_sampling) s.light_sampling = *c.light_sampling;
-  if (c.max_bounces) s.max_bounces = *c.max_bounces;
-  if (c.rr_alpha) s.rr_alpha = *c.rr_alpha;
+// Names kept for old command lines: nee-off = bsdf, nee-on = nee.
+struct Alias {
+  const char* name;
+  LightSampling mode;
+};
+constexpr Alias kAliases[] = {{"nee-off", LightSampling::bsdf}, {"nee-on", LightSampling::nee}};
+
+std::string join(const std::vector<std::string>& names) {
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ",") + n;
+  return list;
+}
+
+std::vector<std::string> mode_names() {
+  std::vector<std::string> n;
+  for (LightSampling l : kAllLightSampling) n.push_back(to_string(l));
+  return n;
+}
+
+// Presets: a name that stands for a list.
+std::optional<std::vector<std::string>> expand_preset(const std::string& name) {
+  if (name == "default") return config_names();
+  if (name == "modes") return mode_names();
+  if (name == "all-modes") {
+    // Each variant in all three modes side by side, after the plain modes.
+    std::vector<std::string> n = mode_names();
+    for (const std::string& v : variant_names())
+      for (const std::string& m : mode_names()) n.push_back(m + ":" + v);
+    return n;
+  }
+  return std::nullopt;
+}
+
+const Variant* find_variant(const std::string& name) {
+  for (const Variant& v : variants())
+    if (name == v.name) return &v;
+  return nullptr;
+}
+
+std::optional<LightSampling> find_mode(const std::string& name, bool allow_alias) {
+  if (auto l = parse_light_sampling(name)) return l;
+  if (allow_alias)
+    for (const Alias& a : kAliases)
+      if (name == a.name) return a.mode;
+  return std::nullopt;
+}
+
+// One name, parsed: a mode and/or a variant (either may be absent, not both).
+struct Parsed {
+  std::optional<LightSampling> mode;  // unset: the base's
+  const Variant* variant = nullptr;   // null: none
+};
+
+std::optional<Parsed> parse_name(const std::string& name, std::string& error) {
+  const auto colon = name.find(':');
+  if (colon == std::string::npos) {
+    if (auto m = find_mode(name, /*allow_alias=*/true)) return Parsed{m, nullptr};
+    if (const Variant* v = find_variant(name)) return Parsed{std::nullopt, v};
+    error = "unknown config '" + name + "' (expected " + config_help() + ")";
+    return std::nullopt;
+  }
+  const std::string mode = name.substr(0, colon), variant = name.substr(colon + 1);
+  const auto m = find_mode(mode, /*allow_alias=*/false);
+  if (!m) {
+    error = "unknown config '" + name + "': '" + mode + "' is not a light-sampling mode (modes: " +
+            join(mode_names()) + ")";
+    return std::nullopt;
+  }
+  const Variant* v = find_variant(variant);
+  if (!v) {
+    error = "unknown config '" + name + "': '" + variant + "' is not a variant (variants: " + join(variant_names()) +
+            ")";
+    return std::nullopt;
+  }
+  return Parsed{m, v};
+}
+
+RenderSettings apply(const Parsed& p, RenderSettings s, bool scene_has_emitters) {
+  if (p.mode) s.light_sampling = *p.mode;
+  // Without emitters there is nothing to sample: the renderer runs bsdf (effective_light_sampling).
+  if (!scene_has_emitters) s.light_sampling = LightSampling::bsdf;
+  if (p.variant && p.variant->max_bounces) s.max_bounces = *p.variant->max_bounces;
+  if (p.variant && p.variant->rr_alpha) s.rr_alpha = *p.variant->rr_alpha;
   else if (s.unlimited_bounces() && s.rr_alpha < kMinUnlimitedRR) s.rr_alpha = 0.25f;
   return s;
 }
 
 bool same_estimator(const RenderSettings& a, const RenderSettings& b) {
-  return a.light_sampling == b.light_sampling && a.rr_alpha == b.rr_alpha && a.rr_start == b.rr_start && a.max_bounces == b.max_bounces;
+  return a.light_sampling == b.light_sampling && a.rr_alpha == b.rr_alpha && a.rr_start == b.rr_start &&
+         a.max_bounces == b.max_bounces;
 }
 
 }  // namespace
 
 const std::vector<std::string>& config_names() {
   static const std::vector<std::string> names = [] {
-    std::vector<std::string> n;
-    for (const ConfigSpec& c : table())
-      if (c.listed) n.push_back(c.name);
+    std::vector<std::string> n = mode_names();
+    for (const std::string& v : variant_names()) n.push_back(v);
     return n;
   }();
   return names;
 }
 
-std::string default_config_list() {
-  std::string list;
-  for (const std::string& n : config_names()) list += (list.empty() ? "" : ",") + n;
-  return list;
+std::string default_config_list() { return join(config_names()); }
+
+const std::vector<std::string>& variant_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const Variant& v : variants()) n.push_back(v.name);
+    return n;
+  }();
+  return names;
+}
+
+std::string config_help() {
+  // Run counts with the default settings, so the help cannot go stale.
+  auto runs = [](const char* preset) {
+    std::string error;
+    const auto c = resolve_configs(preset, RenderSettings{}, error);
+    return std::to_string(c ? c->size() : 0) + " runs";
+  };
+  return "a mode (" + join(mode_names()) + "), a variant in the base mode (" + join(variant_names()) +
+         "), MODE:VARIANT (e.g. nee:rr-0.5), or a preset: default (" + runs("default") +
+         " with the default settings), modes (" + runs("modes") + "), all-modes (every variant in every mode, " +
+         runs("all-modes") + ")";
 }
 
 std::optional<std::vector<BenchConfig>> resolve_configs(const std::string& list, const RenderSettings& base,
-                                                        std::string& error) {
-  std::vector<BenchConfig> out;
+                                                        std::string& error, bool scene_has_emitters) {
+  std::vector<std::string> names;
   std::istringstream in(list);
-  std::string name;
-  while (std::getline(in, name, ',')) {
+  for (std::string name; std::getline(in, name, ',');) {
     if (name.empty()) continue;
-    const ConfigSpec* spec = nullptr;
-    for (const ConfigSpec& c : table())
-      if (name == c.name) spec = &c;
-    if (!spec) {
-      error = "unknown config '" + name + "' (known: " + default_config_list() + ")";
-      return std::nullopt;
-    }
-    const RenderSettings s = apply(*spec, base);
+    if (auto preset = expand_preset(name)) names.insert(names.end(), preset->begin(), preset->end());
+    else names.push_back(name);
+  }
+
+  // Each distinct estimator with the names that ask for it.
+  std::vector<std::pair<std::vector<std::string>, RenderSettings>> groups;
+  for (const std::string& name : names) {
+    const auto parsed = parse_name(name, error);
+    if (!parsed) return std::nullopt;
+    const RenderSettings s = apply(*parsed, base, scene_has_emitters);
     if (auto why = validate(s)) {
       error = "config '" + name + "': " + *why;
       return std::nullopt;
     }
-    bool merged = false;
-    for (BenchConfig& c : out) {
-      if (same_estimator(c.settings, s)) {
-        c.name += " = " + name;
-        merged = true;
-        break;
-      }
-    }
-    if (!merged) out.push_back({name, s});
+    auto group = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return same_estimator(g.second, s); });
+    if (group == groups.end()) groups.push_back({{name}, s});
+    else if (std::find(group->first.begin(), group->first.end(), name) == group->first.end())
+      group->first.push_back(name);  // a name listed twice (e.g. by two presets) appears once
+  }
+
+  std::vector<BenchConfig> out;
+  for (const auto& [group_names, s] : groups) {
+    std::string joined;
+    for (const std::string& n : group_names) joined += (joined.empty() ? "" : " = ") + n;
+    out.push_back({joined, s});
   }
   if (out.empty()) {
     error = "--configs lists no configuration";
