@@ -118,6 +118,7 @@ std::string command_line(const BenchCommand& cmd, const BenchPlan& p) {
   if (p.convergence) {
     o << " --width " << s.width << " --height " << s.height << " --time " << p.seconds_per_config;
     if (!cmd.configs.empty()) o << " --configs " << cmd.configs;
+    if (!cmd.label.empty()) o << " --label '" << cmd.label << "'";
     if (!cmd.reference.empty()) o << " --reference " << cmd.reference;
     else o << " --reference-spp " << p.reference_spp;
     if (cmd.target_relmse) o << " --target-relmse " << *cmd.target_relmse;
@@ -153,8 +154,13 @@ void add_bench_command(CLI::App& app, BenchCommand& cmd) {
   add_optional(*sub, "--time", cmd.seconds_per_config, "Render time per configuration in seconds [8]")
       ->check(CLI::Range(0.001, 1e6))
       ->type_name("SECONDS");
-  sub->add_option("--configs", cmd.configs, "Comma-separated configurations [" + bench::default_config_list() + "]")
+  sub->add_option("--configs", cmd.configs,
+                  "Comma-separated configurations, each " + bench::config_help() +
+                      ". Names with identical settings run once, each run takes --time [default = " +
+                      bench::default_config_list() + "]")
       ->type_name("LIST");
+  sub->add_option("--label", cmd.label, "Scene name in summary.md's titles and tables [the scene file's name]")
+      ->type_name("NAME");
   add_optional(*sub, "--target-relmse", cmd.target_relmse,
                "relMSE for 'time to target' [the brute-force run's final relMSE]")
       ->check(CLI::PositiveNumber);
@@ -180,9 +186,9 @@ int run_bench(const BenchCommand& cmd) {
   std::string error;
   const auto plan = make_plan(cmd, error);
   if (!plan) return fail(error);
-  const auto configs = bench::resolve_configs(cmd.configs.empty() ? bench::default_config_list() : cmd.configs,
-                                              o.settings, error);
-  if (!configs) return fail(error);
+  const std::string config_list = cmd.configs.empty() ? bench::default_config_list() : cmd.configs;
+  // Checked before the scene loads; resolved again once it is known whether it has emitters.
+  if (!bench::resolve_configs(config_list, o.settings, error)) return fail(error);
   const std::vector<uint64_t> sizes = bench::parse_sizes(plan->scene_sizes);
   if (plan->sizes && sizes.empty()) return fail("--scene-sizes: expected triangle counts like 1e3,1e4, got '" + plan->scene_sizes + "'");
   if (auto err = check_out_dir(cmd.out_dir)) return fail(*err);
@@ -196,9 +202,14 @@ int run_bench(const BenchCommand& cmd) {
   const CameraSpec camera = resolve_camera(o, prepared->scene);
   if (auto err = validate(camera)) return fail("camera: " + *err);
   for (const std::string& w : prepared->scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  const bool has_emitters = !prepared->lights.empty();
+  const auto configs = bench::resolve_configs(config_list, o.settings, error, has_emitters);
+  if (!configs) return fail(error);
 
   bench::BenchResults results;
   results.scene_path = o.scene_path;
+  results.label = cmd.label.empty() ? fs::path(o.scene_path).stem().string() : cmd.label;
+  results.scene_has_emitters = has_emitters;
   results.command_line = command_line(cmd, *plan);
   results.machine = machine_description();
   results.base = o.settings;
@@ -209,8 +220,10 @@ int run_bench(const BenchCommand& cmd) {
   try {
     // Run time against error.
     if (plan->convergence) {
-      bench::ReferenceRequest req{cmd.reference, cmd.out_dir, o.scene_path, o.settings, camera, plan->reference_spp};
+      const RenderSettings ref_settings = bench::reference_settings(o.settings);
+      bench::ReferenceRequest req{cmd.reference, cmd.out_dir, o.scene_path, ref_settings, camera, plan->reference_spp};
       results.reference = bench::get_reference(req, prepared);
+      std::fprintf(stderr, "convergence: %zu runs x %g s\n", configs->size(), plan->seconds_per_config);
       const bench::ConvergenceRequest creq{*configs, camera, plan->seconds_per_config, &results.reference->image};
       results.convergence = bench::run_convergence(creq, prepared);
       const std::string csv = (out / "convergence.csv").string();

@@ -20,7 +20,8 @@ struct BenchCommand {
   SceneOptions scene;
   std::string out_dir;
   std::string reference;              // --reference REF.exr; empty: render and cache one
-  std::string configs;                // --configs; empty: all
+  std::string configs;                // --configs; empty: the default list
+  std::string label;                  // --label; empty: the scene file's name
   std::string parts = "convergence,throughput,sizes";
   bool quick = false;                 // --quick: a seconds-long smoke of every part
   // Unset: the default, or the --quick default.

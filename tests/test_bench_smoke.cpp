@@ -1,5 +1,6 @@
 // A seconds-long smoke of `pathview bench` (the real benchmark is the command,
 // never a timed test), its bad-input errors, and the ray-recording hook.
+#include "bench/bench_report.h"
 #include "bench/configs.h"
 #include "bench/convergence.h"
 #include "image_io.h"
@@ -10,7 +11,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace pv::test {
@@ -26,6 +29,44 @@ std::string slurp(const std::filesystem::path& p) {
 }
 
 std::string bench(const std::string& args) { return pathview_exe() + " bench " + args; }
+
+// A small room: a floor, a one-sided light above it (unless `with_light` is
+// false), a mirror wall (illum 3) and a smooth glass cube (illum 7).
+std::string write_delta_scene(const TempDir& dir, const std::string& name, bool with_light) {
+  dir.write(name + ".mtl",
+            "newmtl floor\nKd 0.7 0.7 0.7\n"
+            "newmtl light\nKd 0 0 0\nKe 10 10 10\n"
+            "newmtl glass\nillum 7\nNi 1.5\n"
+            "newmtl mirror\nillum 3\nKs 0.9 0.9 0.9\n");
+  std::string obj = "mtllib " + name + ".mtl\n"
+                    "v -2 0 -2\nv 2 0 -2\nv 2 0 2\nv -2 0 2\n"                    // 1-4 floor, facing up
+                    "v -0.5 3 -0.5\nv 0.5 3 -0.5\nv 0.5 3 0.5\nv -0.5 3 0.5\n"  // 5-8 light, facing down
+                    "v -2 0 -1.9\nv 2 0 -1.9\nv 2 3 -1.9\nv -2 3 -1.9\n"        // 9-12 mirror wall
+                    "v -0.5 0.01 -0.5\nv 0.5 0.01 -0.5\nv 0.5 1 -0.5\nv -0.5 1 -0.5\n"  // 13-20 glass cube
+                    "v -0.5 0.01 0.5\nv 0.5 0.01 0.5\nv 0.5 1 0.5\nv -0.5 1 0.5\n"
+                    "usemtl floor\nf 1 4 3\nf 1 3 2\n";
+  if (with_light) obj += "usemtl light\nf 5 6 7\nf 5 7 8\n";
+  obj += "usemtl mirror\nf 9 10 11\nf 9 11 12\n"
+         "usemtl glass\nf 13 16 15\nf 13 15 14\nf 17 18 19\nf 17 19 20\nf 13 17 20\nf 13 20 16\n"
+         "f 14 15 19\nf 14 19 18\nf 16 20 19\nf 16 19 15\nf 13 14 18\nf 13 18 17\n";
+  return dir.write(name + ".obj", obj);
+}
+
+// convergence.csv's last row per configuration: config -> cells.
+std::map<std::string, std::vector<std::string>> last_rows(const std::string& csv) {
+  std::map<std::string, std::vector<std::string>> rows;
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);  // header
+  while (std::getline(lines, line)) {
+    std::vector<std::string> cells;
+    std::istringstream in(line);
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    if (!cells.empty()) rows[cells[0]] = cells;
+  }
+  return rows;
+}
+constexpr size_t kShadowRaysColumn = 9, kRelMseColumn = 11;
 
 TEST(BenchSmoke, QuickRunWritesCsvSummaryAndTables) {
   TempDir dir;
@@ -50,8 +91,11 @@ TEST(BenchSmoke, QuickRunWritesCsvSummaryAndTables) {
   EXPECT_GE(rows, 8u);
 
   const std::string summary = slurp(out / "summary.md");
-  for (const char* section : {"## Run time against error", "## Throughput against its limit",
-                              "## Cost against scene size", "integrator / Embree rays/s", "thread scaling"})
+  for (const char* section : {"## Run time against error: cornell-box (32x32", "## Throughput against its limit",
+                              "## Cost against scene size", "integrator / Embree rays/s", "thread scaling",
+                              "divide by bsdf (brute force", "| vs bsdf |", "| scene | config | spp in ",
+                              "| cornell-box | bsdf | ", "| cornell-box | nee | ",
+                              "| cornell-box | rr-0 (32 bounces) | "})
     EXPECT_NE(summary.find(section), std::string::npos) << section;
   EXPECT_TRUE(std::filesystem::exists(out / "reference.exr"));
   EXPECT_TRUE(std::filesystem::exists(out / "throughput.csv"));
@@ -72,6 +116,14 @@ TEST(BenchSmoke, BadInputExitsWithStatusTwo) {
   const CommandResult config = run_command(bench(kCornell + quick + " --configs nee-on,bogus --out " + out));
   EXPECT_EQ(config.status, 2);
   EXPECT_NE(config.err.find("unknown config 'bogus'"), std::string::npos) << config.err;
+  const CommandResult variant = run_command(bench(kCornell + quick + " --configs nee,bsdf:bogus --out " + out));
+  EXPECT_EQ(variant.status, 2);
+  EXPECT_NE(variant.err.find("unknown config 'bsdf:bogus': 'bogus' is not a variant"), std::string::npos)
+      << variant.err;
+  const CommandResult mode = run_command(bench(kCornell + quick + " --configs bogus:rr-0.5 --out " + out));
+  EXPECT_EQ(mode.status, 2);
+  EXPECT_NE(mode.err.find("unknown config 'bogus:rr-0.5': 'bogus' is not a light-sampling mode"), std::string::npos)
+      << mode.err;
 
   const std::string file = dir.write("a-file", "x");
   const CommandResult unwritable = run_command(bench(kCornell + quick + " --out " + file + "/sub"));
@@ -121,6 +173,145 @@ TEST(BenchSmoke, ConfigsMergeAliasesAndErrorsVanishOnTheReference) {
   const bench::ImageErrors e = bench::image_errors(b, a);
   EXPECT_NEAR(e.mae, 0.05, 1e-6);
   EXPECT_NEAR(e.relmse, 0.5 * 0.01 / bench::kRelMseEpsilon, 1e-6);
+}
+
+TEST(BenchSmoke, ModeVariantNamesResolveAndMerge) {
+  std::string error;
+  const auto c = bench::resolve_configs("nee:rr-0.5,bsdf:bounces-5,mis:rr-0,rr-0,mis:rr-0.25,mis,nee:bounces-inf,nee",
+                                        RenderSettings{}, error);
+  ASSERT_TRUE(c) << error;
+  ASSERT_EQ(c->size(), 5u);
+  EXPECT_EQ((*c)[0].name, "nee:rr-0.5");
+  EXPECT_EQ((*c)[0].settings.light_sampling, LightSampling::nee);
+  EXPECT_EQ((*c)[0].settings.rr_alpha, 0.5f);
+  EXPECT_EQ((*c)[0].settings.max_bounces, -1);
+  EXPECT_EQ((*c)[1].name, "bsdf:bounces-5");
+  EXPECT_EQ((*c)[1].settings.light_sampling, LightSampling::bsdf);
+  EXPECT_EQ((*c)[1].settings.max_bounces, 5);
+  EXPECT_EQ((*c)[1].settings.rr_alpha, 0.25f);
+  // Plain variants take the base mode (mis by default).
+  EXPECT_EQ((*c)[2].name, "mis:rr-0 = rr-0");
+  EXPECT_EQ((*c)[2].settings.rr_alpha, 0.0f);
+  EXPECT_EQ((*c)[2].settings.max_bounces, bench::kNoRouletteBounces);
+  EXPECT_EQ((*c)[3].name, "mis:rr-0.25 = mis");
+  EXPECT_EQ((*c)[4].name, "nee:bounces-inf = nee");
+
+  // Another base mode: plain variants follow it.
+  RenderSettings nee_base;
+  nee_base.light_sampling = LightSampling::nee;
+  const auto n = bench::resolve_configs("rr-0.5,nee:rr-0.5,mis:rr-0.5", nee_base, error);
+  ASSERT_TRUE(n) << error;
+  ASSERT_EQ(n->size(), 2u);
+  EXPECT_EQ((*n)[0].name, "rr-0.5 = nee:rr-0.5");
+  EXPECT_EQ((*n)[1].settings.light_sampling, LightSampling::mis);
+
+  // Presets: every mode with every variant; a name listed twice runs once under its name.
+  const auto all = bench::resolve_configs("all-modes", RenderSettings{}, error);
+  ASSERT_TRUE(all) << error;
+  EXPECT_EQ(all->size(), 3u * (bench::variant_names().size() - 1));  // X:rr-0.25 = X:bounces-inf = X
+  EXPECT_EQ((*all)[0].name, "bsdf = bsdf:rr-0.25 = bsdf:bounces-inf");
+  EXPECT_EQ((*all)[3].name, "bsdf:rr-0");
+  const auto twice = bench::resolve_configs("default,modes,bsdf", RenderSettings{}, error);
+  ASSERT_TRUE(twice) << error;
+  EXPECT_EQ(twice->size(), 8u);
+  EXPECT_EQ((*twice)[0].name, "bsdf");
+  EXPECT_EQ((*twice)[2].name, "mis = rr-0.25 = bounces-inf");
+
+  // Without emitters nee and mis run as bsdf, so they merge with it.
+  const auto dark = bench::resolve_configs("bsdf,nee,mis,nee:rr-0.5,bsdf:rr-0.5", RenderSettings{}, error, false);
+  ASSERT_TRUE(dark) << error;
+  ASSERT_EQ(dark->size(), 2u);
+  EXPECT_EQ((*dark)[0].name, "bsdf = nee = mis");
+  EXPECT_EQ((*dark)[1].name, "nee:rr-0.5 = bsdf:rr-0.5");
+  EXPECT_EQ((*dark)[1].settings.light_sampling, LightSampling::bsdf);
+
+  for (const char* bad : {"bsdf:bogus", "bogus:rr-0.5", "nee:mis", "nee-on:rr-0.5", "nee:", ":rr-0.5", "rr-0.5:nee"}) {
+    error.clear();
+    EXPECT_EQ(bench::resolve_configs(std::string("nee,") + bad, RenderSettings{}, error), std::nullopt) << bad;
+    EXPECT_NE(error.find(std::string("unknown config '") + bad + "'"), std::string::npos) << error;
+  }
+}
+
+// Synthetic runs: each reaches `relmse` at 1 s (two checkpoints on a 1/t line).
+bench::ConvergenceRun synthetic_run(const bench::BenchConfig& c, double relmse) {
+  bench::ConvergenceRun run{c, {}};
+  for (double t : {0.5, 1.0}) {
+    bench::Checkpoint p;
+    p.spp = uint64_t(100 * t);
+    p.seconds = t;
+    p.errors.relmse = relmse / t;
+    run.checkpoints.push_back(p);
+  }
+  return run;
+}
+
+TEST(BenchSmoke, BaselineIsPlainBsdfNotTheFirstBsdf) {
+  std::string error;
+  const auto c = bench::resolve_configs("bsdf:bounces-2,nee,bsdf", RenderSettings{}, error);
+  ASSERT_TRUE(c && c->size() == 3u) << error;
+  bench::BenchResults r;
+  r.label = "synthetic";
+  r.convergence = {synthetic_run((*c)[0], 0.5), synthetic_run((*c)[1], 0.01), synthetic_run((*c)[2], 0.2)};
+  ASSERT_EQ(bench::baseline(r), &r.convergence[2]);
+  // Efficiency vs bsdf at equal time = bsdf's relMSE / the run's.
+  const std::string table = bench::efficiency_table(r);
+  EXPECT_NE(table.find("| scene | config | spp in 1 s | relMSE at 1 s | efficiency vs bsdf |"), std::string::npos)
+      << table;
+  EXPECT_NE(table.find("| synthetic | bsdf:bounces-2 | 100 | 0.5 | 0.4 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| synthetic | nee | 100 | 0.01 | 20 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| synthetic | bsdf | 100 | 0.2 | 1 |"), std::string::npos) << table;
+  EXPECT_NE(bench::convergence_table(r).find("| vs bsdf |"), std::string::npos);
+
+  // Without any bsdf run the first run is the baseline, and the header names it.
+  r.convergence.erase(r.convergence.begin() + 2);
+  r.convergence.erase(r.convergence.begin());
+  EXPECT_NE(bench::efficiency_table(r).find("efficiency vs nee |"), std::string::npos);
+}
+
+TEST(BenchSmoke, QuickRunOnGlassAndMirror) {
+  TempDir dir;
+  const std::string obj = write_delta_scene(dir, "delta", true);
+  // The scene is what it claims: smooth glass and a perfect mirror.
+  const Scene scene = load_obj(obj);
+  EXPECT_TRUE(scene.features.has_delta);
+  EXPECT_TRUE(scene.features.has_transmission);
+
+  const auto out = dir.path() / "out";
+  const CommandResult r = run_command(bench(obj + " --quick --width 32 --height 32 --out " + out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = last_rows(slurp(out / "convergence.csv"));
+  for (const char* name : {"\"bsdf\"", "\"nee\"", "\"mis = rr-0.25 = bounces-inf\"", "\"bounces-5\""}) {
+    ASSERT_TRUE(rows.count(name)) << name;
+    const double relmse = std::stod(rows.at(name)[kRelMseColumn]);
+    EXPECT_TRUE(relmse > 0.0 && std::isfinite(relmse)) << name << " " << relmse;
+  }
+  // bsdf casts no shadow rays; nee and mis do (the floor is diffuse).
+  EXPECT_EQ(rows.at("\"bsdf\"")[kShadowRaysColumn], "0");
+  EXPECT_NE(rows.at("\"nee\"")[kShadowRaysColumn], "0");
+  const std::string summary = slurp(out / "summary.md");
+  EXPECT_NE(summary.find("| delta | mis = rr-0.25 = bounces-inf | "), std::string::npos) << summary;
+  EXPECT_NE(summary.find("thread scaling"), std::string::npos);
+  EXPECT_EQ(summary.find("nan |"), std::string::npos) << summary;  // printf of a NaN in a table cell
+  EXPECT_EQ(summary.find("no emitters"), std::string::npos);
+}
+
+TEST(BenchSmoke, QuickRunWithoutEmittersMergesTheModes) {
+  TempDir dir;
+  const std::string obj = write_delta_scene(dir, "dark", false);
+  const auto out = dir.path() / "out";
+  const CommandResult r = run_command(bench(obj + " --quick --width 32 --height 32 --parts convergence --env 1,1,1 "
+                                                  "--label 'dark room' --out " + out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = last_rows(slurp(out / "convergence.csv"));
+  ASSERT_TRUE(rows.count("\"bsdf = nee = mis = rr-0.25 = bounces-inf\"")) << slurp(out / "convergence.csv");
+  for (const auto& [name, cells] : rows) {
+    EXPECT_EQ(cells[1], "bsdf") << name;
+    EXPECT_EQ(cells[kShadowRaysColumn], "0") << name;
+  }
+  const std::string summary = slurp(out / "summary.md");
+  EXPECT_NE(summary.find("## Run time against error: dark room (32x32"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("The scene has no emitters"), std::string::npos);
+  EXPECT_NE(summary.find("| dark room | rr-0.5 | "), std::string::npos) << summary;
 }
 
 }  // namespace

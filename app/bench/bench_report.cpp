@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <sstream>
 
+#include <sys/wait.h>  // WIFEXITED, WEXITSTATUS of std::system
+
 #ifndef PATHVIEW_BENCH_DIR
 #error "PATHVIEW_BENCH_DIR must name app/bench (where plot_convergence.py lives)"
 #endif
@@ -24,6 +26,12 @@ std::string fmt(const char* format, double v) {
 std::string sig(double v) { return fmt("%.4g", v); }
 std::string mega(double v) { return fmt("%.3g", v * 1e-6); }
 
+// The light sampling that runs: without emitters, bsdf whatever was asked.
+RenderSettings effective(RenderSettings s, bool scene_has_emitters) {
+  if (!scene_has_emitters) s.light_sampling = LightSampling::bsdf;
+  return s;
+}
+
 std::string describe(const RenderSettings& s) {
   std::ostringstream o;
   o << "light sampling " << to_string(s.light_sampling) << ", RR " << s.rr_alpha;
@@ -32,11 +40,24 @@ std::string describe(const RenderSettings& s) {
   return o.str();
 }
 
-// The brute-force baseline: the first configuration without NEE, else the first.
-const ConvergenceRun* baseline(const std::vector<ConvergenceRun>& runs) {
-  for (const ConvergenceRun& r : runs)
-    if (r.config.settings.light_sampling == LightSampling::bsdf) return &r;
-  return runs.empty() ? nullptr : &runs.front();
+// a / b, or "-" when the ratio means nothing (a black reference gives relMSE 0).
+std::string ratio(double a, double b) {
+  const double q = a / b;
+  return b > 0.0 && std::isfinite(q) ? fmt("%.3g", q) : std::string("-");
+}
+
+// Efficiency at equal time: 1 / (relMSE x time); 0 when the error is exactly 0.
+double efficiency(double relmse, double seconds) { return relmse > 0.0 ? 1.0 / (relmse * seconds) : 0.0; }
+
+// How the "vs" columns name the baseline.
+std::string baseline_label(const ConvergenceRun& base) {
+  return base.config.settings.light_sampling == LightSampling::bsdf ? "bsdf" : base.config.name;
+}
+
+// The config's name, with its bounce limit when the name does not say it (rr-0 stops at 32).
+std::string name_with_limit(const BenchConfig& c) {
+  if (c.settings.unlimited_bounces() || c.name.find("bounces-") != std::string::npos) return c.name;
+  return c.name + " (" + std::to_string(c.settings.max_bounces) + " bounces)";
 }
 
 double equal_time(const std::vector<ConvergenceRun>& runs) {
@@ -48,11 +69,28 @@ double equal_time(const std::vector<ConvergenceRun>& runs) {
 
 double target_of(const BenchResults& r) {
   if (r.target_relmse) return *r.target_relmse;
-  const ConvergenceRun* base = baseline(r.convergence);
+  const ConvergenceRun* base = baseline(r);
   return base && !base->checkpoints.empty() ? base->checkpoints.back().errors.relmse : -1.0;
 }
 
 }  // namespace
+
+const ConvergenceRun* baseline(const BenchResults& r) {
+  // What plain "bsdf" resolves to with these base settings.
+  std::string error;
+  const auto plain = resolve_configs("bsdf", r.base, error);
+  const ConvergenceRun* first_bsdf = nullptr;
+  for (const ConvergenceRun& run : r.convergence) {
+    const RenderSettings& s = run.config.settings;
+    if (s.light_sampling != LightSampling::bsdf) continue;
+    if (plain && s.rr_alpha == plain->front().settings.rr_alpha && s.rr_start == plain->front().settings.rr_start &&
+        s.max_bounces == plain->front().settings.max_bounces)
+      return &run;
+    if (!first_bsdf) first_bsdf = &run;
+  }
+  if (first_bsdf) return first_bsdf;
+  return r.convergence.empty() ? nullptr : &r.convergence.front();
+}
 
 const std::vector<std::string>& convergence_columns() {
   static const std::vector<std::string> c = {"config",  "light_sampling",   "rr_alpha", "rr_start",       "max_bounces",
@@ -101,33 +139,54 @@ void write_scene_sizes_csv(const std::string& path, const std::vector<SceneSizeR
 }
 
 std::string convergence_table(const BenchResults& r) {
-  const ConvergenceRun* base = baseline(r.convergence);
+  const ConvergenceRun* base = baseline(r);
   const double t_eq = equal_time(r.convergence);
   const double target = target_of(r);
   if (!base || t_eq <= 0.0) return "";
   const double base_rel = relmse_at(*base, t_eq);
-  const double base_eff = 1.0 / (base_rel * t_eq);
+  const double base_eff = efficiency(base_rel, t_eq);
   const double base_ttt = time_to_relmse(*base, target);
+  const std::string vs = " | vs " + baseline_label(*base);
 
   std::ostringstream o;
-  o << "| config | settings | spp at " << fmt("%.3g", t_eq) << " s | relMSE at " << fmt("%.3g", t_eq)
-    << " s | vs " << base->config.name << " | time to relMSE " << sig(target) << " | vs " << base->config.name
-    << " | efficiency 1/(relMSE x s) | vs " << base->config.name << " | final RMSE | final MAE |\n"
+  o << "| config | settings | spp at " << fmt("%.3g", t_eq) << " s | relMSE at " << fmt("%.3g", t_eq) << " s" << vs
+    << " | time to relMSE " << sig(target) << vs << " | efficiency 1/(relMSE x s)" << vs
+    << " | final RMSE | final MAE |\n"
     << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const ConvergenceRun& run : r.convergence) {
     if (run.checkpoints.empty()) continue;
     const double rel = relmse_at(run, t_eq);
-    const double eff = 1.0 / (rel * t_eq);
+    const double eff = efficiency(rel, t_eq);
     const double ttt = time_to_relmse(run, target);
     // spp reached at the equal time: from the run's own rate.
     const Checkpoint& last = run.checkpoints.back();
     const double spp = double(last.spp) * t_eq / last.seconds;
     o << "| " << run.config.name << " | " << describe(run.config.settings) << " | " << fmt("%.0f", spp) << " | "
-      << sig(rel) << " | " << fmt("%.3g", rel / base_rel) << " | "
+      << sig(rel) << " | " << ratio(rel, base_rel) << " | "
       << (ttt >= 0.0 ? fmt("%.3g s", ttt) : std::string("not reached")) << " | "
-      << (ttt >= 0.0 && base_ttt > 0.0 ? fmt("%.3g", ttt / base_ttt) : std::string("-")) << " | " << sig(eff)
-      << " | " << fmt("%.3g", eff / base_eff) << " | " << sig(last.errors.rmse) << " | " << sig(last.errors.mae)
-      << " |\n";
+      << (ttt >= 0.0 ? ratio(ttt, base_ttt) : std::string("-")) << " | " << (eff > 0.0 ? sig(eff) : "-") << " | "
+      << ratio(eff, base_eff) << " | " << sig(last.errors.rmse) << " | " << sig(last.errors.mae) << " |\n";
+  }
+  return o.str();
+}
+
+std::string efficiency_table(const BenchResults& r) {
+  const ConvergenceRun* base = baseline(r);
+  const double t_eq = equal_time(r.convergence);
+  if (!base || t_eq <= 0.0) return "";
+  const double base_eff = efficiency(relmse_at(*base, t_eq), t_eq);
+  const std::string t = fmt("%.2g", t_eq);
+
+  std::ostringstream o;
+  o << "| scene | config | spp in " << t << " s | relMSE at " << t << " s | efficiency vs " << baseline_label(*base)
+    << " |\n|---|---|---:|---:|---:|\n";
+  for (const ConvergenceRun& run : r.convergence) {
+    if (run.checkpoints.empty()) continue;
+    const double rel = relmse_at(run, t_eq);
+    const Checkpoint& last = run.checkpoints.back();
+    o << "| " << r.label << " | " << name_with_limit(run.config) << " | "
+      << fmt("%.0f", double(last.spp) * t_eq / last.seconds) << " | " << sig(rel) << " | "
+      << ratio(efficiency(rel, t_eq), base_eff) << " |\n";
   }
   return o.str();
 }
@@ -140,27 +199,40 @@ void write_summary(const std::string& path, const BenchResults& r) {
     << "Machine: " << r.machine << ". Times are wall-clock; ratios compare runs interleaved in the same process.\n\n";
 
   if (!r.convergence.empty()) {
-    o << "## Run time against error (" << b.width << "x" << b.height << ", seed " << b.seed << ")\n\n";
+    const ConvergenceRun* base = baseline(r);
+    const std::string base_text =
+        base->config.settings.light_sampling == LightSampling::bsdf
+            ? "bsdf (brute force: light found only by BSDF-sampled rays; the run `" + base->config.name + "`)"
+            : "the first configuration `" + base->config.name + "` (no bsdf configuration ran)";
+    o << "## Run time against error: " << r.label << " (" << b.width << "x" << b.height << ", seed " << b.seed
+      << ")\n\n";
+    if (!r.scene_has_emitters)
+      o << "The scene has no emitters: nee and mis have nothing to sample and run as bsdf (merged with it).\n\n";
     if (r.reference) {
       o << "Reference: `" << r.reference->source << "`";
       if (r.reference->spp > 0)
-        o << ", " << r.reference->spp << " spp with NEE, RR " << b.rr_alpha << ", unlimited bounces, seed "
-          << reference_seed(b.seed) << (r.reference->cached ? " (cached from an earlier run)" : "");
+        o << ", " << r.reference->spp << " spp, " << describe(effective(r.reference->settings, r.scene_has_emitters))
+          << ", seed " << r.reference->settings.seed << (r.reference->cached ? " (cached from an earlier run)" : "");
       o << ".\n\n";
     }
     o << "relMSE = mean over pixels and channels of (x - ref)^2 / (ref^2 + " << kRelMseEpsilon
       << "). Equal time = the shortest configuration's total render time; relMSE there is interpolated log-log "
          "between checkpoints. Time to target: first time relMSE falls to the target (the brute-force run's final "
          "relMSE unless --target-relmse is given). Efficiency = 1 / (relMSE x time) at equal time; \"vs\" columns "
-         "divide by the brute-force (NEE off) baseline. Configurations with a bounce limit are biased: their "
-         "error levels off at the missing energy.\n\n"
+         "divide by "
+      << base_text
+      << ". Configurations with a bounce limit are biased: their error levels off at the missing energy.\n\n"
       << convergence_table(r) << "\n"
+      << "Equal-time efficiency, one row per configuration (rows of runs on other scenes paste under the same "
+         "header):\n\n"
+      << efficiency_table(r) << "\n"
       << "Data: `convergence.csv`. Plot: " << r.plot_note << "\n\n";
   }
 
   if (r.throughput) {
     const ThroughputResult& t = *r.throughput;
-    o << "## Throughput against its limit (" << t.width << "x" << t.height << ", " << describe(b) << ")\n\n"
+    o << "## Throughput against its limit (" << t.width << "x" << t.height << ", "
+      << describe(effective(b, r.scene_has_emitters)) << ")\n\n"
       << "Medians of " << t.rounds << " interleaved rounds; each round renders one pass with all " << t.threads
       << " threads, records one pass's rays and casts exactly those again through Embree alone "
          "(rtcIntersect1 / rtcOccluded1, same threads, same tiles), and renders one pass on one thread.\n\n"
@@ -200,6 +272,8 @@ std::string plot_convergence(const std::string& csv_path, const std::string& png
     const std::string cmd = std::string(python) + " '" + script + "' '" + csv_path + "' '" + png_path + "' 2>/dev/null";
     const int status = std::system(cmd.c_str());
     if (status == 0) return "`" + png_path + "`";
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 4)
+      return "skipped (every error is 0, e.g. a black scene: nothing to draw on log axes)";
   }
   return "skipped (needs python3 with matplotlib: apt-get install python3-matplotlib; script " + script + ")";
 }

@@ -16,6 +16,8 @@ namespace pv::bench {
 // Everything one bench run measured; parts that did not run are empty.
 struct BenchResults {
   std::string scene_path;
+  std::string label;  // the scene's name in titles and tables (--label, else the file's stem)
+  bool scene_has_emitters = true;  // false: nee and mis ran as bsdf
   std::string command_line;
   std::string machine;  // e.g. "2 hardware threads, load average 1.9 at start"
   RenderSettings base;
@@ -43,5 +45,14 @@ std::string plot_convergence(const std::string& csv_path, const std::string& png
 
 // The markdown summary's per-configuration table (also printed to stdout).
 std::string convergence_table(const BenchResults& r);
+// The equal-time efficiency table, one row per configuration with the scene's
+// label in the first column, so that the rows of runs on several scenes
+// paste under one header.
+std::string efficiency_table(const BenchResults& r);
+
+// The brute-force baseline the "vs" columns divide by: the bsdf configuration
+// with the base's roulette and bounce limit (plain "bsdf"), else the first
+// bsdf configuration, else the first. Null without runs.
+const ConvergenceRun* baseline(const BenchResults& r);
 
 }  // namespace pv::bench

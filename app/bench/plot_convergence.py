@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Plots pathview bench's convergence.csv: relMSE against render time, log-log,
 one line per configuration. Usage: plot_convergence.py CSV PNG.
-Exit status 3 if matplotlib is missing, 2 on bad input."""
+Exit status 3 if matplotlib is missing, 4 if no error is above zero (nothing
+to draw on a log axis), 2 on bad input."""
 import csv
 import sys
 
@@ -19,21 +20,24 @@ def main(argv):
         return 3
 
     runs = {}  # config -> ([seconds], [relmse], [rmse]) in file order
+    modes = {}  # config -> light sampling (bsdf, nee, mis)
     with open(argv[1], newline="") as f:
         for row in csv.DictReader(f):
             t, rel, rmse = float(row["seconds"]), float(row["relmse"]), float(row["rmse"])
             if t > 0 and rel > 0 and rmse > 0:
                 s = runs.setdefault(row["config"], ([], [], []))
                 s[0].append(t), s[1].append(rel), s[2].append(rmse)
+                modes[row["config"]] = row.get("light_sampling", "")
     if not runs:
-        print("no data points in " + argv[1], file=sys.stderr)
-        return 2
+        print("no error above zero in " + argv[1], file=sys.stderr)
+        return 4
 
     fig, (ax_rel, ax_rmse) = plt.subplots(1, 2, figsize=(13, 5.5))
     markers = "osD^v<>ph*"
+    line_styles = {"bsdf": "--", "nee": "-."}  # mis (and anything else): solid
     for i, (name, (t, rel, rmse)) in enumerate(runs.items()):
         style = dict(marker=markers[i % len(markers)], markersize=4, linewidth=1.5,
-                     linestyle="--" if name.startswith("nee-off") else "-")
+                     linestyle=line_styles.get(modes[name], "-"))
         ax_rel.plot(t, rel, label=name, **style)
         ax_rmse.plot(t, rmse, label=name, **style)
 

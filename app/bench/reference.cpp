@@ -27,10 +27,19 @@ nlohmann::json reference_key(const ReferenceRequest& req) {
 
 uint64_t reference_seed(uint64_t seed) { return seed ^ 0x5eed5eed5eed5eedULL; }
 
+RenderSettings reference_settings(const RenderSettings& base) {
+  RenderSettings s = base;
+  s.light_sampling = LightSampling::mis;
+  s.max_bounces = -1;
+  if (s.rr_alpha < kMinUnlimitedRR) s.rr_alpha = 0.25f;
+  s.seed = reference_seed(base.seed);
+  return s;
+}
+
 Reference get_reference(const ReferenceRequest& req, std::shared_ptr<const PreparedScene> scene) {
   const int w = req.settings.width, h = req.settings.height;
   if (!req.path.empty()) {
-    Reference ref{read_image(req.path), req.path, 0, false};
+    Reference ref{read_image(req.path), req.path, 0, false, req.settings};
     if (ref.image.width != w || ref.image.height != h)
       throw ImageError(req.path + ": reference is " + std::to_string(ref.image.width) + "x" +
                        std::to_string(ref.image.height) + " but the bench renders " + std::to_string(w) + "x" +
@@ -45,12 +54,12 @@ Reference get_reference(const ReferenceRequest& req, std::shared_ptr<const Prepa
     const nlohmann::json cached = nlohmann::json::parse(meta, nullptr, /*allow_exceptions=*/false);
     if (cached.is_object() && cached.value("key", nlohmann::json()) == key && cached.value("spp", 0) >= req.spp) {
       Image image = read_image(image_path);
-      if (image.width == w && image.height == h) return {std::move(image), image_path, cached.value("spp", 0), true};
+      if (image.width == w && image.height == h)
+        return {std::move(image), image_path, cached.value("spp", 0), true, req.settings};
     }
   }
 
-  RenderSettings s = req.settings;
-  s.seed = reference_seed(req.settings.seed);
+  const RenderSettings& s = req.settings;
   Renderer renderer(std::move(scene), s, req.camera);
   ProgressBar progress("reference", req.spp);
   for (int i = 0; i < req.spp; ++i) {
@@ -58,7 +67,7 @@ Reference get_reference(const ReferenceRequest& req, std::shared_ptr<const Prepa
     progress.update(i + 1);
   }
   progress.finish();
-  Reference ref{Image{w, h, renderer.film().mean_image()}, image_path, req.spp, false};
+  Reference ref{Image{w, h, renderer.film().mean_image()}, image_path, req.spp, false, s};
   write_image(image_path, ref.image);
   const nlohmann::json meta = {{"key", key},
                                {"spp", req.spp},
