@@ -78,8 +78,11 @@ SoakPlan make_soak_plan(uint64_t seed, int frames, int final_spp, const fs::path
   int next_checkpoint = warm_up;
 
   auto set_random = [&] {
-    switch (integer(0, 17)) {
+    switch (integer(0, 20)) {
       case 0: out << "set nee " << pick({"on", "off"}); break;
+      case 17: out << "set light-sampling " << pick({"bsdf", "nee", "mis"}); break;
+      case 18: out << "set compare-left " << pick({"bsdf", "nee", "mis"}); break;
+      case 19: out << "set compare-right " << pick({"bsdf", "nee", "mis"}); break;
       case 1: out << "set rr " << fixed(uniform(0.0, 0.9)); break;
       case 2: out << "set rr-start " << integer(0, 5); break;
       case 3: out << "set max-bounces " << integer(0, 12); break;
@@ -120,8 +123,11 @@ SoakPlan make_soak_plan(uint64_t seed, int frames, int final_spp, const fs::path
         log_distance = 0.0;
       } else if (what < 85) {
         set_random();
-      } else if (what < 92) {
+      } else if (what < 91) {
         out << "resize " << integer(48, 176) << " " << integer(48, 144) << "\n";
+      } else if (what < 93) {
+        // A shortcut as the user presses it (not S/C/Ctrl+Q: files, clipboard, quit).
+        out << "key " << pick({"N", "N", "B", "V", "T", "+", "-", "O", "Tab", "Space", "F", "R"}) << "\n";
       } else if (what < 96) {
         const std::string path = (dir / ("soak-" + std::to_string(shot++) + ".png")).string();
         out << "screenshot " << path << "\n";
@@ -167,12 +173,14 @@ TEST(GuiSoak, PlanIsSeededAndCoversEveryKindOfChange) {
   EXPECT_GE(a.checkpoints.size(), 10u);
   EXPECT_GE(a.screenshots.size(), 10u);
   for (const char* cmd : {"\norbit ", "\ndolly ", "\npan ", "\nreset-camera\n", "\nresize ", "\nscreenshot ",
-                          "\npause\n", "\nresume\n", "\nwait-frames 0\n"})
+                          "\npause\n", "\nresume\n", "\nwait-frames 0\n", "\nkey N\n", "\nkey B\n"})
     EXPECT_NE(a.script.find(cmd), std::string::npos) << cmd;
-  for (const char* key : {"nee", "rr", "rr-start", "max-bounces", "filter", "seed", "threads", "env", "exposure",
-                          "tonemap", "view", "scale", "preview", "compare", "split", "fov", "target-spp", "forever",
-                          "panel", "overlay", "paused"})
-    EXPECT_NE(a.script.find(std::string("\nset ") + key + " "), std::string::npos) << key;
+  // Every setting the viewer knows, but the camera vectors (orbit, pan and
+  // reset-camera move those) and target-time (it would tie the run to time).
+  for (const std::string& key : setting_keys()) {
+    if (key == "eye" || key == "target" || key == "up" || key == "target-time") continue;
+    EXPECT_NE(a.script.find("\nset " + key + " "), std::string::npos) << key;
+  }
   // The viewer's own parser accepts it (every `set` value is checked there).
   EXPECT_NO_THROW(parse_script(a.script, "soak"));
 }

@@ -71,6 +71,8 @@ TEST(GuiStress, SessionTakesRestartsPausesAndStopRulesWhileAPassRuns) {
     job.settings.light_sampling = LightSampling(i % 3);
     job.settings.width = 40 + (i % 5) * 4;  // the film changes size under the reader
     job.compare = i % 7 == 0;
+    job.compare_left = LightSampling((i / 7) % 3);  // every pair of modes, equal ones too
+    job.compare_right = LightSampling((i / 21) % 3);
     job.preview = i % 4 == 1;
     job.camera = orbit(job.camera, 3.0f, i % 2 ? 1.0f : -1.0f);
     session.start(job);
@@ -112,6 +114,8 @@ TEST(GuiStress, SessionTakesRestartsPausesAndStopRulesWhileAPassRuns) {
   EXPECT_EQ(session.state(), SessionState::finished);
   EXPECT_EQ(f->generation, uint64_t(rounds) + 2u);
   ASSERT_EQ(f->sides.size(), 2u);
+  EXPECT_EQ(f->sides[0].light_sampling, job.compare_left);
+  EXPECT_EQ(f->sides[1].light_sampling, job.compare_right);
   EXPECT_EQ(f->sides[0].stats.passes, 3u);
   EXPECT_EQ(f->sides[1].stats.passes, 3u);
   EXPECT_EQ(f->sides[0].width, job.settings.width);
@@ -133,7 +137,8 @@ TEST(GuiStress, ViewerTakesChangesAndScreenshotsDuringPasses) {
            << "orbit 7 " << (i % 2 ? 3 : -3) << "\n"
            << "set exposure " << (i % 4) * 0.5 - 0.75 << "\n"
            << "screenshot " << (d / ("shot-" + std::to_string(shots++) + ".png")).string() << "\n"
-           << "set nee " << (i % 2 ? "on" : "off") << "\n"
+           << "key N\n"  // bsdf -> nee -> mis, as the user presses it
+           << "set compare-" << (i % 2 ? "left " : "right ") << to_string(LightSampling(i % 3)) << "\n"
            << "wait-frames 0\n";
     if (i % 4 == 0) script << "set compare " << (i % 8 ? "off" : "on") << "\nset split 0.4\n";
     if (i % 5 == 1) script << "set target-spp 1\nwait-frames 1\nset forever on\n";  // stop, then restart

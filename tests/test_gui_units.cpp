@@ -1,6 +1,9 @@
-// The viewer's window-free parts: orbit camera, script parsing, screenshot
-// names, the CPU mirror of the display shader, the convergence slope fit.
+// The viewer's window-free parts: orbit camera, script parsing, the named
+// shortcuts, the bundled-scene list, screenshot names, the CPU mirror of the
+// display shader, the convergence slope fit.
+#include "bundled_scenes.h"
 #include "convergence_plot.h"
+#include "key_actions.h"
 #include "orbit_camera.h"
 #include "screenshot.h"
 #include "script.h"
@@ -12,6 +15,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 
 namespace pv {
 namespace {
@@ -113,6 +118,170 @@ TEST(GuiScript, ApplySettingChangesOnlyValidCombinations) {
   EXPECT_EQ(p.settings.max_bounces, 3);
   // A camera whose up is the view direction is rejected too.
   EXPECT_TRUE(apply_setting(p, "up", "0,0,1").has_value());
+}
+
+TEST(GuiScript, CompareModesAreValidatedAndMayBeEqual) {
+  ViewParams p;
+  EXPECT_EQ(p.compare_left, LightSampling::bsdf);  // the defaults: brute force | the robust one
+  EXPECT_EQ(p.compare_right, LightSampling::mis);
+  EXPECT_FALSE(apply_setting(p, "compare-left", "nee"));
+  EXPECT_FALSE(apply_setting(p, "compare-right", "bsdf"));
+  EXPECT_EQ(p.compare_left, LightSampling::nee);
+  EXPECT_EQ(p.compare_right, LightSampling::bsdf);
+  EXPECT_FALSE(apply_setting(p, "compare-right", "nee"));  // equal: allowed
+  EXPECT_EQ(p.compare_right, LightSampling::nee);
+  const auto err = apply_setting(p, "compare-left", "on");
+  ASSERT_TRUE(err.has_value());
+  EXPECT_NE(err->find("bsdf|nee|mis"), std::string::npos) << *err;
+  EXPECT_EQ(p.compare_left, LightSampling::nee);
+  EXPECT_TRUE(apply_setting(p, "compare-right", "MIS").has_value());  // names are lower case
+  EXPECT_FALSE(p.compare);  // choosing the modes does not turn the split on
+  EXPECT_THROW(parse_script("set compare-left both\n", "x"), ScriptError);
+  EXPECT_NO_THROW(parse_script("set compare-left mis\nset compare-right mis\n", "x"));
+}
+
+// Every key setting_keys() lists is accepted with a typical value, and every
+// one has a value here: a new setting must come with a test of its value.
+TEST(GuiScript, EverySettingKeyTakesItsValue) {
+  const std::map<std::string, std::string> example = {
+      {"light-sampling", "nee"}, {"nee", "off"},         {"rr", "0.5"},         {"rr-start", "2"},
+      {"max-bounces", "5"},      {"filter", "tent"},     {"seed", "7"},         {"threads", "1"},
+      {"env", "0.1,0.2,0.3"},    {"exposure", "-1"},     {"tonemap", "aces"},   {"view", "weight"},
+      {"scale", "0.5"},          {"preview", "off"},     {"compare", "on"},     {"compare-left", "mis"},
+      {"compare-right", "nee"},  {"split", "0.25"},      {"target-spp", "9"},   {"target-time", "2.5"},
+      {"forever", "on"},         {"paused", "on"},       {"fov", "30"},         {"eye", "0,0,5"},
+      {"target", "0,1,0"},       {"up", "0,1,0"},        {"panel", "off"},      {"overlay", "off"}};
+  std::set<std::string> keys(setting_keys().begin(), setting_keys().end());
+  EXPECT_EQ(keys.size(), setting_keys().size()) << "a key is listed twice";
+  for (const std::string& k : setting_keys()) {
+    const auto v = example.find(k);
+    ASSERT_NE(v, example.end()) << "no example value for '" << k << "'";
+    ViewParams p;
+    EXPECT_FALSE(apply_setting(p, k, v->second).has_value()) << k << " " << v->second;
+    EXPECT_TRUE(apply_setting(p, k, "@").has_value()) << k << " accepts anything";
+  }
+  EXPECT_EQ(example.size(), keys.size()) << "an example for a key setting_keys() does not list";
+}
+
+TEST(GuiKeys, NCyclesTheLightSamplingThroughAllThreeModes) {
+  ViewParams p;
+  p.settings.light_sampling = LightSampling::bsdf;
+  PanelActions a;
+  const LightSampling expected[] = {LightSampling::nee, LightSampling::mis, LightSampling::bsdf, LightSampling::nee};
+  for (LightSampling e : expected) {
+    ASSERT_TRUE(press_key("N", p, a));
+    EXPECT_EQ(p.settings.light_sampling, e);
+  }
+  EXPECT_TRUE(press_key("n", p, a));  // letters in any case
+  EXPECT_EQ(p.settings.light_sampling, LightSampling::mis);
+  // N changes only the mode: no other setting, no one-shot action.
+  ViewParams q;
+  q.settings.light_sampling = LightSampling::mis;
+  EXPECT_TRUE(same_settings(p.settings, q.settings));
+  EXPECT_FALSE(a.screenshot || a.frame_scene || a.reset_camera || a.copy_command || a.quit || a.restart);
+}
+
+TEST(GuiKeys, EachShortcutDoesWhatTheKeyTableSays) {
+  ViewParams p;
+  PanelActions a;
+  ASSERT_TRUE(press_key("B", p, a));
+  EXPECT_TRUE(p.compare);
+  ASSERT_TRUE(press_key("B", p, a));
+  EXPECT_FALSE(p.compare);
+  EXPECT_EQ(p.compare_left, LightSampling::bsdf);  // B never changes the sides' modes
+  EXPECT_EQ(p.compare_right, LightSampling::mis);
+  press_key("V", p, a);
+  EXPECT_EQ(p.view, ViewMode::relative_error);
+  press_key("V", p, a);
+  press_key("V", p, a);
+  EXPECT_EQ(p.view, ViewMode::beauty);
+  press_key("T", p, a);
+  EXPECT_EQ(p.display.tonemap, Tonemap((int(DisplaySettings{}.tonemap) + 1) % 3));
+  press_key("+", p, a);
+  press_key("+", p, a);
+  press_key("-", p, a);
+  EXPECT_FLOAT_EQ(p.display.exposure, 0.5f);
+  for (int i = 0; i < 100; ++i) press_key("+", p, a);
+  EXPECT_FLOAT_EQ(p.display.exposure, 20.0f);  // the range `set exposure` accepts
+  press_key("Space", p, a);
+  EXPECT_TRUE(p.paused);
+  press_key("O", p, a);
+  EXPECT_FALSE(p.show_overlay);
+  press_key("tab", p, a);
+  EXPECT_FALSE(p.show_panel);
+  EXPECT_FALSE(a.frame_scene || a.reset_camera || a.screenshot || a.copy_command || a.quit);
+  press_key("F", p, a);
+  press_key("R", p, a);
+  press_key("F12", p, a);
+  press_key("C", p, a);
+  press_key("Ctrl+Q", p, a);
+  EXPECT_TRUE(a.frame_scene && a.reset_camera && a.screenshot && a.copy_command && a.quit);
+  // Not a shortcut: nothing changes.
+  const ViewParams before = p;
+  PanelActions none;
+  EXPECT_FALSE(press_key("Q", p, none));
+  EXPECT_FALSE(press_key("", p, none));
+  EXPECT_EQ(p.paused, before.paused);
+  EXPECT_EQ(p.view, before.view);
+  EXPECT_FALSE(none.quit || none.screenshot);
+  // Every named key works, in the script too; an unknown one is a parse error naming the line.
+  for (const std::string& k : key_names()) {
+    ViewParams q;
+    PanelActions b;
+    EXPECT_TRUE(press_key(k, q, b)) << k;
+    EXPECT_NO_THROW(parse_script("key " + k + "\n", "x")) << k;
+  }
+  try {
+    parse_script("key N\nkey Q\n", "keys.txt");
+    FAIL() << "no error";
+  } catch (const ScriptError& e) {
+    EXPECT_NE(std::string(e.what()).find("keys.txt:2: key: unknown key 'Q'"), std::string::npos) << e.what();
+  }
+}
+
+// A folder tree like assets/: one scene per folder (named by the folder),
+// several OBJs in one folder (folder/stem), folders without an OBJ skipped,
+// and a second asset folder that adds new names but never repeats one.
+TEST(GuiBundledScenes, FindsEveryObjOneFolderDownAndNamesItByItsFolder) {
+  test::TempDir temp;
+  struct {
+    const test::TempDir& t;
+    void write(const std::string& rel, const std::string& text) const {
+      std::filesystem::create_directories((t.path() / rel).parent_path());
+      t.write(rel, text);
+    }
+    std::filesystem::path path() const { return t.path(); }
+  } dir{temp};
+  const std::filesystem::path a = dir.path() / "assets", b = dir.path() / "installed";
+  dir.write("assets/cornell-box/cornell-box.obj", "v 0 0 0\n");
+  dir.write("assets/cornell-box/cornell-box.mtl", "");
+  dir.write("assets/cornell-box/README.md", "");
+  dir.write("assets/veach-mis/veach-mis.obj", "");
+  dir.write("assets/pair/b.obj", "");
+  dir.write("assets/pair/a.obj", "");
+  dir.write("assets/textures/wood.png", "");
+  dir.write("assets/top-level.obj", "");  // not in a scene folder
+  dir.write("assets/deep/nested/inner.obj", "");  // two folders down
+  dir.write("installed/cornell-box/another.obj", "");  // the name is taken: skipped
+  dir.write("installed/cornell-caustics/cornell-caustics.obj", "");
+  const auto scenes =
+      find_bundled_scenes({a.string(), (dir.path() / "missing").string(), "", b.string(), a.string()});
+  std::vector<std::string> names;
+  for (const BundledScene& s : scenes) names.push_back(s.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"cornell-box", "pair/a", "pair/b", "veach-mis", "cornell-caustics"}));
+  ASSERT_EQ(scenes.size(), 5u);
+  EXPECT_EQ(std::filesystem::path(scenes[0].path), a / "cornell-box" / "cornell-box.obj");
+  EXPECT_EQ(std::filesystem::path(scenes[4].path), b / "cornell-caustics" / "cornell-caustics.obj");
+  ASSERT_NE(find_scene_by_name(scenes, "veach-mis"), nullptr);
+  EXPECT_EQ(std::filesystem::path(find_scene_by_name(scenes, "veach-mis")->path), a / "veach-mis" / "veach-mis.obj");
+  EXPECT_EQ(find_scene_by_name(scenes, "inner"), nullptr);
+  EXPECT_TRUE(find_bundled_scenes({(dir.path() / "missing").string()}).empty());
+  // The source tree's own assets: the Cornell box at least, whatever else exists.
+  const auto real = find_bundled_scenes({PATHVIEW_ASSETS_DIR});
+  ASSERT_NE(find_scene_by_name(real, "cornell-box"), nullptr);
+  EXPECT_TRUE(std::filesystem::exists(find_scene_by_name(real, "cornell-box")->path));
+  // The viewer's search path starts with that folder.
+  EXPECT_EQ(bundled_scene_folders().front(), PATHVIEW_ASSETS_DIR);
 }
 
 TEST(GuiScreenshot, AutomaticNamesAreNumberedPastExistingOnes) {

@@ -170,6 +170,35 @@ TEST(GuiViewer, OrbitChangesTheImageAndRestartsAccumulation) {
   EXPECT_GT(diff / double(a.rgb.size()), 10.0);
 }
 
+// Each light-sampling mode in turn: the readout names it, and only bsdf
+// casts no shadow rays.
+TEST(GuiViewer, EachLightSamplingModeShowsInTheReadout) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const fs::path d = dir.path();
+  std::string script;
+  for (const char* mode : {"bsdf", "nee", "mis"})
+    script += std::string("set light-sampling ") + mode + "\nwait-spp 2\ndump-state " + (d / mode).string() + ".json\n";
+  const auto r = run_view(dir, script + "quit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  int generation = -1;
+  for (const char* mode : {"bsdf", "nee", "mis"}) {
+    const auto s = load_json((d / mode).string() + ".json");
+    ASSERT_TRUE(s.is_object()) << mode << "\n" << r.err;
+    EXPECT_EQ(s["settings"]["light_sampling"], mode);
+    ASSERT_EQ(s["sides"].size(), 1u);
+    const auto& side = s["sides"][0];
+    EXPECT_EQ(side["light_sampling"], mode);
+    EXPECT_EQ(side["light_sampling_active"], mode);  // the box has a light
+    EXPECT_GE(side["spp"].get<int>(), 2);
+    EXPECT_GT(side["extension_rays"].get<double>(), 0.0);
+    if (std::string(mode) == "bsdf") EXPECT_EQ(side["shadow_rays"].get<double>(), 0.0) << mode;
+    else EXPECT_GT(side["shadow_rays"].get<double>(), 0.1 * side["paths"].get<double>()) << mode;
+    EXPECT_GT(s["generation"].get<int>(), generation) << "each mode is a new render";
+    generation = s["generation"].get<int>();
+  }
+}
+
 TEST(GuiViewer, ToggleNeeShowsInTheReadout) {
   REQUIRE_XVFB();
   test::TempDir dir;
@@ -189,7 +218,8 @@ TEST(GuiViewer, ToggleNeeShowsInTheReadout) {
   EXPECT_GT(off["generation"].get<int>(), on["generation"].get<int>());
 }
 
-TEST(GuiViewer, CompareNeeRendersBothSidesWithTheirOwnStats) {
+// The default split: bsdf | mis.
+TEST(GuiViewer, CompareDefaultsToBsdfAgainstMisWithTheirOwnStats) {
   REQUIRE_XVFB();
   test::TempDir dir;
   const fs::path d = dir.path();
@@ -213,6 +243,121 @@ TEST(GuiViewer, CompareNeeRendersBothSidesWithTheirOwnStats) {
   EXPECT_EQ(side["compare"]["left"]["settings"]["light_sampling"], "bsdf");
   EXPECT_EQ(side["compare"]["right"]["settings"]["light_sampling"], "mis");
   EXPECT_NEAR(side["compare"]["split"].get<double>(), 0.3, 1e-6);
+}
+
+// The split view with chosen modes: each side renders with its own, the
+// sidecar names both; N (the single view's mode) does not restart the split;
+// equal modes are allowed and render the same image.
+TEST(GuiViewer, CompareAnyTwoModesSideBySide) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const fs::path d = dir.path();
+  const auto r = run_view(dir, "set compare-left nee\nset compare-right mis\nkey B\nset target-spp 4\nwait-spp 4\n"
+                               "dump-state " + (d / "a.json").string() + "\nscreenshot " + (d / "split.png").string() +
+                               "\nkey N\nwait-frames 2\ndump-state " + (d / "b.json").string() +
+                               "\nset compare-right nee\nwait-spp 4\ndump-state " + (d / "same.json").string() +
+                               "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto a = load_json((d / "a.json").string()), b = load_json((d / "b.json").string()),
+             same = load_json((d / "same.json").string());
+  ASSERT_TRUE(a.is_object() && b.is_object() && same.is_object()) << r.err;
+  EXPECT_TRUE(a["compare"].get<bool>());
+  EXPECT_EQ(a["compare_left"], "nee");
+  EXPECT_EQ(a["compare_right"], "mis");
+  ASSERT_EQ(a["sides"].size(), 2u);
+  EXPECT_EQ(a["sides"][0]["light_sampling"], "nee");
+  EXPECT_EQ(a["sides"][1]["light_sampling"], "mis");
+  for (const auto& side : a["sides"]) {
+    EXPECT_EQ(side["spp"].get<int>(), 4);
+    EXPECT_GT(side["shadow_rays"].get<double>(), 0.0);
+  }
+  const auto sidecar = load_json((d / "split.json").string());
+  ASSERT_TRUE(sidecar.is_object()) << r.err;
+  EXPECT_EQ(sidecar["compare"]["left"]["settings"]["light_sampling"], "nee");
+  EXPECT_EQ(sidecar["compare"]["right"]["settings"]["light_sampling"], "mis");
+  EXPECT_EQ(sidecar["compare"]["left"]["spp"].get<int>(), 4);
+  EXPECT_EQ(load_png((d / "split.png").string()).width, kSize);
+
+  // N cycled the single view's mode (mis -> bsdf) but the split kept rendering.
+  EXPECT_EQ(b["settings"]["light_sampling"], "bsdf");
+  EXPECT_EQ(b["generation"], a["generation"]);
+  EXPECT_EQ(b["sides"][0]["light_sampling"], "nee");
+
+  // Equal modes: the same settings and seed, so the same samples.
+  ASSERT_EQ(same["sides"].size(), 2u);
+  EXPECT_GT(same["generation"].get<int>(), a["generation"].get<int>());
+  const auto& l = same["sides"][0];
+  const auto& rr = same["sides"][1];
+  EXPECT_EQ(l["light_sampling"], "nee");
+  EXPECT_EQ(rr["light_sampling"], "nee");
+  EXPECT_EQ(l["spp"], rr["spp"]);
+  EXPECT_EQ(l["shadow_rays"], rr["shadow_rays"]);
+  EXPECT_EQ(l["extension_rays"], rr["extension_rays"]);
+  EXPECT_EQ(l["estimated_relative_error"], rr["estimated_relative_error"]);
+}
+
+// `key NAME` presses the shortcut as the key handler does: N cycles
+// bsdf -> nee -> mis -> bsdf, and the render follows; B, V, T, O, Tab too.
+TEST(GuiViewer, KeysCycleTheLightSamplingAndToggleTheViews) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const fs::path d = dir.path();
+  // (append, not "n" + to_string: GCC 12 warns falsely about the latter)
+  auto state = [&](int i) { return (d / std::string("n").append(std::to_string(i)).append(".json")).string(); };
+  std::string script = "set light-sampling bsdf\n";
+  for (int i = 1; i <= 3; ++i) script += "key N\nwait-spp 1\ndump-state " + state(i) + "\n";
+  script += "key B\nkey V\nkey T\nkey O\nkey Tab\nwait-frames 1\ndump-state " + (d / "keys.json").string() +
+            "\nquit\n";
+  const auto r = run_view(dir, script);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const char* expected[] = {"nee", "mis", "bsdf"};
+  for (int i = 1; i <= 3; ++i) {
+    const auto s = load_json(state(i));
+    ASSERT_TRUE(s.is_object()) << i << "\n" << r.err;
+    EXPECT_EQ(s["settings"]["light_sampling"], expected[i - 1]) << i;
+    EXPECT_EQ(s["sides"][0]["light_sampling"], expected[i - 1]) << i;
+    EXPECT_TRUE(s["displayed_is_current"].get<bool>());
+    const double shadow = s["sides"][0]["shadow_rays"].get<double>();
+    if (i == 3) EXPECT_EQ(shadow, 0.0);
+    else EXPECT_GT(shadow, 0.0);
+  }
+  const auto k = load_json((d / "keys.json").string());
+  ASSERT_TRUE(k.is_object()) << r.err;
+  EXPECT_TRUE(k["compare"].get<bool>());
+  EXPECT_EQ(k["view"], "error");
+  EXPECT_EQ(k["tonemap"], to_string(Tonemap((int(DisplaySettings{}.tonemap) + 1) % 3)));
+  EXPECT_FALSE(k["overlay"].get<bool>());
+  EXPECT_FALSE(k["panel"].get<bool>());
+}
+
+// The Scenes list is found at run time (every assets/*/*.obj); open-bundled
+// opens one by name, as a click on the list does; an unknown name is an error
+// that lists the names and keeps the scene.
+TEST(GuiViewer, ScenesListOpensABundledSceneByName) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const std::string other = dir.write("triangle.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  const fs::path d = dir.path();
+  const auto r = run_view(dir, "wait-spp 1\nopen " + other + "\nwait-spp 1\ndump-state " + (d / "a.json").string() +
+                               "\nopen-bundled no-such-scene\nopen-bundled cornell-box\nwait-spp 1\ndump-state " +
+                               (d / "b.json").string() + "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto a = load_json((d / "a.json").string()), b = load_json((d / "b.json").string());
+  ASSERT_TRUE(a.is_object() && b.is_object()) << r.err;
+  EXPECT_EQ(a["scene"], other);
+  bool listed = false;
+  for (const auto& s : a["bundled_scenes"]) {
+    EXPECT_TRUE(fs::exists(s["path"].get<std::string>())) << s;
+    EXPECT_EQ(fs::path(s["path"].get<std::string>()).extension(), ".obj");
+    listed |= s["name"] == "cornell-box";
+  }
+  EXPECT_TRUE(listed) << a["bundled_scenes"];
+  EXPECT_EQ(fs::path(b["scene"].get<std::string>()).filename(), "cornell-box.obj");
+  EXPECT_TRUE(fs::equivalent(b["scene"].get<std::string>(), fs::path(PATHVIEW_ASSETS_DIR) / "cornell-box" / "cornell-box.obj"));
+  const std::string error = b["last_error"];
+  EXPECT_NE(error.find("no bundled scene 'no-such-scene'"), std::string::npos) << error;
+  EXPECT_NE(error.find("cornell-box"), std::string::npos) << error;
+  EXPECT_GE(b["spp"].get<int>(), 1);
 }
 
 TEST(GuiViewer, TwoScreenshotsToOneFolderNeverOverwrite) {

@@ -3,8 +3,9 @@
 #   render_session (worker thread: Renderer passes -> SessionFrame snapshots)
 #   -> display (float textures + shaders/) and view_image (the same on the CPU)
 #   -> screenshot (PNG + EXR + JSON); ui_panel and orbit_camera edit the
-#   ViewParams copy; script drives it all for tests and demos; viewer is the
-#   window and its loop.
+#   ViewParams copy; key_actions names the shortcuts (keys and `key NAME`);
+#   bundled_scenes finds assets/*/*.obj for the Scenes list; script drives it
+#   all for tests and demos; viewer is the window and its loop.
 find_package(OpenGL REQUIRED)
 find_package(glfw3 REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
@@ -30,11 +31,16 @@ add_library(pathview_viewer STATIC
   screenshot.cpp screenshot.h
   convergence_plot.cpp convergence_plot.h
   ui_panel.cpp ui_panel.h
+  bundled_scenes.cpp bundled_scenes.h
+  key_actions.cpp key_actions.h
   script.cpp script.h
   viewer.cpp viewer.h
 )
 target_include_directories(pathview_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(pathview_viewer PRIVATE GLFW_INCLUDE_NONE)
+# The source tree's assets: the Scenes list looks there first (then ./assets
+# and EXE/../share/pathview/assets), so scenes added to assets/ just appear.
+target_compile_definitions(pathview_viewer PRIVATE GLFW_INCLUDE_NONE
+  PATHVIEW_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(pathview_viewer
   PUBLIC pathview_app pathview_core CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::IMGUI PkgConfig::EPOXY PkgConfig::STB glfw OpenGL::GL ${CMAKE_DL_LIBS})

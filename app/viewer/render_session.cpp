@@ -47,13 +47,17 @@ SideFrame copy_side(const Renderer& r) {
 }  // namespace
 
 bool same_settings(const RenderSettings& a, const RenderSettings& b) {
-  return a.width == b.width && a.height == b.height && a.spp == b.spp && a.light_sampling == b.light_sampling && a.rr_alpha == b.rr_alpha &&
-         a.rr_start == b.rr_start && a.max_bounces == b.max_bounces && a.filter == b.filter && a.seed == b.seed &&
+  return a.width == b.width && a.height == b.height && a.spp == b.spp && a.light_sampling == b.light_sampling &&
+         a.rr_alpha == b.rr_alpha && a.rr_start == b.rr_start && a.max_bounces == b.max_bounces && a.filter == b.filter && a.seed == b.seed &&
          a.threads == b.threads && a.environment == b.environment;
 }
 
 bool same_job(const RenderJob& a, const RenderJob& b) {
-  return a.scene == b.scene && same_settings(a.settings, b.settings) && a.camera.eye == b.camera.eye &&
+  // In the split view the sides' modes replace the main one: changing that
+  // (N) need not restart them.
+  RenderSettings sb = b.settings;
+  if (a.compare && b.compare) sb.light_sampling = a.settings.light_sampling;
+  return a.scene == b.scene && same_settings(a.settings, sb) && a.camera.eye == b.camera.eye &&
          a.camera.target == b.camera.target && a.camera.up == b.camera.up &&
          a.camera.fov_y_deg == b.camera.fov_y_deg && a.compare == b.compare &&
          (!a.compare || (a.compare_left == b.compare_left && a.compare_right == b.compare_right)) && a.preview == b.preview;

@@ -1,6 +1,7 @@
 #include "script.h"
 
 #include "cli_options.h"
+#include "key_actions.h"
 
 #include <cmath>
 #include <fstream>
@@ -28,6 +29,7 @@ const std::map<std::string, CommandShape>& command_shapes() {
       {"screenshot-window", {1, 1, A::text}}, {"dump-state", {1, 1, A::text}},
       {"open", {1, 1, A::text}},              {"copy-command", {0, 0, A::none}},
       {"echo", {0, 1000, A::text}},           {"quit", {0, 0, A::none}},
+      {"key", {1, 1, A::text}},               {"open-bundled", {1, 1, A::text}},
   };
   return shapes;
 }
@@ -64,9 +66,10 @@ std::optional<long long> parse_integer(const std::string& text) {
 
 const std::vector<std::string>& setting_keys() {
   static const std::vector<std::string> keys = {
-      "light-sampling", "nee",    "rr",          "rr-start",    "max-bounces", "filter",  "seed",   "threads", "env",
-      "exposure", "tonemap",   "view",        "scale",       "preview", "compare", "split",  "target-spp",
-      "target-time", "forever", "paused",     "fov",         "eye",     "target", "up",      "panel", "overlay"};
+      "light-sampling", "nee",           "rr",      "rr-start",  "max-bounces", "filter",     "seed",
+      "threads",        "env",           "exposure", "tonemap",  "view",        "scale",      "preview",
+      "compare",        "compare-left",  "compare-right", "split", "target-spp", "target-time", "forever",
+      "paused",         "fov",           "eye",     "target",    "up",          "panel",      "overlay"};
   return keys;
 }
 
@@ -131,6 +134,11 @@ std::optional<std::string> apply_setting(ViewParams& params, const std::string& 
   } else if (key == "compare") {
     if (!on_off) return bad("on|off");
     p.compare = *on_off;
+  } else if (key == "compare-left" || key == "compare-right") {
+    // Equal modes are allowed: both sides then render the same image.
+    const auto l = parse_light_sampling(value);
+    if (!l) return bad("bsdf|nee|mis");
+    (key == "compare-left" ? p.compare_left : p.compare_right) = *l;
   } else if (key == "split") {
     if (!number || *number < 0.0 || *number > 1.0) return bad("a fraction in [0,1]");
     p.split = float(*number);
@@ -205,6 +213,11 @@ Script parse_script(const std::string& text, const std::string& name) {
     if (cmd.name == "dolly" && !(*parse_number(cmd.args[0]) > 0.0)) fail("dolly: the distance factor must be > 0");
     if (cmd.name == "resize" && (*parse_integer(cmd.args[0]) < 16 || *parse_integer(cmd.args[1]) < 16))
       fail("resize: the viewport must be at least 16 x 16");
+    if (cmd.name == "key" && canonical_key_name(cmd.args[0]).empty()) {
+      std::string known;
+      for (const std::string& k : key_names()) known += (known.empty() ? "" : " ") + k;
+      fail("key: unknown key '" + cmd.args[0] + "' (keys: " + known + ")");
+    }
     if (cmd.name == "set") {
       // Check the key and the value's form on defaults; combinations are
       // checked again when the command runs.

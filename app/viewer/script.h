@@ -4,7 +4,9 @@
 //   wait-frames N | wait-spp N | orbit DX DY | dolly F | pan DX DY | frame |
 //   reset-camera | set KEY VALUE | pause | resume | resize W H |
 //   screenshot [PATH] | screenshot-window PATH | dump-state PATH | open PATH |
-//   copy-command | echo TEXT | quit
+//   open-bundled NAME | key NAME | copy-command | echo TEXT | quit
+// `key NAME` presses a shortcut (key_names()); `open-bundled NAME` opens a
+// scene of the panel's Scenes list (the name is checked when it runs).
 #pragma once
 
 #include "view_params.h"

@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <system_error>
 
 namespace pv {
 
@@ -30,10 +32,30 @@ std::string format_count(double n) {
   return buf;
 }
 
+std::string light_sampling_label(const SideFrame& s) {
+  std::string label = to_string(s.light_sampling);
+  if (s.light_sampling_active != s.light_sampling)
+    label += std::string(" (no lights: ") + to_string(s.light_sampling_active) + ")";
+  return label;
+}
+
+const char* light_sampling_help(LightSampling l) {
+  switch (l) {
+    case LightSampling::bsdf: return "bsdf: paths find light only by hitting it (no shadow rays). Brute force.";
+    case LightSampling::nee:
+      return "nee: a light sample (shadow ray) at every non-mirror bounce; emitters hit by chance count only "
+             "after a mirror or glass bounce.";
+    case LightSampling::mis:
+      return "mis: both light samples and hits, weighted by the power heuristic. Robust on glossy and small lights.";
+  }
+  return "";
+}
+
 namespace {
 
-constexpr unsigned kLeftColor = IM_COL32(255, 140, 90, 255);
-constexpr unsigned kRightColor = IM_COL32(110, 200, 255, 255);
+constexpr unsigned kLeftColor = kCompareLeftColor;
+constexpr unsigned kRightColor = kCompareRightColor;
+static_assert(kLeftColor == IM_COL32(255, 140, 90, 255) && kRightColor == IM_COL32(110, 200, 255, 255));
 
 void help_marker(const char* text) {
   ImGui::SameLine();
@@ -48,7 +70,11 @@ std::vector<std::pair<const char*, std::string>> side_stats(const SideFrame& s) 
   const uint64_t rays = st.extension_rays + st.shadow_rays;
   char err[48] = "(needs 2 spp)";
   if (s.error >= 0.0) std::snprintf(err, sizeof err, "%.3g %%", 100.0 * s.error);
+  // Error falls as 1/sqrt(time): halving it takes 3x the time spent so far.
+  std::string halve = "-";
+  if (s.error >= 0.0) halve = std::string("~").append(format_seconds(3.0 * secs)).append(" more");
   return {
+      {"sampling", light_sampling_label(s)},  // the first row (stats_table may skip it)
       {"spp", std::to_string(st.passes)},
       {"elapsed", format_seconds(secs)},
       {"per pass", st.passes ? format_seconds(secs / double(st.passes)) : "-"},
@@ -56,12 +82,11 @@ std::vector<std::pair<const char*, std::string>> side_stats(const SideFrame& s) 
       {"rays/s", secs > 0 ? format_count(double(rays) / secs) : "-"},
       {"non-finite", std::to_string(st.nonfinite)},
       {"rel. error", err},
-      // Error falls as 1/sqrt(time): halving it takes 3x the time spent so far.
-      {"to halve", s.error >= 0.0 ? "~" + format_seconds(3.0 * secs) + " more" : "-"},
+      {"to halve", halve},
   };
 }
 
-// One column per side (NEE off, NEE on when comparing).
+// One column per side (left, right when comparing), headed by its mode.
 void stats_table(const SessionFrame& f) {
   const bool compare = f.sides.size() > 1;
   if (!ImGui::BeginTable("stats", int(f.sides.size()) + 1, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg))
@@ -73,7 +98,10 @@ void stats_table(const SessionFrame& f) {
     if (compare) ImGui::TableSetupColumn(to_string(s.light_sampling));
   }
   if (compare) ImGui::TableHeadersRow();
-  for (size_t row = 0; row < columns[0].size(); ++row) {
+  // Split view: the headers name the modes; the row stays only for a fallback.
+  bool fallback = false;
+  for (const SideFrame& s : f.sides) fallback |= s.light_sampling_active != s.light_sampling;
+  for (size_t row = compare && !fallback ? 1 : 0; row < columns[0].size(); ++row) {
     ImGui::TableNextRow();
     ImGui::TableSetColumnIndex(0);
     ImGui::TextUnformatted(columns[0][row].first);
@@ -87,18 +115,29 @@ void stats_table(const SessionFrame& f) {
   ImGui::EndTable();
 }
 
-// The light-transport settings: edits go to `s`, returns true when changed.
-bool transport_settings(RenderSettings& s) {
+// A three-way switch (bsdf | nee | mis) under a label, each choice with its
+// own tooltip; returns true when changed.
+bool light_sampling_switch(const char* label, const char* id, LightSampling& mode) {
+  ImGui::PushID(id);
+  ImGui::TextUnformatted(label);
+  help_marker("How a path finds light. Hover a choice for what it does; all three converge to the same image.");
+  int m = int(mode);
   bool changed = false;
-  int mode = int(s.light_sampling);
-  ImGui::TextUnformatted("Light sampling (N)");
   for (LightSampling l : kAllLightSampling) {
-    ImGui::SameLine();
-    changed |= ImGui::RadioButton(to_string(l), &mode, int(l));
+    if (l != kAllLightSampling[0]) ImGui::SameLine();
+    changed |= ImGui::RadioButton(to_string(l), &m, int(l));
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", light_sampling_help(l));
   }
-  s.light_sampling = LightSampling(mode);
-  help_marker("bsdf: paths find light only by hitting it. nee: a light sample (shadow ray) at every bounce. "
-              "mis: both, weighted by the power heuristic.");
+  mode = LightSampling(m);
+  ImGui::PopID();
+  return changed;
+}
+
+// The light-transport settings: edits go to `s`, returns true when changed.
+bool transport_settings(RenderSettings& s, bool split_view) {
+  bool changed = false;
+  changed |= light_sampling_switch("Light sampling (N)", "##light", s.light_sampling);
+  if (split_view) ImGui::TextDisabled("split view: the sides use the Compare modes");
   changed |= ImGui::SliderFloat("RR probability", &s.rr_alpha, 0.0f, 0.95f, "%.2f");
   help_marker("Russian roulette: a path stops with this probability, survivors are divided by 1 - p. 0 = off.");
   changed |= ImGui::SliderInt("RR start bounce", &s.rr_start, 0, 16);
@@ -124,6 +163,46 @@ bool transport_settings(RenderSettings& s) {
   s.rr_start = std::max(s.rr_start, 0);
   s.environment = glm::max(s.environment, vec3(0.0f));
   return changed;
+}
+
+// The split view: any two light-sampling modes, left and right of a divider.
+void compare_controls(ViewParams& p) {
+  ImGui::Checkbox("Split view (B)", &p.compare);
+  help_marker("Two renders side by side, same camera, seed and settings but the light sampling. Each side has "
+              "its own spp, time and error (overlay, stats, plot). Equal modes render the same image.");
+  // Two columns: the labels on one row, the pickers on the next.
+  const float half = (ImGui::GetContentRegionAvail().x - ImGui::GetStyle().ItemSpacing.x) * 0.5f;
+  const float second = ImGui::GetCursorPosX() + half + ImGui::GetStyle().ItemSpacing.x;
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kLeftColor), "Left");
+  ImGui::SameLine(second);
+  ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kRightColor), "Right");
+  auto picker = [&](const char* id, LightSampling& mode) {
+    ImGui::SetNextItemWidth(half);
+    int m = int(mode);
+    if (ImGui::Combo(id, &m, "bsdf\0nee\0mis\0")) mode = LightSampling(m);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", light_sampling_help(mode));
+  };
+  picker("##left", p.compare_left);
+  ImGui::SameLine(second);
+  picker("##right", p.compare_right);
+  if (p.compare) ImGui::SliderFloat("Divider", &p.split, 0.0f, 1.0f, "%.2f");
+}
+
+// The bundled scenes (assets/*/*.obj): a click opens one.
+void scene_list(const PanelInfo& info, PanelState& state, PanelActions& a) {
+  if (!info.bundled || info.bundled->empty()) {
+    ImGui::TextDisabled("no bundled scenes found (assets/*/*.obj)");
+    return;
+  }
+  for (const BundledScene& b : *info.bundled) {
+    std::error_code ec;
+    const bool current = b.path == info.scene || std::filesystem::equivalent(b.path, info.scene, ec);
+    if (ImGui::Selectable(b.name.c_str(), current) && !current && !info.loading) {
+      a.open_path = b.path;
+      state.open_path = b.path;
+    }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", b.path.c_str());
+  }
 }
 
 void progress_controls(ViewParams& p, PanelActions& a, const PanelInfo& info) {
@@ -192,6 +271,7 @@ PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInf
                                               ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
   if ((ImGui::Button("Open") || enter) && !state.open_path.empty()) a.open_path = state.open_path;
+  if (ImGui::CollapsingHeader("Scenes", ImGuiTreeNodeFlags_DefaultOpen)) scene_list(info, state, a);
 
   const SessionFrame* f = info.frame;
   if (ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -213,22 +293,19 @@ PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInf
     else draw_convergence_plot(series, 150.0f);
   }
 
-  if (ImGui::CollapsingHeader("Compare NEE", ImGuiTreeNodeFlags_DefaultOpen)) {
-    ImGui::Checkbox("Split view (B)", &params.compare);
-    if (params.compare) ImGui::SliderFloat("Divider", &params.split, 0.0f, 1.0f, "%.2f");
-  }
-
-  if (ImGui::CollapsingHeader("Progress", ImGuiTreeNodeFlags_DefaultOpen)) progress_controls(params, a, info);
+  if (ImGui::CollapsingHeader("Compare", ImGuiTreeNodeFlags_DefaultOpen)) compare_controls(params);
 
   if (ImGui::CollapsingHeader("Light transport", ImGuiTreeNodeFlags_DefaultOpen)) {
     RenderSettings edited = params.settings;
-    if (transport_settings(edited)) {
+    if (transport_settings(edited, params.compare)) {
       if (auto err = validate(edited)) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", err->c_str());
       else params.settings = edited;
     }
     if (params.settings.unlimited_bounces() && params.settings.rr_alpha < kMinUnlimitedRR)
       ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "Unlimited bounces need RR >= %.2f", kMinUnlimitedRR);
   }
+
+  if (ImGui::CollapsingHeader("Progress", ImGuiTreeNodeFlags_DefaultOpen)) progress_controls(params, a, info);
 
   if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) display_controls(params);
 

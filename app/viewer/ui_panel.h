@@ -3,6 +3,7 @@
 // the log. Returns the one-shot actions the user asked for.
 #pragma once
 
+#include "bundled_scenes.h"
 #include "render_session.h"
 #include "view_params.h"
 
@@ -24,6 +25,7 @@ struct PanelInfo {
   float ui_fps = 0.0f;
   int viewport_width = 0, viewport_height = 0;
   const std::vector<LogLine>* log = nullptr;
+  const std::vector<BundledScene>* bundled = nullptr;  // the Scenes list
 };
 
 struct PanelActions {
@@ -32,6 +34,7 @@ struct PanelActions {
   bool frame_scene = false;
   bool reset_camera = false;
   bool restart = false;
+  bool quit = false;      // Ctrl+Q (keys only)
   std::string open_path;  // non-empty: open this scene
 };
 
@@ -41,11 +44,21 @@ struct PanelState {
 };
 
 inline constexpr float kPanelWidth = 340.0f;
+// The split view's side colours (ImGui packed ABGR) in the overlay, the stats
+// and the plot.
+inline constexpr unsigned kCompareLeftColor = 0xff5a8cffu;   // IM_COL32(255, 140, 90, 255)
+inline constexpr unsigned kCompareRightColor = 0xffffc86eu;  // IM_COL32(110, 200, 255, 255)
 
 // Draws the panel docked at the right edge of a width x height window.
 // Setting edits that validate() rejects are not applied; the reason is shown.
 PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInfo& info, float window_width,
                            float window_height);
+
+// A side's light sampling for labels: "mis", or "mis (no lights: bsdf)" when
+// the scene has no emitter to sample and the renderer fell back.
+std::string light_sampling_label(const SideFrame& s);
+// One line per mode for tooltips.
+const char* light_sampling_help(LightSampling l);
 
 // "1.23 s", "4 min 05 s", ...
 std::string format_seconds(double s);

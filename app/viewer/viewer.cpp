@@ -1,7 +1,9 @@
 #include "viewer.h"
 
 #include "convergence_plot.h"
+#include "bundled_scenes.h"
 #include "display.h"
+#include "key_actions.h"
 #include "load_obj.h"
 #include "orbit_camera.h"
 #include "render_session.h"
@@ -146,6 +148,7 @@ class Viewer {
   std::future<ScreenshotResult> screenshot_writing_;
   std::vector<std::string> screenshots_;  // saved PNGs
   std::string window_capture_;            // screenshot-window target, taken after drawing
+  std::vector<BundledScene> bundled_ = find_bundled_scenes(bundled_scene_folders());
 
   PanelState panel_state_;
   std::vector<LogLine> log_;
@@ -236,24 +239,24 @@ void Viewer::handle_mouse(float viewport_width, float window_height) {
 void Viewer::handle_keys() {
   ImGuiIO& io = ImGui::GetIO();
   if (io.WantCaptureKeyboard) return;
+  // GLFW key -> the shortcut's name (press_key does the rest, as for `key NAME`).
+  struct Binding {
+    int key;
+    const char* name;
+    bool repeat;  // held down: repeats
+  };
+  static constexpr Binding kBindings[] = {
+      {GLFW_KEY_F, "F", false},          {GLFW_KEY_R, "R", false},     {GLFW_KEY_S, "S", false},
+      {GLFW_KEY_F12, "F12", false},      {GLFW_KEY_C, "C", false},     {GLFW_KEY_SPACE, "Space", false},
+      {GLFW_KEY_N, "N", false},          {GLFW_KEY_B, "B", false},     {GLFW_KEY_V, "V", false},
+      {GLFW_KEY_T, "T", false},          {GLFW_KEY_EQUAL, "+", true},  {GLFW_KEY_KP_ADD, "+", true},
+      {GLFW_KEY_MINUS, "-", true},       {GLFW_KEY_KP_SUBTRACT, "-", true},
+      {GLFW_KEY_O, "O", false},          {GLFW_KEY_TAB, "Tab", false},
+  };
   PanelActions a;
-  auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
-  if (pressed(GLFW_KEY_F)) a.frame_scene = true;
-  if (pressed(GLFW_KEY_R)) a.reset_camera = true;
-  if (pressed(GLFW_KEY_S) || pressed(GLFW_KEY_F12)) a.screenshot = true;
-  if (pressed(GLFW_KEY_C)) a.copy_command = true;
-  if (pressed(GLFW_KEY_SPACE)) params_.paused = !params_.paused;
-  if (pressed(GLFW_KEY_N))  // cycle bsdf -> nee -> mis
-    params_.settings.light_sampling = LightSampling((int(params_.settings.light_sampling) + 1) % 3);
-  if (pressed(GLFW_KEY_B)) params_.compare = !params_.compare;
-  if (pressed(GLFW_KEY_TAB)) params_.show_panel = !params_.show_panel;
-  if (pressed(GLFW_KEY_O)) params_.show_overlay = !params_.show_overlay;
-  if (pressed(GLFW_KEY_V)) params_.view = ViewMode((int(params_.view) + 1) % 3);
-  if (pressed(GLFW_KEY_T)) params_.display.tonemap = Tonemap((int(params_.display.tonemap) + 1) % 3);
-  if (ImGui::IsKeyPressed(GLFW_KEY_EQUAL) || ImGui::IsKeyPressed(GLFW_KEY_KP_ADD)) params_.display.exposure += 0.5f;
-  if (ImGui::IsKeyPressed(GLFW_KEY_MINUS) || ImGui::IsKeyPressed(GLFW_KEY_KP_SUBTRACT))
-    params_.display.exposure -= 0.5f;
-  if (io.KeyCtrl && pressed(GLFW_KEY_Q)) quit_ = true;
+  for (const Binding& b : kBindings)
+    if (ImGui::IsKeyPressed(b.key, b.repeat)) press_key(b.name, params_, a);
+  if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) press_key("Ctrl+Q", params_, a);
   handle_actions(a);
 }
 
@@ -270,6 +273,7 @@ void Viewer::handle_actions(const PanelActions& a) {
   if (a.screenshot) request_screenshot("");
   if (a.copy_command) copy_render_command();
   if (!a.open_path.empty()) open_scene(a.open_path);
+  if (a.quit) quit_ = true;
 }
 
 void Viewer::open_scene(const std::string& path) {
@@ -403,6 +407,8 @@ void Viewer::write_state(const std::string& path) {
     for (const SideFrame& s : shown_->sides) nonfinite_total += s.stats.nonfinite;
   nlohmann::json log_lines = nlohmann::json::array();
   for (const LogLine& l : log_) log_lines.push_back(l.text);
+  nlohmann::json bundled = nlohmann::json::array();
+  for (const BundledScene& b : bundled_) bundled.push_back({{"name", b.name}, {"path", b.path}});
   const nlohmann::json state = {
       {"scene", scene_.path},
       {"loading", loading_.valid()},
@@ -423,6 +429,8 @@ void Viewer::write_state(const std::string& path) {
       {"compare_right", to_string(params_.compare_right)},
       {"split", params_.split},
       {"paused", params_.paused},
+      {"panel", params_.show_panel},
+      {"overlay", params_.show_overlay},
       {"resolution_scale", params_.resolution_scale},
       {"viewport", {viewport_w_, viewport_h_}},
       {"sides", sides},
@@ -430,6 +438,7 @@ void Viewer::write_state(const std::string& path) {
       {"nonfinite_samples_total", nonfinite_total},
       {"rss_kib", resident_kib()},
       {"screenshots", screenshots_},
+      {"bundled_scenes", bundled},
       {"last_error", last_error_},
       {"log", log_lines}};
   const std::string text = state.dump(2) + "\n";
@@ -502,13 +511,28 @@ bool Viewer::run_command(const ScriptCommand& c) {
     script_waiting_capture_ = false;
   } else if (c.name == "dump-state") {
     write_state(a[0]);
-  } else if (c.name == "open") {
+  } else if (c.name == "open" || c.name == "open-bundled") {
     if (!script_waiting_load_) {
-      open_scene(a[0]);
+      if (c.name == "open") {
+        open_scene(a[0]);
+      } else if (const BundledScene* b = find_scene_by_name(bundled_, a[0])) {
+        panel_state_.open_path = b->path;
+        open_scene(b->path);
+      } else {
+        std::string known;
+        for (const BundledScene& s : bundled_) known += (known.empty() ? "" : ", ") + s.name;
+        log(where + "open-bundled: no bundled scene '" + a[0] + "' (have: " + (known.empty() ? "none" : known) + ")",
+            true);
+        return true;
+      }
       script_waiting_load_ = true;
     }
     if (loading_.valid()) return false;
     script_waiting_load_ = false;
+  } else if (c.name == "key") {
+    PanelActions keyed;
+    press_key(a[0], params_, keyed);
+    handle_actions(keyed);
   } else if (c.name == "copy-command") {
     copy_render_command();
   } else if (c.name == "echo") {
@@ -548,20 +572,25 @@ void Viewer::draw_overlay(float viewport_width, float viewport_height) {
     float left_end = 0.0f;
     for (int i = 0; i < 2; ++i) {
       const SideFrame& s = f->sides[size_t(i)];
-      std::snprintf(buf, sizeof buf, "%s  %llu spp  err %.3g%%", to_string(s.light_sampling),
-                    (unsigned long long)s.stats.passes, s.error >= 0 ? 100.0 * s.error : 0.0);
+      if (s.error >= 0)
+        std::snprintf(buf, sizeof buf, "%s  %llu spp  err %.3g%%", light_sampling_label(s).c_str(),
+                      (unsigned long long)s.stats.passes, 100.0 * s.error);
+      else
+        std::snprintf(buf, sizeof buf, "%s  %llu spp  err -", light_sampling_label(s).c_str(),
+                      (unsigned long long)s.stats.passes);
       const ImVec2 size = ImGui::CalcTextSize(buf);
       ImVec2 pos = i == 0 ? ImVec2(7.0f, 6.0f) : ImVec2(std::max(viewport_width - size.x - 7.0f, 7.0f), 6.0f);
       if (i == 1 && pos.x < left_end + 12.0f) pos.y += size.y + 8.0f;
       left_end = pos.x + size.x;
       dl->AddRectFilled(ImVec2(pos.x - 4, pos.y - 3), ImVec2(pos.x + size.x + 4, pos.y + size.y + 3),
                         IM_COL32(0, 0, 0, 150), 3.0f);
-      dl->AddText(pos, IM_COL32(255, 255, 255, 255), buf);
+      dl->AddText(pos, i == 0 ? kCompareLeftColor : kCompareRightColor, buf);
     }
   } else if (f && !f->sides.empty()) {
     const SideFrame& s = f->sides[0];
-    std::snprintf(buf, sizeof buf, "%llu spp  %s  %s%s", (unsigned long long)s.stats.passes,
-                  format_seconds(s.stats.seconds).c_str(), to_string(state_), f->preview ? "  (preview)" : "");
+    std::snprintf(buf, sizeof buf, "%s  %llu spp  %s  %s%s", light_sampling_label(s).c_str(),
+                  (unsigned long long)s.stats.passes, format_seconds(s.stats.seconds).c_str(), to_string(state_),
+                  f->preview ? "  (preview)" : "");
     const ImVec2 size = ImGui::CalcTextSize(buf);
     dl->AddRectFilled(ImVec2(3, 3), ImVec2(size.x + 11, size.y + 9), IM_COL32(0, 0, 0, 150), 3.0f);
     dl->AddText(ImVec2(7, 6), IM_COL32(255, 255, 255, 230), buf);
@@ -612,7 +641,8 @@ int Viewer::run() {
 
     PanelActions actions;
     if (params_.show_panel) {
-      PanelInfo info{shown_.get(), state_, scene_.path, loading_.valid(), ui_fps_, viewport_w_, viewport_h_, &log_};
+      PanelInfo info{shown_.get(), state_,      scene_.path, loading_.valid(), ui_fps_,
+                     viewport_w_,  viewport_h_, &log_,       &bundled_};
       const CameraSpec before = params_.camera;
       actions = draw_ui_panel(params_, panel_state_, info, float(win_w), float(win_h));
       if (before.fov_y_deg != params_.camera.fov_y_deg) camera_changed();

@@ -1,0 +1,53 @@
+#include "key_actions.h"
+
+#include <algorithm>
+#include <cctype>
+
+namespace pv {
+
+const std::vector<std::string>& key_names() {
+  static const std::vector<std::string> names = {"F", "R", "S", "F12", "C", "Space", "N", "B",
+                                                 "V", "T", "+", "-",   "O", "Tab",   "Ctrl+Q"};
+  return names;
+}
+
+std::string canonical_key_name(const std::string& name) {
+  auto lower = [](std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return s;
+  };
+  for (const std::string& k : key_names())
+    if (lower(k) == lower(name)) return k;
+  return "";
+}
+
+LightSampling next_light_sampling(LightSampling l) {
+  switch (l) {
+    case LightSampling::bsdf: return LightSampling::nee;
+    case LightSampling::nee: return LightSampling::mis;
+    case LightSampling::mis: return LightSampling::bsdf;
+  }
+  return LightSampling::mis;
+}
+
+bool press_key(const std::string& name, ViewParams& p, PanelActions& a) {
+  const std::string k = canonical_key_name(name);
+  if (k == "F") a.frame_scene = true;
+  else if (k == "R") a.reset_camera = true;
+  else if (k == "S" || k == "F12") a.screenshot = true;
+  else if (k == "C") a.copy_command = true;
+  else if (k == "Space") p.paused = !p.paused;
+  else if (k == "N") p.settings.light_sampling = next_light_sampling(p.settings.light_sampling);
+  else if (k == "B") p.compare = !p.compare;
+  else if (k == "V") p.view = ViewMode((int(p.view) + 1) % 3);
+  else if (k == "T") p.display.tonemap = Tonemap((int(p.display.tonemap) + 1) % 3);
+  else if (k == "+") p.display.exposure = std::min(p.display.exposure + 0.5f, 20.0f);
+  else if (k == "-") p.display.exposure = std::max(p.display.exposure - 0.5f, -20.0f);
+  else if (k == "O") p.show_overlay = !p.show_overlay;
+  else if (k == "Tab") p.show_panel = !p.show_panel;
+  else if (k == "Ctrl+Q") a.quit = true;
+  else return false;
+  return true;
+}
+
+}  // namespace pv

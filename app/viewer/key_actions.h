@@ -1,0 +1,28 @@
+// The keyboard shortcuts by name: the window's key handler and the script's
+// `key NAME` both call press_key, so a script (and a test) presses exactly
+// what the user presses.
+#pragma once
+
+#include "ui_panel.h"
+#include "view_params.h"
+
+#include <string>
+#include <vector>
+
+namespace pv {
+
+// "F", "R", "S", "F12", "C", "Space", "N", "B", "Tab", "O", "V", "T", "+", "-",
+// "Ctrl+Q", in the order of the README's key table.
+const std::vector<std::string>& key_names();
+
+// The key's name as key_names() spells it (letters in any case), or "".
+std::string canonical_key_name(const std::string& name);
+
+// Applies the key: edits to params, one-shot requests (screenshot, frame,
+// quit, ...) to actions. False for a name that is no shortcut.
+bool press_key(const std::string& name, ViewParams& params, PanelActions& actions);
+
+// The next light-sampling mode for N: bsdf -> nee -> mis -> bsdf.
+LightSampling next_light_sampling(LightSampling l);
+
+}  // namespace pv
