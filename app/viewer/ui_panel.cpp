@@ -176,6 +176,8 @@ void compare_controls(ViewParams& p) {
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kLeftColor), "Left");
   ImGui::SameLine(second);
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kRightColor), "Right");
+  static_assert(int(LightSampling::bsdf) == 0 && int(LightSampling::nee) == 1 && int(LightSampling::mis) == 2,
+                "the combo lists the modes in enum order");
   auto picker = [&](const char* id, LightSampling& mode) {
     ImGui::SetNextItemWidth(half);
     int m = int(mode);
