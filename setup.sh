@@ -17,6 +17,7 @@ packages=(
   libglfw3-dev libimgui-dev libgl-dev libepoxy-dev
   xvfb xauth libgl1-mesa-dri python3
   python3-matplotlib
+  assimp-testmodels
 )
 
 missing=()

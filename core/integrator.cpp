@@ -61,7 +61,7 @@ struct LambertVertex {
 // draws from. Where wo itself lies below the shading hemisphere (silhouettes
 // of low-poly meshes) the vertex uses ng, so no facet renders black.
 struct GeneralVertex {
-  const Material& m;
+  BsdfParams m;  // the material's, with its textures applied at this point
   vec3 ng;      // geometric normal (world)
   float cos_o;  // wo . ng
   Frame frame;  // z = the shading normal
@@ -69,14 +69,33 @@ struct GeneralVertex {
   bool folded;  // the shading normal differs from ng: fold as above
   GeneralVertex(const Scene& scene, const RayHit& hit, const Material& mat, const SurfacePoint& sp,
                 const vec3& wo_world, float cos_geometric)
-      : m(mat), ng(sp.ng), cos_o(cos_geometric), frame(Frame::from_normal(shaded(scene, hit, sp, wo_world))),
-        wo(frame.to_local(wo_world)), folded(frame.n != sp.ng) {}
+      : m(textured(scene, hit, mat)), ng(sp.ng), cos_o(cos_geometric),
+        frame(Frame::from_normal(shaded(scene, hit, sp, wo_world))), wo(frame.to_local(wo_world)),
+        folded(frame.n != sp.ng) {}
+  // Texture maps replace the constant they map (bilinear lookups at the hit's uv).
+  static BsdfParams textured(const Scene& scene, const RayHit& hit, const Material& mat) {
+    BsdfParams p = mat;
+    if (!mat.maps.any()) return p;
+    const vec2 uv = surface_uv(scene, hit);
+    auto lookup = [&](const TextureMap& map) {
+      return vec3(eval_texture(scene.textures[size_t(map.texture)], map.transform(uv)));
+    };
+    if (mat.maps.kd.present()) {
+      const vec3 c = glm::clamp(lookup(mat.maps.kd), vec3(0.0f), vec3(1.0f));
+      // A metal's base colour is its reflectance (PBR Pm = 1).
+      (mat.kind == MaterialKind::conductor ? p.ks : p.kd) = c;
+    }
+    if (mat.maps.ks.present()) p.ks = glm::clamp(lookup(mat.maps.ks), vec3(0.0f), vec3(1.0f));
+    return p;
+  }
   static vec3 shaded(const Scene& scene, const RayHit& hit, const SurfacePoint& sp, const vec3& wo_world) {
     if (!scene.has_shading_normals()) return sp.ng;
     const vec3 ns = shading_normal(scene, hit, sp.ng);
     return glm::dot(ns, wo_world) * glm::dot(sp.ng, wo_world) > 0.0f ? ns : sp.ng;
   }
-  static bool black(const Material& mat) { return mat.kind == MaterialKind::lambert && mat.kd == vec3(0.0f); }
+  static bool black(const Material& mat) {
+    return mat.kind == MaterialKind::lambert && mat.kd == vec3(0.0f) && !mat.maps.kd.present();
+  }
   bool has_non_delta_lobe() const { return pv::has_non_delta_lobe(m); }
   bool crosses(const vec3& wi_world) const { return glm::dot(ng, wi_world) * cos_o < 0.0f; }
   vec3 mirrored(const vec3& w) const { return w - 2.0f * glm::dot(w, ng) * ng; }
@@ -221,7 +240,7 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
 }  // namespace
 
 PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng) {
-  const bool simple = ctx.scene.features.only_lambert && !ctx.scene.has_shading_normals();
+  const bool simple = ctx.scene.features.only_lambert && !ctx.scene.features.textured && !ctx.scene.has_shading_normals();
   return simple ? trace_path_impl<LambertVertex>(ctx, ray, hit, rng) : trace_path_impl<GeneralVertex>(ctx, ray, hit, rng);
 }
 

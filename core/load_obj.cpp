@@ -16,6 +16,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <tuple>
 #include <string_view>
 #include <sstream>
 
@@ -223,6 +224,7 @@ struct MtlBlock {
   size_t line = 0;                        // of its newmtl statement; 0 before any
   std::string name;
   std::map<std::string, size_t> keys;     // statement -> line of its last occurrence
+  std::map<std::string, std::string> maps;  // texture statement -> its value as written
   bool has(const std::string& key) const { return keys.count(key) > 0; }
   // "FILE:LINE" of a statement, else of the newmtl line, else the file.
   std::string where(const std::string& key = "") const {
@@ -241,9 +243,12 @@ MtlScan scan_mtl_text(const std::string& text, const std::string& file) {
   std::vector<std::string>& warnings = scan.warnings;
   // tinyobjloader adds a material at each newmtl that follows a named one,
   // and the current one at the end of the file.
-  MtlBlock block{file, 0, "", {}};
+  MtlBlock block{file, 0, "", {}, {}};
   static const std::set<std::string_view> kTracked = {"Kd", "Ks", "Ke", "Ns", "Ni", "d",  "Tr",
                                                       "Tf", "Kt", "illum", "Pr", "Pm"};
+  static const std::set<std::string_view> kTextures = {"map_Kd", "map_Ks", "map_Ka", "map_Ke", "map_Ns", "map_d",
+                                                       "map_Tr", "map_bump", "map_Bump", "bump", "norm", "map_Pr",
+                                                       "map_Pm", "map_Ps", "disp", "decal", "refl"};
   scan.text.reserve(text.size());
   size_t bad_lines = 0;
   size_t line_no = 0;
@@ -265,10 +270,13 @@ MtlScan scan_mtl_text(const std::string& text, const std::string& file) {
     const std::string_view keyword = line.substr(0, std::min(line.find_first_of(" \t"), line.size()));
     if (keyword == "newmtl" && line.size() > 6) {
       if (!block.name.empty()) scan.blocks.push_back(std::move(block));
-      block = MtlBlock{file, line_no, std::string(line.substr(7)), {}};
+      block = MtlBlock{file, line_no, std::string(line.substr(7)), {}, {}};
       continue;
     }
-    if (kTracked.count(keyword) && keyword.size() < line.size()) block.keys[std::string(keyword)] = line_no;
+    if ((kTracked.count(keyword) || kTextures.count(keyword)) && keyword.size() < line.size())
+      block.keys[std::string(keyword)] = line_no;
+    if (kTextures.count(keyword) && keyword.size() < line.size())
+      block.maps[std::string(keyword)] = std::string(line.substr(keyword.size() + 1));
     if (line.size() < 2 || line[0] != 'K' || (line[1] != 'd' && line[1] != 'e')) continue;
     if (line.size() > 2 && line[2] != ' ' && line[2] != '\t') continue;  // another keyword
     const bool kd = line[1] == 'd';
@@ -376,7 +384,7 @@ class CheckedMaterialReader : public tinyobj::MaterialReader {
       // One block per material added; should the counts ever differ, the
       // materials keep their file but no statement lines.
       const size_t added = materials->size() - before;
-      if (scan.blocks.size() != added) scan.blocks.assign(added, MtlBlock{file, 0, "", {}});
+      if (scan.blocks.size() != added) scan.blocks.assign(added, MtlBlock{file, 0, "", {}, {}});
       blocks.insert(blocks.end(), scan.blocks.begin(), scan.blocks.end());
       return true;
     }
@@ -472,32 +480,85 @@ Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
   return m;
 }
 
+// Texture files, each loaded once for all the materials that name it.
+class TextureLibrary {
+ public:
+  // The index of the texture `value` (an MTL map statement) names, relative
+  // to the MTL file, or -1 with a warning naming the line and the path.
+  TextureMap load(const std::string& value, TextureEncoding encoding, const MtlBlock& b, const std::string& key,
+                  const std::function<void(const std::string& key, const std::string&)>& warn) {
+    std::string error;
+    const auto statement = parse_texture_statement(value, error);
+    if (!statement) {
+      warn(key, key + ": " + error + "; the material keeps its constant value");
+      return {};
+    }
+    const std::string folder = fs::path(b.file).parent_path().string();
+    bool case_folded = false;
+    const auto file = find_texture_file(folder, statement->name, case_folded);
+    if (!file) {
+      warn(key, key + " '" + statement->name + "': no such file; the material keeps its constant value");
+      return {};
+    }
+    if (case_folded) warn(key, key + " '" + statement->name + "' found as '" + *file + "' (letter case differs)");
+    TextureMap map;
+    map.scale = statement->scale;
+    map.offset = statement->offset;
+    const auto id = std::make_tuple(*file, encoding, statement->clamp);
+    const auto it = loaded_.find(id);
+    if (it != loaded_.end()) {
+      map.texture = it->second;
+      return map;
+    }
+    auto texture = load_texture(*file, encoding, error);
+    if (!texture) {
+      warn(key, key + " '" + *file + "': " + error + "; the material keeps its constant value");
+      loaded_[id] = -1;
+      return {};
+    }
+    texture->clamp = statement->clamp;
+    map.texture = int32_t(textures.size());
+    textures.push_back(std::move(*texture));
+    loaded_[id] = map.texture;
+    return map;
+  }
+  std::vector<Texture> textures;
+
+ private:
+  std::map<std::tuple<std::string, TextureEncoding, bool>, int32_t> loaded_;
+};
+
 // Converts MTL materials (material_from_mtl), collecting one warning per
-// unsupported feature.
+// unsupported feature, and loads their texture maps.
 std::vector<Material> convert_materials(const std::vector<tinyobj::material_t>& mtl, const std::vector<MtlBlock>& blocks,
-                                        const std::string& path, std::vector<std::string>& warnings) {
+                                        const std::string& path, std::vector<std::string>& warnings,
+                                        TextureLibrary& library) {
   std::map<std::string, std::vector<std::string>> unsupported;  // feature -> material names
   std::vector<Material> out;
   for (size_t i = 0; i < mtl.size(); ++i) {
     const tinyobj::material_t& m = mtl[i];
-    const MtlBlock block = i < blocks.size() ? blocks[i] : MtlBlock{path, 0, m.name, {}};
+    const MtlBlock block = i < blocks.size() ? blocks[i] : MtlBlock{path, 0, m.name, {}, {}};
     auto note = [&](const std::string& feature) { unsupported[feature].push_back(m.name); };
     auto warn = [&](const std::string& key, const std::string& what) {
       warnings.push_back(block.where(key) + ": material '" + m.name + "': " + what);
     };
     if (m.sheen != 0.0f || m.clearcoat_thickness != 0.0f)
       note("the PBR sheen and clearcoat (Ps/Pc) are not supported, ignored");
-    for (const std::string* tex : {&m.ambient_texname, &m.diffuse_texname, &m.specular_texname,
-                                   &m.specular_highlight_texname, &m.bump_texname, &m.displacement_texname,
-                                   &m.alpha_texname, &m.reflection_texname, &m.roughness_texname,
-                                   &m.metallic_texname, &m.sheen_texname, &m.emissive_texname, &m.normal_texname}) {
-      if (!tex->empty()) {
-        note("texture maps are not supported, ignored");
-        break;
+    for (const auto& [key, value] : m.unknown_parameter) note("unknown statement '" + key + "' ignored");
+    Material material = material_from_mtl(m, block, note, warn);
+    // Texture maps: the colour maps this material's kind reads.
+    for (const auto& [key, value] : block.maps) {
+      if (key == "map_Kd" && material.kind != MaterialKind::dielectric) {
+        material.maps.kd = library.load(value, TextureEncoding::srgb8, block, key, warn);
+      } else if (key == "map_Ks" && (material.kind == MaterialKind::conductor || material.kind == MaterialKind::plastic)) {
+        material.maps.ks = library.load(value, TextureEncoding::srgb8, block, key, warn);
+      } else if (key == "map_Kd" || key == "map_Ks") {
+        note(key + " on a material that does not use it, ignored");
+      } else {
+        note(key + " texture maps are not supported yet, ignored");
       }
     }
-    for (const auto& [key, value] : m.unknown_parameter) note("unknown statement '" + key + "' ignored");
-    out.push_back(material_from_mtl(m, block, note, warn));
+    out.push_back(std::move(material));
   }
   for (const auto& [feature, names] : unsupported) {
     std::string list;
@@ -580,7 +641,8 @@ Scene load_obj_text(const std::string& text, const std::string& path, const std:
       throw SceneError(path + ": vertex " + std::to_string(i + 1) + " has a non-finite coordinate");
   }
 
-  std::vector<Material> materials = convert_materials(mtl_materials, material_reader.blocks, path, warnings);
+  TextureLibrary textures;
+  std::vector<Material> materials = convert_materials(mtl_materials, material_reader.blocks, path, warnings, textures);
   const int n_file_materials = static_cast<int>(materials.size());
   std::optional<uint32_t> default_material;
   auto get_default = [&]() {
@@ -653,6 +715,7 @@ Scene load_obj_text(const std::string& text, const std::string& path, const std:
     warnings.push_back(path + ": " + std::to_string(faces_without_material) +
                        " triangles have no material; using default grey diffuse (Kd 0.5)");
 
+  attributes.textures = std::move(textures.textures);
   Scene scene = make_scene(std::move(positions), std::move(triangles), std::move(material_ids),
                            std::move(materials), path, std::move(attributes));
   warnings.insert(warnings.end(), scene.warnings.begin(), scene.warnings.end());

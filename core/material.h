@@ -90,6 +90,7 @@ struct MaterialFeatures {
   bool only_lambert = true;  // every material is Lambertian
   bool has_delta = false;    // some lobe is a delta (mirror, smooth glass, smooth coat)
   bool has_transmission = false;
+  bool textured = false;     // some material has a texture map
 };
 
 }  // namespace pv

@@ -22,6 +22,7 @@ MaterialFeatures material_features(const Scene& s) {
     const bool smooth = effectively_smooth(m.alpha) || (m.kind == MaterialKind::dielectric && m.eta == 1.0f);
     if (m.kind != MaterialKind::lambert && smooth) f.has_delta = true;
     if (m.kind == MaterialKind::dielectric) f.has_transmission = true;
+    if (m.maps.any()) f.textured = true;
   }
   return f;
 }
@@ -35,8 +36,12 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
   if (materials.empty()) materials.push_back(Material{});
   if (material_ids.size() != triangles.size())
     throw SceneError(source + ": internal error: material id count does not match triangle count");
-  for (Material& m : materials)
+  for (Material& m : materials) {
     if (auto err = finalize_material(m)) throw SceneError(source + ": " + *err);
+    for (const TextureMap* map : {&m.maps.kd, &m.maps.ks, &m.maps.alpha})
+      if (map->texture >= int32_t(attributes.textures.size()))
+        throw SceneError(source + ": material '" + m.name + "' refers to a missing texture");
+  }
   for (size_t i = 0; i < positions.size(); ++i) {
     if (!is_finite(positions[i]))
       throw SceneError(source + ": vertex " + std::to_string(i + 1) + " has a non-finite coordinate");
@@ -129,6 +134,7 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
   // loads, 4 bytes past the last vertex (embree_scene.cpp).
   s.positions.reserve(s.positions.size() + 1);
   s.materials = std::move(materials);
+  s.textures = std::move(attributes.textures);
   s.features = material_features(s);
   return s;
 }

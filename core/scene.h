@@ -5,6 +5,7 @@
 
 #include "camera.h"
 #include "material.h"
+#include "texture.h"
 #include "math.h"
 
 #include <cstdint>
@@ -34,6 +35,7 @@ struct SceneAttributes {
   std::vector<uvec3> normal_corners;
   std::vector<vec2> uvs;            // vt (u right, v up)
   std::vector<uvec3> uv_corners;
+  std::vector<Texture> textures;    // what the materials' TextureMap indices refer to
 };
 
 struct Scene {
@@ -58,6 +60,7 @@ struct Scene {
   std::vector<uvec3> normal_corners;
   std::vector<vec2> uvs;
   std::vector<uvec3> uv_corners;
+  std::vector<Texture> textures;  // shared by the materials that name the same file
   bool has_shading_normals() const { return !normal_corners.empty(); }
   bool has_uvs() const { return !uv_corners.empty(); }
 

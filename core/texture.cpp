@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -226,6 +227,42 @@ std::optional<TextureStatement> parse_texture_statement(const std::string& value
   }
   s.name = name;
   return s;
+}
+
+std::optional<std::string> find_texture_file(const std::string& folder, const std::string& name, bool& case_folded) {
+  namespace fs = std::filesystem;
+  case_folded = false;
+  const fs::path given(name);
+  const fs::path full = given.is_absolute() ? given : fs::path(folder) / given;
+  std::error_code ec;
+  if (fs::exists(full, ec)) return full.lexically_normal().string();
+  // Component by component from the first one that exists.
+  auto lower = [](std::string s) {
+    for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+  };
+  fs::path at = given.is_absolute() ? given.root_path() : fs::path(folder.empty() ? "." : folder);
+  for (const fs::path& part : given.relative_path()) {
+    const std::string p = part.string();
+    if (p == "." || p == "..") {
+      at /= part;
+      continue;
+    }
+    std::optional<fs::path> match;
+    if (fs::exists(at / part, ec)) {
+      match = at / part;
+    } else {
+      for (fs::directory_iterator it(at, ec), end; !ec && it != end; it.increment(ec))
+        if (lower(it->path().filename().string()) == lower(p)) {
+          match = it->path();
+          break;
+        }
+    }
+    if (!match) return std::nullopt;
+    at = *match;
+  }
+  case_folded = true;
+  return at.lexically_normal().string();
 }
 
 }  // namespace pv

@@ -65,4 +65,11 @@ struct TextureStatement {
 // Nothing when no name is left after the options; `error` says why.
 std::optional<TextureStatement> parse_texture_statement(const std::string& value, std::string& error);
 
+// The file a texture name refers to: relative names are relative to
+// `folder`, absolute ones are used as given. When the exact name does not
+// exist, each path component is matched case-insensitively (files written on
+// Windows name "Tex.JPG" as "tex.jpg"); `case_folded` then says so. Nothing
+// when no file matches.
+std::optional<std::string> find_texture_file(const std::string& folder, const std::string& name, bool& case_folded);
+
 }  // namespace pv

@@ -151,12 +151,12 @@ TEST(Loader, UnsupportedMtlFeaturesWarnOncePerFeature) {
   int specular = 0, textures = 0, clamped = 0, negative = 0;
   for (const auto& w : s.warnings) {
     specular += w.find("Ks") != std::string::npos;
-    textures += w.find("texture") != std::string::npos;
+    textures += w.find("map_Kd 'tex.png': no such file") != std::string::npos;
     clamped += w.find("clamped") != std::string::npos;
     negative += w.find("is negative") != std::string::npos;
   }
   EXPECT_EQ(specular, 0) << "Ks with illum absent is a plastic coat, not a warning";
-  EXPECT_EQ(textures, 1);
+  EXPECT_EQ(textures, 1) << "a missing texture is one warning";
   EXPECT_EQ(clamped, 1);   // Kd above 1
   EXPECT_EQ(negative, 2);  // one per line: Kd -1, Ke -1
   const std::string mtl = (dir.path() / "m.mtl").string();

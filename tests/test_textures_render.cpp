@@ -1,0 +1,173 @@
+// Texture maps in renders: a textured Lambertian quad under constant light
+// shows albedo(u, v) * L per pixel; MTL map statements as real files write
+// them (options, backslashes, quotes, letter case) load, and broken ones are
+// one warning each with the material keeping its constant colour.
+#include "accuracy_util.h"
+#include "camera.h"
+#include "load_obj.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace pv::test {
+namespace {
+
+// A binary PPM (stb_image reads it) of w x h sRGB bytes.
+void write_ppm(const std::string& path, int w, int h, const std::vector<glm::u8vec3>& px) {
+  std::ofstream f(path, std::ios::binary);
+  f << "P6\n" << w << " " << h << "\n255\n";
+  f.write(reinterpret_cast<const char*>(px.data()), std::streamsize(px.size() * 3));
+}
+
+// A 4 x 4 texture of distinct colours.
+std::vector<glm::u8vec3> test_texels() {
+  std::vector<glm::u8vec3> px;
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x) px.push_back(glm::u8vec3(40 + 60 * x, 230 - 50 * y, (37 * (x + 4 * y)) % 256));
+  return px;
+}
+
+// Quad z = 0 over [-1, 1]^2, uv = (p + 1) / 2, facing +z.
+const char* kQuadObj =
+    "mtllib quad.mtl\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+    "usemtl tex\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n";
+
+TEST(TexturesRender, TexturedQuadUnderConstantLightIsAlbedoTimesL) {
+  TempDir dir;
+  write_ppm((dir.path() / "tiles.ppm").string(), 4, 4, test_texels());
+  dir.write("quad.mtl", "newmtl tex\nKd 0.5 0.5 0.5\nmap_Kd tiles.ppm\n");
+  const auto scene = prepare_scene(load_obj(dir.write("quad.obj", kQuadObj)));
+  ASSERT_EQ(scene->scene.textures.size(), 1u);
+  ASSERT_TRUE(scene->scene.features.textured);
+  const Texture& tex = scene->scene.textures[0];
+
+  // Looking straight at the quad from z = 1.5 (it overfills the image): every
+  // path reflects once and escapes, so each sample is albedo(uv) * L exactly.
+  const CameraSpec cam{vec3(0.1f, -0.05f, 1.5f), vec3(0.1f, -0.05f, 0.0f), vec3(0, 1, 0), 60.0f};
+  const vec3 env(0.8f, 1.0f, 1.25f);
+  const int size = 24;
+  RenderSettings s = small_settings(size, quick_tests() ? 32 : 128, 3);
+  s.environment = env;
+  const RenderResult r = render(scene, s, cam);
+  EXPECT_EQ(r.stats.nonfinite, 0u);
+
+  // Expected: the texture averaged over each pixel's footprint on the quad
+  // (16 x 16 midpoint rule through the same camera).
+  const Camera camera(cam, size, size);
+  int checked = 0, rejected = 0;
+  double worst = 0.0;
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) {
+      vec3 expected(0.0f);
+      for (int j = 0; j < 16; ++j)
+        for (int i = 0; i < 16; ++i) {
+          const vec3 d = camera.direction(float(x) + (float(i) + 0.5f) / 16.0f, float(y) + (float(j) + 0.5f) / 16.0f);
+          const vec3 p = cam.eye + d * (-cam.eye.z / d.z);
+          expected += vec3(eval_texture(tex, 0.5f * (vec2(p.x, p.y) + vec2(1.0f))));
+        }
+      expected = expected / 256.0f * env;
+      const vec3 mean = r.film.mean(x, y), var = r.film.variance_of_mean(x, y);
+      for (int c = 0; c < 3; ++c) {
+        const double tol = 5.0 * std::sqrt(double(var[c])) + 2e-3 * expected[c];
+        const double diff = std::abs(double(mean[c]) - double(expected[c]));
+        worst = std::max(worst, diff / std::max(tol, 1e-9));
+        rejected += diff > tol;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(rejected, 0) << "of " << checked << " pixel channels; worst |diff| / tolerance " << worst;
+  // Power: the constant Kd (0.5) would be far off, and so would an unflipped v.
+  const vec3 corner = r.film.mean(0, 0);
+  EXPECT_GT(glm::length(corner - 0.5f * env), 0.05f);
+}
+
+TEST(TexturesRender, MapStatementsAsRealFilesWriteThem) {
+  TempDir dir;
+  std::filesystem::create_directories(dir.path() / "Maps" / "sub dir");
+  write_ppm((dir.path() / "Maps" / "sub dir" / "Wall.PPM").string(), 4, 4, test_texels());
+  write_ppm((dir.path() / "plain.ppm").string(), 4, 4, test_texels());
+  dir.write("quad.mtl",
+            "newmtl tex\nKd 0.5 0.5 0.5\n"
+            "map_Kd -s 2 2 1 -o 0.5 0 -clamp on \"maps\\sub dir\\wall.ppm\"\n"  // quotes, backslashes, case
+            "newmtl shared\nmap_Kd plain.ppm\n"
+            "newmtl shared2\nmap_Kd ./plain.ppm\n"
+            "newmtl missing\nKd 0.25 0.5 0.75\nmap_Kd nowhere.png\n"
+            "newmtl folder\nmap_Kd Maps\n"
+            "newmtl corrupt\nmap_Kd broken.png\n"
+            "newmtl escape\nmap_Kd ../../../../../../nonexistent/x.png\n");
+  dir.write("broken.png", "\x89PNG\r\n\x1a\nnot an image");
+  const std::string obj = std::string(kQuadObj) + "usemtl shared\nf 1/1 2/2 3/3\nusemtl shared2\nf 1/1 3/3 4/4\n"
+                          "usemtl missing\nf 1/1 2/2 3/3\nusemtl folder\nf 1/1 2/2 3/3\n"
+                          "usemtl corrupt\nf 1/1 2/2 3/3\nusemtl escape\nf 1/1 2/2 3/3\n";
+  const Scene s = load_obj(dir.write("quad.obj", obj));
+  const std::string mtl = (dir.path() / "quad.mtl").string();
+  auto material = [&](const std::string& name) -> const Material& {
+    for (const Material& m : s.materials)
+      if (m.name == name) return m;
+    throw std::runtime_error("no material " + name);
+  };
+  ASSERT_EQ(s.textures.size(), 2u) << "plain.ppm is loaded once for both materials";
+  EXPECT_TRUE(material("tex").maps.kd.present());
+  EXPECT_EQ(material("tex").maps.kd.scale, vec2(2.0f));
+  EXPECT_EQ(material("tex").maps.kd.offset, vec2(0.5f, 0.0f));
+  EXPECT_TRUE(s.textures[size_t(material("tex").maps.kd.texture)].clamp);
+  EXPECT_EQ(material("shared").maps.kd.texture, material("shared2").maps.kd.texture);
+  for (const char* name : {"missing", "folder", "corrupt", "escape"}) EXPECT_FALSE(material(name).maps.kd.present()) << name;
+  EXPECT_EQ(material("missing").kd, vec3(0.25f, 0.5f, 0.75f)) << "keeps its constant colour";
+  auto count = [&](const std::string& text) {
+    int n = 0;
+    for (const std::string& w : s.warnings) n += w.find(text) != std::string::npos;
+    return n;
+  };
+  EXPECT_EQ(count(mtl + ":3: material 'tex': map_Kd 'maps/sub dir/wall.ppm' found as"), 1);
+  EXPECT_EQ(count(mtl + ":10: material 'missing': map_Kd 'nowhere.png': no such file"), 1);
+  EXPECT_EQ(count("material 'folder': map_Kd"), 1);
+  EXPECT_EQ(count("is a folder"), 1);
+  EXPECT_EQ(count("material 'corrupt': map_Kd"), 1);
+  EXPECT_EQ(count("not a readable image"), 1);
+  EXPECT_EQ(count("material 'escape': map_Kd"), 1);
+}
+
+// The OBJ files Debian's assimp-testmodels ships (setup.sh installs them):
+// written by other tools, with backslash texture paths.
+TEST(TexturesRender, AssimpSpiderLoadsItsFiveTexturesAndRendersInColour) {
+  const std::string spider = "/usr/share/assimp/models/OBJ/spider.obj";
+  if (!std::filesystem::exists(spider)) GTEST_SKIP() << "assimp-testmodels is not installed (./setup.sh installs it)";
+  const auto scene = prepare_scene(load_obj(spider));
+  EXPECT_EQ(scene->scene.textures.size(), 5u);
+  for (const std::string& w : scene->scene.warnings) EXPECT_EQ(w.find("map_Kd"), std::string::npos) << w;
+  EXPECT_TRUE(scene->scene.has_shading_normals());
+  RenderSettings s = small_settings(32, 8, 1);
+  s.environment = vec3(1.0f);
+  const CameraSpec cam = frame_bounds(scene->scene.bounds, 40.0f, 1.0f);
+  const RenderResult r = render(scene, s, cam);
+  EXPECT_EQ(r.stats.nonfinite, 0u);
+  // Colour: some spider pixel is clearly not grey (the constant Kd are near-grey).
+  double most_saturated = 0.0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      const vec3 v = r.film.mean(x, y);
+      if (v == vec3(1.0f)) continue;  // background
+      most_saturated = std::max(most_saturated, double(max_component(v) - glm::min(v.x, glm::min(v.y, v.z))) /
+                                                    std::max(1e-3, double(max_component(v))));
+    }
+  EXPECT_GT(most_saturated, 0.3);
+}
+
+TEST(TexturesRender, WusonLoadsAsWrittenByAnotherTool) {
+  const std::string wuson = "/usr/share/assimp/models/OBJ/WusonOBJ.obj";
+  if (!std::filesystem::exists(wuson)) GTEST_SKIP() << "assimp-testmodels is not installed (./setup.sh installs it)";
+  const auto scene = prepare_scene(load_obj(wuson));
+  EXPECT_GT(scene->scene.triangles.size(), 1000u);
+  RenderSettings s = small_settings(16, 4, 1);
+  s.environment = vec3(1.0f);
+  const RenderResult r = render(scene, s, frame_bounds(scene->scene.bounds, 40.0f, 1.0f));
+  EXPECT_EQ(r.stats.nonfinite, 0u);
+}
+
+}  // namespace
+}  // namespace pv::test
