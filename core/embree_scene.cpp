@@ -4,6 +4,9 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include "rng.h"
+
+#include <bit>
 #include <cstring>
 #include <string>
 
@@ -13,6 +16,29 @@ namespace {
 void on_embree_error(void* user, RTCError code, const char* message) {
   auto* last = static_cast<std::string*>(user);
   if (last) *last = std::string("Embree error ") + std::to_string(int(code)) + ": " + (message ? message : "");
+}
+
+// Alpha cut-outs: Embree asks before it accepts a hit (closest-hit and
+// occlusion queries alike, single rays and packets); a hit on a cut-out
+// material is kept with probability coverage_at, decided by a hash of the
+// ray and the triangle, so a query is repeatable and partial coverage is
+// unbiased (a Bernoulli estimate of the transmittance, as pbrt-v4 does).
+void cut_out_filter(const RTCFilterFunctionNArguments* args) {
+  const auto* scene = static_cast<const Scene*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const uint32_t prim = RTCHitN_primID(args->hit, args->N, i);
+    if (!scene->material_of(prim).cut_out()) continue;
+    const float coverage = coverage_at(*scene, prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i));
+    if (coverage >= 1.0f) continue;
+    uint64_t h = mix_bits(uint64_t(prim) + 0x9e3779b97f4a7c15ULL);
+    for (float f : {RTCRayN_org_x(args->ray, args->N, i), RTCRayN_org_y(args->ray, args->N, i),
+                    RTCRayN_org_z(args->ray, args->N, i), RTCRayN_dir_x(args->ray, args->N, i),
+                    RTCRayN_dir_y(args->ray, args->N, i), RTCRayN_dir_z(args->ray, args->N, i)})
+      h = mix_bits(h ^ std::bit_cast<uint32_t>(f));
+    const float u = float(h >> 40) * 0x1p-24f;
+    if (u >= coverage) args->valid[i] = 0;  // the ray passes here
+  }
 }
 
 }  // namespace
@@ -55,6 +81,12 @@ EmbreeScene::EmbreeScene(const Scene& scene) {
     rtcReleaseScene(scene_);
     rtcReleaseDevice(device_);
     throw SceneError("cannot set up Embree buffers (" + why + ")");
+  }
+  // Only a scene with cut-outs pays for the filter.
+  if (scene.features.cut_outs) {
+    rtcSetGeometryUserData(geom, const_cast<Scene*>(&scene));
+    rtcSetGeometryIntersectFilterFunction(geom, cut_out_filter);
+    rtcSetGeometryOccludedFilterFunction(geom, cut_out_filter);
   }
   rtcCommitGeometry(geom);
   rtcAttachGeometry(scene_, geom);

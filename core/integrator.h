@@ -73,12 +73,7 @@ inline vec3 shading_normal(const Scene& scene, const RayHit& hit, const vec3& ng
 }
 
 // Texture coordinates at a hit; (0, 0) where the triangle has none.
-inline vec2 surface_uv(const Scene& scene, const RayHit& hit) {
-  if (!scene.has_uvs()) return vec2(0.0f);
-  const uvec3 c = scene.uv_corners[hit.prim];
-  if (c.x == kNoAttribute) return vec2(0.0f);
-  return (1.0f - hit.u - hit.v) * scene.uvs[c.x] + hit.u * scene.uvs[c.y] + hit.v * scene.uvs[c.z];
-}
+inline vec2 surface_uv(const Scene& scene, const RayHit& hit) { return uv_at(scene, hit.prim, hit.u, hit.v); }
 
 // Estimates the radiance arriving along a camera ray (unit direction), given
 // the ray's closest hit (found by the caller, e.g. in a packet of camera rays).

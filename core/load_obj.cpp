@@ -423,6 +423,7 @@ Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
   const bool has_tf = b.has("Tf") || b.has("Kt");
   const vec3 tf = has_tf ? usable_kd(to_vec3(t.transmittance)) : vec3(1.0f);
   const bool see_through = (b.has("d") || b.has("Tr")) && t.dissolve < 1.0f;
+  const float coverage = see_through ? usable_number(t.dissolve, 0.0f, 1.0f) : 1.0f;
   const bool tinted = has_tf && glm::any(glm::lessThan(tf, vec3(1.0f)));
   const float ni = t.ior;
   if (b.has("Ni") && !(std::isfinite(ni) && ni >= 0.001f && ni <= 1000.0f)) warn("Ni", "Ni must be in [0.001, 1000]; using 1.5");
@@ -442,13 +443,13 @@ Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
   if (b.has("Pr") || b.has("Pm")) {
     const float pm = usable_number(t.metallic, 0.0f, 1.0f), pr = usable_number(t.roughness, 0.0f, 1.0f);
     if (pm != t.metallic || pr != t.roughness) warn(b.has("Pm") ? "Pm" : "Pr", "Pr and Pm must be in [0, 1]; clamped");
-    if (see_through) warn("d", "d < 1 (transparency) is not supported with Pr/Pm; rendered opaque");
     const float alpha = pr * pr;
     // Metallic-roughness: the specular reflectance blends from a dielectric's
     // 0.04 to the base colour, the diffuse base fades with Pm.
     Material r = pm >= 1.0f ? make_conductor(kd, alpha) : make_plastic(kd * (1.0f - pm), glm::mix(vec3(0.04f), kd, pm), alpha);
     r.name = t.name;
     r.ke = ke;
+    r.coverage = coverage;
     return r;
   }
   const bool glass_illum = illum == 4 || illum == 6 || illum == 7 || illum == 9;
@@ -458,12 +459,14 @@ Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
     r.ke = ke;
     return r;
   }
-  if (see_through) warn(b.has("d") ? "d" : "Tr", "d < 1 without Ni > 1 (coverage) is not supported; rendered opaque");
+  // Not glass: d < 1 is coverage (an alpha cut-out), as for map_d.
+  m.coverage = coverage;
   if (illum == 3 || illum == 5 || illum == 8) {
     if (!has_ks) return lambert("illum", "illum " + std::to_string(illum) + " is a mirror but Ks is 0 or absent");
     Material r = make_conductor(ks, alpha_ns);
     r.name = t.name;
     r.ke = ke;
+    r.coverage = coverage;
     return r;
   }
   if (has_illum && (illum < 0 || illum > 2))
@@ -475,6 +478,7 @@ Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
     Material r = make_plastic(kd, ks, alpha_from_phong_exponent(b.has("Ns") ? ns : 1.0f));
     r.name = t.name;
     r.ke = ke;
+    r.coverage = coverage;
     return r;
   }
   return m;
@@ -552,7 +556,9 @@ std::vector<Material> convert_materials(const std::vector<tinyobj::material_t>& 
         material.maps.kd = library.load(value, TextureEncoding::srgb8, block, key, warn);
       } else if (key == "map_Ks" && (material.kind == MaterialKind::conductor || material.kind == MaterialKind::plastic)) {
         material.maps.ks = library.load(value, TextureEncoding::srgb8, block, key, warn);
-      } else if (key == "map_Kd" || key == "map_Ks") {
+      } else if (key == "map_d" && material.kind != MaterialKind::dielectric) {
+        material.maps.alpha = library.load(value, TextureEncoding::linear8, block, key, warn);
+      } else if (key == "map_Kd" || key == "map_Ks" || key == "map_d") {
         note(key + " on a material that does not use it, ignored");
       } else {
         note(key + " texture maps are not supported yet, ignored");

@@ -118,6 +118,11 @@ std::optional<std::string> finalize_material(Material& m) {
   if (!in_unit_range(m.tint)) return who + ": transmittance (Tf) must be in [0, 1]";
   if (!(m.alpha >= 0.0f && m.alpha <= 1.0f)) return who + ": roughness alpha must be in [0, 1]";
   if (!(m.eta >= 1e-3f && m.eta <= 1e3f)) return who + ": index of refraction (Ni) must be in [0.001, 1000]";
+  if (!(m.coverage >= 0.0f && m.coverage <= 1.0f)) return who + ": coverage (d) must be in [0, 1]";
+  if (m.emissive()) {  // light samples land anywhere on an emitter: it must be opaque
+    m.coverage = 1.0f;
+    m.maps.alpha = TextureMap{};
+  }
   m.coat = m.kind == MaterialKind::plastic && !effectively_smooth(m.alpha) ? &coat_moments(m.alpha) : nullptr;
   return std::nullopt;
 }

@@ -66,6 +66,12 @@ struct Material : BsdfParams {
   std::string name = "default";
   vec3 ke{0.0f};  // emitted radiance (one-sided, along the geometric normal); any kind may emit
   MaterialMaps maps;
+  // Alpha cut-out: the fraction of rays the surface stops (MTL d on a
+  // non-glass material), times maps.alpha where there is one. Below 1 a ray
+  // passes the surface with probability 1 - coverage (stochastic, so partial
+  // coverage is unbiased). Emitters are always opaque.
+  float coverage = 1.0f;
+  bool cut_out() const { return coverage < 1.0f || maps.alpha.present(); }
 
   bool emissive() const { return ke.x > 0.0f || ke.y > 0.0f || ke.z > 0.0f; }
 };
@@ -91,6 +97,7 @@ struct MaterialFeatures {
   bool has_delta = false;    // some lobe is a delta (mirror, smooth glass, smooth coat)
   bool has_transmission = false;
   bool textured = false;     // some material has a texture map
+  bool cut_outs = false;     // some material has coverage below 1 or an alpha map (Embree filters it)
 };
 
 }  // namespace pv

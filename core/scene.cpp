@@ -23,11 +23,20 @@ MaterialFeatures material_features(const Scene& s) {
     if (m.kind != MaterialKind::lambert && smooth) f.has_delta = true;
     if (m.kind == MaterialKind::dielectric) f.has_transmission = true;
     if (m.maps.any()) f.textured = true;
+    if (m.cut_out()) f.cut_outs = true;
   }
   return f;
 }
 
 }  // namespace
+
+float coverage_at(const Scene& scene, uint32_t tri, float u, float v) {
+  const Material& m = scene.material_of(tri);
+  if (!m.maps.alpha.present()) return m.coverage;
+  const Texture& t = scene.textures[size_t(m.maps.alpha.texture)];
+  const vec4 texel = eval_texture(t, m.maps.alpha.transform(uv_at(scene, tri, u, v)));
+  return m.coverage * std::clamp(t.has_alpha ? texel.w : texel.x, 0.0f, 1.0f);
+}
 
 Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std::vector<uint32_t> material_ids,
                  std::vector<Material> materials, std::string source, SceneAttributes attributes) {

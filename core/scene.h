@@ -71,6 +71,20 @@ struct Scene {
   const Material& material_of(uint32_t tri) const { return materials[material_ids[tri]]; }
 };
 
+// Texture coordinates at barycentrics (u, v) of triangle `tri` (Embree's:
+// p = (1-u-v) p0 + u p1 + v p2); (0, 0) where the triangle has none.
+inline vec2 uv_at(const Scene& scene, uint32_t tri, float u, float v) {
+  if (!scene.has_uvs()) return vec2(0.0f);
+  const uvec3 c = scene.uv_corners[tri];
+  if (c.x == kNoAttribute) return vec2(0.0f);
+  return (1.0f - u - v) * scene.uvs[c.x] + u * scene.uvs[c.y] + v * scene.uvs[c.z];
+}
+
+// The fraction of rays that stop at a point of a cut-out material: its
+// coverage times its alpha map (the map's alpha channel, or its first
+// channel if the image has no alpha).
+float coverage_at(const Scene& scene, uint32_t tri, float u, float v);
+
 // Validates and finalises raw geometry: rejects out-of-range indices, non-finite
 // positions and bad materials (finalize_material) with a SceneError; drops zero-area triangles with
 // a warning; computes normals, areas and bounds. Throws if no triangle is left.

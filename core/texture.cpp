@@ -148,6 +148,7 @@ std::optional<Texture> load_texture(const std::string& path, TextureEncoding enc
   }
   t.width = w;
   t.height = h;
+  t.has_alpha = channels == 2 || channels == 4;
   return t;
 }
 

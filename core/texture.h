@@ -24,6 +24,7 @@ struct Texture {
   int width = 0, height = 0;
   TextureEncoding encoding = TextureEncoding::srgb8;
   bool clamp = false;           // MTL -clamp on: coordinates clamp to [0, 1] instead of repeating
+  bool has_alpha = true;        // the file had an alpha channel (else alpha is 1)
   std::vector<uint8_t> bytes;   // RGBA, row-major from the top row (8-bit encodings)
   std::vector<vec4> floats;     // RGBA (float32)
   std::string path;             // the file it came from
