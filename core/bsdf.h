@@ -66,9 +66,11 @@ inline constexpr float kCoatAlbedoMargin = 0.001f;
 // coat, else E = ks a(mu) + b(mu) interpolated from the coat's moments.
 inline vec3 coat_albedo(const BsdfParams& m, float mu) {
   if (!m.coat) return fresnel_schlick(m.ks, mu);
-  const float x = std::clamp(mu, 0.0f, 1.0f) * float(kCoatTableSize - 1);
-  const int i = std::min(int(x), kCoatTableSize - 2);
-  const float t = x - float(i);
+  // Nodes at mu = (i / (n - 1))^2; linear in mu between them.
+  mu = std::clamp(mu, 0.0f, 1.0f);
+  const int i = std::min(int(std::sqrt(mu) * float(kCoatTableSize - 1)), kCoatTableSize - 2);
+  const float s0 = float(i) / float(kCoatTableSize - 1), s1 = float(i + 1) / float(kCoatTableSize - 1);
+  const float t = std::clamp((mu - s0 * s0) / (s1 * s1 - s0 * s0), 0.0f, 1.0f);
   const float a = (1.0f - t) * m.coat->a[size_t(i)] + t * m.coat->a[size_t(i) + 1];
   const float b = (1.0f - t) * m.coat->b[size_t(i)] + t * m.coat->b[size_t(i) + 1];
   return glm::min(vec3(1.0f), m.ks * a + vec3(b + kCoatAlbedoMargin));
@@ -275,6 +277,9 @@ inline std::optional<BsdfSample> sample_bsdf(const BsdfParams& m, const vec3& wo
 
     case MaterialKind::dielectric: {
       if (dielectric_is_delta(m)) {
+        // Index-matched: straight through (in float, Fresnel at eta 1 is not
+        // 0 near grazing, and 1 below cos 1e-4).
+        if (m.eta == 1.0f) return BsdfSample{-wo, m.tint, 1.0f, true};
         // Reflect with probability F, else refract: the weight is 1 or the
         // transmitted share over its probability, tint / eta'^2.
         const float fr = fresnel_dielectric(wo.z, m.eta);

@@ -65,14 +65,27 @@ bool in_unit_range(const vec3& v) {
 // The coat's directional albedo E(mu) = integral of f_coat cos over the
 // hemisphere, as E = ks a(mu) + b(mu) (CoatMoments): each integrated by
 // visible-normal sampling on a stratified 96 x 96 grid (sample weight
-// F G2 / G1, the same as sample_bsdf's).
+// F G2 / G1, the same as sample_bsdf's), at the table's nodes (mu = x^2 for
+// x uniform in [0, 1], dense near grazing where E changes fastest) and at
+// kCoatSubsteps - 1 points inside each interval between them.
+//
+// The table's linear interpolant must stay above E(mu) between the nodes
+// too. For small alpha E has a dip and a bump within a few alpha of
+// grazing, narrower than the node spacing, which interpolating E at the
+// nodes cuts under (plastic albedo up to 1.019 at alpha 0.001, 1.005 at
+// alpha 0.02). So each node takes the largest a and b over its two adjacent
+// intervals: on an interval the interpolant is then above the smaller end,
+// above E anywhere on it (a, b >= 0 and ks >= 0, so ks a + b is bounded too).
+constexpr int kCoatSubsteps = 3;
+constexpr int kCoatSamples = (kCoatTableSize - 1) * kCoatSubsteps + 1;
 CoatMoments integrate_coat_moments(float alpha) {
   constexpr int kGrid = 96;
-  CoatMoments c;
-  for (int k = 0; k < kCoatTableSize; ++k) {
-    const float mu = std::max(float(k) / float(kCoatTableSize - 1), 1e-4f);  // mu = 0 has no visible normals
+  std::array<float, kCoatSamples> a{}, b{};
+  for (int k = 0; k < kCoatSamples; ++k) {
+    const float x = float(k) / float(kCoatSamples - 1);
+    const float mu = std::max(x * x, 1e-6f);  // nodes at mu = x^2, dense near grazing; mu = 0 has no visible normals
     const vec3 wo(std::sqrt(std::max(0.0f, 1.0f - mu * mu)), 0.0f, mu);
-    double a = 0.0, b = 0.0;
+    double sa = 0.0, sb = 0.0;
     for (int i = 0; i < kGrid; ++i) {
       for (int j = 0; j < kGrid; ++j) {
         const vec2 u((float(i) + 0.5f) / kGrid, (float(j) + 0.5f) / kGrid);
@@ -81,16 +94,30 @@ CoatMoments integrate_coat_moments(float alpha) {
         if (!(wi.z > 0.0f)) continue;
         const float r = ggx_g2(wo, wi, alpha) / ggx_g1(wo, alpha);
         const float w = fresnel_schlick(vec3(0.0f), glm::dot(wo, wm)).x;  // (1 - cos)^5
-        a += double((1.0f - w) * r);
-        b += double(w * r);
+        sa += double((1.0f - w) * r);
+        sb += double(w * r);
       }
     }
-    c.a[size_t(k)] = float(a / double(kGrid * kGrid));
-    c.b[size_t(k)] = float(b / double(kGrid * kGrid));
+    a[size_t(k)] = float(sa / double(kGrid * kGrid));
+    b[size_t(k)] = float(sb / double(kGrid * kGrid));
   }
-  // 2 integral f(mu) mu dmu, exact for the linear interpolant of the table.
+  CoatMoments c;
+  for (int k = 0; k < kCoatTableSize; ++k) {
+    const int first = std::max(0, (k - 1) * kCoatSubsteps), last = std::min(kCoatSamples - 1, (k + 1) * kCoatSubsteps);
+    for (int j = first; j <= last; ++j) {
+      c.a[size_t(k)] = std::max(c.a[size_t(k)], a[size_t(j)]);
+      c.b[size_t(k)] = std::max(c.b[size_t(k)], b[size_t(j)]);
+    }
+    // ks a + b + margin must not pass 1 for any ks in [0, 1] (no clamp, so
+    // the averages stay exact). Lowering a to 1 - margin - b keeps the table
+    // above the true E for every ks: true a + b <= 1 (a conductor's albedo).
+    c.b[size_t(k)] = std::min(c.b[size_t(k)], 1.0f - bsdf_detail::kCoatAlbedoMargin);
+    c.a[size_t(k)] = std::min(c.a[size_t(k)], 1.0f - bsdf_detail::kCoatAlbedoMargin - c.b[size_t(k)]);
+  }
+  // 2 integral f(mu) mu dmu, exact for the interpolant (linear in mu between nodes at mu = x^2).
   for (int k = 0; k + 1 < kCoatTableSize; ++k) {
-    const float x0 = float(k) / float(kCoatTableSize - 1), x1 = float(k + 1) / float(kCoatTableSize - 1);
+    const float s0 = float(k) / float(kCoatTableSize - 1), s1 = float(k + 1) / float(kCoatTableSize - 1);
+    const float x0 = s0 * s0, x1 = s1 * s1;
     const float w0 = (x1 - x0) / 3.0f * (2.0f * x0 + x1), w1 = (x1 - x0) / 3.0f * (x0 + 2.0f * x1);
     c.a_average += w0 * c.a[size_t(k)] + w1 * c.a[size_t(k) + 1];
     c.b_average += w0 * c.b[size_t(k)] + w1 * c.b[size_t(k) + 1];

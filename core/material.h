@@ -23,9 +23,9 @@ const char* to_string(MaterialKind k);
 
 // The plastic coat's directional albedo E(cos theta_o) for one GGX alpha.
 // Schlick's Fresnel is linear in the reflectance ks, so E = ks a(mu) + b(mu)
-// with a and b from the microfacet terms alone: tabulated on a uniform grid
-// of mu = cos theta in [0, 1], with their cosine-weighted averages
-// 2 integral a(mu) mu dmu (exact for the linear interpolant).
+// with a and b from the microfacet terms alone: tabulated at mu = cos theta
+// = (i / (kCoatTableSize - 1))^2, linear in mu between, with their
+// cosine-weighted averages 2 integral a(mu) mu dmu (exact for the interpolant).
 inline constexpr int kCoatTableSize = 32;
 struct CoatMoments {
   std::array<float, kCoatTableSize> a{}, b{};
