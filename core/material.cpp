@@ -73,9 +73,8 @@ bool in_unit_range(const vec3& v) {
 // too. For small alpha E has a dip and a bump within a few alpha of
 // grazing, narrower than the node spacing, which interpolating E at the
 // nodes cuts under (plastic albedo up to 1.019 at alpha 0.001, 1.005 at
-// alpha 0.02). So each node takes the largest a and b over its two adjacent
-// intervals: on an interval the interpolant is then above the smaller end,
-// above E anywhere on it (a, b >= 0 and ks >= 0, so ks a + b is bounded too).
+// alpha 0.02). So a and b are each lifted until their interpolant is above
+// their samples inside every interval (a, b and ks >= 0: ks a + b then is too).
 constexpr int kCoatSubsteps = 3;
 constexpr int kCoatSamples = (kCoatTableSize - 1) * kCoatSubsteps + 1;
 CoatMoments integrate_coat_moments(float alpha) {
@@ -101,13 +100,28 @@ CoatMoments integrate_coat_moments(float alpha) {
     a[size_t(k)] = float(sa / double(kGrid * kGrid));
     b[size_t(k)] = float(sb / double(kGrid * kGrid));
   }
+  // Each node starts at its own value; where the interpolant of an interval
+  // falls below a sample inside it, both ends of that interval are raised by
+  // the shortfall (a raised node serves both of its intervals).
   CoatMoments c;
-  for (int k = 0; k < kCoatTableSize; ++k) {
-    const int first = std::max(0, (k - 1) * kCoatSubsteps), last = std::min(kCoatSamples - 1, (k + 1) * kCoatSubsteps);
-    for (int j = first; j <= last; ++j) {
-      c.a[size_t(k)] = std::max(c.a[size_t(k)], a[size_t(j)]);
-      c.b[size_t(k)] = std::max(c.b[size_t(k)], b[size_t(j)]);
+  auto lift = [&](const std::array<float, kCoatSamples>& f, std::array<float, kCoatTableSize>& node) {
+    std::array<float, kCoatTableSize - 1> shortfall{};
+    for (int k = 0; k + 1 < kCoatTableSize; ++k) {
+      const float f0 = f[size_t(k * kCoatSubsteps)], f1 = f[size_t((k + 1) * kCoatSubsteps)];
+      const float s0 = float(k) / float(kCoatTableSize - 1), s1 = float(k + 1) / float(kCoatTableSize - 1);
+      for (int j = 1; j < kCoatSubsteps; ++j) {
+        const float x = float(k * kCoatSubsteps + j) / float(kCoatSamples - 1);
+        const float t = (x * x - s0 * s0) / (s1 * s1 - s0 * s0);  // linear in mu
+        shortfall[size_t(k)] = std::max(shortfall[size_t(k)], f[size_t(k * kCoatSubsteps + j)] - ((1.0f - t) * f0 + t * f1));
+      }
     }
+    for (int k = 0; k < kCoatTableSize; ++k)
+      node[size_t(k)] = f[size_t(k * kCoatSubsteps)] + std::max(k > 0 ? shortfall[size_t(k - 1)] : 0.0f,
+                                                                 k + 1 < kCoatTableSize ? shortfall[size_t(k)] : 0.0f);
+  };
+  lift(a, c.a);
+  lift(b, c.b);
+  for (int k = 0; k < kCoatTableSize; ++k) {
     // ks a + b + margin must not pass 1 for any ks in [0, 1] (no clamp, so
     // the averages stay exact). Lowering a to 1 - margin - b keeps the table
     // above the true E for every ks: true a + b <= 1 (a conductor's albedo).
