@@ -1,0 +1,111 @@
+// The bundled material scenes in all three light-sampling modes: bsdf, nee
+// and mis estimate the same image (block Z-tests, as EstimatorsAgree does
+// for the Cornell box), and on Veach's MIS scene mis has a lower error than
+// both at equal spp: the textbook result, measured.
+#include "accuracy_util.h"
+#include "load_obj.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+namespace pv::test {
+namespace {
+
+std::shared_ptr<const PreparedScene> bundled(const std::string& name) {
+  return prepare_scene(load_obj(std::string(PATHVIEW_ASSETS_DIR) + "/" + name + "/" + name + ".obj"));
+}
+
+RenderResult render_mode(const std::shared_ptr<const PreparedScene>& scene, LightSampling mode, int w, int h, int spp,
+                         uint64_t seed) {
+  RenderSettings s;
+  s.width = w;
+  s.height = h;
+  s.spp = spp;
+  s.seed = seed;
+  s.threads = 2;
+  s.light_sampling = mode;
+  return render(scene, s, *scene->scene.camera);
+}
+
+// Two renders of a scene that is mostly dark with a few very bright, very
+// noisy spots (Veach's lights and highlights): per-pixel tests would skip
+// most pixels as too noisy, so the test runs on 4 x 4 blocks with a looser
+// noise cut, plus the image mean; its power is checked with b scaled by 1.25.
+// Blocks whose relative standard error exceeds max_relative_error are left
+// out (at most two thirds of them).
+void expect_dark_images_agree(const Film& a, const Film& b, double max_relative_error) {
+  const ZTestResult z = z_test_images(a, b, 0.01, 1.0f, max_relative_error, 4);
+  EXPECT_EQ(z.rejected, 0) << "of " << z.tests << " block channels (max |z| " << z.max_abs_z << ")";
+  EXPECT_LE(z.skipped, z.tests * 2 / 3) << "too many block channels too noisy to test";
+  const MeanDifference m = mean_difference(a, b);
+  EXPECT_LE(std::abs(m.difference), kSigma * m.std_error) << "image means differ";
+  EXPECT_GT(z_test_images(a, b, 0.01, 1.25f, max_relative_error, 4).rejected, 0) << "a 25% error would go unseen";
+}
+
+// relMSE of a film's mean image against a reference film's (the bench's measure).
+double relmse(const Film& f, const Film& ref) {
+  double sum = 0.0;
+  for (int y = 0; y < f.height(); ++y)
+    for (int x = 0; x < f.width(); ++x) {
+      const vec3 a = f.mean(x, y), r = ref.mean(x, y);
+      for (int c = 0; c < 3; ++c) sum += double(a[c] - r[c]) * double(a[c] - r[c]) / (double(r[c]) * r[c] + 0.01);
+    }
+  return sum / (3.0 * f.width() * f.height());
+}
+
+TEST(MisScenes, VeachMisModesAgreeAndMisHasTheLowestError) {
+  const auto scene = bundled("veach-mis");
+  ASSERT_FALSE(scene->scene.features.only_lambert);
+  // Agreement: a small image with many samples, 2 x 2 blocks (nee's sharp
+  // highlight of the large light and bsdf's small lights are heavy-tailed).
+  // Full sample counts under the sanitizers too: fewer cannot resolve these
+  // heavy-tailed images.
+  const int q = 1;
+  const RenderResult mis = render_mode(scene, LightSampling::mis, 24, 16, 2048 / q, 1);
+  const RenderResult nee = render_mode(scene, LightSampling::nee, 24, 16, 4096 / q, 2);
+  const RenderResult bsdf = render_mode(scene, LightSampling::bsdf, 24, 16, 4096 / q, 3);
+  for (const RenderResult* r : {&mis, &nee, &bsdf}) EXPECT_EQ(r->stats.nonfinite, 0u);
+  {
+    // nee's view of the large light in the sharpest plate is so heavy-tailed
+    // that its estimated variance is far too small at any affordable spp
+    // (at 32768 spp those blocks still differ by 20%, while the image means
+    // agree to 0.01%): blocks noisier than 8% are left out.
+    SCOPED_TRACE("mis vs nee");
+    expect_dark_images_agree(mis.film, nee.film, 0.08);
+  }
+  {
+    SCOPED_TRACE("mis vs bsdf");
+    expect_dark_images_agree(mis.film, bsdf.film, 0.15);
+  }
+  // Equal spp, errors against an independent mis reference (32x the samples).
+  const int w = 48, h = 32, spp = 32;
+  const RenderResult ref = render_mode(scene, LightSampling::mis, w, h, 32 * spp / q, 4);
+  double e[3];
+  for (const LightSampling mode : kAllLightSampling)
+    e[int(mode)] = relmse(render_mode(scene, mode, w, h, spp, 10 + uint64_t(mode)).film, ref.film);
+  const double e_bsdf = e[0], e_nee = e[1], e_mis = e[2];
+  EXPECT_LT(e_mis, 0.7 * e_nee) << "mis " << e_mis << " nee " << e_nee << " bsdf " << e_bsdf;
+  EXPECT_LT(e_mis, 0.7 * e_bsdf) << "mis " << e_mis << " nee " << e_nee << " bsdf " << e_bsdf;
+}
+
+TEST(MisScenes, CornellCausticsModesAgree) {
+  const auto scene = bundled("cornell-caustics");
+  ASSERT_TRUE(scene->scene.features.has_delta);
+  ASSERT_TRUE(scene->scene.features.has_transmission);
+  const int w = 32, h = 32, spp = 1024;  // as above, in every build
+  const RenderResult mis = render_mode(scene, LightSampling::mis, w, h, spp, 5);
+  const RenderResult nee = render_mode(scene, LightSampling::nee, w, h, spp, 6);
+  const RenderResult bsdf = render_mode(scene, LightSampling::bsdf, w, h, 2 * spp, 7);
+  for (const RenderResult* r : {&mis, &nee, &bsdf}) EXPECT_EQ(r->stats.nonfinite, 0u);
+  {
+    SCOPED_TRACE("mis vs nee");
+    expect_images_agree(mis.film, nee.film, 4, 0.05);
+  }
+  {
+    SCOPED_TRACE("mis vs bsdf");
+    expect_images_agree(mis.film, bsdf.film, 4, 0.05);
+  }
+}
+
+}  // namespace
+}  // namespace pv::test
