@@ -51,8 +51,23 @@ CLI::Option* add_vec3(CLI::App& cmd, const std::string& name, std::optional<vec3
 
 }  // namespace
 
+// The MTL mapping (material_from_mtl; README "Materials"), for --help.
+const char* const kMtlMappingHelp = R"(
+Materials from MTL (first matching row; README "Materials" has the details):
+  Pr / Pm present           metallic-roughness: Pm = 1 conductor (Kd), else plastic
+                            (base Kd (1 - Pm), coat mix(0.04, Kd, Pm)), GGX alpha = Pr^2
+  illum 4/6/7/9, or d < 1 / Tf < 1 with Ni > 1
+                            glass: IOR Ni (1.5), tint Tf, roughness from Ns
+  illum 3/5/8               conductor: reflectance Ks, roughness from Ns
+  illum 2 or none, Ks > 0   plastic: Kd base under a Ks coat, alpha = sqrt(2 / (Ns + 2))
+  otherwise                 Lambert Kd
+  roughness from Ns: alpha = sqrt(2 / (Ns + 2)); Ns absent or >= 1000: perfectly smooth.
+  Ke: emission (one-sided). d < 1 on other materials, map_d: alpha cut-out.
+  Textures: map_Kd, map_Ks, map_d; vn: smooth shading.)";
+
 void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
   RenderSettings& s = o.settings;
+  cmd.footer(kMtlMappingHelp);
   auto* scene = cmd.add_option("scene", o.scene_path, "Wavefront OBJ scene (materials from its MTL)");
   if (scene_required) scene->required();
 
