@@ -51,10 +51,14 @@ inline float ggx_g2(const vec3& wo, const vec3& wi, float alpha) {
 
 // Density of visible normals seen from w (w on either side; the normals are
 // those facing w's side): D_w(wm) = G1(w) / |cos w| * D(wm) * max(0, w . wm).
+// wm and -wm are the same microfacet (glass passes normals facing up for a w
+// below): wm is turned to w's side first; a facet facing away is not visible.
 inline float pdf_ggx_visible_normal(const vec3& w, const vec3& wm, float alpha) {
   const float cos_w = std::abs(w.z);
   if (!(cos_w > 0.0f)) return 0.0f;
-  return ggx_g1(w, alpha) / cos_w * ggx_d(wm, alpha) * std::abs(glm::dot(w, wm));
+  const float cos_wm = wm.z * w.z < 0.0f ? -glm::dot(w, wm) : glm::dot(w, wm);
+  if (!(cos_wm > 0.0f)) return 0.0f;
+  return ggx_g1(w, alpha) / cos_w * ggx_d(wm, alpha) * cos_wm;
 }
 
 // A visible normal for direction w (Heitz 2018): stretch w to the unit-alpha
