@@ -37,12 +37,17 @@ inline bool same_side(const vec3& a, const vec3& b) { return a.z * b.z > 0.0f; }
 inline vec3 upper(const vec3& w, float side) { return vec3(w.x, w.y, side * w.z); }
 
 // GGX reflection f for wo, wi above the surface; f0: Schlick reflectance.
+// Zero where the half vector faces away from wo, as in pdf_ggx_reflection:
+// for nearly mirrored grazing pairs wo + wi cancels in float and the sign of
+// wo . wm is noise; f must be zero where the pdf is.
 inline vec3 eval_ggx_reflection(const vec3& f0, float alpha, const vec3& wo, const vec3& wi) {
   vec3 wm = wo + wi;
   const float len2 = glm::dot(wm, wm);
   if (!(len2 > 0.0f)) return vec3(0.0f);
   wm /= std::sqrt(len2);
-  const vec3 f = fresnel_schlick(f0, glm::dot(wo, wm));
+  const float cos_om = glm::dot(wo, wm);
+  if (!(cos_om > 0.0f)) return vec3(0.0f);
+  const vec3 f = fresnel_schlick(f0, cos_om);
   return f * (ggx_d(wm, alpha) * ggx_g2(wo, wi, alpha) / (4.0f * wo.z * wi.z));
 }
 // Density of GGX reflection sampled through visible normals.
@@ -245,7 +250,10 @@ inline std::optional<BsdfSample> sample_bsdf(const Material& m, const vec3& wo, 
         if (smooth)  // the delta coat alone
           return BsdfSample{vec3(-wo.x, -wo.y, wo.z), fresnel_schlick(m.ks, o.z) / p_coat, p_coat, true};
         i = reflect(o, sample_ggx_visible_normal(o, m.alpha, u));
-        if (!(i.z > 0.0f)) return std::nullopt;
+        // Where the coat's pdf is 0 (a grazing mirror pair whose half vector
+        // is lost in float), the mixture pdf below would weigh this coat
+        // sample as a base sample: an unbounded bias. Base samples cover there.
+        if (!(i.z > 0.0f) || !(pdf_ggx_reflection(m.alpha, o, i) > 0.0f)) return std::nullopt;
       } else {
         i = sample_cosine_hemisphere(u);
       }
