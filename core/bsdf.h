@@ -266,6 +266,9 @@ inline std::optional<BsdfSample> sample_bsdf(const Material& m, const vec3& wo, 
 
     case MaterialKind::dielectric: {
       if (dielectric_is_delta(m)) {
+        // Index-matched: straight through (in float, Fresnel at eta 1 is not
+        // 0 near grazing, and 1 below cos 1e-4).
+        if (m.eta == 1.0f) return BsdfSample{-wo, m.tint, 1.0f, true};
         // Reflect with probability F, else refract: the weight is 1 or the
         // transmitted share over its probability, tint / eta'^2.
         const float fr = fresnel_dielectric(wo.z, m.eta);
