@@ -68,14 +68,18 @@ bool in_unit_range(const vec3& v) {
 // terms alone: each is integrated by visible-normal sampling on a stratified
 // 96 x 96 grid (sample weight F G2 / G1, the same as sample_bsdf's), once per
 // alpha (materials with the same Ns share it).
+// Sampled at the table's nodes and at kCoatSubsteps - 1 points inside each
+// interval between them (see fill_coat_albedo).
+constexpr int kCoatSubsteps = 3;
+constexpr int kCoatSamples = (kCoatTableSize - 1) * kCoatSubsteps + 1;
 struct CoatMoments {
-  std::array<float, kCoatTableSize> a{}, b{};
+  std::array<float, kCoatSamples> a{}, b{};
 };
 CoatMoments integrate_coat_moments(float alpha) {
   constexpr int kGrid = 96;
   CoatMoments c;
-  for (int k = 0; k < kCoatTableSize; ++k) {
-    const float mu = std::max(float(k) / float(kCoatTableSize - 1), 1e-4f);  // mu = 0 has no visible normals
+  for (int k = 0; k < kCoatSamples; ++k) {
+    const float mu = std::max(float(k) / float(kCoatSamples - 1), 1e-4f);  // mu = 0 has no visible normals
     const vec3 wo(std::sqrt(std::max(0.0f, 1.0f - mu * mu)), 0.0f, mu);
     double a = 0.0, b = 0.0;
     for (int i = 0; i < kGrid; ++i) {
@@ -109,17 +113,42 @@ const CoatMoments& coat_moments(float alpha) {
 // grid for alpha in [0.1, 1]), at the cost of at most that much of the base.
 constexpr float kCoatAlbedoMargin = 0.001f;
 
+// The table's linear interpolant must stay above E(mu) between the nodes
+// too. For small alpha E has a dip and a bump within a few alpha of grazing,
+// narrower than the node spacing, which interpolating E at the nodes alone
+// cuts under (plastic albedo up to 1.019 at alpha 0.001, 1.005 at alpha
+// 0.02). So E is also sampled at two points inside each interval, and where
+// the interpolant falls short of one, both ends of the interval are raised
+// by the shortfall (raising a node only lifts its other interval too).
+// Against E from a 400 x 400 grid at 201 angles, no interpolant is below E
+// for alpha 0.002 to 1, and tables that had no shortfall (alpha >= 0.05) are
+// unchanged; at alpha 0.001..0.0015 the grid itself scatters by 3e-3 in
+// float, and up to that remains.
 void fill_coat_albedo(Material& m) {
   CoatAlbedo& c = m.coat;
   const bool smooth = effectively_smooth(m.alpha);
   const CoatMoments* moments = smooth ? nullptr : &coat_moments(m.alpha);
+  const auto e_at = [&](int j) {  // E at sample j of the fine grid, plus the margin
+    return m.ks * moments->a[size_t(j)] + vec3(moments->b[size_t(j)] + kCoatAlbedoMargin);
+  };
   for (int k = 0; k < kCoatTableSize; ++k) {
     const float mu = float(k) / float(kCoatTableSize - 1);
-    // A delta coat reflects exactly F(mu).
-    const vec3 e = smooth ? fresnel_schlick(m.ks, mu)
-                          : m.ks * moments->a[size_t(k)] + vec3(moments->b[size_t(k)] + kCoatAlbedoMargin);
-    c.e[size_t(k)] = glm::min(vec3(1.0f), e);
+    // A delta coat reflects exactly F(mu) (convex in mu: interpolation stays above it).
+    c.e[size_t(k)] = smooth ? fresnel_schlick(m.ks, mu) : e_at(k * kCoatSubsteps);
   }
+  if (!smooth) {
+    for (int k = 0; k + 1 < kCoatTableSize; ++k) {
+      vec3 shortfall(0.0f);
+      for (int s = 1; s < kCoatSubsteps; ++s) {
+        const float t = float(s) / float(kCoatSubsteps);
+        const vec3 interpolant = (1.0f - t) * c.e[size_t(k)] + t * c.e[size_t(k) + 1];
+        shortfall = glm::max(shortfall, e_at(k * kCoatSubsteps + s) - interpolant);
+      }
+      c.e[size_t(k)] += shortfall;
+      c.e[size_t(k) + 1] += shortfall;
+    }
+  }
+  for (vec3& e : c.e) e = glm::min(vec3(1.0f), e);
   // 1 - 2 integral E(mu) mu dmu, exact for the linear interpolant of the table.
   vec3 integral(0.0f);
   for (int k = 0; k + 1 < kCoatTableSize; ++k) {
