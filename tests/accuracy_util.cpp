@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace pv::test {
@@ -132,6 +133,154 @@ std::vector<double> integrate_sphere_pdf(const SphereBins& bins, const std::func
       out[size_t((i / sub) * bins.n_phi + j / sub)] +=
           integrate_rect(c0, c0 + dc, p0, p0 + dp, pdf, region, refine_levels);
     }
+  }
+  return out;
+}
+
+namespace {
+
+// An orthonormal frame in double about a unit axis (Duff et al. 2017).
+struct DFrame {
+  dvec3 t, b, n;
+  explicit DFrame(const dvec3& axis) : n(glm::normalize(axis)) {
+    const double sign = std::copysign(1.0, n.z);
+    const double a = -1.0 / (sign + n.z), bb = n.x * n.y * a;
+    t = dvec3(1.0 + sign * n.x * n.x * a, sign * bb, -sign * n.x);
+    b = dvec3(bb, sign + n.y * n.y * a, -n.y);
+  }
+};
+
+// A lobe grid's x of T = t^2: half the cells resolve the lobe (slopes up to
+// about s), half the rest of the sphere (as equal solid-angle cells would):
+// x = (T / (T + s^2) + T / (T + 1)) / 2.
+double lobe_x(double s, double t2) {
+  if (!std::isfinite(t2)) return 1.0;
+  return 0.5 * (t2 / (t2 + s * s) + t2 / (t2 + 1.0));
+}
+// Its inverse, the positive root of 2 (1 - x) T^2 - (1 + s^2) (2x - 1) T - 2 x s^2 = 0,
+// in the form without cancellation.
+double lobe_t2(double s, double x) {
+  if (x >= 1.0) return std::numeric_limits<double>::infinity();
+  const double a = 2.0 * (1.0 - x), b = -(1.0 + s * s) * (2.0 * x - 1.0), c = -2.0 * x * s * s;
+  const double root = std::sqrt(b * b - 4.0 * a * c);
+  return b > 0.0 ? -2.0 * c / (b + root) : (-b + root) / (2.0 * a);
+}
+// The direction at (x, phi): cos theta = (1 - t^2) / (1 + t^2), sin theta = 2 t / (1 + t^2).
+dvec3 lobe_direction(const DFrame& f, double s, double x, double phi) {
+  const double t2 = lobe_t2(s, x);
+  if (!std::isfinite(t2)) return -f.n;
+  const double c = (1.0 - t2) / (1.0 + t2), sn = 2.0 * std::sqrt(t2) / (1.0 + t2);
+  return sn * std::cos(phi) * f.t + sn * std::sin(phi) * f.b + c * f.n;
+}
+
+}  // namespace
+
+int LobeBins::index(const vec3& w) const {
+  const bool up = w.z >= 0.0f;
+  const Grid& g = up ? upper : lower;
+  const DFrame f{dvec3(g.axis)};
+  const dvec3 d(w);
+  const double lx = glm::dot(d, f.t), ly = glm::dot(d, f.b), lz = glm::dot(d, f.n);
+  // t = tan(theta / 2) = sin theta / (1 + cos theta), accurate near the axis.
+  const double sin_t = std::sqrt(lx * lx + ly * ly);
+  const double t2 = lz > -1.0 ? (sin_t / (1.0 + lz)) * (sin_t / (1.0 + lz)) : std::numeric_limits<double>::infinity();
+  const double x = lobe_x(g.scale, t2);
+  double phi = std::atan2(ly, lx);
+  if (phi < 0.0) phi += 2.0 * M_PI;
+  const int i = std::clamp(int(x * n_x), 0, n_x - 1), j = std::clamp(int(phi / (2.0 * M_PI) * n_phi), 0, n_phi - 1);
+  return (up ? 0 : n_x * n_phi) + i * n_phi + j;
+}
+
+namespace {
+
+// |d cos theta / dx| of a lobe grid: dcos/dT = -2 / (1 + T)^2 over dx/dT.
+double lobe_jacobian(double s, double x) {
+  const double t2 = lobe_t2(s, x);
+  if (!std::isfinite(t2)) return 4.0 / (1.0 + s * s);
+  const double dx_dt2 = 0.5 * (s * s / ((t2 + s * s) * (t2 + s * s)) + 1.0 / ((t2 + 1.0) * (t2 + 1.0)));
+  return 2.0 / ((1.0 + t2) * (1.0 + t2)) / dx_dt2;
+}
+
+// Adaptive 2 x 2-point Gauss-Legendre over rectangles [x0, x1] x [p0, p1] of a
+// lobe grid (f times the solid-angle Jacobian), restricted to the grid's
+// hemisphere.
+struct LobeRectIntegrator {
+  const DFrame& frame;
+  double scale;
+  bool up;
+  const std::function<double(const vec3&)>& f;
+  double tolerance;
+
+  struct Estimate {
+    double value = 0.0;
+    int key = -1;          // hemisphere and f != 0 of the nodes and corners, -2 if they differ
+    double largest = 0.0;  // of |f| times the Jacobian at the nodes and corners
+  };
+  void note(Estimate& e, const vec3& w, double v, double jac) const {
+    const int k = int(w.z >= 0.0f) * 2 + int(v != 0.0);
+    e.key = e.key == -1 ? k : e.key == k ? k : -2;
+    e.largest = std::max(e.largest, std::abs(v) * jac);
+  }
+  Estimate estimate(double x0, double x1, double p0, double p1) const {
+    const double g = 0.5 / std::sqrt(3.0), xm = 0.5 * (x0 + x1), pm = 0.5 * (p0 + p1);
+    Estimate e;
+    for (const double x : {xm - g * (x1 - x0), xm + g * (x1 - x0)}) {
+      const double jac = lobe_jacobian(scale, x);
+      for (const double p : {pm - g * (p1 - p0), pm + g * (p1 - p0)}) {
+        const vec3 w(lobe_direction(frame, scale, x, p));
+        const double v = f(w);
+        note(e, w, v, jac);
+        if ((w.z >= 0.0f) == up) e.value += v * jac;  // else the other grid's cell
+      }
+    }
+    e.value *= 0.25 * (x1 - x0) * (p1 - p0);
+    return e;
+  }
+  // Refines a rectangle whose estimate is `coarse` while its four halves
+  // disagree with it by more than the tolerance or straddle an edge of the
+  // hemisphere or of f's support (seen at the nodes or the corners).
+  double integrate(double x0, double x1, double p0, double p1, Estimate coarse, int levels) const {
+    const double xm = 0.5 * (x0 + x1), pm = 0.5 * (p0 + p1);
+    const Estimate parts[4] = {estimate(x0, xm, p0, pm), estimate(xm, x1, p0, pm), estimate(x0, xm, pm, p1),
+                               estimate(xm, x1, pm, p1)};
+    double fine = 0.0;
+    bool uniform = true;
+    for (const Estimate& e : parts) {
+      fine += e.value;
+      uniform &= e.key >= 0 && e.key == coarse.key;
+      coarse.largest = std::max(coarse.largest, e.largest);
+    }
+    if (levels <= 0) return fine;
+    for (const double x : {x0, x1})
+      for (const double p : {p0, p1}) {
+        const vec3 w(lobe_direction(frame, scale, x, p));
+        note(coarse, w, f(w), lobe_jacobian(scale, x));
+      }
+    uniform &= coarse.key >= 0;
+    // An edge matters only where f is not negligible (not where it underflows in a lobe's tail).
+    const bool negligible = coarse.largest * (x1 - x0) * (p1 - p0) <= tolerance;
+    if ((uniform || negligible) && std::abs(fine - coarse.value) <= tolerance) return fine;
+    return integrate(x0, xm, p0, pm, parts[0], levels - 1) + integrate(xm, x1, p0, pm, parts[1], levels - 1) +
+           integrate(x0, xm, pm, p1, parts[2], levels - 1) + integrate(xm, x1, pm, p1, parts[3], levels - 1);
+  }
+};
+
+}  // namespace
+
+std::vector<double> integrate_lobe_bins(const LobeBins& bins, const std::function<double(const vec3&)>& f, int sub,
+                                        int refine_levels, double tolerance) {
+  std::vector<double> out(size_t(bins.size()), 0.0);
+  for (int g = 0; g < 2; ++g) {
+    const LobeBins::Grid& grid = g == 0 ? bins.upper : bins.lower;
+    const DFrame frame{dvec3(grid.axis)};
+    const LobeRectIntegrator integrator{frame, grid.scale, g == 0, f, tolerance};
+    const double dx = 1.0 / (bins.n_x * sub), dp = 2.0 * M_PI / (bins.n_phi * sub);
+    for (int i = 0; i < bins.n_x * sub; ++i)
+      for (int j = 0; j < bins.n_phi * sub; ++j) {
+        const double x0 = i * dx, x1 = (i + 1) * dx, p0 = j * dp, p1 = (j + 1) * dp;
+        out[size_t(g * bins.n_x * bins.n_phi + (i / sub) * bins.n_phi + j / sub)] +=
+            integrator.integrate(x0, x1, p0, p1, integrator.estimate(x0, x1, p0, p1), refine_levels);
+      }
   }
   return out;
 }

@@ -58,6 +58,34 @@ std::vector<double> integrate_sphere_pdf(const SphereBins& bins, const std::func
                                          int sub, const std::function<int(const vec3&)>& region = nullptr,
                                          int refine_levels = 0);
 
+// Bins over the sphere that resolve peaked lobes (narrow GGX reflection and
+// refraction). Each hemisphere (z >= 0 and z < 0) has its own grid, centred on
+// its own axis: a direction at angle theta from the axis, t = tan(theta / 2),
+// goes to the cell (x, phi) with x = (t^2 / (t^2 + s^2) + t^2 / (t^2 + 1)) / 2,
+// n_x equal steps in x and n_phi in phi about the axis. For GGX, t is about
+// the microfacet slope, so with s ~ alpha half the cells resolve the lobe and
+// half the rest of the sphere (s = 1: cells equal in solid angle). The grid's
+// cells are cut by its hemisphere: together the two grids partition the sphere.
+struct LobeBins {
+  struct Grid {
+    vec3 axis{0.0f, 0.0f, 1.0f};
+    double scale = 1.0;
+  };
+  Grid upper, lower{{0.0f, 0.0f, -1.0f}, 1.0};
+  int n_x = 32, n_phi = 32;
+  int index(const vec3& w) const;
+  int size() const { return 2 * n_x * n_phi; }
+};
+
+// Integral of f over each cell of `bins`: `sub` x `sub` sub-cells per cell,
+// each by an adaptive 2 x 2-point Gauss-Legendre rule in (x, phi) (fourth
+// order: peaked lobes need it): a sub-cell is split in four, up to
+// `refine_levels` times, while its halves' sum differs from its own estimate
+// by more than `tolerance` or its nodes and corners disagree on the
+// hemisphere or on whether f is zero (the edge of a lobe's support).
+std::vector<double> integrate_lobe_bins(const LobeBins& bins, const std::function<double(const vec3&)>& f, int sub,
+                                        int refine_levels = 8, double tolerance = 1e-8);
+
 // ---- renders ----------------------------------------------------------------
 
 struct RenderResult {
