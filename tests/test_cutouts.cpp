@@ -54,7 +54,8 @@ void expect_fraction_of_light(const std::shared_ptr<const PreparedScene>& scene,
                               double transmitted, LightSampling mode) {
   const CameraSpec camera = lambert_camera();
   const std::vector<vec3> full = l.expected_image(camera, 24, 24);
-  RenderSettings s = small_settings(24, quick_tests() ? 64 : (mode == LightSampling::bsdf ? 512 : 128), 17);
+  // Full sample counts in every build: fewer cannot resolve a 5% error.
+  RenderSettings s = small_settings(24, mode == LightSampling::bsdf ? 512 : 128, 17);
   s.light_sampling = mode;
   s.max_bounces = 1;  // direct light only: the occluder is black, so nothing else arrives
   s.rr_alpha = 0.0f;
@@ -87,7 +88,7 @@ TEST(Cutouts, CameraRaysSeeThroughAndOpaqueScenesInstallNoFilter) {
   m.coverage = 0.4f;
   const auto scene = prepare_scene(make_scene(p, t, {0, 0}, {m}));
   EXPECT_TRUE(scene->scene.features.cut_outs);
-  RenderSettings s = small_settings(16, quick_tests() ? 64 : 256, 2);
+  RenderSettings s = small_settings(16, 256, 2);  // in every build: fewer cannot resolve 2%
   s.environment = vec3(1.0f, 2.0f, 3.0f);
   const CameraSpec cam{vec3(0, 0, 2), vec3(0), vec3(0, 1, 0), 40.0f};
   const RenderResult r = render(scene, s, cam);
