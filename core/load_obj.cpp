@@ -432,8 +432,14 @@ Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
   const float ns = usable_number(t.shininess, 0.0f, 1e30f);
   const float alpha_ns = !b.has("Ns") || ns >= 1000.0f ? 0.0f : alpha_from_phong_exponent(ns);
 
-  Material m = make_lambert(kd, ke);
-  m.name = t.name;
+  // What every kind shares: the name, the emission, and (but for glass) the coverage.
+  const auto finish = [&](Material r, float r_coverage) {
+    r.name = t.name;
+    r.ke = ke;
+    r.coverage = r_coverage;
+    return r;
+  };
+  Material m = finish(make_lambert(kd), 1.0f);
   const auto lambert = [&](const std::string& key, const std::string& why) {
     warn(key, why + "; rendered as Lambert Kd");
     return m;
@@ -446,28 +452,19 @@ Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
     const float alpha = pr * pr;
     // Metallic-roughness: the specular reflectance blends from a dielectric's
     // 0.04 to the base colour, the diffuse base fades with Pm.
-    Material r = pm >= 1.0f ? make_conductor(kd, alpha) : make_plastic(kd * (1.0f - pm), glm::mix(vec3(0.04f), kd, pm), alpha);
-    r.name = t.name;
-    r.ke = ke;
-    r.coverage = coverage;
-    return r;
+    return finish(pm >= 1.0f ? make_conductor(kd, alpha)
+                             : make_plastic(kd * (1.0f - pm), glm::mix(vec3(0.04f), kd, pm), alpha),
+                  coverage);
   }
   const bool glass_illum = illum == 4 || illum == 6 || illum == 7 || illum == 9;
   if (glass_illum || ((see_through || tinted) && b.has("Ni") && ni > 1.0f)) {
-    Material r = make_dielectric(eta, alpha_ns, tf);
-    r.name = t.name;
-    r.ke = ke;
-    return r;
+    return finish(make_dielectric(eta, alpha_ns, tf), 1.0f);
   }
   // Not glass: d < 1 is coverage (an alpha cut-out), as for map_d.
   m.coverage = coverage;
   if (illum == 3 || illum == 5 || illum == 8) {
     if (!has_ks) return lambert("illum", "illum " + std::to_string(illum) + " is a mirror but Ks is 0 or absent");
-    Material r = make_conductor(ks, alpha_ns);
-    r.name = t.name;
-    r.ke = ke;
-    r.coverage = coverage;
-    return r;
+    return finish(make_conductor(ks, alpha_ns), coverage);
   }
   if (has_illum && (illum < 0 || illum > 2))
     return lambert("illum", "illum " + std::to_string(illum) + " is not supported");
@@ -475,11 +472,7 @@ Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
     // illum 2, or no illum at all: a glossy coat over the diffuse base.
     if (has_illum && illum < 2)
       return lambert("Ks", "Ks > 0 with illum " + std::to_string(illum) + " (no specular term)");
-    Material r = make_plastic(kd, ks, alpha_from_phong_exponent(b.has("Ns") ? ns : 1.0f));
-    r.name = t.name;
-    r.ke = ke;
-    r.coverage = coverage;
-    return r;
+    return finish(make_plastic(kd, ks, alpha_from_phong_exponent(b.has("Ns") ? ns : 1.0f)), coverage);
   }
   return m;
 }
