@@ -1,5 +1,7 @@
 #include "cli_options.h"
 
+#include <filesystem>
+
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -112,13 +114,28 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
   cmd.add_option_function<std::string>(
          "--env",
          [&s](const std::string& text) {
-           auto v = parse_vec3(text);
-           if (!v || v->x < 0.0f || v->y < 0.0f || v->z < 0.0f)
-             throw CLI::ValidationError("--env", "expected three non-negative numbers r,g,b, got '" + text + "'");
-           s.environment = *v;
+           if (const auto error = apply_environment(s, text)) throw CLI::ValidationError("--env", *error);
          },
-         "Constant environment radiance seen by rays that miss [0,0,0]")
-      ->type_name("R,G,B");
+         "What rays that miss the scene see: R,G,B (constant radiance), FILE.hdr|.exr|.pfm (a latitude-longitude "
+         "map, importance-sampled), sky (Preetham sun and sky), auto (the sky if the scene has no emitter, else "
+         "black) [auto]")
+      ->type_name("R,G,B|FILE|sky");
+  cmd.add_option("--env-rotate", s.env_rotate, "Turn the environment map about the up axis (+y), degrees")
+      ->capture_default_str()
+      ->type_name("DEG");
+  cmd.add_option("--env-scale", s.env_scale, "Multiply the environment map's or the sky's radiance")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0f, 1e30f, "must be at least 0"));
+  cmd.add_option("--sun-elevation", s.sun_elevation, "Sky: the sun's angle above the horizon, degrees")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0f, 90.0f, "must be between 0 and 90"))
+      ->type_name("DEG");
+  cmd.add_option("--sun-azimuth", s.sun_azimuth, "Sky: the sun's direction, degrees from -z towards +x")
+      ->capture_default_str()
+      ->type_name("DEG");
+  cmd.add_option("--turbidity", s.turbidity, "Sky: haze, 2 (clear) to 10 (hazy)")
+      ->capture_default_str()
+      ->check(CLI::Range(2.0f, 10.0f, "must be between 2 and 10"));
   cmd.add_option("--seed", s.seed, "Random seed; the same seed gives the same image for any thread count")
       ->capture_default_str();
   cmd.add_option("--threads", s.threads, "Render threads, 0 = all hardware threads")
@@ -145,9 +162,50 @@ std::string to_render_command(const std::string& scene_path, const RenderSetting
       << " --eye " << format_vec3(c.eye) << " --target " << format_vec3(c.target) << " --up " << format_vec3(c.up)
       << " --fov " << c.fov_y_deg << " --light-sampling " << to_string(s.light_sampling) << " --rr " << s.rr_alpha << " --rr-start "
       << s.rr_start << " --max-bounces " << s.max_bounces << " --filter " << to_string(s.filter);
-  if (s.environment != vec3(0.0f)) cmd << " --env " << format_vec3(s.environment);
+  cmd << " --env " << format_environment(s);
+  if (s.env_kind == EnvironmentKind::map) cmd << " --env-rotate " << s.env_rotate;
+  if (s.env_kind == EnvironmentKind::map || s.env_kind == EnvironmentKind::sky || s.env_kind == EnvironmentKind::automatic)
+    cmd << " --env-scale " << s.env_scale;
+  if (s.env_kind == EnvironmentKind::sky || s.env_kind == EnvironmentKind::automatic)
+    cmd << " --sun-elevation " << s.sun_elevation << " --sun-azimuth " << s.sun_azimuth << " --turbidity " << s.turbidity;
   cmd << " --seed " << s.seed;
   return cmd.str();
+}
+
+std::optional<std::string> apply_environment(RenderSettings& s, const std::string& value) {
+  if (value == "sky") {
+    s.env_kind = EnvironmentKind::sky;
+    return std::nullopt;
+  }
+  if (value == "auto") {
+    s.env_kind = EnvironmentKind::automatic;
+    s.environment = vec3(0.0f);
+    return std::nullopt;
+  }
+  if (const auto v = parse_vec3(value)) {
+    if (v->x < 0.0f || v->y < 0.0f || v->z < 0.0f || !is_finite(*v))
+      return "expected three non-negative numbers r,g,b, got '" + value + "'";
+    s.env_kind = EnvironmentKind::constant;
+    s.environment = *v;
+    return std::nullopt;
+  }
+  std::string ext = std::filesystem::path(value).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".hdr" && ext != ".exr" && ext != ".pfm")
+    return "expected r,g,b, sky, auto or a .hdr/.exr/.pfm map file, got '" + value + "'";
+  s.env_kind = EnvironmentKind::map;
+  s.env_map = value;
+  return std::nullopt;
+}
+
+std::string format_environment(const RenderSettings& s) {
+  switch (s.env_kind) {
+    case EnvironmentKind::constant: return format_vec3(s.environment);
+    case EnvironmentKind::map: return s.env_map;
+    case EnvironmentKind::sky: return "sky";
+    case EnvironmentKind::automatic: return "auto";
+  }
+  return "auto";
 }
 
 }  // namespace pv

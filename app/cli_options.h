@@ -14,9 +14,17 @@
 
 namespace pv {
 
+// The command line's and the viewer's starting settings: the environment
+// is decided per scene (the sky when it has no emitter).
+inline RenderSettings default_app_settings() {
+  RenderSettings s;
+  s.env_kind = EnvironmentKind::automatic;
+  return s;
+}
+
 struct SceneOptions {
   std::string scene_path;
-  RenderSettings settings;
+  RenderSettings settings = default_app_settings();
   // Camera overrides; whatever is not given comes from the scene's camera
   // sidecar, or else from framing the scene's bounds.
   std::optional<vec3> eye, target, up;
@@ -32,6 +40,13 @@ CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene);
 // A `pathview render` command line that reproduces this view headless.
 std::string to_render_command(const std::string& scene_path, const RenderSettings& s, const CameraSpec& c,
                               const std::string& out = "render.exr");
+
+// --env / `set env` VALUE: "r,g,b" (constant), "sky", "auto", or a map file
+// (.hdr, .exr, .pfm). Returns an error message, or nothing when applied. The
+// file is only checked for its extension here; reading it is the renderer's.
+std::optional<std::string> apply_environment(RenderSettings& s, const std::string& value);
+// The settings' environment as --env would take it back.
+std::string format_environment(const RenderSettings& s);
 
 // "x,y,z" <-> vec3 (also used by the viewer's script commands).
 std::optional<vec3> parse_vec3(const std::string& text);

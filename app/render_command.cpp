@@ -45,7 +45,12 @@ int run_render(const RenderCommand& cmd) {
     return 2;
   }
   std::vector<std::string> warnings = prepared->scene.warnings;
-  if (prepared->lights.empty() && o.settings.light_sampling != LightSampling::bsdf)
+  const bool has_emitters = !prepared->lights.empty();
+  if (const auto notice = automatic_environment_notice(o.settings, has_emitters))
+    std::fprintf(stderr, "note: %s\n", notice->c_str());
+  const EnvironmentKind env = resolve_environment(o.settings, has_emitters);
+  if (!has_emitters && env != EnvironmentKind::map && env != EnvironmentKind::sky &&
+      o.settings.light_sampling != LightSampling::bsdf)
     warnings.push_back("scene has no emitters: light sampling is skipped");
 
   const CameraSpec camera = resolve_camera(o, prepared->scene);
@@ -55,7 +60,19 @@ int run_render(const RenderCommand& cmd) {
   }
   for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
 
-  Renderer renderer(prepared, o.settings, camera);
+  std::unique_ptr<Renderer> made;
+  try {
+    made = std::make_unique<Renderer>(prepared, o.settings, camera);
+  } catch (const EnvironmentError& e) {
+    std::fprintf(stderr, "pathview render: %s\n", e.what());
+    return 2;
+  }
+  Renderer& renderer = *made;
+  if (const EnvironmentImage* map = renderer.environment() ? renderer.environment()->image() : nullptr; map && map->replaced) {
+    warnings.push_back("env map '" + map->path + "': " + std::to_string(map->replaced) +
+                       " NaN, infinite or negative values set to 0");
+    std::fprintf(stderr, "warning: %s\n", warnings.back().c_str());
+  }
   ProgressBar progress("render", o.settings.spp);
   for (int i = 0; i < o.settings.spp; ++i) {
     renderer.render_pass();

@@ -32,7 +32,14 @@ nlohmann::json to_json(const RenderSettings& s) {
           {"filter", to_string(s.filter)},
           {"seed", s.seed},
           {"threads", s.threads},
-          {"env", {s.environment.x, s.environment.y, s.environment.z}}};
+          {"env", {s.environment.x, s.environment.y, s.environment.z}},
+          {"env_kind", to_string(s.env_kind)},
+          {"env_map", s.env_map},
+          {"env_rotate", s.env_rotate},
+          {"env_scale", s.env_scale},
+          {"sun_elevation", s.sun_elevation},
+          {"sun_azimuth", s.sun_azimuth},
+          {"turbidity", s.turbidity}};
 }
 
 nlohmann::json to_json(const CameraSpec& c) {

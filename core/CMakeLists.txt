@@ -8,6 +8,7 @@ add_library(pathview_core STATIC
   filter.cpp filter.h
   image_io.cpp image_io.h
   integrator.cpp integrator.h
+  environment.cpp environment.h
   lights.cpp lights.h
   material.cpp material.h
   microfacet.h

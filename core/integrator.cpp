@@ -154,18 +154,38 @@ struct DirectLight {
 template <class Vertex>
 DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v,
                           const vec3& origin_wo, Rng& rng) {
-  const float u_select = rng.next_float();
+  float u_select = rng.next_float();
   const vec2 u_point = rng.next_2d();
+  if (ctx.environment) {
+    // The environment or a triangle, by power; the leftover of u_select
+    // chooses within either.
+    const float p_env = ctx.p_environment;
+    if (u_select < p_env) {
+      const auto es = ctx.environment->sample(u_select / p_env, u_point);
+      if (!es) return {};
+      const VertexEval e = v.eval(es->wi);
+      if (e.f_cos == vec3(0.0f)) return {};
+      const float pdf = p_env * es->pdf;
+      const float mis = ctx.light_sampling == LightSampling::mis ? power_heuristic(pdf, e.pdf) : 1.0f;
+      const Ray shadow{v.crosses(es->wi) ? offset_ray_origin(sp, es->wi) : origin_wo, es->wi, kInf};
+      if (ctx.record) ctx.record->push_back({shadow, true});
+      if (ctx.embree.occluded(shadow)) return {vec3(0.0f), true};
+      return {e.f_cos * es->radiance * (mis / pdf), true};
+    }
+    if (ctx.lights.empty()) return {};
+    u_select = std::min((u_select - p_env) / (1.0f - p_env), 0x1.fffffep-1f);
+  }
   const auto ls = sample_light(ctx.lights, sp.p, u_select, u_point);
   if (!ls) return {};  // behind the emitter's face
   const VertexEval e = v.eval(ls->wi);
   if (e.f_cos == vec3(0.0f)) return {};  // no lobe reaches the light
-  const float mis = ctx.light_sampling == LightSampling::mis ? power_heuristic(ls->pdf, e.pdf) : 1.0f;
+  const float pdf = ls->pdf * (1.0f - ctx.p_environment);
+  const float mis = ctx.light_sampling == LightSampling::mis ? power_heuristic(pdf, e.pdf) : 1.0f;
   const vec3 origin = v.crosses(ls->wi) ? offset_ray_origin(sp, ls->wi) : origin_wo;
   const Ray shadow = spawn_ray_to(origin, ls->point);
   if (ctx.record) ctx.record->push_back({shadow, true});
   if (ctx.embree.occluded(shadow)) return {vec3(0.0f), true};
-  return {e.f_cos * ls->radiance * (mis / ls->pdf), true};
+  return {e.f_cos * ls->radiance * (mis / pdf), true};
 }
 
 template <class Vertex>
@@ -179,13 +199,21 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
   bool prev_delta = true;   // `ray` came from the camera or a delta lobe
 
   for (int bounce = 0;; ++bounce) {
-    // Intersect; an escaped ray sees the environment (not light-sampled, so
-    // always added, whatever the light sampling).
+    // Intersect; an escaped ray sees the environment. A constant one is not
+    // light-sampled, so it is always added; a map or the sky is a light like
+    // the emitters below.
     ++out.extension_rays;
     if (ctx.record) ctx.record->push_back({ray, false});
     if (bounce > 0) hit = ctx.embree.intersect(ray);
     if (!hit) {
-      out.radiance += beta * s.environment;
+      if (!ctx.environment) {
+        out.radiance += beta * s.environment;
+      } else if (prev_delta || mode == LightSampling::bsdf) {
+        out.radiance += beta * ctx.environment->eval(ray.d);
+      } else if (mode == LightSampling::mis) {
+        const float pdf_light = ctx.p_environment * ctx.environment->pdf(ray.d);
+        out.radiance += beta * ctx.environment->eval(ray.d) * power_heuristic(prev_pdf, pdf_light);
+      }
       break;
     }
     const SurfacePoint sp = surface_point(ctx.scene, *hit);
@@ -201,7 +229,8 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
       if (prev_delta || mode == LightSampling::bsdf)
         out.radiance += beta * m.ke;
       else if (mode == LightSampling::mis)
-        out.radiance += beta * m.ke * power_heuristic(prev_pdf, pdf_light_hit(ctx.lights, m.ke, hit->t, cos_o));
+        out.radiance += beta * m.ke * power_heuristic(prev_pdf, (1.0f - ctx.p_environment) *
+                                                                    pdf_light_hit(ctx.lights, m.ke, hit->t, cos_o));
     }
     if (bounce >= max_bounces) break;
     if (Vertex::black(m)) break;  // nothing more can arrive
@@ -238,6 +267,17 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
 }
 
 }  // namespace
+
+float environment_selection_probability(const LightSet& lights, const EnvironmentLight* environment,
+                                        const Bounds3& scene_bounds) {
+  if (!environment) return 0.0f;
+  if (lights.empty()) return 1.0f;
+  const vec3 half = 0.5f * scene_bounds.diagonal();
+  const double r2 = double(glm::dot(half, half));
+  const double env = r2 * environment->luminance_integral();
+  const double area = lights.selection.total();
+  return env > 0.0 ? float(env / (env + area)) : 0.0f;
+}
 
 PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng) {
   const bool simple = ctx.scene.features.only_lambert && !ctx.scene.features.textured && !ctx.scene.has_shading_normals();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "embree_scene.h"
+#include "environment.h"
 #include "lights.h"
 #include "rng.h"
 #include "settings.h"
@@ -27,8 +28,12 @@ struct IntegratorContext {
   const EmbreeScene& embree;
   const LightSet& lights;
   const RenderSettings& settings;
-  LightSampling light_sampling;  // settings.light_sampling; bsdf when the scene has no emitter
+  LightSampling light_sampling;  // settings.light_sampling; bsdf when the scene has no light
   RayRecord* record = nullptr;  // if set, every ray cast is appended, in order
+  // A map or the sky (null for a constant environment), and the chance that
+  // a light sample picks it rather than an emissive triangle.
+  const EnvironmentLight* environment = nullptr;
+  float p_environment = 0.0f;
 };
 
 struct PathSample {
@@ -46,10 +51,20 @@ inline SurfacePoint surface_point(const Scene& scene, const RayHit& hit) {
   return SurfacePoint{p, scene.normals[hit.prim], scene.error_bounds[hit.prim]};
 }
 
-// The light sampling a scene allows: without emitters there is nothing to sample.
-inline LightSampling effective_light_sampling(LightSampling requested, const LightSet& lights) {
-  return lights.empty() ? LightSampling::bsdf : requested;
+// The light sampling a scene allows: without emitters or an environment
+// light there is nothing to sample.
+inline LightSampling effective_light_sampling(LightSampling requested, const LightSet& lights,
+                                              const EnvironmentLight* environment = nullptr) {
+  return lights.empty() && !environment ? LightSampling::bsdf : requested;
 }
+
+// Light selection by power between the emissive triangles and the
+// environment: a triangle's weight is area x luminance(Ke) (its power over
+// pi), the environment's r^2 x the integral of its luminance over all
+// directions (the power it sends through the scene's bounding disc of
+// radius r, over pi; pbrt-v4 does the same).
+float environment_selection_probability(const LightSet& lights, const EnvironmentLight* environment,
+                                        const Bounds3& scene_bounds);
 
 // The power heuristic with beta = 2 (Veach 1997, eq. 9.13) for a sample drawn
 // from the strategy of density pdf_a, the other strategy having density

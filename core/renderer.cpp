@@ -54,7 +54,9 @@ Renderer::Renderer(std::shared_ptr<const PreparedScene> scene, const RenderSetti
       settings_(settings),
       camera_spec_(camera),
       camera_(camera, settings.width, settings.height),
-      light_sampling_(effective_light_sampling(settings.light_sampling, scene_->lights)),
+      environment_(make_environment_light(settings, !scene_->lights.empty())),
+      p_environment_(environment_selection_probability(scene_->lights, environment_.get(), scene_->scene.bounds)),
+      light_sampling_(effective_light_sampling(settings.light_sampling, scene_->lights, environment_.get())),
       film_(settings.width, settings.height),
       arena_(std::make_unique<tbb::task_arena>(settings.threads > 0 ? settings.threads
                                                                      : tbb::info::default_concurrency())) {}
@@ -82,7 +84,8 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local) 
   const int x1 = std::min(x0 + kTileSize, settings_.width), y1 = std::min(y0 + kTileSize, settings_.height);
   RayRecord* record = record_rays_ ? &recorded_rays_[size_t(tile)] : nullptr;
   if (record) record->clear();
-  const IntegratorContext ctx{scene_->scene, *scene_->embree, scene_->lights, settings_, light_sampling_, record};
+  const IntegratorContext ctx{scene_->scene, *scene_->embree, scene_->lights, settings_, light_sampling_, record,
+                              environment_.get(), p_environment_};
 
   // Camera rays go to Embree in packets of adjacent pixels along a row (they
   // are coherent); each path then continues on its own.

@@ -51,7 +51,8 @@ struct RenderStats {
 
 class Renderer {
  public:
-  // settings must be valid (validate()); the camera spec too.
+  // settings must be valid (validate()); the camera spec too. Throws
+  // EnvironmentError when the settings' environment map cannot be read.
   Renderer(std::shared_ptr<const PreparedScene> scene, const RenderSettings& settings, const CameraSpec& camera);
   ~Renderer();
 
@@ -67,8 +68,11 @@ class Renderer {
   const RenderSettings& settings() const { return settings_; }
   const CameraSpec& camera() const { return camera_spec_; }
   const PreparedScene& scene() const { return *scene_; }
-  // The light sampling really used: bsdf when the scene has no emitter.
+  // The light sampling really used: bsdf when the scene has no light.
   LightSampling light_sampling() const { return light_sampling_; }
+  // The environment light (a map or the sky), null for a constant environment.
+  const EnvironmentLight* environment() const { return environment_.get(); }
+  float environment_probability() const { return p_environment_; }
 
   // Clears the film and the stats.
   void reset();
@@ -90,6 +94,8 @@ class Renderer {
   RenderSettings settings_;
   CameraSpec camera_spec_;
   Camera camera_;
+  std::shared_ptr<const EnvironmentLight> environment_;
+  float p_environment_ = 0.0f;
   LightSampling light_sampling_;
   Film film_;
   RenderStats stats_;

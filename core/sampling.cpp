@@ -92,4 +92,67 @@ AliasTable::AliasTable(std::span<const float> weights) {
     for (uint32_t i : *rest) buckets_[i] = weights[i] > 0.0f ? Bucket{1.0f, i} : Bucket{0.0f, positive};
 }
 
+PiecewiseConstant1D::PiecewiseConstant1D(std::span<const float> f) : f_(f.begin(), f.end()) {
+  const size_t n = f_.size();
+  if (n == 0) throw std::invalid_argument("PiecewiseConstant1D: no cells");
+  cdf_.assign(n + 1, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    if (!(f_[i] >= 0.0f) || !std::isfinite(f_[i]))
+      throw std::invalid_argument("PiecewiseConstant1D: weights must be finite and non-negative");
+    cdf_[i + 1] = cdf_[i] + double(f_[i]) / double(n);
+  }
+  integral_ = cdf_[n];
+  if (integral_ > 0.0) {
+    for (double& c : cdf_) c /= integral_;
+  } else {  // all zero: uniform, as a density must integrate to one
+    for (size_t i = 0; i <= n; ++i) cdf_[i] = double(i) / double(n);
+  }
+  cdf_[n] = 1.0;
+}
+
+PiecewiseConstant1D::Sample PiecewiseConstant1D::sample(float u) const {
+  const size_t n = f_.size();
+  // The last cell whose CDF start is <= u (cells of zero width are never chosen).
+  const auto it = std::upper_bound(cdf_.begin(), cdf_.end(), double(u));
+  const size_t cell = std::min(size_t(std::max<std::ptrdiff_t>(it - cdf_.begin() - 1, 0)), n - 1);
+  const double width = cdf_[cell + 1] - cdf_[cell];
+  const double t = width > 0.0 ? (double(u) - cdf_[cell]) / width : 0.0;
+  float x = std::min(float((double(cell) + std::clamp(t, 0.0, 1.0)) / double(n)), 0x1.fffffep-1f);
+  // Keep x in its cell after rounding, so pdf(x) gives back this density.
+  while (x > 0.0f && size_t(x * float(n)) > cell) x = std::nextafter(x, 0.0f);
+  while (size_t(x * float(n)) < cell) x = std::nextafter(x, 1.0f);
+  return {x, float(width * double(n)), cell};
+}
+
+float PiecewiseConstant1D::pdf(float x) const {
+  if (!(x >= 0.0f && x < 1.0f)) return 0.0f;
+  const size_t n = f_.size();
+  const size_t cell = std::min(size_t(x * float(n)), n - 1);
+  return float((cdf_[cell + 1] - cdf_[cell]) * double(n));
+}
+
+PiecewiseConstant2D::PiecewiseConstant2D(std::span<const float> f, int nu, int nv) {
+  if (nu <= 0 || nv <= 0 || f.size() != size_t(nu) * size_t(nv))
+    throw std::invalid_argument("PiecewiseConstant2D: the grid does not match its weights");
+  std::vector<float> row_integrals(static_cast<size_t>(nv));
+  rows_.reserve(size_t(nv));
+  for (int v = 0; v < nv; ++v) {
+    rows_.emplace_back(f.subspan(size_t(v) * size_t(nu), size_t(nu)));
+    row_integrals[size_t(v)] = float(rows_.back().integral());
+  }
+  marginal_ = PiecewiseConstant1D(row_integrals);
+}
+
+PiecewiseConstant2D::Sample PiecewiseConstant2D::sample(vec2 u) const {
+  const auto v = marginal_.sample(u.y);
+  const auto x = rows_[v.cell].sample(u.x);
+  return {vec2(x.x, v.x), x.pdf * v.pdf};
+}
+
+float PiecewiseConstant2D::pdf(vec2 uv) const {
+  if (!(uv.y >= 0.0f && uv.y < 1.0f)) return 0.0f;
+  const size_t row = std::min(size_t(uv.y * float(rows_.size())), rows_.size() - 1);
+  return marginal_.pdf(uv.y) * rows_[row].pdf(uv.x);
+}
+
 }  // namespace pv

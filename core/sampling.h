@@ -95,4 +95,51 @@ class AliasTable {
   double total_ = 0.0;
 };
 
+// A piecewise-constant density on [0, 1) with n equal cells of non-negative
+// weights f[i]: p(x) = f[i] / mean(f) in cell i. Sampled by inverting its CDF
+// (binary search, then linear within the cell), so neighbouring u stay
+// neighbouring x: stratified or low-discrepancy inputs keep their structure.
+class PiecewiseConstant1D {
+ public:
+  PiecewiseConstant1D() = default;
+  explicit PiecewiseConstant1D(std::span<const float> f);
+
+  struct Sample {
+    float x;    // in [0, 1)
+    float pdf;  // density of x
+    size_t cell;
+  };
+  Sample sample(float u) const;
+  float pdf(float x) const;
+  size_t size() const { return f_.size(); }
+  double integral() const { return integral_; }  // mean(f): the integral of f over [0, 1)
+
+ private:
+  std::vector<float> f_;
+  std::vector<double> cdf_;  // n + 1 entries, cdf_[0] = 0, cdf_[n] = 1
+  double integral_ = 0.0;
+};
+
+// A piecewise-constant density on [0, 1)^2 over an nu x nv grid of weights
+// (row-major, v rows of u cells): the marginal over v picks a row, the row's
+// conditional picks u (pbrt-v4's PiecewiseConstant2D).
+class PiecewiseConstant2D {
+ public:
+  PiecewiseConstant2D() = default;
+  PiecewiseConstant2D(std::span<const float> f, int nu, int nv);
+
+  struct Sample {
+    vec2 uv;
+    float pdf;  // density with respect to area in [0, 1)^2
+  };
+  Sample sample(vec2 u) const;
+  float pdf(vec2 uv) const;
+  double integral() const { return marginal_.integral(); }
+  bool empty() const { return rows_.empty(); }
+
+ private:
+  std::vector<PiecewiseConstant1D> rows_;  // conditional densities p(u | v)
+  PiecewiseConstant1D marginal_;           // p(v)
+};
+
 }  // namespace pv

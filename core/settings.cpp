@@ -35,6 +35,16 @@ std::optional<LightSampling> parse_light_sampling(const std::string& s) {
   return std::nullopt;
 }
 
+const char* to_string(EnvironmentKind k) {
+  switch (k) {
+    case EnvironmentKind::constant: return "constant";
+    case EnvironmentKind::map: return "map";
+    case EnvironmentKind::sky: return "sky";
+    case EnvironmentKind::automatic: return "automatic";
+  }
+  return "?";
+}
+
 std::optional<std::string> validate(const RenderSettings& s) {
   constexpr int kMaxSide = 16384;
   if (s.width < 1 || s.width > kMaxSide || s.height < 1 || s.height > kMaxSide)
@@ -52,6 +62,15 @@ std::optional<std::string> validate(const RenderSettings& s) {
   if (s.threads < 0) return "threads must be >= 0 (0 = all), got " + std::to_string(s.threads);
   if (!is_finite(s.environment) || s.environment.x < 0.0f || s.environment.y < 0.0f || s.environment.z < 0.0f)
     return "env radiance must be finite and non-negative";
+  if (s.env_kind == EnvironmentKind::map && s.env_map.empty()) return "env: no map file given";
+  if (!std::isfinite(s.env_rotate)) return "env-rotate must be a finite angle in degrees";
+  if (!(s.env_scale >= 0.0f && s.env_scale <= 1e30f))
+    return "env-scale must be at least 0 (and finite), got " + std::to_string(s.env_scale);
+  if (!(s.sun_elevation >= 0.0f && s.sun_elevation <= 90.0f))
+    return "sun-elevation must be between 0 and 90 degrees, got " + std::to_string(s.sun_elevation);
+  if (!std::isfinite(s.sun_azimuth)) return "sun-azimuth must be a finite angle in degrees";
+  if (!(s.turbidity >= 2.0f && s.turbidity <= 10.0f))
+    return "turbidity must be between 2 and 10, got " + std::to_string(s.turbidity);
   return std::nullopt;
 }
 

@@ -25,6 +25,15 @@ const char* to_string(LightSampling l);
 std::optional<LightSampling> parse_light_sampling(const std::string& s);
 inline constexpr LightSampling kAllLightSampling[] = {LightSampling::bsdf, LightSampling::nee, LightSampling::mis};
 
+// What rays that escape the scene see:
+//   constant:  `environment` (black by default), found by BSDF sampling only;
+//   map:       the latitude-longitude HDR image `env_map`, a light;
+//   sky:       the analytic sun and sky, a light;
+//   automatic: the sky when the scene has no emitter, else constant (what
+//              the command line and the viewer start with).
+enum class EnvironmentKind { constant, map, sky, automatic };
+const char* to_string(EnvironmentKind k);
+
 struct RenderSettings {
   int width = 512;
   int height = 512;
@@ -36,9 +45,17 @@ struct RenderSettings {
   FilterType filter = FilterType::box;
   uint64_t seed = 0;
   int threads = 0;            // 0 = all hardware threads
-  vec3 environment{0.0f};     // constant radiance seen by rays that miss
+  vec3 environment{0.0f};     // constant radiance seen by rays that miss (env_kind constant)
+  EnvironmentKind env_kind = EnvironmentKind::constant;
+  std::string env_map;        // lat-long .hdr / .exr / .pfm (env_kind map)
+  float env_rotate = 0.0f;    // degrees about +y (map, sky)
+  float env_scale = 1.0f;     // radiance multiplier (map, sky)
+  float sun_elevation = 45.0f;  // degrees above the horizon, [0, 90] (sky)
+  float sun_azimuth = 0.0f;     // degrees from -z towards +x (sky)
+  float turbidity = 3.0f;       // haze, [2, 10] (sky)
 
   bool unlimited_bounces() const { return max_bounces < 0; }
+  bool operator==(const RenderSettings&) const = default;
 };
 
 // Every bounce limit short of "unlimited" is at most this.

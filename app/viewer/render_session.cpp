@@ -46,11 +46,7 @@ SideFrame copy_side(const Renderer& r) {
 
 }  // namespace
 
-bool same_settings(const RenderSettings& a, const RenderSettings& b) {
-  return a.width == b.width && a.height == b.height && a.spp == b.spp && a.light_sampling == b.light_sampling &&
-         a.rr_alpha == b.rr_alpha && a.rr_start == b.rr_start && a.max_bounces == b.max_bounces && a.filter == b.filter && a.seed == b.seed &&
-         a.threads == b.threads && a.environment == b.environment;
-}
+bool same_settings(const RenderSettings& a, const RenderSettings& b) { return a == b; }
 
 bool same_job(const RenderJob& a, const RenderJob& b) {
   // In the split view the sides' modes replace the main one: changing that
@@ -218,14 +214,24 @@ void RenderSession::run() {
     if (rebuild) {
       renderers.clear();
       convergence.clear();
+      // The viewer reads an environment map before it starts a job, so this
+      // only fails if the file changed in between: then render without it.
+      const auto make_renderer = [&](RenderSettings s) {
+        try {
+          return std::make_unique<Renderer>(job.scene, s, job.camera);
+        } catch (const EnvironmentError&) {
+          s.env_kind = EnvironmentKind::constant;
+          return std::make_unique<Renderer>(job.scene, s, job.camera);
+        }
+      };
       if (job.compare) {
         for (LightSampling mode : {job.compare_left, job.compare_right}) {
           RenderSettings s = job.settings;
           s.light_sampling = mode;
-          renderers.push_back(std::make_unique<Renderer>(job.scene, s, job.camera));
+          renderers.push_back(make_renderer(s));
         }
       } else {
-        renderers.push_back(std::make_unique<Renderer>(job.scene, job.settings, job.camera));
+        renderers.push_back(make_renderer(job.settings));
       }
       convergence.resize(renderers.size());
       unpublished = false;

@@ -110,9 +110,22 @@ std::optional<std::string> apply_setting(ViewParams& params, const std::string& 
     if (!integer || *integer < 0 || *integer > 1024) return bad("a thread count (0 = all)");
     s.threads = int(*integer);
   } else if (key == "env") {
-    const auto v = parse_vec3(value);
-    if (!v || v->x < 0.0f || v->y < 0.0f || v->z < 0.0f) return bad("r,g,b >= 0");
-    s.environment = *v;
+    if (const auto error = apply_environment(s, value)) return "set env: " + *error;
+  } else if (key == "env-rotate") {
+    if (!number || !std::isfinite(*number)) return bad("an angle in degrees");
+    s.env_rotate = float(*number);
+  } else if (key == "env-scale") {
+    if (!number || *number < 0.0 || *number > 1e30) return bad("a scale >= 0");
+    s.env_scale = float(*number);
+  } else if (key == "sun-elevation") {
+    if (!number || *number < 0.0 || *number > 90.0) return bad("degrees in [0,90]");
+    s.sun_elevation = float(*number);
+  } else if (key == "sun-azimuth") {
+    if (!number || !std::isfinite(*number)) return bad("an angle in degrees");
+    s.sun_azimuth = float(*number);
+  } else if (key == "turbidity") {
+    if (!number || *number < 2.0 || *number > 10.0) return bad("a turbidity in [2,10]");
+    s.turbidity = float(*number);
   } else if (key == "exposure") {
     if (!number || std::abs(*number) > 20.0) return bad("stops in [-20,20]");
     p.display.exposure = float(*number);

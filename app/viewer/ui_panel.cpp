@@ -158,10 +158,54 @@ bool transport_settings(RenderSettings& s, bool split_view) {
     changed = true;
   }
   changed |= ImGui::SliderInt("Threads (0 = all)", &s.threads, 0, 64);
-  changed |= ImGui::ColorEdit3("Environment", &s.environment.x, ImGuiColorEditFlags_Float | ImGuiColorEditFlags_HDR);
   s.threads = std::max(s.threads, 0);
   s.rr_start = std::max(s.rr_start, 0);
-  s.environment = glm::max(s.environment, vec3(0.0f));
+  return changed;
+}
+
+// What rays that miss see: a constant, a map file, the sun and sky, or
+// automatic (the sky when the scene has no emitter).
+bool environment_settings(RenderSettings& s, PanelState& state) {
+  bool changed = false;
+  static_assert(int(EnvironmentKind::constant) == 0 && int(EnvironmentKind::map) == 1 &&
+                    int(EnvironmentKind::sky) == 2 && int(EnvironmentKind::automatic) == 3,
+                "the combo lists the kinds in enum order");
+  int kind = int(s.env_kind);
+  if (ImGui::Combo("Environment", &kind, "constant\0map\0sky\0auto\0")) {
+    s.env_kind = EnvironmentKind(kind);
+    if (s.env_kind == EnvironmentKind::map && s.env_map.empty()) s.env_kind = EnvironmentKind::automatic;
+    changed = true;
+  }
+  help_marker("constant: one radiance, found by BSDF sampling. map: a latitude-longitude .hdr/.exr, "
+              "importance-sampled as a light. sky: Preetham sun and sky. auto: the sky if the scene has no "
+              "emitter, else the constant (black by default). Script: set env r,g,b|FILE|sky|auto.");
+  if (ImGui::InputTextWithHint("##envmap", "map.hdr / map.exr, Enter to load", &state.env_path,
+                               ImGuiInputTextFlags_EnterReturnsTrue) &&
+      !state.env_path.empty()) {
+    s.env_kind = EnvironmentKind::map;
+    s.env_map = state.env_path;
+    changed = true;
+  }
+  switch (s.env_kind) {
+    case EnvironmentKind::constant:
+      changed |= ImGui::ColorEdit3("Radiance", &s.environment.x, ImGuiColorEditFlags_Float | ImGuiColorEditFlags_HDR);
+      s.environment = glm::max(s.environment, vec3(0.0f));
+      break;
+    case EnvironmentKind::map:
+      ImGui::TextDisabled("%s", s.env_map.c_str());
+      changed |= ImGui::SliderFloat("Rotation", &s.env_rotate, -180.0f, 180.0f, "%.0f deg");
+      break;
+    case EnvironmentKind::sky:
+    case EnvironmentKind::automatic:
+      changed |= ImGui::SliderFloat("Sun elevation", &s.sun_elevation, 0.0f, 90.0f, "%.1f deg");
+      changed |= ImGui::SliderFloat("Sun azimuth", &s.sun_azimuth, -180.0f, 180.0f, "%.0f deg");
+      help_marker("Degrees from -z towards +x; 0 puts the sun behind what a camera looking down -z sees.");
+      changed |= ImGui::SliderFloat("Turbidity", &s.turbidity, 2.0f, 10.0f, "%.1f");
+      break;
+  }
+  if (s.env_kind != EnvironmentKind::constant)
+    changed |= ImGui::SliderFloat("Env scale", &s.env_scale, 0.0f, 16.0f, "%.3f", ImGuiSliderFlags_Logarithmic);
+  s.env_scale = std::max(s.env_scale, 0.0f);
   return changed;
 }
 
@@ -299,7 +343,7 @@ PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInf
 
   if (ImGui::CollapsingHeader("Light transport", ImGuiTreeNodeFlags_DefaultOpen)) {
     RenderSettings edited = params.settings;
-    if (transport_settings(edited, params.compare)) {
+    if (transport_settings(edited, params.compare) | environment_settings(edited, state)) {
       if (auto err = validate(edited)) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", err->c_str());
       else params.settings = edited;
     }

@@ -41,6 +41,7 @@ struct PanelActions {
 // What the panel keeps between frames besides ViewParams.
 struct PanelState {
   std::string open_path;  // the "open scene" text field
+  std::string env_path;   // the "environment map" text field
 };
 
 inline constexpr float kPanelWidth = 340.0f;

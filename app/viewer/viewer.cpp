@@ -305,6 +305,8 @@ void Viewer::poll_background_work() {
       params_.camera = scene_.camera;
       log("opened " + scene_.path + " (" + std::to_string(scene_.prepared->scene.triangles.size()) + " triangles)");
       for (const std::string& w : scene_.prepared->scene.warnings) log("warning: " + w);
+      if (const auto notice = automatic_environment_notice(params_.settings, !scene_.prepared->lights.empty()))
+        log("note: " + *notice);
     } else {
       log("cannot open scene, keeping the current one: " + r.error, true);
     }
@@ -363,6 +365,19 @@ void Viewer::apply_params(int viewport_w, int viewport_h, bool restart) {
     log("invalid settings: " + *err, true);
     if (job_) params_.settings = job_->settings;
     return;
+  }
+  if (params_.settings.env_kind == EnvironmentKind::map) {
+    // Read (or find in the cache) the map here, so a bad file is a message
+    // in the window and the previous environment stays.
+    try {
+      load_environment_image(params_.settings.env_map);
+    } catch (const EnvironmentError& e) {
+      log(std::string("cannot use the environment map: ") + e.what(), true);
+      const RenderSettings previous = job_ ? job_->settings : default_app_settings();
+      const bool previous_usable = previous.env_kind != EnvironmentKind::map || previous.env_map != params_.settings.env_map;
+      params_.settings.env_kind = previous_usable ? previous.env_kind : EnvironmentKind::automatic;
+      params_.settings.env_map = previous_usable ? previous.env_map : "";
+    }
   }
   const bool moving =
       drag_button_ >= 0 ||
@@ -753,6 +768,8 @@ int run_viewer(const ViewCommand& cmd) {
     return 2;
   }
   for (const std::string& w : scene.prepared->scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  if (const auto notice = automatic_environment_notice(o.settings, !scene.prepared->lights.empty()))
+    std::fprintf(stderr, "note: %s\n", notice->c_str());
 
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
