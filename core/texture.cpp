@@ -93,6 +93,34 @@ Texture make_texture(int width, int height, const std::vector<vec4>& rgba, Textu
   return t;
 }
 
+namespace {
+
+// stb_image's reason for the last failure, or "unknown" where it gives none.
+std::string stb_reason() {
+  const char* reason = stbi_failure_reason();
+  return reason && *reason ? reason : "unknown";
+}
+
+// The size a PNG's IHDR claims, read from the first 24 bytes. stb_image
+// refuses an empty or overlarge PNG in its header check and then reports the
+// last other format it tried ("unknown image type"); this names the size.
+std::optional<std::pair<uint64_t, uint64_t>> png_header_size(FILE* f) {
+  unsigned char b[24];
+  const size_t n = std::fread(b, 1, sizeof b, f);
+  std::rewind(f);
+  if (n < sizeof b || std::memcmp(b, "\x89PNG\r\n\x1a\n", 8) != 0 || std::memcmp(b + 12, "IHDR", 4) != 0)
+    return std::nullopt;
+  auto be32 = [&](int at) { return uint64_t(b[at]) << 24 | uint64_t(b[at + 1]) << 16 | uint64_t(b[at + 2]) << 8 | b[at + 3]; };
+  return std::make_pair(be32(16), be32(20));
+}
+
+std::string size_refusal(uint64_t w, uint64_t h) {
+  return "image is " + std::to_string(w) + "x" + std::to_string(h) + " (at most " + std::to_string(kMaxTexturePixels) +
+         " pixels)";
+}
+
+}  // namespace
+
 std::optional<Texture> load_texture(const std::string& path, TextureEncoding encoding, std::string& error) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
@@ -106,14 +134,19 @@ std::optional<Texture> load_texture(const std::string& path, TextureEncoding enc
   }
   int w = 0, h = 0, channels = 0;
   // The header alone first: refuse what is empty or too large before decoding.
+  if (const auto png = png_header_size(f); png && (png->first == 0 || png->second == 0 ||
+                                                   png->first * png->second > kMaxTexturePixels)) {
+    error = size_refusal(png->first, png->second);
+    std::fclose(f);
+    return std::nullopt;
+  }
   if (!stbi_info_from_file(f, &w, &h, &channels)) {
-    error = std::string("not a readable image (") + (stbi_failure_reason() ? stbi_failure_reason() : "unknown") + ")";
+    error = "not a readable image (" + stb_reason() + ")";
     std::fclose(f);
     return std::nullopt;
   }
   if (w <= 0 || h <= 0 || uint64_t(w) * uint64_t(h) > kMaxTexturePixels) {
-    error = "image is " + std::to_string(w) + "x" + std::to_string(h) + " (at most " +
-            std::to_string(kMaxTexturePixels) + " pixels)";
+    error = size_refusal(uint64_t(std::max(w, 0)), uint64_t(std::max(h, 0)));
     std::fclose(f);
     return std::nullopt;
   }
@@ -125,7 +158,7 @@ std::optional<Texture> load_texture(const std::string& path, TextureEncoding enc
     float* data = stbi_loadf_from_file(f, &w, &h, &channels, 4);
     std::fclose(f);
     if (!data) {
-      error = std::string("cannot decode (") + (stbi_failure_reason() ? stbi_failure_reason() : "unknown") + ")";
+      error = "cannot decode (" + stb_reason() + ")";
       return std::nullopt;
     }
     t.encoding = TextureEncoding::float32;
@@ -140,7 +173,7 @@ std::optional<Texture> load_texture(const std::string& path, TextureEncoding enc
     unsigned char* data = stbi_load_from_file(f, &w, &h, &channels, 4);
     std::fclose(f);
     if (!data) {
-      error = std::string("cannot decode (") + (stbi_failure_reason() ? stbi_failure_reason() : "unknown") + ")";
+      error = "cannot decode (" + stb_reason() + ")";
       return std::nullopt;
     }
     t.bytes.assign(data, data + size_t(w) * size_t(h) * 4);
