@@ -1,17 +1,25 @@
 #!/usr/bin/env python3
-"""Writes the geometry and materials of two test scenes (standard library only,
+"""Writes the geometry and materials of three test scenes (standard library only,
 deterministic output; the committed files are exactly what this prints):
 
   assets/veach-mis/veach-mis.{obj,mtl}                 Veach's MIS test (thesis fig. 9.2)
   assets/cornell-caustics/cornell-caustics.{obj,mtl}   Cornell box, mirror and glass spheres
+  assets/textured-garden/textured-garden.{obj,mtl}     textures, smooth normals, a cut-out fence
+      and its PNG maps
 
 Run from anywhere: python3 assets/make_scenes.py
+With --flat-variant DIR it also writes DIR/textured-garden-flat.{obj,mtl}: the
+garden's geometry without vt, vn or maps (the per-ray cost comparison in
+textured-garden/README.md); that variant is not committed.
 The camera files (NAME.camera.json) are hand-written and not touched here.
 See each folder's README.md for where the numbers come from.
 """
 
 import math
 import os
+import struct
+import sys
+import zlib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -284,6 +292,187 @@ def make_cornell_caustics():
     write(os.path.join(d, "cornell-caustics.mtl"), "\n".join(mtl) + "\n")
 
 
+# --- Textured garden -----------------------------------------------------------
+
+def png_bytes(width, height, rows, channels):
+    """An 8-bit PNG (grey for channels 1, RGB for 3); rows: top row first, each a
+    bytes object of width * channels values. zlib level 9, no filter: deterministic."""
+    colour_type = {1: 0, 3: 2}[channels]
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    raw = b"".join(b"\x00" + r for r in rows)
+    header = struct.pack(">IIBBBBB", width, height, 8, colour_type, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 9)) +
+            chunk(b"IEND", b""))
+
+
+def write_binary(path, data):
+    with open(path, "wb") as f:
+        f.write(data)
+    print(f"wrote {os.path.relpath(path, os.path.dirname(HERE))} ({len(data)} bytes)")
+
+
+GARDEN_TEXELS = 64
+# sRGB bytes of the floor's two tiles and the wall's bricks and mortar.
+GARDEN_TILES = ((214, 200, 170), (60, 92, 70))
+GARDEN_BRICK, GARDEN_MORTAR = (150, 62, 44), (205, 198, 186)
+
+
+def garden_floor_png():
+    """8 x 8 checker squares of 8 texels: crisp under bilinear filtering."""
+    n = GARDEN_TEXELS
+    rows = [bytes(c for x in range(n) for c in GARDEN_TILES[(x // 8 + y // 8) % 2]) for y in range(n)]
+    return png_bytes(n, n, rows, 3)
+
+
+def garden_brick_png():
+    """Four courses of bricks 32 x 16 texels with 2-texel mortar, every other course
+    shifted by half a brick; the brick colour varies a little per brick."""
+    n = GARDEN_TEXELS
+    rows = []
+    for y in range(n):
+        course = y // 16
+        row = []
+        for x in range(n):
+            xs = (x + 16 * (course % 2)) % n
+            mortar = y % 16 < 2 or xs % 32 < 2
+            shade = 0.85 + 0.15 * (((xs // 32) * 7 + course * 3) % 4) / 3.0
+            row += GARDEN_MORTAR if mortar else [min(255, round(c * shade)) for c in GARDEN_BRICK]
+        rows.append(bytes(row))
+    return png_bytes(n, n, rows, 3)
+
+
+def garden_fence_alpha_png():
+    """The fence's coverage (map_d, grey): four vertical slats 8 texels wide with
+    8-texel gaps, two cross rails, and a round hole in each slat."""
+    n = GARDEN_TEXELS
+    rows = []
+    for y in range(n):
+        row = []
+        for x in range(n):
+            slat = x % 16 < 8
+            rail = 12 <= y < 18 or 46 <= y < 52
+            hole = (x % 16 - 3.5) ** 2 + (y - 31.5) ** 2 < 2.5 ** 2
+            row.append(255 if (slat and not hole) or rail else 0)
+        rows.append(bytes(row))
+    return png_bytes(n, n, rows, 1)
+
+
+# Metres, y up; the camera (textured-garden.camera.json) looks from +z.
+GARDEN_FLOOR_HALF = 2.5
+GARDEN_FLOOR_TILE_REPEAT = 2      # the checker texture repeats twice across the floor
+GARDEN_WALL_Z, GARDEN_WALL_HEIGHT = -2.5, 3.0
+GARDEN_WALL_REPEAT = (5, 3)       # brick texture repeats across and up the wall
+GARDEN_SPHERE = ((-0.75, 0.6, 0.45), 0.6, 8, 12)   # centre, radius, stacks, slices: low-poly on purpose
+GARDEN_SPHERE_KD = (0.8, 0.45, 0.15)
+# Fence: a vertical quad from (x0, z0) to (x1, z1), height h, facing the camera.
+GARDEN_FENCE = ((-0.5, -1.2), (1.7, -1.3), 1.1)
+GARDEN_FENCE_KD = (0.55, 0.42, 0.3)
+# Light: a square facing down, high behind the fence (out of view), so the
+# slats' shadow falls forward onto the floor in view. Small, for a sharp
+# pattern (penumbra ~ 0.2 m * 0.7 m / 2 m = 7 cm).
+GARDEN_LIGHT_CENTRE, GARDEN_LIGHT_HALF = (1.5, 2.8, -2.35), 0.1
+GARDEN_LIGHT_KE = (400.0, 370.0, 320.0)
+
+
+def make_textured_garden(flat_dir=None):
+    """flat_dir: write the untextured flat variant there instead."""
+    flat = flat_dir is not None
+    name = "textured-garden-flat" if flat else "textured-garden"
+    lines = [
+        "# A garden corner: checker-tiled floor, brick wall, a low-poly sphere with",
+        "# smooth vertex normals and a fence whose slats are an alpha cut-out (map_d),",
+        "# lit by one small area light; generated by assets/make_scenes.py." if not flat else
+        "# The untextured, flat-shaded variant of textured-garden (same geometry);",
+        "# see README.md in assets/textured-garden." if not flat else
+        "# generated by assets/make_scenes.py --flat-variant; not committed.",
+        f"mtllib {name}.mtl",
+    ]
+    counts = {"v": 0, "vt": 0, "vn": 0}
+
+    def emit(kind, values):
+        lines.append(kind + " " + " ".join(fmt(c) for c in values))
+        counts[kind] += 1
+        return counts[kind]
+
+    def textured_quad(obj, material, corners, uvs):
+        """corners counter-clockwise seen from the front, with their uv."""
+        lines.extend(["", f"o {obj}", f"usemtl {material}"])
+        v = [emit("v", p) for p in corners]
+        if flat:
+            lines.extend([f"f {v[0]} {v[1]} {v[2]}", f"f {v[0]} {v[2]} {v[3]}"])
+            return
+        t = [emit("vt", uv) for uv in uvs]
+        lines.extend([f"f {v[0]}/{t[0]} {v[1]}/{t[1]} {v[2]}/{t[2]}", f"f {v[0]}/{t[0]} {v[2]}/{t[2]} {v[3]}/{t[3]}"])
+
+    h, r = GARDEN_FLOOR_HALF, GARDEN_FLOOR_TILE_REPEAT
+    textured_quad("floor", "floor", [(-h, 0, h), (h, 0, h), (h, 0, -h), (-h, 0, -h)], [(0, 0), (r, 0), (r, r), (0, r)])
+    wr = GARDEN_WALL_REPEAT
+    textured_quad("wall", "brick", [(-h, 0, GARDEN_WALL_Z), (h, 0, GARDEN_WALL_Z), (h, GARDEN_WALL_HEIGHT, GARDEN_WALL_Z),
+                                    (-h, GARDEN_WALL_HEIGHT, GARDEN_WALL_Z)], [(0, 0), (wr[0], 0), wr, (0, wr[1])])
+    (x0, z0), (x1, z1), fh = GARDEN_FENCE
+    textured_quad("fence", "fence", [(x0, 0, z0), (x1, 0, z1), (x1, fh, z1), (x0, fh, z0)], [(0, 0), (1, 0), (1, 1), (0, 1)])
+
+    # Sphere: triangles with a normal per vertex (smooth shading) unless flat.
+    centre, radius, stacks, slices = GARDEN_SPHERE
+    verts, faces = sphere(centre, radius, stacks, slices)
+    lines.extend(["", "o sphere", "usemtl sphere"])
+    base_v = counts["v"]
+    for p in verts:
+        emit("v", p)
+    base_n = counts["vn"]
+    if not flat:
+        for p in verts:
+            emit("vn", normalize(sub(p, centre)))
+    for f in faces:
+        for tri in ([f] if len(f) == 3 else [(f[0], f[1], f[2]), (f[0], f[2], f[3])]):
+            if flat:
+                lines.append("f " + " ".join(str(base_v + 1 + i) for i in tri))
+            else:
+                lines.append("f " + " ".join(f"{base_v + 1 + i}//{base_n + 1 + i}" for i in tri))
+
+    (cx, cy, cz), lh = GARDEN_LIGHT_CENTRE, GARDEN_LIGHT_HALF
+    lines.extend(["", "o light", "usemtl light"])
+    v = [emit("v", p) for p in [(cx - lh, cy, cz - lh), (cx + lh, cy, cz - lh), (cx + lh, cy, cz + lh), (cx - lh, cy, cz + lh)]]
+    lines.extend([f"f {v[0]} {v[1]} {v[2]}", f"f {v[0]} {v[2]} {v[3]}"])  # faces down (-y)
+
+    def mean_linear(rgb_bytes_list, weights):
+        def lin(c):
+            c /= 255.0
+            return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4
+        return tuple(sum(w * lin(c[i]) for c, w in zip(rgb_bytes_list, weights)) for i in range(3))
+
+    mtl = ["# Materials of " + name + ".obj, generated by assets/make_scenes.py."]
+    if flat:
+        # Constant colours near the textures' means (the cost comparison needs no match).
+        floor_kd = mean_linear(GARDEN_TILES, (0.5, 0.5))
+        brick_kd = mean_linear((GARDEN_BRICK, GARDEN_MORTAR), (0.8, 0.2))
+        mtl += ["", "newmtl floor", "Kd " + " ".join(fmt(c) for c in floor_kd),
+                "", "newmtl brick", "Kd " + " ".join(fmt(c) for c in brick_kd),
+                "", "newmtl fence", "Kd " + " ".join(fmt(c) for c in GARDEN_FENCE_KD)]
+    else:
+        mtl += ["# Kd under a map_Kd is what the material falls back to if the map cannot be read.",
+                "", "newmtl floor", "Kd 0.5 0.5 0.5", "map_Kd garden-floor.png",
+                "", "newmtl brick", "Kd 0.5 0.5 0.5", "map_Kd garden-brick.png",
+                "", "newmtl fence", "Kd " + " ".join(fmt(c) for c in GARDEN_FENCE_KD), "map_d garden-fence-alpha.png"]
+    mtl += ["", "newmtl sphere", "Kd " + " ".join(fmt(c) for c in GARDEN_SPHERE_KD),
+            "", "newmtl light", "Kd 0 0 0", "Ke " + " ".join(fmt(c) for c in GARDEN_LIGHT_KE)]
+
+    d = flat_dir if flat else os.path.join(HERE, "textured-garden")
+    os.makedirs(d, exist_ok=True)
+    write(os.path.join(d, name + ".obj"), "\n".join(lines) + "\n")
+    write(os.path.join(d, name + ".mtl"), "\n".join(mtl) + "\n")
+    if not flat:
+        write_binary(os.path.join(d, "garden-floor.png"), garden_floor_png())
+        write_binary(os.path.join(d, "garden-brick.png"), garden_brick_png())
+        write_binary(os.path.join(d, "garden-fence-alpha.png"), garden_fence_alpha_png())
+
+
 if __name__ == "__main__":
     make_veach()
     make_cornell_caustics()
+    make_textured_garden()
+    if len(sys.argv) == 3 and sys.argv[1] == "--flat-variant":
+        make_textured_garden(flat_dir=sys.argv[2])

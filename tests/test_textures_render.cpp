@@ -132,6 +132,20 @@ TEST(TexturesRender, MapStatementsAsRealFilesWriteThem) {
   EXPECT_EQ(count("material 'escape': map_Kd"), 1);
 }
 
+// The bundled garden (assets/make_scenes.py) uses each feature it shows:
+// three maps, smooth normals on the sphere, the fence's cut-out.
+TEST(TexturesRender, BundledGardenUsesTexturesSmoothNormalsAndCutOuts) {
+  const Scene s = load_obj(std::string(PATHVIEW_ASSETS_DIR) + "/textured-garden/textured-garden.obj");
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
+  EXPECT_EQ(s.textures.size(), 3u);
+  EXPECT_TRUE(s.has_shading_normals());
+  EXPECT_TRUE(s.features.textured);
+  EXPECT_TRUE(s.features.cut_outs);
+  const auto scene = prepare_scene(Scene(s));
+  const RenderResult r = render(scene, small_settings(16, 4, 1), frame_bounds(s.bounds, 40.0f, 1.0f));
+  EXPECT_EQ(r.stats.nonfinite, 0u);
+}
+
 // The OBJ files Debian's assimp-testmodels ships (setup.sh installs them):
 // written by other tools, with backslash texture paths.
 TEST(TexturesRender, AssimpSpiderLoadsItsFiveTexturesAndRendersInColour) {
