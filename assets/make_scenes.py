@@ -373,7 +373,7 @@ GARDEN_FENCE_KD = (0.55, 0.42, 0.3)
 # Light: a square facing down, high behind the fence (out of view), so the
 # slats' shadow falls forward onto the floor in view. Small, for a sharp
 # pattern (penumbra ~ 0.2 m * 0.7 m / 2 m = 7 cm).
-GARDEN_LIGHT_CENTRE, GARDEN_LIGHT_HALF = (1.5, 2.8, -2.35), 0.1
+GARDEN_LIGHT_CENTRE, GARDEN_LIGHT_HALF = (1.5, 2.6, -1.95), 0.1
 GARDEN_LIGHT_KE = (400.0, 370.0, 320.0)
 
 
