@@ -160,16 +160,30 @@ TEST(TexturesRender, AssimpSpiderLoadsItsFiveTexturesAndRendersInColour) {
   const CameraSpec cam = frame_bounds(scene->scene.bounds, 40.0f, 1.0f);
   const RenderResult r = render(scene, s, cam);
   EXPECT_EQ(r.stats.nonfinite, 0u);
-  // Colour: some spider pixel is clearly not grey (the constant Kd are near-grey).
+  // Colour: some spider pixel is clearly not grey (the constant Kd are near-grey),
+  // and so is the mean of all spider pixels (brown: red above blue).
+  auto saturation = [](const vec3& v) {
+    return double(max_component(v) - glm::min(v.x, glm::min(v.y, v.z))) / std::max(1e-3, double(max_component(v)));
+  };
   double most_saturated = 0.0;
+  dvec3 spider_sum(0.0);
+  int spider_pixels = 0;
   for (int y = 0; y < 32; ++y)
     for (int x = 0; x < 32; ++x) {
       const vec3 v = r.film.mean(x, y);
       if (v == vec3(1.0f)) continue;  // background
-      most_saturated = std::max(most_saturated, double(max_component(v) - glm::min(v.x, glm::min(v.y, v.z))) /
-                                                    std::max(1e-3, double(max_component(v))));
+      most_saturated = std::max(most_saturated, saturation(v));
+      spider_sum += dvec3(v);
+      ++spider_pixels;
     }
   EXPECT_GT(most_saturated, 0.3);
+  ASSERT_GT(spider_pixels, 20);
+  const vec3 spider_mean = vec3(spider_sum / double(spider_pixels));
+  // Measured (32 x 32, 8 spp): with the maps, mean (0.347, 0.327, 0.308),
+  // saturation 0.112, luminance 0.33; with the map_Kd lines removed, the
+  // constant Kd give (0.817, 0.799, 0.790), saturation 0.033, luminance 0.80.
+  EXPECT_GT(saturation(spider_mean), 0.07);
+  EXPECT_LT(luminance(spider_mean), 0.55f);
 }
 
 TEST(TexturesRender, WusonLoadsAsWrittenByAnotherTool) {
