@@ -150,9 +150,9 @@ void add_bench_command(CLI::App& app, BenchCommand& cmd) {
                   "Reference image (.exr/.pfm) at --width x --height; default: render one and cache it in DIR")
       ->type_name("REF.exr");
   add_optional(*sub, "--reference-spp", cmd.reference_spp, "Samples per pixel of the rendered reference [4096]")
-      ->check(CLI::PositiveNumber);
+      ->check(at_least(1));
   add_optional(*sub, "--time", cmd.seconds_per_config, "Render time per configuration in seconds [8]")
-      ->check(CLI::Range(0.001, 1e6))
+      ->check(between(0.001, 1e6))
       ->type_name("SECONDS");
   sub->add_option("--configs", cmd.configs,
                   "Comma-separated configurations, each " + bench::config_help() +
@@ -163,19 +163,19 @@ void add_bench_command(CLI::App& app, BenchCommand& cmd) {
       ->type_name("NAME");
   add_optional(*sub, "--target-relmse", cmd.target_relmse,
                "relMSE for 'time to target' [the brute-force run's final relMSE]")
-      ->check(CLI::PositiveNumber);
+      ->check(at_least(1));
   sub->add_option("--parts", cmd.parts, "Which parts run: convergence,throughput,sizes")
       ->capture_default_str()
       ->type_name("LIST");
   add_optional(*sub, "--throughput-size", cmd.throughput_size, "Image width of the throughput runs [512]")
-      ->check(CLI::Range(1, 16384))
+      ->check(between(1, 16384))
       ->type_name("W");
   add_optional(*sub, "--rounds", cmd.rounds, "Interleaved rounds of the throughput and size runs (medians) [5]")
-      ->check(CLI::PositiveNumber);
+      ->check(at_least(1));
   add_optional(*sub, "--scene-sizes", cmd.scene_sizes, "Triangle counts of the generated scenes [1e3,1e4,1e5,1e6,1e7]")
       ->type_name("LIST");
   add_optional(*sub, "--sizes-size", cmd.sizes_size, "Image width of the scene-size runs [256]")
-      ->check(CLI::Range(1, 16384))
+      ->check(between(1, 16384))
       ->type_name("W");
   sub->add_flag("--quick", cmd.quick, "A seconds-long smoke run of every part (what CTest runs)");
 }

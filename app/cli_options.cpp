@@ -67,22 +67,53 @@ Materials from MTL (first matching row; README "Materials" has the details):
   Ke: emission (one-sided). d < 1 on other materials, map_d: alpha cut-out.
   Textures: map_Kd, map_Ks, map_d; vn: smooth shading.)";
 
+namespace {
+
+std::string format_limit(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+CLI::Validator numeric_check(std::function<bool(double)> ok, std::string rule) {
+  return CLI::Validator(
+      [ok = std::move(ok), rule](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
+          return "expected a number, got '" + text + "'";
+        return ok(v) ? std::string() : rule + ", got " + text;
+      },
+      rule);
+}
+
+}  // namespace
+
+CLI::Validator between(double lo, double hi) {
+  return numeric_check([lo, hi](double v) { return v >= lo && v <= hi; },
+                       "must be between " + format_limit(lo) + " and " + format_limit(hi));
+}
+
+CLI::Validator at_least(double lo) {
+  return numeric_check([lo](double v) { return v >= lo; }, "must be at least " + format_limit(lo));
+}
+
 void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
   RenderSettings& s = o.settings;
   cmd.footer(kMtlMappingHelp);
   auto* scene = cmd.add_option("scene", o.scene_path, "Wavefront OBJ scene (materials from its MTL)");
   if (scene_required) scene->required();
 
-  cmd.add_option("--width", s.width, "Image width in pixels")->capture_default_str()->check(CLI::Range(1, 16384));
-  cmd.add_option("--height", s.height, "Image height in pixels")->capture_default_str()->check(CLI::Range(1, 16384));
-  cmd.add_option("--spp", s.spp, "Samples (paths) per pixel")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd.add_option("--width", s.width, "Image width in pixels")->capture_default_str()->check(between(1, 16384));
+  cmd.add_option("--height", s.height, "Image height in pixels")->capture_default_str()->check(between(1, 16384));
+  cmd.add_option("--spp", s.spp, "Samples (paths) per pixel")->capture_default_str()->check(at_least(1));
 
   add_vec3(cmd, "--eye", o.eye, "Camera position (default: the scene's camera file, else framed)");
   add_vec3(cmd, "--target", o.target, "Point the camera looks at");
   add_vec3(cmd, "--up", o.up, "Camera up vector");
   cmd.add_option_function<float>(
          "--fov", [&o](float f) { o.fov = f; }, "Vertical field of view in degrees")
-      ->check(CLI::Range(0.001f, 179.0f))
+      ->check(between(0.001f, 179.0f))
       ->type_name("DEG");
 
   cmd.add_option_function<std::string>(
@@ -98,15 +129,15 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
       ->type_name("on|off");
   cmd.add_option("--rr", s.rr_alpha, "Russian-roulette termination probability alpha in [0,1), 0 = off")
       ->capture_default_str()
-      ->check(CLI::Range(0.0f, 0.9999f));
+      ->check(between(0.0f, 0.9999f));
   cmd.add_option("--rr-start", s.rr_start,
                  "Roulette is played after every bounce beyond the first K (K = 0: from the first)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(at_least(0));
   cmd.add_option("--max-bounces", s.max_bounces,
                  "0 = emission only, 1 = direct light only, ...; -1 = unlimited (needs --rr >= 0.01)")
       ->capture_default_str()
-      ->check(CLI::Range(-1, kMaxBounceSetting));
+      ->check(between(-1, kMaxBounceSetting));
   cmd.add_option_function<std::string>(
          "--filter", [&s](const std::string& v) { s.filter = *parse_filter(v); }, "Pixel filter: box|tent|gaussian [box]")
       ->check(CLI::IsMember({"box", "tent", "gaussian"}))
@@ -125,22 +156,22 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
       ->type_name("DEG");
   cmd.add_option("--env-scale", s.env_scale, "Multiply the environment map's or the sky's radiance")
       ->capture_default_str()
-      ->check(CLI::Range(0.0f, 1e30f, "must be at least 0"));
+      ->check(at_least(0));
   cmd.add_option("--sun-elevation", s.sun_elevation, "Sky: the sun's angle above the horizon, degrees")
       ->capture_default_str()
-      ->check(CLI::Range(0.0f, 90.0f, "must be between 0 and 90"))
+      ->check(between(0.0f, 90.0f))
       ->type_name("DEG");
   cmd.add_option("--sun-azimuth", s.sun_azimuth, "Sky: the sun's direction, degrees from -z towards +x")
       ->capture_default_str()
       ->type_name("DEG");
   cmd.add_option("--turbidity", s.turbidity, "Sky: haze, 2 (clear) to 10 (hazy)")
       ->capture_default_str()
-      ->check(CLI::Range(2.0f, 10.0f, "must be between 2 and 10"));
+      ->check(between(2.0f, 10.0f));
   cmd.add_option("--seed", s.seed, "Random seed; the same seed gives the same image for any thread count")
       ->capture_default_str();
   cmd.add_option("--threads", s.threads, "Render threads, 0 = all hardware threads")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(at_least(0));
 }
 
 CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene) {

@@ -31,6 +31,11 @@ struct SceneOptions {
   std::optional<float> fov;
 };
 
+// Range checks with a message a user can read: "must be between 1 and
+// 16384, got 0" (CLI11's own prints the limits of double in full).
+CLI::Validator between(double lo, double hi);
+CLI::Validator at_least(double lo);
+
 // Adds the scene, settings and camera options to a (sub)command.
 void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required);
 

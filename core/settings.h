@@ -51,7 +51,7 @@ struct RenderSettings {
   float env_rotate = 0.0f;    // degrees about +y (map, sky)
   float env_scale = 1.0f;     // radiance multiplier (map, sky)
   float sun_elevation = 45.0f;  // degrees above the horizon, [0, 90] (sky)
-  float sun_azimuth = 0.0f;     // degrees from -z towards +x (sky)
+  float sun_azimuth = 150.0f;   // degrees from -z towards +x (sky): behind a camera on +z, to its right
   float turbidity = 3.0f;       // haze, [2, 10] (sky)
 
   bool unlimited_bounces() const { return max_bounces < 0; }

@@ -24,7 +24,8 @@ TEST(Cli, HelpDocumentsEveryRenderOption) {
   const auto r = run_command(exe() + " render --help");
   EXPECT_EQ(r.status, 0);
   for (const char* opt : {"--out", "--width", "--height", "--spp", "--eye", "--target", "--up", "--fov", "--nee",
-                          "--rr", "--rr-start", "--max-bounces", "--filter", "--env", "--seed", "--threads", "--json"})
+                          "--rr", "--rr-start", "--max-bounces", "--filter", "--env", "--env-rotate", "--env-scale", "--sun-elevation",
+                          "--sun-azimuth", "--turbidity", "--seed", "--threads", "--json"})
     EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
 }
 
@@ -47,6 +48,16 @@ TEST(Cli, BadInputExitsWithStatusTwoAndOneClearLine) {
       {"render /nonexistent.obj --out " + out, "no such file"},
       {"render " + cornell() + " --out " + out + " --bogus", "bogus"},
       {"frobnicate", "frobnicate"},
+      {"render " + cornell() + " --out " + out + " --env 1,-1,0", "non-negative"},
+      {"render " + cornell() + " --out " + out + " --env map.jpg", ".hdr/.exr/.pfm"},
+      {"render " + cornell() + " --out " + out + " --env /no/such/map.exr", "'/no/such/map.exr': no such file"},
+      {"render " + cornell() + " --out " + out + " --env sky --sun-elevation 95", "between 0 and 90"},
+      {"render " + cornell() + " --out " + out + " --env sky --turbidity 1", "between 2 and 10"},
+      {"render " + cornell() + " --out " + out + " --env-scale -1", "at least 0"},
+      // Ranges in words, not as the limits of double in full.
+      {"render " + cornell() + " --out " + out + " --spp -1", "--spp: must be at least 1, got -1"},
+      {"render " + cornell() + " --out " + out + " --width 0", "--width: must be between 1 and 16384, got 0"},
+      {"render " + cornell() + " --out " + out + " --threads x", "expected a number, got 'x'"},
   };
   for (const Case& c : cases) {
     const auto r = run_command(exe() + " " + c.args);
@@ -85,6 +96,38 @@ TEST(Cli, RenderWritesEveryFormatAndJson) {
   EXPECT_TRUE(plain.out.empty());
   EXPECT_NE(plain.err.find("Mpaths/s"), std::string::npos);
   EXPECT_NE(plain.err.find("non-finite"), std::string::npos);
+}
+
+// A scene without emitters: the sky by default, with one notice; --env picks
+// a map or black; the JSON names the environment.
+TEST(Cli, EnvironmentDefaultsToTheSkyWithoutEmitters) {
+  TempDir dir;
+  const std::string obj = dir.write("quad.obj", "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nf 1 3 2\nf 1 4 3\n");
+  const std::string common = " --width 16 --height 16 --spp 4 --eye 0,2,3 --target 0,0,0 --json --out ";
+  const auto sky = run_command(exe() + " render " + obj + common + (dir.path() / "sky.exr").string());
+  ASSERT_EQ(sky.status, 0) << sky.err;
+  EXPECT_NE(sky.err.find("lit by the built-in sun and sky"), std::string::npos) << sky.err;
+  EXPECT_EQ(sky.err.find("light sampling is skipped"), std::string::npos) << sky.err;
+  const auto j = nlohmann::json::parse(sky.out);
+  EXPECT_EQ(j.at("settings").at("env_kind").get<std::string>(), "automatic");
+  EXPECT_GT(j.at("shadow_rays").get<int>(), 0) << "the sky is light-sampled";
+  const Image lit = read_image((dir.path() / "sky.exr").string());
+  double mean = 0.0;
+  for (const vec3& p : lit.pixels) mean += luminance(p) / double(lit.pixels.size());
+  EXPECT_GT(mean, 0.05);
+
+  const auto black = run_command(exe() + " render " + obj + common + (dir.path() / "black.exr").string() + " --env 0,0,0");
+  ASSERT_EQ(black.status, 0) << black.err;
+  EXPECT_EQ(black.err.find("sun and sky"), std::string::npos) << "no notice when --env is given";
+  for (const vec3& p : read_image((dir.path() / "black.exr").string()).pixels) ASSERT_EQ(p, vec3(0.0f));
+
+  const std::string map = std::string(PATHVIEW_ASSETS_DIR) + "/env/kiara_1_dawn_512.exr";
+  const auto mapped = run_command(exe() + " render " + obj + common + (dir.path() / "map.exr").string() + " --env " + map +
+                                  " --env-rotate 45 --env-scale 2");
+  ASSERT_EQ(mapped.status, 0) << mapped.err;
+  const auto jm = nlohmann::json::parse(mapped.out);
+  EXPECT_EQ(jm.at("settings").at("env_map").get<std::string>(), map);
+  EXPECT_EQ(jm.at("settings").at("env_scale").get<float>(), 2.0f);
 }
 
 TEST(ImageIo, PfmRowsRunBottomToTop) {

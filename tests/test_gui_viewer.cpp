@@ -421,6 +421,43 @@ TEST(GuiViewer, UnwritableFolderShowsAMessageAndKeepsRunning) {
   EXPECT_FALSE(fs::exists(not_a_folder + ".png"));
 }
 
+// A model without emitters (assimp's spider, Debian's assimp-testmodels)
+// opens lit by the sky, textured; `set env FILE` relights it with a map, and a
+// map that cannot be read is a message while the previous map stays.
+TEST(GuiViewer, SpiderIsLitByTheSkyAndAMapRelightsIt) {
+  REQUIRE_XVFB();
+  const std::string spider = "/usr/share/assimp/models/OBJ/spider.obj";
+  if (!fs::exists(spider)) GTEST_SKIP() << spider << " is not installed (assimp-testmodels)";
+  test::TempDir dir;
+  const fs::path d = dir.path();
+  const std::string map = std::string(PATHVIEW_ASSETS_DIR) + "/env/kiara_1_dawn_512.exr";
+  const auto r = run_view(dir,
+                          "wait-spp 8\nscreenshot " + (d / "sky.png").string() + "\nset env " + map +
+                              "\nwait-spp 8\nscreenshot " + (d / "map.png").string() +
+                              "\nset env /no/such/map.exr\nwait-spp 1\ndump-state " + (d / "s.json").string() + "\nquit\n",
+                          spider);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("lit by the built-in sun and sky"), std::string::npos) << r.err;
+  const Rgb8Image sky = load_png((d / "sky.png").string()), lit = load_png((d / "map.png").string());
+  ASSERT_EQ(sky.width, kSize) << r.err;
+  ASSERT_EQ(lit.width, kSize) << r.err;
+  // The top of the frame is sky: bright and bluer than red.
+  const glm::dvec3 top = mean_rgb(sky, 0.0, 0.0, 1.0, 0.1);
+  EXPECT_GT(top.z, 120.0) << top.x << " " << top.y << " " << top.z;
+  EXPECT_GT(top.z, top.x + 10.0) << top.x << " " << top.y << " " << top.z;
+  // The spider (the middle of the frame) is textured: brown, red above blue.
+  const glm::dvec3 body = mean_rgb(sky, 0.35, 0.35, 0.65, 0.65);
+  EXPECT_GT(body.x, body.z + 5.0) << body.x << " " << body.y << " " << body.z;
+  // The dawn map looks nothing like the sky: its top rows are a warm haze.
+  const glm::dvec3 top_map = mean_rgb(lit, 0.0, 0.0, 1.0, 0.1);
+  EXPECT_GT(glm::length(top_map - top), 20.0) << top_map.x << " " << top_map.y << " " << top_map.z;
+  const auto s = load_json((d / "s.json").string());
+  ASSERT_TRUE(s.is_object()) << r.err;
+  EXPECT_NE(s["last_error"].get<std::string>().find("/no/such/map.exr"), std::string::npos) << s["last_error"];
+  EXPECT_EQ(s["settings"]["env_kind"], "map");
+  EXPECT_EQ(s["settings"]["env_map"], map);
+}
+
 TEST(GuiViewer, BadSceneShowsTheErrorAndKeepsTheCurrentScene) {
   REQUIRE_XVFB();
   test::TempDir dir;
