@@ -42,6 +42,8 @@ vec4 texel(const Texture& t, int x, int y) {
   if (t.encoding == TextureEncoding::float32) return t.floats[i];
   const uint8_t* b = &t.bytes[4 * i];
   if (t.encoding == TextureEncoding::linear8) return vec4(b[0], b[1], b[2], b[3]) * (1.0f / 255.0f);
+  if (t.encoding == TextureEncoding::snorm8)
+    return glm::max(vec4(-1.0f), (vec4(b[0], b[1], b[2], b[3]) - 128.0f) * (1.0f / 127.0f));
   const auto& lut = srgb_table();
   return {lut[b[0]], lut[b[1]], lut[b[2]], float(b[3]) * (1.0f / 255.0f)};  // alpha is linear
 }
@@ -65,8 +67,11 @@ vec4 eval_texture(const Texture& t, vec2 uv) {
   const int x0 = int(fx), y0 = int(fy);
   const int xa = wrap(x0, t.width, t.clamp), xb = wrap(x0 + 1, t.width, t.clamp);
   const int ya = wrap(y0, t.height, t.clamp), yb = wrap(y0 + 1, t.height, t.clamp);
-  return (1.0f - ay) * ((1.0f - ax) * texel(t, xa, ya) + ax * texel(t, xb, ya)) +
-         ay * ((1.0f - ax) * texel(t, xa, yb) + ax * texel(t, xb, yb));
+  // As a + w (b - a): equal texels give exactly their value (a flat height
+  // map has no slope anywhere, not one of rounding).
+  const vec4 t00 = texel(t, xa, ya), t10 = texel(t, xb, ya), t01 = texel(t, xa, yb), t11 = texel(t, xb, yb);
+  const vec4 top = t00 + ax * (t10 - t00), bottom = t01 + ax * (t11 - t01);
+  return top + ay * (bottom - top);
 }
 
 Texture make_texture(int width, int height, const std::vector<vec4>& rgba, TextureEncoding encoding, bool clamp) {
@@ -84,13 +89,28 @@ Texture make_texture(int width, int height, const std::vector<vec4>& rgba, Textu
   for (size_t i = 0; i < rgba.size(); ++i) {
     for (int c = 0; c < 4; ++c) {
       float v = std::clamp(rgba[i][c], 0.0f, 1.0f);
-      // Colour channels are encoded so that decoding returns the given value.
+      // Channels are encoded so that decoding returns the given value.
+      if (encoding == TextureEncoding::snorm8) {
+        t.bytes[4 * i + size_t(c)] = uint8_t(std::lround(std::clamp(rgba[i][c], -1.0f, 1.0f) * 127.0f + 128.0f));
+        continue;
+      }
       if (encoding == TextureEncoding::srgb8 && c < 3)
         v = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
       t.bytes[4 * i + size_t(c)] = uint8_t(std::lround(v * 255.0f));
     }
   }
   return t;
+}
+
+bool Texture::grey() const {
+  if (encoding == TextureEncoding::float32) {
+    for (const vec4& v : floats)
+      if (v.x != v.y || v.x != v.z) return false;
+    return true;
+  }
+  for (size_t i = 0; i + 3 < bytes.size(); i += 4)
+    if (bytes[i] != bytes[i + 1] || bytes[i] != bytes[i + 2]) return false;
+  return true;
 }
 
 std::optional<Texture> load_texture(const std::string& path, TextureEncoding encoding, std::string& error) {
@@ -133,6 +153,7 @@ std::optional<Texture> load_texture(const std::string& path, TextureEncoding enc
     for (size_t i = 0; i < t.floats.size(); ++i) {
       vec4 v(data[4 * i], data[4 * i + 1], data[4 * i + 2], data[4 * i + 3]);
       for (int c = 0; c < 4; ++c) v[c] = std::isfinite(v[c]) ? std::max(v[c], 0.0f) : 0.0f;
+      if (encoding == TextureEncoding::snorm8) v = glm::clamp(2.0f * v - 1.0f, -1.0f, 1.0f);
       t.floats[i] = v;
     }
     stbi_image_free(data);

@@ -1,7 +1,8 @@
 // Image textures: decoded once at load time, looked up with bilinear
 // filtering and repeat (or clamp) wrapping. Colour maps are stored as sRGB
 // bytes and decoded to linear at lookup through a table; data maps (alpha,
-// roughness, normals) are linear bytes; HDR images are linear floats.
+// roughness, heights) are linear bytes, normal maps signed bytes; HDR
+// images are linear floats.
 #pragma once
 
 #include "math.h"
@@ -17,6 +18,7 @@ namespace pv {
 enum class TextureEncoding : uint8_t {
   srgb8,    // colour: 8-bit sRGB, decoded to linear
   linear8,  // data: 8-bit, value / 255
+  snorm8,   // normal maps: 8-bit, (value - 128) / 127 clamped to [-1, 1], so the flat 128 is exactly 0
   float32,  // HDR: linear floats as stored
 };
 
@@ -29,6 +31,8 @@ struct Texture {
   std::vector<vec4> floats;     // RGBA (float32)
   std::string path;             // the file it came from
 
+  // Whether every texel has R = G = B (a grey or single-channel image).
+  bool grey() const;
   // Bytes of texel storage, for the README's memory figure and the loader's limits.
   size_t memory_bytes() const { return bytes.size() + floats.size() * sizeof(vec4); }
 };
@@ -48,7 +52,8 @@ Texture make_texture(int width, int height, const std::vector<vec4>& rgba, Textu
                      bool clamp = false);
 
 // Reads an image file (PNG, JPEG, TGA, BMP, HDR, ... through stb_image).
-// Returns the texture, or the reason it cannot be used in `error`.
+// Returns the texture, or the reason it cannot be used in `error`. An HDR
+// file read as snorm8 keeps floats, mapped from [0, 1] to [-1, 1] (2 v - 1).
 // Images over kMaxTexturePixels are refused before decoding.
 inline constexpr uint64_t kMaxTexturePixels = uint64_t(1) << 28;  // 16384 x 16384
 std::optional<Texture> load_texture(const std::string& path, TextureEncoding encoding, std::string& error);
