@@ -63,7 +63,9 @@ Materials from MTL (first matching row; README "Materials" has the details):
   otherwise                 Lambert Kd
   roughness from Ns: alpha = sqrt(2 / (Ns + 2)); Ns absent or >= 1000: perfectly smooth.
   Ke: emission (one-sided). d < 1 on other materials, map_d: alpha cut-out.
-  Textures: map_Kd, map_Ks, map_d; vn: smooth shading.)";
+  Textures: map_Kd, map_Ks, map_d; map_Pr, map_Pm (with Pr/Pm; they alone also make a
+  material metallic-roughness); norm, map_Bump, bump: tangent-space normal map (OpenGL:
+  green = +v), or a height map if the image is grey; -bm scales them. vn: smooth shading.)";
 
 void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
   RenderSettings& s = o.settings;

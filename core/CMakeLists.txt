@@ -1,6 +1,7 @@
 # pathview_core: everything from scene file to image file. No window code.
 add_library(pathview_core STATIC
   bsdf.h
+  bump.cpp bump.h
   camera.cpp camera.h
   error_estimate.cpp error_estimate.h
   embree_scene.cpp embree_scene.h

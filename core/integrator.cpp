@@ -1,6 +1,7 @@
 #include "integrator.h"
 
 #include "bsdf.h"
+#include "bump.h"
 
 namespace pv {
 
@@ -70,9 +71,12 @@ struct GeneralVertex {
   GeneralVertex(const Scene& scene, const RayHit& hit, const Material& mat, const SurfacePoint& sp,
                 const vec3& wo_world, float cos_geometric)
       : m(textured(scene, hit, mat)), ng(sp.ng), cos_o(cos_geometric),
-        frame(Frame::from_normal(shaded(scene, hit, sp, wo_world))), wo(frame.to_local(wo_world)),
+        frame(Frame::from_normal(shaded(scene, hit, mat, sp, wo_world))), wo(frame.to_local(wo_world)),
         folded(frame.n != sp.ng) {}
-  // Texture maps replace the constant they map (bilinear lookups at the hit's uv).
+  // Texture maps replace the constant they map (bilinear lookups at the
+  // hit's uv). A metallic-roughness material is rebuilt from its base
+  // colour, Pr and Pm as material_from_mtl builds it from constants; texture
+  // roughness on plastic is rounded to a level of coat_levels().
   static BsdfParams textured(const Scene& scene, const RayHit& hit, const Material& mat) {
     BsdfParams p = mat;
     if (!mat.maps.any()) return p;
@@ -80,18 +84,41 @@ struct GeneralVertex {
     auto lookup = [&](const TextureMap& map) {
       return vec3(eval_texture(scene.textures[size_t(map.texture)], map.transform(uv)));
     };
-    if (mat.maps.kd.present()) {
-      const vec3 c = glm::clamp(lookup(mat.maps.kd), vec3(0.0f), vec3(1.0f));
+    auto unit = [&](const TextureMap& map) { return glm::clamp(lookup(map), vec3(0.0f), vec3(1.0f)); };
+    if (mat.pbr && (mat.maps.kd.present() || mat.maps.roughness.present() || mat.maps.metallic.present())) {
+      MetallicRoughness texel = *mat.pbr;
+      if (mat.maps.kd.present()) texel.base = unit(mat.maps.kd);
+      if (mat.maps.metallic.present()) texel.metallic = unit(mat.maps.metallic).x;
+      int level = -1;
+      if (mat.maps.roughness.present()) {
+        texel.roughness = unit(mat.maps.roughness).x;
+        if (texel.metallic < 1.0f) {  // plastic: the coat exists at the levels only
+          level = roughness_level(texel.roughness);
+          texel.roughness = roughness_of_level(level);
+        }
+      }
+      p = bsdf_from_metallic_roughness(texel);
+      if (p.kind == MaterialKind::plastic) p.coat = level >= 0 ? (*mat.coat_levels)[size_t(level)] : mat.coat;
+    } else if (mat.maps.kd.present()) {
       // A metal's base colour is its reflectance (PBR Pm = 1).
-      (mat.kind == MaterialKind::conductor ? p.ks : p.kd) = c;
+      (mat.kind == MaterialKind::conductor ? p.ks : p.kd) = unit(mat.maps.kd);
     }
-    if (mat.maps.ks.present()) p.ks = glm::clamp(lookup(mat.maps.ks), vec3(0.0f), vec3(1.0f));
+    if (mat.maps.ks.present()) p.ks = unit(mat.maps.ks);
     return p;
   }
-  static vec3 shaded(const Scene& scene, const RayHit& hit, const SurfacePoint& sp, const vec3& wo_world) {
-    if (!scene.has_shading_normals()) return sp.ng;
-    const vec3 ns = shading_normal(scene, hit, sp.ng);
-    return glm::dot(ns, wo_world) * glm::dot(sp.ng, wo_world) > 0.0f ? ns : sp.ng;
+  // The shading normal: the interpolated one, perturbed by a normal or
+  // height map; where wo lies below its hemisphere, the unperturbed one,
+  // then ng (no black facets).
+  static vec3 shaded(const Scene& scene, const RayHit& hit, const Material& mat, const SurfacePoint& sp,
+                     const vec3& wo_world) {
+    if (!scene.has_shading_normals() && !mat.maps.bumped()) return sp.ng;
+    const vec3 ns = scene.has_shading_normals() ? shading_normal(scene, hit, sp.ng) : sp.ng;
+    auto faces_wo = [&](const vec3& n) { return glm::dot(n, wo_world) * glm::dot(sp.ng, wo_world) > 0.0f; };
+    if (mat.maps.bumped()) {
+      const vec3 nb = bumped_normal(scene, hit.prim, hit.u, hit.v, mat, sp.ng, ns);
+      if (faces_wo(nb)) return nb;
+    }
+    return faces_wo(ns) ? ns : sp.ng;
   }
   static bool black(const Material& mat) {
     return mat.kind == MaterialKind::lambert && mat.kd == vec3(0.0f) && !mat.maps.kd.present();

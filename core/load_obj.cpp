@@ -445,16 +445,16 @@ Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
     return m;
   };
 
-  // The PBR extension wins over illum (exporters write both).
-  if (b.has("Pr") || b.has("Pm")) {
+  // The PBR extension wins over illum (exporters write both); its maps
+  // alone make a material PBR too (the constants then default to 0).
+  if (b.has("Pr") || b.has("Pm") || b.has("map_Pr") || b.has("map_Pm")) {
     const float pm = usable_number(t.metallic, 0.0f, 1.0f), pr = usable_number(t.roughness, 0.0f, 1.0f);
     if (pm != t.metallic || pr != t.roughness) warn(b.has("Pm") ? "Pm" : "Pr", "Pr and Pm must be in [0, 1]; clamped");
-    const float alpha = pr * pr;
-    // Metallic-roughness: the specular reflectance blends from a dielectric's
-    // 0.04 to the base colour, the diffuse base fades with Pm.
-    return finish(pm >= 1.0f ? make_conductor(kd, alpha)
-                             : make_plastic(kd * (1.0f - pm), glm::mix(vec3(0.04f), kd, pm), alpha),
-                  coverage);
+    const MetallicRoughness pbr{kd, pr, pm};
+    Material r;
+    static_cast<BsdfParams&>(r) = bsdf_from_metallic_roughness(pbr);
+    r.pbr = pbr;
+    return finish(r, coverage);
   }
   const bool glass_illum = illum == 4 || illum == 6 || illum == 7 || illum == 9;
   if (glass_illum || ((see_through || tinted) && b.has("Ni") && ni > 1.0f)) {
@@ -477,52 +477,97 @@ Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
   return m;
 }
 
+// A problem of one material, with the statement it is about (MTL file and line).
+using Warn = std::function<void(const std::string& key, const std::string&)>;
+
 // Texture files, each loaded once for all the materials that name it.
 class TextureLibrary {
  public:
   // The index of the texture `value` (an MTL map statement) names, relative
   // to the MTL file, or -1 with a warning naming the line and the path.
   TextureMap load(const std::string& value, TextureEncoding encoding, const MtlBlock& b, const std::string& key,
-                  const std::function<void(const std::string& key, const std::string&)>& warn) {
+                  const Warn& warn) {
+    const auto source = resolve(value, b, key, warn);
+    return source ? fetch(*source, encoding, key, warn) : TextureMap{};
+  }
+  // A bump statement's texture: a height map when the image is grey (every
+  // texel R = G = B), else a tangent-space normal map. The bytes are the
+  // same either way, so an image read for this alone is relabelled, not re-read.
+  struct Bump {
+    TextureMap map;
+    bool height = false;
+  };
+  Bump load_bump(const std::string& value, const MtlBlock& b, const std::string& key, const Warn& warn) {
+    const auto source = resolve(value, b, key, warn);
+    if (!source) return {};
+    if (loaded_.count(id_of(*source, TextureEncoding::snorm8))) return {fetch(*source, TextureEncoding::snorm8, key, warn)};
+    const TextureMap grey = fetch(*source, TextureEncoding::linear8, key, warn);
+    if (!grey.present()) return {};
+    Texture& t = textures[size_t(grey.texture)];
+    if (t.grey()) return {grey, true};
+    if (t.encoding != TextureEncoding::linear8 || uses_[size_t(grey.texture)] > 1)
+      return {fetch(*source, TextureEncoding::snorm8, key, warn)};  // HDR, or shared: read it as a normal map
+    t.encoding = TextureEncoding::snorm8;
+    loaded_.erase(id_of(*source, TextureEncoding::linear8));
+    loaded_[id_of(*source, TextureEncoding::snorm8)] = grey.texture;
+    return {grey};
+  }
+  std::vector<Texture> textures;
+
+ private:
+  // A statement's options and the file it names.
+  struct Source {
+    TextureStatement statement;
+    std::string file;
+  };
+  using Id = std::tuple<std::string, TextureEncoding, bool>;
+  static Id id_of(const Source& s, TextureEncoding encoding) { return {s.file, encoding, s.statement.clamp}; }
+
+  std::optional<Source> resolve(const std::string& value, const MtlBlock& b, const std::string& key, const Warn& warn) {
     std::string error;
-    const auto statement = parse_texture_statement(value, error);
+    auto statement = parse_texture_statement(value, error);
     if (!statement) {
       warn(key, key + ": " + error + "; the material keeps its constant value");
-      return {};
+      return std::nullopt;
     }
     const std::string folder = fs::path(b.file).parent_path().string();
     bool case_folded = false;
     const auto file = find_texture_file(folder, statement->name, case_folded);
     if (!file) {
       warn(key, key + " '" + statement->name + "': no such file; the material keeps its constant value");
-      return {};
+      return std::nullopt;
     }
     if (case_folded) warn(key, key + " '" + statement->name + "' found as '" + *file + "' (letter case differs)");
+    return Source{std::move(*statement), *file};
+  }
+  TextureMap fetch(const Source& source, TextureEncoding encoding, const std::string& key, const Warn& warn) {
     TextureMap map;
-    map.scale = statement->scale;
-    map.offset = statement->offset;
-    const auto id = std::make_tuple(*file, encoding, statement->clamp);
+    map.scale = source.statement.scale;
+    map.offset = source.statement.offset;
+    map.bump = source.statement.bump_multiplier;
+    const Id id = id_of(source, encoding);
     const auto it = loaded_.find(id);
     if (it != loaded_.end()) {
       map.texture = it->second;
+      if (map.texture >= 0) ++uses_[size_t(map.texture)];
       return map;
     }
-    auto texture = load_texture(*file, encoding, error);
+    std::string error;
+    auto texture = load_texture(source.file, encoding, error);
     if (!texture) {
-      warn(key, key + " '" + *file + "': " + error + "; the material keeps its constant value");
+      warn(key, key + " '" + source.file + "': " + error + "; the material keeps its constant value");
       loaded_[id] = -1;
       return {};
     }
-    texture->clamp = statement->clamp;
+    texture->clamp = source.statement.clamp;
     map.texture = int32_t(textures.size());
     textures.push_back(std::move(*texture));
+    uses_.push_back(1);
     loaded_[id] = map.texture;
     return map;
   }
-  std::vector<Texture> textures;
-
- private:
-  std::map<std::tuple<std::string, TextureEncoding, bool>, int32_t> loaded_;
+  std::map<Id, int32_t> loaded_;
+  std::vector<int> uses_;  // per texture, the statements that refer to it
 };
 
 // Converts MTL materials (material_from_mtl), collecting one warning per
@@ -544,8 +589,22 @@ std::vector<Material> convert_materials(const std::vector<tinyobj::material_t>& 
     for (const auto& [key, value] : m.unknown_parameter) note("unknown statement '" + key + "' ignored");
     Material material = material_from_mtl(m, block, note, warn);
     // Texture maps: the colour maps this material's kind reads.
+    // One normal perturbation: norm, else the first bump statement.
+    std::string bump_key;
+    for (const char* key : {"norm", "map_Bump", "map_bump", "bump"})
+      if (bump_key.empty() && block.maps.count(key)) bump_key = key;
     for (const auto& [key, value] : block.maps) {
-      if (key == "map_Kd" && material.kind != MaterialKind::dielectric) {
+      if (key == bump_key && key == "norm") {
+        material.maps.normal = library.load(value, TextureEncoding::snorm8, block, key, warn);
+      } else if (key == bump_key) {
+        const TextureLibrary::Bump bump = library.load_bump(value, block, key, warn);
+        (bump.height ? material.maps.height : material.maps.normal) = bump.map;
+      } else if (key == "norm" || key == "map_Bump" || key == "map_bump" || key == "bump") {
+        warn(key, key + " ignored: the material's normal comes from " + bump_key);
+      } else if ((key == "map_Pr" || key == "map_Pm") && material.pbr) {
+        (key == "map_Pr" ? material.maps.roughness : material.maps.metallic) =
+            library.load(value, TextureEncoding::linear8, block, key, warn);
+      } else if (key == "map_Kd" && material.kind != MaterialKind::dielectric) {
         material.maps.kd = library.load(value, TextureEncoding::srgb8, block, key, warn);
       } else if (key == "map_Ks" && (material.kind == MaterialKind::conductor || material.kind == MaterialKind::plastic)) {
         material.maps.ks = library.load(value, TextureEncoding::srgb8, block, key, warn);

@@ -2,6 +2,8 @@
 
 #include "bsdf.h"
 
+#include <tbb/parallel_for.h>
+
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -52,6 +54,12 @@ Material make_plastic(const vec3& kd, const vec3& ks, float alpha) {
   m.ks = ks;
   m.alpha = alpha;
   return m;
+}
+
+BsdfParams bsdf_from_metallic_roughness(const MetallicRoughness& pbr) {
+  const float alpha = pbr.roughness * pbr.roughness;
+  if (pbr.metallic >= 1.0f) return make_conductor(pbr.base, alpha);
+  return make_plastic(pbr.base * (1.0f - pbr.metallic), glm::mix(vec3(0.04f), pbr.base, pbr.metallic), alpha);
 }
 
 float alpha_from_phong_exponent(float ns) { return std::sqrt(2.0f / (std::max(ns, 0.0f) + 2.0f)); }
@@ -141,13 +149,38 @@ CoatMoments integrate_coat_moments(float alpha) {
 
 }  // namespace
 
+namespace {
+
+// The moments of each alpha built so far, shared by all materials.
+std::mutex coat_mutex;
+std::map<float, CoatMoments> coat_cache;  // std::map never moves its elements
+
+}  // namespace
+
 const CoatMoments& coat_moments(float alpha) {
-  static std::mutex mutex;
-  static std::map<float, CoatMoments> cache;
-  const std::lock_guard<std::mutex> lock(mutex);
-  auto it = cache.find(alpha);
-  if (it == cache.end()) it = cache.emplace(alpha, integrate_coat_moments(alpha)).first;
-  return it->second;  // std::map never moves its elements
+  const std::lock_guard<std::mutex> lock(coat_mutex);
+  auto it = coat_cache.find(alpha);
+  if (it == coat_cache.end()) it = coat_cache.emplace(alpha, integrate_coat_moments(alpha)).first;
+  return it->second;
+}
+
+const CoatLevels& coat_levels() {
+  // Integrated side by side, outside the cache's lock, then cached.
+  static const CoatLevels levels = [] {
+    std::array<std::optional<CoatMoments>, kRoughnessLevels> built;
+    tbb::parallel_for(0, kRoughnessLevels, [&](int i) {
+      const float r = roughness_of_level(i);
+      if (!effectively_smooth(r * r)) built[size_t(i)] = integrate_coat_moments(r * r);
+    });
+    CoatLevels out{};
+    const std::lock_guard<std::mutex> lock(coat_mutex);
+    for (int i = 0; i < kRoughnessLevels; ++i) {
+      const float r = roughness_of_level(i);
+      if (built[size_t(i)]) out[size_t(i)] = &coat_cache.try_emplace(r * r, *built[size_t(i)]).first->second;
+    }
+    return out;
+  }();
+  return levels;
 }
 
 std::optional<std::string> finalize_material(Material& m) {
@@ -164,7 +197,15 @@ std::optional<std::string> finalize_material(Material& m) {
     m.coverage = 1.0f;
     m.maps.alpha = TextureMap{};
   }
-  m.coat = m.kind == MaterialKind::plastic && !effectively_smooth(m.alpha) ? &coat_moments(m.alpha) : nullptr;
+  if (m.pbr && !(in_unit_range(m.pbr->base) && m.pbr->roughness >= 0.0f && m.pbr->roughness <= 1.0f &&
+                 m.pbr->metallic >= 0.0f && m.pbr->metallic <= 1.0f))
+    return who + ": metallic-roughness base colour, Pr and Pm must be in [0, 1]";
+  if (!m.pbr) m.maps.roughness = m.maps.metallic = TextureMap{};  // they map Pr and Pm only
+  // A metallic map can make any texel plastic; a roughness map needs the coat at every level.
+  const bool may_be_plastic = m.kind == MaterialKind::plastic || m.maps.metallic.present();
+  const bool coat_at_alpha = may_be_plastic && !effectively_smooth(m.alpha);
+  m.coat = coat_at_alpha ? &coat_moments(m.alpha) : nullptr;
+  m.coat_levels = may_be_plastic && m.maps.roughness.present() ? &coat_levels() : nullptr;
   return std::nullopt;
 }
 

@@ -1,5 +1,6 @@
 #include "scene.h"
 
+#include "bump.h"
 #include "microfacet.h"
 #include "ray.h"
 
@@ -20,10 +21,12 @@ MaterialFeatures material_features(const Scene& s) {
     const Material& m = s.materials[i];
     if (m.kind != MaterialKind::lambert) f.only_lambert = false;
     const bool smooth = effectively_smooth(m.alpha) || (m.kind == MaterialKind::dielectric && m.eta == 1.0f);
-    if (m.kind != MaterialKind::lambert && smooth) f.has_delta = true;
+    // A roughness map may reach smooth texels.
+    if (m.kind != MaterialKind::lambert && (smooth || m.maps.roughness.present())) f.has_delta = true;
     if (m.kind == MaterialKind::dielectric) f.has_transmission = true;
     if (m.maps.any()) f.textured = true;
     if (m.cut_out()) f.cut_outs = true;
+    if (m.maps.bumped()) f.bumped = true;
   }
   return f;
 }
@@ -47,7 +50,8 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
     throw SceneError(source + ": internal error: material id count does not match triangle count");
   for (Material& m : materials) {
     if (auto err = finalize_material(m)) throw SceneError(source + ": " + *err);
-    for (const TextureMap* map : {&m.maps.kd, &m.maps.ks, &m.maps.alpha})
+    for (const TextureMap* map : {&m.maps.kd, &m.maps.ks, &m.maps.alpha, &m.maps.normal, &m.maps.height,
+                                  &m.maps.roughness, &m.maps.metallic})
       if (map->texture >= int32_t(attributes.textures.size()))
         throw SceneError(source + ": material '" + m.name + "' refers to a missing texture");
   }
@@ -145,6 +149,14 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
   s.materials = std::move(materials);
   s.textures = std::move(attributes.textures);
   s.features = material_features(s);
+  if (s.features.bumped) {
+    size_t unmapped = 0;  // normal- or bump-mapped triangles without a usable tangent frame
+    for (uint32_t t = 0; t < s.triangles.size(); ++t)
+      unmapped += s.material_of(t).maps.bumped() && !uv_tangents(s, t);
+    if (unmapped > 0)
+      s.warnings.push_back(source + ": " + std::to_string(unmapped) + " triangle" + (unmapped == 1 ? "" : "s") +
+                           " with a normal or bump map but no vt, or degenerate vt: not perturbed");
+  }
   return s;
 }
 

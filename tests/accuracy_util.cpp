@@ -458,7 +458,7 @@ Scene LambertScene::build(int needles) const {
 
 double LambertScene::irradiance_factor(const dvec3& p) const {
   const std::vector<dvec3> square = {{-half, -half, h}, {half, -half, h}, {half, half, h}, {-half, half, h}};
-  return polygon_irradiance_factor(square, p, {0, 0, 1});
+  return polygon_irradiance_factor(square, p, normal);
 }
 
 std::vector<vec3> LambertScene::expected_image(const CameraSpec& camera, int width, int height) const {
@@ -480,6 +480,28 @@ std::vector<vec3> LambertScene::expected_image(const CameraSpec& camera, int wid
     }
   }
   return expected;
+}
+
+FurnaceBounds furnace_bounds(const std::shared_ptr<const PreparedScene>& scene, float rho, RenderSettings settings,
+                             const CameraSpec& outside, const CameraSpec& inside) {
+  FurnaceBounds b;
+  const vec3 env = settings.environment;
+  const RenderResult r = render(scene, settings, outside);
+  for (int y = 0; y < r.film.height(); ++y) {
+    for (int x = 0; x < r.film.width(); ++x) {
+      const vec3 v = r.film.mean(x, y);
+      b.object_pixels += v != env;
+      for (int c = 0; c < 3; ++c)
+        if (!(v[c] >= rho * env[c] * (1.0f - 1e-5f) && v[c] <= env[c] * (1.0f + 1e-5f))) ++b.off;
+    }
+  }
+  settings.max_bounces = -1;
+  settings.rr_alpha = 0.5f;
+  const RenderResult in = render(scene, settings, inside);
+  for (int y = 0; y < in.film.height(); ++y)
+    for (int x = 0; x < in.film.width(); ++x) b.brightest_inside = std::max(b.brightest_inside, max_component(in.film.mean(x, y)));
+  b.nonfinite = uint32_t(r.stats.nonfinite + in.stats.nonfinite);
+  return b;
 }
 
 }  // namespace pv::test

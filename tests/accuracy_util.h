@@ -146,6 +146,22 @@ ZTestResult z_test_images(const Film& a, const Film& b, double family_alpha = 0.
 // unlikely that a correct renderer fails for an unlucky seed.
 inline constexpr double kSigma = 4.0;
 
+// A closed, convex object of albedo rho (Lambertian, however its normals are
+// shaded) in the white furnace (settings.environment = L, no emitter): a
+// render from `outside`, where every path that hits the object reflects
+// once with weight rho exactly and escapes, so each pixel channel lies in
+// [rho, 1] L (`off` counts those that do not, with 1e-5 relative slack);
+// and one from `inside` (unlimited bounces, roulette 0.5), where no light
+// can arrive: its brightest pixel channel must be 0.
+struct FurnaceBounds {
+  int object_pixels = 0;  // pixels not exactly L
+  int off = 0;
+  float brightest_inside = 0.0f;
+  uint32_t nonfinite = 0;
+};
+FurnaceBounds furnace_bounds(const std::shared_ptr<const PreparedScene>& scene, float rho, RenderSettings settings,
+                             const CameraSpec& outside, const CameraSpec& inside);
+
 // Mean over the image and channels of a - scale_b * b, with its standard
 // error from the per-pixel variances (independent pixels and renders).
 struct MeanDifference {
@@ -166,6 +182,7 @@ void expect_images_agree(const Film& a, const Film& b, int bin, double mean_reso
 struct LambertScene {
   vec3 le{4.0f, 2.0f, 1.0f}, rho{0.8f, 0.5f, 0.25f};
   float h = 1.0f, half = 0.5f, extent = 20.0f;
+  dvec3 normal{0.0, 0.0, 1.0};  // the plane's shading normal, for the expected images (a normal-mapped plane)
   Scene build(int needles = 0) const;
   // E / Le at p on the plane, by Lambert's polygon formula:
   //   E = Le/2 * sum_i angle(r_i, r_i+1) * (n . normalize(r_i x r_i+1)),  r_i = v_i - p.

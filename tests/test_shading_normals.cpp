@@ -67,32 +67,12 @@ TEST(ShadingNormals, LowPolySphereHasNoBlackFacetsAndNoLeaks) {
     s.max_bounces = 8;
     s.rr_alpha = 0.0f;
     const CameraSpec grazing{vec3(0.0f, 0.3f, 3.0f), vec3(0.0f), vec3(0.0f, 1.0f, 0.0f), 45.0f};
-    const RenderResult r = render(scene, s, grazing);
-    EXPECT_EQ(r.stats.nonfinite, 0u);
-    int sphere_pixels = 0, off = 0;
-    for (int y = 0; y < 32; ++y) {
-      for (int x = 0; x < 32; ++x) {
-        const vec3 v = r.film.mean(x, y);
-        const bool background = v == env;
-        sphere_pixels += !background;
-        // A pixel mixes sphere (rho L) and background (L) samples; its
-        // channels stay in [rho, 1] L with the same ratio.
-        for (int c = 0; c < 3; ++c)
-          if (!(v[c] >= rho * env[c] * (1.0f - 1e-5f) && v[c] <= env[c] * (1.0f + 1e-5f))) ++off;
-      }
-    }
-    EXPECT_GT(sphere_pixels, 200) << "the sphere must cover a good part of the image";
-    EXPECT_EQ(off, 0) << to_string(mode) << ": pixels darker than rho L or brighter than L";
-
-    // Inside the closed sphere every path stays inside: exactly black.
-    s.max_bounces = -1;
-    s.rr_alpha = 0.5f;
     const CameraSpec inside{vec3(0.1f, -0.2f, 0.05f), vec3(1.0f, 0.3f, 0.2f), vec3(0.0f, 1.0f, 0.0f), 100.0f};
-    const RenderResult in = render(scene, s, inside);
-    float brightest = 0.0f;
-    for (int y = 0; y < 32; ++y)
-      for (int x = 0; x < 32; ++x) brightest = std::max(brightest, max_component(in.film.mean(x, y)));
-    EXPECT_EQ(brightest, 0.0f) << to_string(mode) << ": light leaked through the smooth-shaded surface";
+    const FurnaceBounds f = furnace_bounds(scene, rho, s, grazing, inside);
+    EXPECT_EQ(f.nonfinite, 0u);
+    EXPECT_GT(f.object_pixels, 200) << "the sphere must cover a good part of the image";
+    EXPECT_EQ(f.off, 0) << to_string(mode) << ": pixels darker than rho L or brighter than L";
+    EXPECT_EQ(f.brightest_inside, 0.0f) << to_string(mode) << ": light leaked through the smooth-shaded surface";
   }
 }
 

@@ -15,13 +15,6 @@
 namespace pv::test {
 namespace {
 
-// A binary PPM (stb_image reads it) of w x h sRGB bytes.
-void write_ppm(const std::string& path, int w, int h, const std::vector<glm::u8vec3>& px) {
-  std::ofstream f(path, std::ios::binary);
-  f << "P6\n" << w << " " << h << "\n255\n";
-  f.write(reinterpret_cast<const char*>(px.data()), std::streamsize(px.size() * 3));
-}
-
 // A 4 x 4 texture of distinct colours.
 std::vector<glm::u8vec3> test_texels() {
   std::vector<glm::u8vec3> px;

@@ -14,6 +14,12 @@
 
 namespace pv::test {
 
+void write_ppm(const std::string& path, int w, int h, const std::vector<glm::u8vec3>& px) {
+  std::ofstream f(path, std::ios::binary);
+  f << "P6\n" << w << " " << h << "\n255\n";
+  f.write(reinterpret_cast<const char*>(px.data()), std::streamsize(px.size() * 3));
+}
+
 TempDir::TempDir() {
   std::random_device rd;
   path_ = std::filesystem::temp_directory_path() / ("pathview-test-" + std::to_string(rd()) + std::to_string(rd()));

@@ -33,6 +33,9 @@ void append_icosphere(std::vector<vec3>& positions, std::vector<uvec3>& triangle
 void append_quad(std::vector<vec3>& positions, std::vector<uvec3>& triangles, std::vector<uint32_t>& mats,
                  const vec3& p0, const vec3& p1, const vec3& p2, const vec3& p3, uint32_t mat);
 
+// Writes a binary PPM (stb_image reads it) of w x h bytes, rows from the top.
+void write_ppm(const std::string& path, int w, int h, const std::vector<glm::u8vec3>& px);
+
 // Mean and standard error of the mean of a set of values.
 struct MeanAndError {
   double mean = 0.0;
