@@ -48,6 +48,17 @@ vec4 texel(const Texture& t, int x, int y) {
   return {lut[b[0]], lut[b[1]], lut[b[2]], float(b[3]) * (1.0f / 255.0f)};  // alpha is linear
 }
 
+bool Texture::grey() const {
+  if (encoding == TextureEncoding::float32) {
+    for (const vec4& v : floats)
+      if (v.x != v.y || v.x != v.z) return false;
+    return true;
+  }
+  for (size_t i = 0; i + 3 < bytes.size(); i += 4)
+    if (bytes[i] != bytes[i + 1] || bytes[i] != bytes[i + 2]) return false;
+  return true;
+}
+
 vec4 eval_texture(const Texture& t, vec2 uv) {
   if (t.width <= 0 || t.height <= 0) return vec4(0.0f);
   if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) uv = vec2(0.0f);
@@ -100,17 +111,6 @@ Texture make_texture(int width, int height, const std::vector<vec4>& rgba, Textu
     }
   }
   return t;
-}
-
-bool Texture::grey() const {
-  if (encoding == TextureEncoding::float32) {
-    for (const vec4& v : floats)
-      if (v.x != v.y || v.x != v.z) return false;
-    return true;
-  }
-  for (size_t i = 0; i + 3 < bytes.size(); i += 4)
-    if (bytes[i] != bytes[i + 1] || bytes[i] != bytes[i + 2]) return false;
-  return true;
 }
 
 std::optional<Texture> load_texture(const std::string& path, TextureEncoding encoding, std::string& error) {
