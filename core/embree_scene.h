@@ -22,11 +22,28 @@ struct RayHit {
 
 inline constexpr int kPacketSize = 8;
 
+// How Embree builds and traverses the scene.
+struct EmbreeOptions {
+  // RTC_SCENE_FLAG_ROBUST: watertight triangle tests, so a ray through an
+  // edge or a vertex shared by two triangles hits one of them. Off: Embree's
+  // faster test can let a ray aimed exactly at a shared edge slip through
+  // (measured: 2-3% of rays aimed at edge points, 5-14% at vertices, of
+  // closed icospheres). pathview never aims a ray at an edge: every ray has
+  // a random direction (jittered camera rays, sampled BSDF directions) or a
+  // random end point (light samples), so the chance to fall in that band,
+  // about one float ulp wide, is of the order of 1e-7 per edge crossed
+  // (0 of 2 million random rays escaped closed spheres of 80 to 20480
+  // triangles; Stability.RandomRaysNeverSlipThroughClosedMeshes). Robust
+  // mode cost 1.16x the instructions of the whole render (callgrind,
+  // Cornell box), so it is off; tests that aim rays at edges turn it on.
+  bool robust = false;
+};
+
 class EmbreeScene {
  public:
   // Embree reads `scene`'s vertex and index arrays in place: the scene must
   // outlive this object and keep those arrays unchanged.
-  explicit EmbreeScene(const Scene& scene);
+  explicit EmbreeScene(const Scene& scene, EmbreeOptions options = {});
   ~EmbreeScene();
   EmbreeScene(const EmbreeScene&) = delete;
   EmbreeScene& operator=(const EmbreeScene&) = delete;

@@ -150,6 +150,65 @@ TEST(Stability, SpawnedRaysNeverRehitTheirTriangle) {
 
 // The offset's rounding step must be std::nextafter's exact result, for every
 // sign of value and direction, zeros, tiny and huge values.
+// Embree runs without its robust (watertight) mode: rays aimed exactly at a
+// shared edge may slip through, random rays may not. From random points
+// inside closed meshes of 80 to 20480 triangles (and a 12-triangle cube,
+// whose edges are axis-aligned), random directions always hit; on the finer
+// spheres the fast test lets through rays aimed at edge points that the
+// robust one catches, so the experiment would see a leak if there were one.
+TEST(Stability, RandomRaysNeverSlipThroughClosedMeshes) {
+  std::vector<Scene> meshes;
+  for (int subdiv : {1, 3, 5}) {
+    std::vector<vec3> p;
+    std::vector<uvec3> t;
+    std::vector<uint32_t> m;
+    append_icosphere(p, t, m, vec3(0.3f, -0.2f, 0.1f), 1.0f, subdiv, 0);
+    meshes.push_back(make_scene(p, t, m, {make_lambert(vec3(0.5f))}));
+  }
+  {
+    std::vector<vec3> p;
+    std::vector<uvec3> t;
+    std::vector<uint32_t> m;
+    const float a = -1.0f, b = 1.0f;  // a cube, each face facing inwards or out: sides do not matter here
+    append_quad(p, t, m, {a, a, a}, {b, a, a}, {b, b, a}, {a, b, a}, 0);
+    append_quad(p, t, m, {a, a, b}, {a, b, b}, {b, b, b}, {b, a, b}, 0);
+    append_quad(p, t, m, {a, a, a}, {a, b, a}, {a, b, b}, {a, a, b}, 0);
+    append_quad(p, t, m, {b, a, a}, {b, a, b}, {b, b, b}, {b, b, a}, 0);
+    append_quad(p, t, m, {a, a, a}, {a, a, b}, {b, a, b}, {b, a, a}, 0);
+    append_quad(p, t, m, {a, b, a}, {b, b, a}, {b, b, b}, {a, b, b}, 0);
+    meshes.push_back(make_scene(p, t, m, {make_lambert(vec3(0.5f))}));
+  }
+  const int n = samples(500000, 4);
+  for (size_t k = 0; k < meshes.size(); ++k) {
+    const Scene& s = meshes[k];
+    const EmbreeScene fast(s), robust(s, EmbreeOptions{true});
+    const vec3 c = s.bounds.center();
+    Rng rng(0, k, 77);
+    int escaped = 0;
+    for (int i = 0; i < n; ++i) {
+      const vec3 o = c + 0.5f * vec3(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f);
+      const vec3 d = glm::normalize(vec3(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f));
+      escaped += !fast.intersect(Ray{o, d, kInf});
+    }
+    EXPECT_EQ(escaped, 0) << "mesh " << k << ": random rays slipped through edges";
+    // The experiment can see a leak: aimed at edge points from the centre,
+    // the fast test lets some through and the robust one fewer.
+    int fast_misses = 0, robust_misses = 0;
+    for (const uvec3& tri : s.triangles)
+      for (int e = 0; e < 3; ++e)
+        for (int j = 1; j < 4; ++j) {
+          const vec3 q = glm::mix(s.positions[tri[e]], s.positions[tri[(e + 1) % 3]], float(j) / 4.0f);
+          const Ray aimed{c, glm::normalize(q - c), kInf};
+          fast_misses += !fast.intersect(aimed);
+          robust_misses += !robust.intersect(aimed);
+        }
+    if (k == 1 || k == 2) {  // the finer icospheres (the cube's axis-aligned edges hold even in the fast test)
+      EXPECT_GT(fast_misses, robust_misses) << "mesh " << k;
+    }
+    EXPECT_EQ(robust_misses, 0) << "mesh " << k;
+  }
+}
+
 TEST(Stability, NextFloatAlongMatchesNextafter) {
   const float values[] = {0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, -1e-30f, 278.0f, -559.2f, 3.4e38f, -3.4e38f,
                           std::numeric_limits<float>::min(), -std::numeric_limits<float>::min()};
