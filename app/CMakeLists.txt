@@ -10,6 +10,7 @@ add_library(pathview_app STATIC
   bench/scene_sizes.cpp bench/scene_sizes.h
   bench/throughput.cpp bench/throughput.h
   cli_options.cpp cli_options.h
+  memory_check.cpp memory_check.h
   progress.cpp progress.h
   render_command.cpp render_command.h
   report.cpp report.h

@@ -7,6 +7,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <new>
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -38,6 +39,10 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("bench")) return pv::run_bench(bench);
     if (view.scene.scene_path.empty()) view.scene.scene_path = pv::default_scene_path();
     return pv::run_view(view);
+  } catch (const std::bad_alloc&) {
+    // `render` names the step itself; this covers the others.
+    std::fprintf(stderr, "pathview: error: out of memory\n");
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pathview: error: %s\n", e.what());
     return 1;

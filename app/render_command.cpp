@@ -3,14 +3,64 @@
 #include "error_estimate.h"
 #include "image_io.h"
 #include "load_obj.h"
+#include "memory_check.h"
 #include "progress.h"
 #include "renderer.h"
 #include "report.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
+#include <new>
+#include <random>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 namespace pv {
+
+namespace {
+namespace fs = std::filesystem;
+
+// Why `path` cannot be written, or nothing: a known extension, a folder that
+// exists, and a file created there (and removed again) prove it before the
+// render starts. A probe file rather than access(): root passes access() on
+// a read-only mount, and the atomic write creates a file in the same folder.
+std::optional<std::string> output_problem(const std::string& path) {
+  try {
+    image_format_of(path);
+  } catch (const ImageError& e) {
+    return e.what();
+  }
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return path + ": folder '" + dir.string() + "' does not exist";
+  if (!fs::is_directory(dir, ec)) return path + ": '" + dir.string() + "' is not a folder";
+  if (fs::is_directory(target, ec)) return path + ": is a folder";
+  std::random_device rd;
+  const fs::path probe = dir / ("." + target.filename().string() + ".probe-" + std::to_string(getpid()) + "-" +
+                                std::to_string(rd()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) return path + ": cannot write in '" + dir.string() + "': " + std::strerror(errno);
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return std::nullopt;
+}
+
+// Size of the scene file, for the memory estimate (0 when it cannot be read:
+// the loader then says why).
+uint64_t file_bytes(const std::string& path) {
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  return ec ? 0 : uint64_t(size);
+}
+
+int render(const RenderCommand& cmd, const char*& stage);
+
+}  // namespace
 
 void add_render_command(CLI::App& app, RenderCommand& cmd) {
   CLI::App* sub = app.add_subcommand("render", "Render a scene headless to image files");
@@ -23,20 +73,40 @@ void add_render_command(CLI::App& app, RenderCommand& cmd) {
 }
 
 int run_render(const RenderCommand& cmd) {
+  // An allocation that fails past the memory check below is still reported
+  // in words, naming what was being done.
+  const char* stage = "checking the options";
+  try {
+    return render(cmd, stage);
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "pathview render: out of memory while %s\n", stage);
+    return 1;
+  }
+}
+
+namespace {
+
+int render(const RenderCommand& cmd, const char*& stage) {
   const SceneOptions& o = cmd.scene;
   if (auto err = validate(o.settings)) {
     std::fprintf(stderr, "pathview render: %s\n", err->c_str());
     return 2;
   }
+  // Every output must be writable before anything is rendered.
   for (const std::string& out : cmd.outputs) {
-    try {
-      image_format_of(out);
-    } catch (const ImageError& e) {
-      std::fprintf(stderr, "pathview render: %s\n", e.what());
+    if (const auto problem = output_problem(out)) {
+      std::fprintf(stderr, "pathview render: %s\n", problem->c_str());
       return 2;
     }
   }
+  const RenderMemory need = estimate_render_memory(o.settings.width, o.settings.height, /*sides=*/1,
+                                                   /*with_outputs=*/true, file_bytes(o.scene_path));
+  if (const auto refusal = check_render_memory(o.settings.width, o.settings.height, need)) {
+    std::fprintf(stderr, "pathview render: %s\n", refusal->c_str());
+    return 2;
+  }
 
+  stage = "loading the scene";
   std::shared_ptr<const PreparedScene> prepared;
   try {
     prepared = prepare_scene(load_obj(o.scene_path));
@@ -60,6 +130,7 @@ int run_render(const RenderCommand& cmd) {
   }
   for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
 
+  stage = "allocating the film";
   std::unique_ptr<Renderer> made;
   try {
     made = std::make_unique<Renderer>(prepared, o.settings, camera);
@@ -73,6 +144,7 @@ int run_render(const RenderCommand& cmd) {
                        " NaN, infinite or negative values set to 0");
     std::fprintf(stderr, "warning: %s\n", warnings.back().c_str());
   }
+  stage = "rendering";
   ProgressBar progress("render", o.settings.spp);
   for (int i = 0; i < o.settings.spp; ++i) {
     renderer.render_pass();
@@ -80,6 +152,7 @@ int run_render(const RenderCommand& cmd) {
   }
   progress.finish();
 
+  stage = "writing the images";
   const Film& film = renderer.film();
   Image image{film.width(), film.height(), film.mean_image()};
   int status = 0;
@@ -97,5 +170,7 @@ int run_render(const RenderCommand& cmd) {
   else std::fprintf(stderr, "%s\n", summary_line(report).c_str());
   return status;
 }
+
+}  // namespace
 
 }  // namespace pv

@@ -32,6 +32,12 @@ struct FilmPixel {
   uint32_t count = 0;
 };
 
+// Bytes a width x height Film allocates for its pixels: what a caller checks
+// against the memory available before making one.
+inline uint64_t film_bytes(int width, int height) {
+  return uint64_t(width) * uint64_t(height) * sizeof(FilmPixel);
+}
+
 class Film {
  public:
   Film() = default;

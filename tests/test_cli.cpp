@@ -8,6 +8,8 @@
 
 #include <fstream>
 
+#include <stb_image.h>
+
 namespace pv {
 namespace {
 
@@ -128,6 +130,95 @@ TEST(Cli, EnvironmentDefaultsToTheSkyWithoutEmitters) {
   const auto jm = nlohmann::json::parse(mapped.out);
   EXPECT_EQ(jm.at("settings").at("env_map").get<std::string>(), map);
   EXPECT_EQ(jm.at("settings").at("env_scale").get<float>(), 2.0f);
+}
+
+// An output that cannot be written is found before rendering: exit 2 at
+// once, no progress bar, no summary, and no other output written.
+TEST(Cli, UnwritableOutputFailsBeforeRendering) {
+  TempDir dir;
+  const std::string good = (dir.path() / "good.png").string();
+  const std::string file = dir.write("file.txt", "not a folder\n");
+  struct Case {
+    std::string out, expect;
+  };
+  const std::vector<Case> cases = {
+      {"/no/such/dir/x.png", "folder '/no/such/dir' does not exist"},
+      {file + "/x.png", "is not a folder"},
+      {dir.path().string(), "unknown image format"},
+  };
+  std::filesystem::create_directory(dir.path() / "taken.png");
+  const std::vector<Case> more = {{(dir.path() / "taken.png").string(), "is a folder"}};
+  for (const std::vector<Case>* list : {&cases, &more}) {
+    for (const Case& c : *list) {
+      const auto r = run_command(exe() + " render " + cornell() + " --width 64 --height 64 --spp 4 --out " + good +
+                                 " --out " + c.out);
+      EXPECT_EQ(r.status, 2) << c.out << "\n" << r.err;
+      EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.out << "\n" << r.err;
+      EXPECT_EQ(r.err.find("spp"), std::string::npos) << "no progress bar: nothing was rendered\n" << r.err;
+      EXPECT_EQ(r.err.find("Mpaths/s"), std::string::npos) << "no summary\n" << r.err;
+      EXPECT_FALSE(std::filesystem::exists(good)) << c.out;
+    }
+  }
+  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+    EXPECT_EQ(e.path().filename().string().find(".probe"), std::string::npos) << "no probe file left behind";
+}
+
+// A write that fails at the end (here the file size limit, as a full disk
+// would) names the file and exits 1; the outputs after it are still written.
+TEST(Cli, FailedWriteAtTheEndStillWritesTheOtherOutputs) {
+  TempDir dir;
+  const std::string obj = dir.write("quad.obj", "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nf 1 3 2\nf 1 4 3\n");
+  const std::string big = (dir.path() / "big.pfm").string(), small = (dir.path() / "small.png").string();
+  // A black 64 x 64 image: 49 KiB as PFM, well under 1 KiB as PNG. dash's
+  // ulimit -f counts 512-byte blocks; with SIGXFSZ ignored write() says EFBIG.
+  const auto r = run_command("trap '' XFSZ; ulimit -f 16; exec " + exe() + " render " + obj +
+                             " --width 64 --height 64 --spp 1 --env 0,0,0 --out " + big + " --out " + small);
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find(big + ": write failed: File too large"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("Mpaths/s"), std::string::npos) << "the summary is still printed\n" << r.err;
+  EXPECT_FALSE(std::filesystem::exists(big));
+  ASSERT_TRUE(std::filesystem::exists(small));
+  EXPECT_GT(std::filesystem::file_size(small), 50u);
+  int w = 0, h = 0, n = 0;
+  unsigned char* px = stbi_load(small.c_str(), &w, &h, &n, 3);
+  ASSERT_NE(px, nullptr);
+  EXPECT_EQ(w, 64);
+  EXPECT_EQ(h, 64);
+  for (int i = 0; i < w * h * 3; ++i) ASSERT_EQ(px[i], 0) << i;
+  stbi_image_free(px);
+  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "no temporary left behind";
+}
+
+// An image bigger than the memory available is refused before anything is
+// allocated. PATHVIEW_MEMORY_LIMIT_BYTES stands in for the machine's figure.
+TEST(Cli, TooLargeImageIsRefusedWithNeedAndAvailable) {
+  TempDir dir;
+  const std::string out = (dir.path() / "x.exr").string();
+  const auto r = run_command("PATHVIEW_MEMORY_LIMIT_BYTES=1000000 " + exe() + " render " + cornell() +
+                             " --width 16384 --height 16384 --out " + out);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("a 16384 x 16384 image needs"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(film 25.0 GiB"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("but 976.6 KiB is available"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("spp"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+
+  const auto fits = run_command("PATHVIEW_MEMORY_LIMIT_BYTES=1000000 " + exe() + " render " + cornell() +
+                                " --width 16 --height 16 --spp 1 --out " + out);
+  EXPECT_EQ(fits.status, 0) << fits.err;
+}
+
+// Past the check, a failed allocation is said in words. The check is told
+// there is plenty; the address-space limit makes the film's allocation fail.
+TEST(Cli, FailedAllocationIsReportedInWords) {
+  if (test::quick_tests()) GTEST_SKIP() << "sanitizers reserve more address space than the limit";
+  TempDir dir;
+  const auto r = run_command("ulimit -v 4000000; PATHVIEW_MEMORY_LIMIT_BYTES=1000000000000000 exec " + exe() +
+                             " render " + cornell() + " --width 16384 --height 16384 --out " +
+                             (dir.path() / "x.exr").string());
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("pathview render: out of memory while allocating the film"), std::string::npos) << r.err;
 }
 
 TEST(ImageIo, PfmRowsRunBottomToTop) {
