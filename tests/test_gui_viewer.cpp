@@ -49,6 +49,23 @@ int largest_difference_in(const Rgb8Image& image, const Rgb8Image& window) {
   return worst;
 }
 
+// The Cornell box at any sample count: the light is white, the left wall red
+// and the right wall green. Returns the walls' mean colours.
+std::pair<glm::dvec3, glm::dvec3> expect_cornell_light_and_walls(const Rgb8Image& img) {
+  int brightest = 0;
+  for (int y = 0; y < img.height / 4; ++y)
+    for (int x = img.width / 3; x < 2 * img.width / 3; ++x)
+      brightest = std::max(brightest, img.at(x, y).x + img.at(x, y).y);
+  EXPECT_GE(brightest, 2 * 250);
+  const glm::dvec3 left = mean_rgb(img, 0.01, 0.35, 0.07, 0.65);
+  const glm::dvec3 right = mean_rgb(img, 0.93, 0.35, 0.99, 0.65);
+  EXPECT_GT(left.x, 2.0 * left.y) << "left wall " << left.x << "," << left.y << "," << left.z;
+  // Green under the warm (17:12:4) light: green leads red, blue is far behind.
+  EXPECT_GT(right.y, 1.25 * right.x) << "right wall " << right.x << "," << right.y << "," << right.z;
+  EXPECT_GT(right.y, 3.0 * right.z) << "right wall " << right.x << "," << right.y << "," << right.z;
+  return {left, right};
+}
+
 TEST(GuiViewer, CornellBoxScreenshotShowsLightAndColouredWalls) {
   REQUIRE_XVFB();
   test::TempDir dir;
@@ -59,18 +76,8 @@ TEST(GuiViewer, CornellBoxScreenshotShowsLightAndColouredWalls) {
   const Rgb8Image img = load_png(shot);
   ASSERT_EQ(img.width, kSize) << r.err;
   ASSERT_EQ(img.height, kSize);
-  // The light: the brightest pixel of the top-centre area is white.
-  int brightest = 0;
-  for (int y = 0; y < kSize / 4; ++y)
-    for (int x = kSize / 3; x < 2 * kSize / 3; ++x) brightest = std::max(brightest, img.at(x, y).x + img.at(x, y).y);
-  EXPECT_GE(brightest, 2 * 250);
-  const glm::dvec3 left = mean_rgb(img, 0.01, 0.35, 0.07, 0.65);
-  const glm::dvec3 right = mean_rgb(img, 0.93, 0.35, 0.99, 0.65);
-  EXPECT_GT(left.x, 2.0 * left.y) << "left wall " << left.x << "," << left.y << "," << left.z;
+  const auto [left, right] = expect_cornell_light_and_walls(img);
   EXPECT_GT(left.x, 40.0);
-  // Green under the warm (17:12:4) light: green leads red, blue is far behind.
-  EXPECT_GT(right.y, 1.25 * right.x) << "right wall " << right.x << "," << right.y << "," << right.z;
-  EXPECT_GT(right.y, 3.0 * right.z);
   EXPECT_GT(right.y, 40.0);
 
   // The EXR is the linear image behind the PNG: tonemapping it on the CPU
@@ -341,7 +348,7 @@ TEST(GuiViewer, ScenesListOpensABundledSceneByName) {
   const auto r = run_view(dir, "wait-spp 1\nopen " + other + "\nwait-spp 1\ndump-state " + (d / "a.json").string() +
                                "\nopen-bundled no-such-scene\nopen-bundled cornell-box\nwait-spp 1\ndump-state " +
                                (d / "b.json").string() + "\nquit\n");
-  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.status, 1) << "open-bundled of an unknown name failed\n" << r.err;
   const auto a = load_json((d / "a.json").string()), b = load_json((d / "b.json").string());
   ASSERT_TRUE(a.is_object() && b.is_object()) << r.err;
   EXPECT_EQ(a["scene"], other);
@@ -407,7 +414,8 @@ TEST(GuiViewer, UnwritableFolderShowsAMessageAndKeepsRunning) {
   const auto r = run_view(dir, "wait-spp 1\nscreenshot " + not_a_folder + "/shot.png\nscreenshot " + not_a_folder +
                                    "/sub/\ndump-state " + (d / "s1.json").string() + "\nscreenshot " +
                                    (d / "ok.png").string() + "\ndump-state " + (d / "s2.json").string() + "\nquit\n");
-  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.status, 1) << "two screenshots failed\n" << r.err;
+  EXPECT_NE(r.err.find("2 script commands failed; exit status 1"), std::string::npos) << r.err;
   const auto s1 = load_json((d / "s1.json").string()), s2 = load_json((d / "s2.json").string());
   ASSERT_TRUE(s1.is_object() && s2.is_object()) << r.err;
   const std::string error = s1["last_error"];
@@ -436,7 +444,7 @@ TEST(GuiViewer, SpiderIsLitByTheSkyAndAMapRelightsIt) {
                               "\nwait-spp 8\nscreenshot " + (d / "map.png").string() +
                               "\nset env /no/such/map.exr\nwait-spp 1\ndump-state " + (d / "s.json").string() + "\nquit\n",
                           spider);
-  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.status, 1) << "set env of a missing map failed\n" << r.err;
   EXPECT_NE(r.err.find("lit by the built-in sun and sky"), std::string::npos) << r.err;
   const Rgb8Image sky = load_png((d / "sky.png").string()), lit = load_png((d / "map.png").string());
   ASSERT_EQ(sky.width, kSize) << r.err;
@@ -465,13 +473,79 @@ TEST(GuiViewer, BadSceneShowsTheErrorAndKeepsTheCurrentScene) {
   const fs::path d = dir.path();
   const auto r = run_view(dir, "wait-spp 1\nopen " + bad + "\nopen " + (d / "missing.obj").string() +
                                    "\nwait-spp 2\ndump-state " + (d / "s.json").string() + "\nquit\n");
-  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.status, 1) << "both opens failed\n" << r.err;
+  EXPECT_NE(r.err.find("2 script commands failed"), std::string::npos) << r.err;
   const auto s = load_json((d / "s.json").string());
   ASSERT_TRUE(s.is_object()) << r.err;
   EXPECT_NE(s["scene"].get<std::string>().find("cornell-box.obj"), std::string::npos);
   EXPECT_NE(s["last_error"].get<std::string>().find("missing.obj"), std::string::npos) << s["last_error"];
   EXPECT_NE(r.err.find("broken.obj"), std::string::npos) << r.err;
   EXPECT_GE(s["spp"].get<int>(), 2);
+}
+
+// `screenshot` as the very first command waits for the first finished pass
+// and saves the image (it used to say "nothing to save yet" and go on).
+TEST(GuiViewer, ScreenshotBeforeTheFirstPassWaitsForIt) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const std::string shot = (dir.path() / "first.png").string();
+  const auto r = run_view(dir, "screenshot " + shot + "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find("nothing to save"), std::string::npos) << r.err;
+  const Rgb8Image img = load_png(shot);
+  ASSERT_EQ(img.width, kSize) << r.err;
+  ASSERT_EQ(img.height, kSize);
+  // One or a few samples: noisy, yet the light is white and the walls red and green.
+  expect_cornell_light_and_walls(img);
+  const nlohmann::json side = load_json((dir.path() / "first.json").string());
+  ASSERT_TRUE(side.is_object()) << r.err;
+  EXPECT_GE(side["spp"].get<int>(), 1);
+}
+
+// A failed script command makes `quit` exit 1, so an automated run that
+// saved nothing does not look successful; a clean script exits 0.
+TEST(GuiViewer, FailedScriptCommandMakesQuitExitOne) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const auto failed = run_view(dir, "open /no/such.obj\nquit\n");
+  EXPECT_EQ(failed.status, 1) << failed.err;
+  EXPECT_NE(failed.err.find("/no/such.obj"), std::string::npos) << failed.err;
+  EXPECT_NE(failed.err.find("1 script command failed; exit status 1"), std::string::npos) << failed.err;
+
+  const std::string file = dir.write("file.txt", "x");
+  const auto dump = run_view(dir, "wait-spp 1\ndump-state " + file + "/state.json\nquit\n");
+  EXPECT_EQ(dump.status, 1) << dump.err;
+  EXPECT_NE(dump.err.find("dump-state"), std::string::npos) << dump.err;
+
+  const auto clean = run_view(dir, "wait-spp 1\ndump-state " + (dir.path() / "s.json").string() + "\nquit\n");
+  EXPECT_EQ(clean.status, 0) << clean.err;
+  EXPECT_EQ(clean.err.find("failed"), std::string::npos) << clean.err;
+  EXPECT_TRUE(load_json((dir.path() / "s.json").string()).is_object());
+}
+
+// A viewport too large for the memory available keeps rendering at the
+// previous size with a message that says why, instead of std::bad_alloc.
+// PATHVIEW_MEMORY_LIMIT_BYTES stands in for the machine's figure: 8 MiB holds
+// the 128 x 128 start (about 2 MiB) but not 1024 x 1024 (about 124 MiB).
+TEST(GuiViewer, ResizeBeyondMemoryKeepsThePreviousSize) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const std::string state = (dir.path() / "s.json").string();
+  ::setenv("PATHVIEW_MEMORY_LIMIT_BYTES", "8388608", 1);
+  const auto r = run_view(dir, "wait-spp 1\nresize 1024 1024\nwait-frames 5\nwait-spp 2\ndump-state " + state + "\nquit\n");
+  ::unsetenv("PATHVIEW_MEMORY_LIMIT_BYTES");
+  EXPECT_EQ(r.status, 0) << r.err;
+  const auto s = load_json(state);
+  ASSERT_TRUE(s.is_object()) << r.err;
+  EXPECT_EQ(s["settings"]["width"], kSize);
+  EXPECT_EQ(s["settings"]["height"], kSize);
+  ASSERT_EQ(s["sides"].size(), 1u);
+  EXPECT_EQ(s["sides"][0]["width"], kSize);
+  EXPECT_GE(s["spp"].get<int>(), 2) << "still rendering";
+  const std::string error = s["last_error"];
+  EXPECT_NE(error.find("keeping 128 x 128: a "), std::string::npos) << error;
+  EXPECT_NE(error.find(" image needs "), std::string::npos) << error;
+  EXPECT_NE(error.find("but 8.0 MiB is available"), std::string::npos) << error;
 }
 
 TEST(GuiViewer, NoDisplayGivesAClearErrorAndStatusTwo) {

@@ -5,6 +5,7 @@
 #include "display.h"
 #include "key_actions.h"
 #include "load_obj.h"
+#include "memory_check.h"
 #include "orbit_camera.h"
 #include "render_session.h"
 #include "report.h"
@@ -27,6 +28,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <new>
 #include <optional>
 #include <string>
 #include <thread>
@@ -109,14 +111,16 @@ class Viewer {
   void handle_keys();
   void handle_actions(const PanelActions& a);
   void camera_changed() { last_camera_change_ = Clock::now(); }
-  void open_scene(const std::string& path);
+  bool open_scene(const std::string& path);  // false: refused (a load is running)
   void poll_background_work();
   void request_screenshot(const std::string& target);
   void copy_render_command();
   void apply_params(int viewport_w, int viewport_h, bool restart);
   bool step_script();  // false: the script asked to quit
   bool run_command(const ScriptCommand& c);  // true: done, false: wait and retry next frame
-  void write_state(const std::string& path);
+  bool write_state(const std::string& path);
+  bool fits_in_memory(const glm::ivec3& footprint);  // (width, height, sides); says why not, once per size
+  void script_failed(const std::string& text);
   void draw_overlay(float viewport_width, float viewport_height);
 
   GLFWwindow* window_;
@@ -128,6 +132,10 @@ class Viewer {
   bool script_waiting_screenshot_ = false;
   bool script_waiting_load_ = false;
   bool script_waiting_capture_ = false;
+  int script_failures_ = 0;
+  bool script_set_pending_ = false;  // a script's `set` not yet applied by apply_params
+  glm::ivec3 accepted_footprint_{0, 0, 0};  // (width, height, sides) rendered at
+  glm::ivec3 refused_footprint_{0, 0, 0};   // the last one too large for memory  // script commands that failed: the exit status is then 1
   bool quit_ = false;
 
   RenderSession session_;
@@ -276,10 +284,10 @@ void Viewer::handle_actions(const PanelActions& a) {
   if (a.quit) quit_ = true;
 }
 
-void Viewer::open_scene(const std::string& path) {
+bool Viewer::open_scene(const std::string& path) {
   if (loading_.valid()) {
     log("still loading " + loading_path_ + "; try again when it is done", true);
-    return;
+    return false;
   }
   loading_path_ = path;
   log("loading " + path);
@@ -290,11 +298,14 @@ void Viewer::open_scene(const std::string& path) {
     LoadResult r;
     try {
       r.scene = load_scene(options);
+    } catch (const std::bad_alloc&) {
+      r.error = "out of memory while loading " + options.scene_path;
     } catch (const std::exception& e) {
       r.error = e.what();
     }
     return r;
   });
+  return true;
 }
 
 void Viewer::poll_background_work() {
@@ -307,6 +318,8 @@ void Viewer::poll_background_work() {
       for (const std::string& w : scene_.prepared->scene.warnings) log("warning: " + w);
       if (const auto notice = automatic_environment_notice(params_.settings, !scene_.prepared->lights.empty()))
         log("note: " + *notice);
+    } else if (script_waiting_load_) {
+      script_failed("cannot open scene, keeping the current one: " + r.error);
     } else {
       log("cannot open scene, keeping the current one: " + r.error, true);
     }
@@ -316,6 +329,8 @@ void Viewer::poll_background_work() {
     if (r.ok()) {
       screenshots_.push_back(r.paths.png);
       log("saved " + r.paths.png + " (+ .exr, .json)");
+    } else if (script_waiting_screenshot_) {
+      script_failed(r.error);
     } else {
       log(r.error, true);
     }
@@ -360,6 +375,16 @@ void Viewer::apply_params(int viewport_w, int viewport_h, bool restart) {
   // Render resolution follows the viewport.
   params_.settings.width = std::max(1, int(std::lround(float(viewport_w) * params_.resolution_scale)));
   params_.settings.height = std::max(1, int(std::lround(float(viewport_h) * params_.resolution_scale)));
+  // A size (or a second side) the memory cannot hold keeps the previous
+  // size; the display stretches it.
+  const glm::ivec3 footprint(params_.settings.width, params_.settings.height, params_.compare ? 2 : 1);
+  if (accepted_footprint_.z > 0 && footprint != accepted_footprint_ && !fits_in_memory(footprint)) {
+    params_.settings.width = accepted_footprint_.x;
+    params_.settings.height = accepted_footprint_.y;
+    params_.compare = accepted_footprint_.z == 2;
+  } else {
+    accepted_footprint_ = footprint;
+  }
   if (auto err = validate(params_.settings)) {
     // Only reachable through a bug elsewhere: keep rendering what we have.
     log("invalid settings: " + *err, true);
@@ -372,13 +397,16 @@ void Viewer::apply_params(int viewport_w, int viewport_h, bool restart) {
     try {
       load_environment_image(params_.settings.env_map);
     } catch (const EnvironmentError& e) {
-      log(std::string("cannot use the environment map: ") + e.what(), true);
+      const std::string text = std::string("cannot use the environment map: ") + e.what();
+      if (script_set_pending_) script_failed(text);  // a script's `set env FILE`
+      else log(text, true);
       const RenderSettings previous = job_ ? job_->settings : default_app_settings();
       const bool previous_usable = previous.env_kind != EnvironmentKind::map || previous.env_map != params_.settings.env_map;
       params_.settings.env_kind = previous_usable ? previous.env_kind : EnvironmentKind::automatic;
       params_.settings.env_map = previous_usable ? previous.env_map : "";
     }
   }
+  script_set_pending_ = false;
   const bool moving =
       drag_button_ >= 0 ||
       std::chrono::duration<double>(Clock::now() - last_camera_change_).count() < kPreviewHoldSeconds;
@@ -398,7 +426,26 @@ void Viewer::apply_params(int viewport_w, int viewport_h, bool restart) {
   session_.set_stop_rule(params_.stop);
 }
 
-void Viewer::write_state(const std::string& path) {
+bool Viewer::fits_in_memory(const glm::ivec3& footprint) {
+  // The films, and (as for the command line's output image) the snapshot
+  // handed to the window, per side.
+  const RenderMemory need = estimate_render_memory(footprint.x, footprint.y, footprint.z, /*with_outputs=*/true, 0);
+  const auto refusal = check_render_memory(footprint.x, footprint.y, need);
+  if (!refusal) return true;
+  if (footprint != refused_footprint_)
+    log("keeping " + std::to_string(accepted_footprint_.x) + " x " + std::to_string(accepted_footprint_.y) + ": " +
+            *refusal,
+        true);
+  refused_footprint_ = footprint;
+  return false;
+}
+
+void Viewer::script_failed(const std::string& text) {
+  ++script_failures_;
+  log(text, true);
+}
+
+bool Viewer::write_state(const std::string& path) {
   nlohmann::json sides = nlohmann::json::array();
   if (shown_) {
     for (const SideFrame& s : shown_->sides) {
@@ -461,7 +508,9 @@ void Viewer::write_state(const std::string& path) {
     write_file_atomic(path, text.data(), text.size());
   } catch (const std::exception& e) {
     log("dump-state: " + std::string(e.what()), true);
+    return false;
   }
+  return true;
 }
 
 bool Viewer::run_command(const ScriptCommand& c) {
@@ -501,7 +550,8 @@ bool Viewer::run_command(const ScriptCommand& c) {
     handle_actions(reset);
   } else if (c.name == "set") {
     const CameraSpec before = params_.camera;
-    if (auto err = apply_setting(params_, a[0], a[1])) log(where + *err, true);
+    if (auto err = apply_setting(params_, a[0], a[1])) script_failed(where + *err);
+    else script_set_pending_ = true;  // what apply_params finds wrong (an unreadable map) fails it too
     if (!(before.eye == params_.camera.eye && before.target == params_.camera.target)) camera_changed();
   } else if (c.name == "pause" || c.name == "resume") {
     params_.paused = c.name == "pause";
@@ -509,8 +559,14 @@ bool Viewer::run_command(const ScriptCommand& c) {
     const float panel = params_.show_panel ? kPanelWidth : 0.0f;
     glfwSetWindowSize(window_, int(count(0)) + int(panel), int(count(1)));
   } else if (c.name == "screenshot") {
-    // Issue it once, then wait until every queued screenshot is written.
+    // Wait for the first finished pass, issue it once, then wait until every
+    // queued screenshot is written.
     if (!script_waiting_screenshot_) {
+      if (!shown_ || shown_->sides.empty()) {
+        if (state_ != SessionState::paused) return false;
+        script_failed(where + "screenshot: paused before the first pass finished: nothing to save");
+        return true;
+      }
       request_screenshot(a.empty() ? "" : a[0]);
       script_waiting_screenshot_ = true;
     }
@@ -525,19 +581,24 @@ bool Viewer::run_command(const ScriptCommand& c) {
     if (!window_capture_.empty()) return false;
     script_waiting_capture_ = false;
   } else if (c.name == "dump-state") {
-    write_state(a[0]);
+    if (!write_state(a[0])) ++script_failures_;
   } else if (c.name == "open" || c.name == "open-bundled") {
     if (!script_waiting_load_) {
+      bool started = false;
       if (c.name == "open") {
-        open_scene(a[0]);
+        started = open_scene(a[0]);
       } else if (const BundledScene* b = find_scene_by_name(bundled_, a[0])) {
         panel_state_.open_path = b->path;
-        open_scene(b->path);
+        started = open_scene(b->path);
       } else {
         std::string known;
         for (const BundledScene& s : bundled_) known += (known.empty() ? "" : ", ") + s.name;
-        log(where + "open-bundled: no bundled scene '" + a[0] + "' (have: " + (known.empty() ? "none" : known) + ")",
-            true);
+        script_failed(where + "open-bundled: no bundled scene '" + a[0] + "' (have: " +
+                      (known.empty() ? "none" : known) + ")");
+        return true;
+      }
+      if (!started) {
+        ++script_failures_;  // open_scene said why
         return true;
       }
       script_waiting_load_ = true;
@@ -687,7 +748,8 @@ int Viewer::run() {
         write_png_rgb8(window_capture_, fb_w, fb_h, read_framebuffer(fb_w, fb_h));
         log("saved window capture " + window_capture_);
       } catch (const std::exception& e) {
-        log(std::string("cannot save the window capture: ") + e.what(), true);
+        if (script_waiting_capture_) script_failed(std::string("cannot save the window capture: ") + e.what());
+        else log(std::string("cannot save the window capture: ") + e.what(), true);
       }
       window_capture_.clear();
     }
@@ -704,9 +766,18 @@ int Viewer::run() {
   // Let background writes finish so that no screenshot is cut short.
   if (screenshot_writing_.valid()) {
     const ScreenshotResult r = screenshot_writing_.get();
-    if (!r.ok()) log(r.error, true);
+    if (!r.ok()) {
+      if (script_waiting_screenshot_) script_failed(r.error);
+      else log(r.error, true);
+    }
   }
   if (loading_.valid()) loading_.wait();
+  // An automated run that failed a step must not look successful.
+  if (script_failures_ > 0) {
+    std::fprintf(stderr, "pathview view: %d script command%s failed; exit status 1\n", script_failures_,
+                 script_failures_ == 1 ? "" : "s");
+    return 1;
+  }
   return 0;
 }
 
