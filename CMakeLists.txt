@@ -55,6 +55,15 @@ if(PATHVIEW_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
+# `cmake --install build/release --prefix /usr/local`: the executable (its
+# shaders are compiled in) and the bundled scenes, which the viewer finds at
+# EXE/../share/pathview/assets. The libraries come from Debian's packages.
+include(GNUInstallDirs)
+install(TARGETS pathview RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/pathview/assets
+  PATTERN "*.py" EXCLUDE
+  PATTERN "__pycache__" EXCLUDE)
+
 if(PATHVIEW_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

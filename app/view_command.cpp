@@ -5,10 +5,23 @@
 #endif
 
 #include <cstdio>
+#include <filesystem>
 
 namespace pv {
 
-std::string default_scene_path() { return std::string(PATHVIEW_ASSETS_DIR) + "/cornell-box/cornell-box.obj"; }
+std::string default_scene_path() {
+  // Installed (EXE/../share/pathview/assets) first, so an installed pathview
+  // does not depend on the source tree it was built from.
+  namespace fs = std::filesystem;
+  const std::string box = "cornell-box/cornell-box.obj";
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path() / ".." / "share" / "pathview" / "assets" / box;
+    if (fs::is_regular_file(installed, ec)) return installed.lexically_normal().string();
+  }
+  return std::string(PATHVIEW_ASSETS_DIR) + "/" + box;
+}
 
 void add_view_command(CLI::App& app, ViewCommand& cmd) {
   CLI::App* sub = app.add_subcommand(

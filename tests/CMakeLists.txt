@@ -12,6 +12,13 @@ add_dependencies(pathview_tests pathview)
 include(GoogleTest)
 gtest_discover_tests(pathview_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 
+# The install rule: install into a fresh prefix, then run the installed
+# executable from another folder.
+add_test(NAME Install.RunsFromAnotherFolder
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-test
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(Install.RunsFromAnotherFolder PROPERTIES TIMEOUT 300)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gui/CMakeLists.txt AND PATHVIEW_BUILD_VIEWER)
   add_subdirectory(gui)
 endif()
