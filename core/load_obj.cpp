@@ -361,7 +361,9 @@ class CheckedMaterialReader : public tinyobj::MaterialReader {
     std::vector<std::string> dirs;
     std::istringstream split(mtl_dir_);
     for (std::string d; std::getline(split, d, ':');) dirs.push_back(d);
-    if (dirs.empty()) dirs.push_back("");  // an empty mtl_dir: the name as it is
+    // An absolute name (`mtllib /abs/scene.mtl`) is used as given, not
+    // joined to the OBJ's folder; an empty mtl_dir also means the name as it is.
+    if (dirs.empty() || fs::path(name).is_absolute()) dirs.assign(1, "");
     for (const std::string& dir : dirs) {
       const std::string file = dir.empty() ? name : dir.back() == '/' ? dir + name : dir + "/" + name;
       // A folder (an empty or folder name after mtllib) is not an MTL file:

@@ -292,6 +292,25 @@ TEST(Loader, MtlIsCheckedInTheFolderItIsFoundIn) {
   EXPECT_EQ(material_named(s, "a").kd, vec3(0.5f, 0.0f, 0.5f));
 }
 
+// `mtllib /abs/path.mtl` is used as given (tinyobjloader would look for it in
+// the OBJ's folder); a relative name stays relative to the OBJ.
+TEST(Loader, AbsoluteMtllibIsUsedAsGiven) {
+  TempDir obj_dir, mtl_dir;
+  const std::string mtl = mtl_dir.write("lamp.mtl", "newmtl light\nKd 0 0 0\nKe 5 4 3\nnewmtl red\nKd 0.6 0.1 0.1\n");
+  obj_dir.write("lamp.mtl", "newmtl light\nKd 0 1 0\n");  // the OBJ folder's namesake must not be read
+  const std::string triangles = std::string(kTriangle) + "v 0 0 1\nusemtl light\nf 1 2 3\nusemtl red\nf 1 2 4\n";
+  const Scene s = load_obj(obj_dir.write("abs.obj", "mtllib " + mtl + "\n" + triangles));
+  ASSERT_EQ(s.triangles.size(), 2u);
+  EXPECT_EQ(s.material_of(0).ke, vec3(5.0f, 4.0f, 3.0f));
+  EXPECT_TRUE(s.material_of(0).emissive());
+  EXPECT_EQ(s.material_of(1).kd, vec3(0.6f, 0.1f, 0.1f));
+  for (const std::string& w : s.warnings) EXPECT_EQ(w.find("not found"), std::string::npos) << w;
+
+  const Scene relative = load_obj(obj_dir.write("rel.obj", "mtllib lamp.mtl\n" + triangles));
+  EXPECT_EQ(relative.material_of(0).kd, vec3(0.0f, 1.0f, 0.0f)) << "a relative name is looked up beside the OBJ";
+  EXPECT_FALSE(relative.material_of(0).emissive());
+}
+
 TEST(Loader, Utf16IsRejectedAndCrlfWorks) {
   TempDir dir;
   expect_load_error(dir.write("u16.obj", std::string("\xFF\xFE v\0 \0", 8)), {"UTF-16"});
