@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <chrono>
 #include <cstdlib>
 #include <iterator>
 #include <limits>
@@ -15,10 +16,15 @@
 #include <functional>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <optional>
 #include <set>
 #include <tuple>
 #include <string_view>
 #include <sstream>
+#include <streambuf>
+
+#include <tbb/parallel_for.h>
 
 namespace pv {
 namespace {
@@ -37,8 +43,15 @@ void check_readable_file(const std::string& path) {
 
 // Reads the whole file; rejects encodings tinyobjloader would misread.
 std::string read_obj_text(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
+  std::string text;
+  const std::streamoff size = f.tellg();
+  if (size > 0) {
+    text.resize(size_t(size));
+    f.seekg(0);
+    f.read(text.data(), size);
+    text.resize(size_t(f.gcount()));
+  }
   if (f.bad()) throw SceneError(path + ": read error: " + std::strerror(errno));
   if (text.size() >= 2 && ((uint8_t(text[0]) == 0xFF && uint8_t(text[1]) == 0xFE) ||
                            (uint8_t(text[0]) == 0xFE && uint8_t(text[1]) == 0xFF)))
@@ -47,82 +60,157 @@ std::string read_obj_text(const std::string& path) {
   return text;
 }
 
+// What scan_obj_text found in some OBJ text.
+struct ObjScan {
+  std::optional<std::string> error;    // the first problem, "PATH:LINE: ..." (lines counted from the text's start)
+  // Statements tinyobjloader skips silently (keyword, at most 32 characters)
+  // -> count, and the keywords in the order they first appear.
+  std::map<std::string, size_t> ignored;
+  std::vector<std::string> ignored_order;
+  long long vertices = 0, normals = 0, texcoords = 0, faces = 0;
+  long long max_index = 0;
+  // Whether the text can be parsed on its own after other text (a chunk past
+  // the first): no material statement, no relative index, only triangles, no
+  // line ending tinyobjloader reads differently ("\r" alone).
+  bool independent = true;
+  bool mtllib_after_usemtl = false;
+  std::string last_usemtl;  // the name of the last usemtl statement, as tinyobjloader reads it
+};
+
+void count_ignored(ObjScan& scan, const std::string& key, size_t count) {
+  constexpr size_t kMaxKeywords = 4096;  // a bound on the memory for garbage
+  auto it = scan.ignored.find(key);
+  if (it == scan.ignored.end()) {
+    if (scan.ignored.size() >= kMaxKeywords) return;
+    it = scan.ignored.emplace(key, 0).first;
+    scan.ignored_order.push_back(key);
+  }
+  it->second += count;
+}
+
+// The first 64 ignored keywords, each with its count: what the warnings list.
+std::map<std::string, size_t> listed_ignored(const ObjScan& scan) {
+  std::map<std::string, size_t> out;
+  for (size_t i = 0; i < scan.ignored_order.size() && i < 64; ++i)
+    out[scan.ignored_order[i]] = scan.ignored.at(scan.ignored_order[i]);
+  return out;
+}
+
 // Checks, with line numbers, what tinyobjloader would silently get wrong:
 // "nan"/"inf" or overflowing vertex coordinates (it reads them as 0 or inf),
 // face indices that overflow an int, and indices outside the vertex list.
-// Returns how often each statement that is not rendered occurs (lines,
-// points, curves, unknown keywords), which tinyobjloader skips silently.
-std::map<std::string, size_t> scan_obj_text(const std::string& text, const std::string& path) {
-  std::map<std::string, size_t> ignored;
+// Counts each statement that is not rendered (lines, points, curves, unknown
+// keywords), which tinyobjloader skips silently.
+// A chunk (`whole` false) leaves the check of indices against the file's
+// vertex count to its caller.
+ObjScan scan_obj_text(std::string_view text, const std::string& path, bool whole = true) {
+  ObjScan scan;
   auto fail = [&](size_t line, const std::string& what) {
-    throw SceneError(path + ":" + std::to_string(line) + ": " + what);
+    scan.error = path + ":" + std::to_string(line) + ": " + what;
   };
-  long long vertices = 0;
-  long long max_index = 0;
+  long long& vertices = scan.vertices;
   size_t max_index_line = 0;
   size_t line_no = 0;
   size_t pos = 0;
-  std::string line;
-  while (pos < text.size()) {
+  bool seen_usemtl = false;
+  auto is_space = [](char ch) { return ch == ' ' || ch == '\t' || ch == '\n' || ch == '\v' || ch == '\f' || ch == '\r'; };
+  while (pos < text.size() && !scan.error) {
     size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
+    if (end == std::string_view::npos) end = text.size();
     ++line_no;
-    line.assign(text, pos, end - pos);
+    const std::string_view line = text.substr(pos, end - pos);
     pos = end + 1;
     size_t i = line.find_first_not_of(" \t\r");
-    if (i == std::string::npos || line[i] == '#') continue;
+    if (i == std::string_view::npos || line[i] == '#') continue;
     const size_t key_end = std::min(line.find_first_of(" \t\r", i), line.size());
-    const std::string_view key(line.data() + i, key_end - i);
-    static const std::set<std::string_view> kRendered = {"v", "vt", "vn", "f", "g", "o", "s", "usemtl", "mtllib"};
-    if (!kRendered.count(key)) {
-      if (ignored.size() < 64 || ignored.count(std::string(key))) ++ignored[std::string(key.substr(0, 32))];
+    const std::string_view key = line.substr(i, key_end - i);
+    const bool vertex = key == "v", face = key == "f";
+    scan.normals += key == "vn";
+    scan.texcoords += key == "vt";
+    if (!vertex && !face) {
+      static const std::set<std::string_view> kRendered = {"vt", "vn", "g", "o", "s", "usemtl", "mtllib"};
+      if (!kRendered.count(key)) count_ignored(scan, std::string(key.substr(0, 32)), 1);
+      // tinyobjloader takes any line starting "usemtl" for one.
+      const std::string_view rest = line.substr(i);
+      if (rest.substr(0, 6) == "usemtl") {
+        seen_usemtl = true;
+        scan.mtllib_after_usemtl = false;
+        const std::string_view name = rest.substr(std::min(rest.find_first_not_of(" \t", 6), rest.size()));
+        scan.last_usemtl = std::string(name.substr(0, std::min(name.find_first_of(std::string_view(" \t\r\0", 4)), name.size())));
+      }
+      if (rest.substr(0, 6) == "mtllib" && seen_usemtl) scan.mtllib_after_usemtl = true;
+      if (rest.substr(0, 6) == "usemtl" || rest.substr(0, 6) == "mtllib") scan.independent = false;
       continue;
     }
-    if (key != "v" && key != "f") continue;
-    const char kind = line[i];
-    const char* c = line.c_str() + key_end;  // just past the keyword
-    if (kind == 'v') {
+    // Parse up to a NUL, as from a C string.
+    const char* c = line.data() + key_end;  // just past the keyword
+    const char* const stop = line.data() + std::min(line.find('\0', key_end), line.size());
+    // A number starts at c, within the line.
+    auto number_ahead = [&](const char* at) {
+      while (at < stop && is_space(*at)) ++at;
+      return at < stop;
+    };
+    if (vertex) {
       ++vertices;
       for (int k = 0; k < 3; ++k) {
-        while (*c == ' ' || *c == '\t') ++c;
+        while (c < stop && (*c == ' ' || *c == '\t')) ++c;
+        if (!number_ahead(c)) break;
         char* next = nullptr;
         const double value = std::strtod(c, &next);
         if (next == c) break;  // not a number: leave it to the parser
-        if (!std::isfinite(value) || std::abs(value) > double(std::numeric_limits<float>::max()))
+        if (!std::isfinite(value) || std::abs(value) > double(std::numeric_limits<float>::max())) {
           fail(line_no, "vertex " + std::to_string(vertices) + " has a non-finite coordinate");
-        if (std::abs(value) > double(kMaxCoordinate))
+          break;
+        }
+        if (std::abs(value) > double(kMaxCoordinate)) {
           fail(line_no, "vertex " + std::to_string(vertices) + " coordinate " + std::string(c, size_t(next - c)) +
                             " is beyond the supported range of +-1e18");
+          break;
+        }
         c = next;
       }
       continue;
     }
     // A face: each corner is v, v/vt, v//vn or v/vt/vn; check v.
-    while (*c) {
-      while (*c == ' ' || *c == '\t' || *c == '\r') ++c;
-      if (!*c) break;
+    ++scan.faces;
+    if (std::memchr(c, '-', size_t(stop - c))) scan.independent = false;  // a relative index
+    int corners = 0;
+    while (c < stop) {
+      while (c < stop && (*c == ' ' || *c == '\t' || *c == '\r')) ++c;
+      if (c >= stop || !number_ahead(c)) break;
       char* next = nullptr;
       errno = 0;
       const long long idx = std::strtoll(c, &next, 10);
       if (next == c) break;  // not an index: leave it to the parser
-      if (errno == ERANGE || idx > std::numeric_limits<int>::max() || idx < -std::numeric_limits<int>::max())
+      ++corners;
+      if (errno == ERANGE || idx > std::numeric_limits<int>::max() || idx < -std::numeric_limits<int>::max()) {
         fail(line_no, "face index " + std::string(c, size_t(next - c)) + " is out of range");
-      if (idx == 0) fail(line_no, "face index 0 is invalid (OBJ indices start at 1)");
-      if (idx < 0 && vertices + idx < 0)
+        break;
+      }
+      if (idx == 0) {
+        fail(line_no, "face index 0 is invalid (OBJ indices start at 1)");
+        break;
+      }
+      if (idx < 0 && vertices + idx < 0) {
         fail(line_no, "face index " + std::to_string(idx) + " points before the first vertex (only " +
                           std::to_string(vertices) + " defined so far)");
-      if (idx > max_index) {
-        max_index = idx;
+        break;
+      }
+      if (idx > scan.max_index) {
+        scan.max_index = idx;
         max_index_line = line_no;
       }
       c = next;
-      while (*c && *c != ' ' && *c != '\t') ++c;  // skip /vt/vn
+      while (c < stop && *c != ' ' && *c != '\t') ++c;  // skip /vt/vn
     }
+    if (corners != 3) scan.independent = false;
   }
-  if (max_index > vertices)
-    fail(max_index_line, "face references vertex " + std::to_string(max_index) + " but the file has only " +
+  if (whole && !scan.error && scan.max_index > vertices)
+    fail(max_index_line, "face references vertex " + std::to_string(scan.max_index) + " but the file has only " +
                              std::to_string(vertices) + " vertices");
-  return ignored;
+  for (size_t r = text.find('\r'); r != std::string_view::npos && scan.independent; r = text.find('\r', r + 1))
+    if (r + 1 >= text.size() || text[r + 1] != '\n') scan.independent = false;
+  return scan;
 }
 
 // tinyobjloader's messages are newline-separated; fold them to one line each.
@@ -386,6 +474,7 @@ class CheckedMaterialReader : public tinyobj::MaterialReader {
       const size_t added = materials->size() - before;
       if (scan.blocks.size() != added) scan.blocks.assign(added, MtlBlock{file, 0, "", {}, {}});
       blocks.insert(blocks.end(), scan.blocks.begin(), scan.blocks.end());
+      material_ids = *names;
       return true;
     }
     if (warn) *warn += "Material file [ " + name + " ] not found in a path : " + mtl_dir_ + "\n";
@@ -394,6 +483,7 @@ class CheckedMaterialReader : public tinyobj::MaterialReader {
 
   std::vector<std::string> warnings;  // from scan_mtl_text, each naming its MTL file and line
   std::vector<MtlBlock> blocks;       // parallel to the materials tinyobjloader read
+  std::map<std::string, int> material_ids;  // tinyobjloader's name -> material, after the last MTL file
 
  private:
   std::string mtl_dir_;
@@ -658,127 +748,330 @@ CameraSpec load_camera_json(const std::string& path) {
   }
 }
 
-Scene load_obj(const std::string& path) {
-  check_readable_file(path);
-  const std::string base_dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() + "/" : "";
-  Scene scene = load_obj_text(read_obj_text(path), path, base_dir);
-  const std::string sidecar = camera_sidecar_path(path);
-  if (fs::exists(sidecar)) scene.camera = load_camera_json(sidecar);
-  return scene;
-}
+namespace {
 
-Scene load_obj_text(const std::string& text, const std::string& path, const std::string& mtl_dir) {
-  const std::map<std::string, size_t> ignored = scan_obj_text(text, path);
+// Reads text in place (std::istringstream would copy it).
+class TextBuffer : public std::streambuf {
+ public:
+  explicit TextBuffer(std::string_view text) {
+    char* p = const_cast<char*>(text.data());  // only read
+    setg(p, p, p + text.size());
+  }
+};
 
-  // Parse from memory; MTL files are looked up in mtl_dir.
+// One chunk of OBJ text as tinyobjloader read it, converted: vertex data in
+// file order, and per triangle its corners (indices into the whole file's
+// arrays) and tinyobjloader's material (-1: none).
+struct ObjChunk {
+  std::string_view text;
+  ObjScan scan;
+  bool parsed = false;
+  std::string tiny_warn, tiny_err;
+  std::vector<vec3> positions, normals;
+  std::vector<vec2> uvs;
+  std::vector<uvec3> triangles, normal_corners, uv_corners;
+  std::vector<int> materials;
+  std::vector<tinyobj::material_t> mtl;  // what the MTL files define (the first chunk reads them)
+  long long greatest_normal = -1, greatest_texcoord = -1;  // corner indices, as tinyobjloader checks them
+};
+
+// Parses one chunk with tinyobjloader and converts what it read, releasing
+// tinyobjloader's buffers before it returns. Corners of vn / vt are kept
+// when the whole file has such values.
+void parse_chunk(ObjChunk& chunk, tinyobj::MaterialReader* reader, bool keep_normals, bool keep_uvs,
+                 const std::string& path) {
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
-  std::vector<tinyobj::material_t> mtl_materials;
-  std::string tiny_warn, tiny_err;
-  std::istringstream stream(text);
-  CheckedMaterialReader material_reader(mtl_dir);
-  const bool ok = tinyobj::LoadObj(&attrib, &shapes, &mtl_materials, &tiny_warn, &tiny_err, &stream,
-                                   &material_reader, /*triangulate=*/true, /*default_vcols_fallback=*/false);
-  if (!ok) {
-    const auto errors = split_lines(tiny_err);
-    throw SceneError(path + ": " + (errors.empty() ? std::string("cannot parse OBJ") : errors.front()));
-  }
+  TextBuffer buffer(chunk.text);
+  std::istream stream(&buffer);
+  chunk.parsed = tinyobj::LoadObj(&attrib, &shapes, &chunk.mtl, &chunk.tiny_warn, &chunk.tiny_err, &stream,
+                                  reader, /*triangulate=*/true, /*default_vcols_fallback=*/false);
+  if (!chunk.parsed) return;
+  chunk.positions.resize(attrib.vertices.size() / 3);
+  for (size_t i = 0; i < chunk.positions.size(); ++i) chunk.positions[i] = to_vec3(&attrib.vertices[3 * i]);
+  std::vector<tinyobj::real_t>().swap(attrib.vertices);
+  chunk.normals.resize(attrib.normals.size() / 3);
+  for (size_t i = 0; i < chunk.normals.size(); ++i) chunk.normals[i] = to_vec3(&attrib.normals[3 * i]);
+  chunk.uvs.resize(attrib.texcoords.size() / 2);
+  for (size_t i = 0; i < chunk.uvs.size(); ++i)
+    chunk.uvs[i] = vec2(float(attrib.texcoords[2 * i]), float(attrib.texcoords[2 * i + 1]));
+  attrib = {};
 
-  std::vector<std::string> warnings;
-  for (const auto& [key, count] : ignored)
-    warnings.push_back(path + ": ignored " + std::to_string(count) + " '" + key + "' statement" +
-                       (count == 1 ? "" : "s") + " (only triangles and polygons are rendered)");
-  for (const std::string& w : split_lines(tiny_warn)) warnings.push_back(path + ": " + w);
-  for (const std::string& e : split_lines(tiny_err)) warnings.push_back(path + ": " + e);
-  warnings.insert(warnings.end(), material_reader.warnings.begin(), material_reader.warnings.end());
-
-  std::vector<vec3> positions(attrib.vertices.size() / 3);
-  for (size_t i = 0; i < positions.size(); ++i) {
-    positions[i] = to_vec3(&attrib.vertices[3 * i]);
-    if (!is_finite(positions[i]))  // scan_obj_text reports these with a line; this is a safety net
-      throw SceneError(path + ": vertex " + std::to_string(i + 1) + " has a non-finite coordinate");
-  }
-
-  TextureLibrary textures;
-  std::vector<Material> materials = convert_materials(mtl_materials, material_reader.blocks, path, warnings, textures);
-  const int n_file_materials = static_cast<int>(materials.size());
-  std::optional<uint32_t> default_material;
-  auto get_default = [&]() {
-    if (!default_material) {
-      default_material = static_cast<uint32_t>(materials.size());
-      materials.push_back(Material{});
-    }
-    return *default_material;
-  };
-
-  std::vector<uvec3> triangles;
-  std::vector<uint32_t> material_ids;
-  size_t faces_without_material = 0;
-  const auto n_vertices = static_cast<long long>(positions.size());
-  // vn and vt per corner, kept only if the file has them (make_scene checks
-  // the indices and the values).
-  SceneAttributes attributes;
-  const bool has_vn = !attrib.normals.empty(), has_vt = !attrib.texcoords.empty();
-  if (has_vn) {
-    attributes.normals.resize(attrib.normals.size() / 3);
-    for (size_t i = 0; i < attributes.normals.size(); ++i) attributes.normals[i] = to_vec3(&attrib.normals[3 * i]);
-  }
-  if (has_vt) {
-    attributes.uvs.resize(attrib.texcoords.size() / 2);
-    for (size_t i = 0; i < attributes.uvs.size(); ++i)
-      attributes.uvs[i] = vec2(float(attrib.texcoords[2 * i]), float(attrib.texcoords[2 * i + 1]));
-  }
+  size_t n_triangles = 0;
+  for (const tinyobj::shape_t& shape : shapes)
+    for (unsigned char nv : shape.mesh.num_face_vertices) n_triangles += nv == 3;
+  chunk.triangles.reserve(n_triangles);
+  chunk.materials.reserve(n_triangles);
+  if (keep_normals) chunk.normal_corners.reserve(n_triangles);
+  if (keep_uvs) chunk.uv_corners.reserve(n_triangles);
   auto corner_index = [](int i) { return i < 0 ? kNoAttribute : uint32_t(i); };
-  for (const tinyobj::shape_t& shape : shapes) {
+  for (tinyobj::shape_t& shape : shapes) {
     const tinyobj::mesh_t& mesh = shape.mesh;
     size_t offset = 0;
     for (size_t f = 0; f < mesh.num_face_vertices.size(); ++f) {
       const size_t nv = mesh.num_face_vertices[f];
       if (offset + nv > mesh.indices.size()) throw SceneError(path + ": internal error: truncated face list");
+      for (size_t k = 0; k < nv; ++k) {
+        chunk.greatest_normal = std::max<long long>(chunk.greatest_normal, mesh.indices[offset + k].normal_index);
+        chunk.greatest_texcoord = std::max<long long>(chunk.greatest_texcoord, mesh.indices[offset + k].texcoord_index);
+      }
       if (nv == 3) {
         uvec3 tri;
         for (int k = 0; k < 3; ++k) {
-          const long long vi = mesh.indices[offset + k].vertex_index;
-          if (vi < 0 || vi >= n_vertices)
-            throw SceneError(path + ": face in '" + shape.name + "' references vertex " + std::to_string(vi + 1) +
-                             " but the file has " + std::to_string(n_vertices) + " vertices");
-          tri[k] = static_cast<uint32_t>(vi);
+          const int vi = mesh.indices[offset + k].vertex_index;
+          // Checked against the whole file's vertices when the chunks are joined.
+          tri[k] = vi < 0 ? std::numeric_limits<uint32_t>::max() : static_cast<uint32_t>(vi);
         }
-        triangles.push_back(tri);
-        if (has_vn) {
+        chunk.triangles.push_back(tri);
+        if (keep_normals) {
           uvec3 n;
           for (int k = 0; k < 3; ++k) n[k] = corner_index(mesh.indices[offset + k].normal_index);
           // A face with vn on only some corners is flat.
           if (n.x == kNoAttribute || n.y == kNoAttribute || n.z == kNoAttribute) n = uvec3(kNoAttribute);
-          attributes.normal_corners.push_back(n);
+          chunk.normal_corners.push_back(n);
         }
-        if (has_vt) {
+        if (keep_uvs) {
           uvec3 t;
           for (int k = 0; k < 3; ++k) t[k] = corner_index(mesh.indices[offset + k].texcoord_index);
           if (t.x == kNoAttribute || t.y == kNoAttribute || t.z == kNoAttribute) t = uvec3(kNoAttribute);
-          attributes.uv_corners.push_back(t);
+          chunk.uv_corners.push_back(t);
         }
-        const int mid = f < mesh.material_ids.size() ? mesh.material_ids[f] : -1;
-        if (mid < 0 || mid >= n_file_materials) {
-          ++faces_without_material;
-          material_ids.push_back(get_default());
-        } else {
-          material_ids.push_back(static_cast<uint32_t>(mid));
-        }
+        chunk.materials.push_back(f < mesh.material_ids.size() ? mesh.material_ids[f] : -1);
       }
       offset += nv;
     }
+    shape = {};  // release as we go
   }
-  if (faces_without_material > 0)
+}
+
+// The text cut at the first line end past every `chunk_bytes`.
+std::vector<std::string_view> cut_into_chunks(std::string_view text, size_t chunk_bytes) {
+  std::vector<std::string_view> chunks;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.size();
+    if (text.size() - start > chunk_bytes) {
+      end = text.find('\n', start + chunk_bytes);
+      end = end == std::string_view::npos ? text.size() : end + 1;
+    }
+    chunks.push_back(text.substr(start, end - start));
+    start = end;
+  }
+  if (chunks.empty()) chunks.push_back(text);
+  return chunks;
+}
+
+// Whether the chunks, parsed each on its own, read as the whole text would:
+// the chunks after the first are independent (ObjScan::independent), the
+// material in force at the end of the first is known, and no check needs
+// the whole text (then the whole text is parsed again, which words the
+// messages as for one chunk).
+bool chunks_agree(const std::vector<ObjChunk>& chunks) {
+  long long vertices = 0, normals = 0, texcoords = 0, max_index = 0, greatest_normal = -1, greatest_texcoord = -1;
+  for (size_t k = 0; k < chunks.size(); ++k) {
+    const ObjChunk& c = chunks[k];
+    if (c.scan.error || !c.parsed || !c.tiny_err.empty()) return false;
+    if (k == 0 && (c.scan.mtllib_after_usemtl || c.tiny_warn.find("indices out of bounds") != std::string::npos))
+      return false;
+    if (k > 0 && (!c.scan.independent || (long long)(c.triangles.size()) != c.scan.faces)) return false;
+    vertices += c.scan.vertices;
+    normals += (long long)c.normals.size();
+    texcoords += (long long)c.uvs.size();
+    max_index = std::max(max_index, c.scan.max_index);
+    greatest_normal = std::max(greatest_normal, c.greatest_normal);
+    greatest_texcoord = std::max(greatest_texcoord, c.greatest_texcoord);
+  }
+  return max_index <= vertices && greatest_normal < normals && greatest_texcoord < texcoords;
+}
+
+// tinyobjloader's end-of-file check of a chunk past the first: its faces
+// refer to earlier chunks' vertices, which chunks_agree checked instead.
+std::string without_bounds_warnings(const std::string& warn) {
+  std::string out;
+  for (const std::string& line : split_lines(warn))
+    if (line.find("indices out of bounds") == std::string::npos) out += line + "\n";
+  return out;
+}
+
+Scene load_obj_owned(std::string text, const std::string& path, const std::string& mtl_dir,
+                     const ObjChunking& chunking, LoadTimes* times) {
+  using clock = std::chrono::steady_clock;
+  auto seconds_since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
+  LoadTimes timing;
+  timing.bytes = text.size();
+  const auto parse_start = clock::now();
+
+  // Scan and parse chunk by chunk, concurrently; the first chunk reads the MTL files.
+  std::vector<ObjChunk> chunks;
+  for (std::string_view piece : cut_into_chunks(text, std::max<size_t>(chunking.chunk_bytes, 1)))
+    chunks.emplace_back().text = piece;
+  auto reader = std::make_unique<CheckedMaterialReader>(mtl_dir);
+  if (chunks.size() > 1) {
+    tbb::parallel_for(size_t(0), chunks.size(), [&](size_t k) {
+      chunks[k].scan = scan_obj_text(chunks[k].text, path, false);
+    });
+    // The first chunk takes in every chunk that cannot stand alone (usemtl
+    // statements, say, all through the file).
+    size_t joined = 0;
+    for (size_t k = 1; k < chunks.size(); ++k)
+      if (!chunks[k].scan.independent) joined = k;
+    if (joined > 0) {
+      const std::string_view first(chunks.front().text.data(),
+                                   size_t(chunks[joined].text.data() + chunks[joined].text.size() - chunks.front().text.data()));
+      chunks.erase(chunks.begin() + 1, chunks.begin() + long(joined) + 1);
+      chunks.front().text = first;
+      chunks.front().scan = scan_obj_text(first, path, false);
+    }
+    long long normals = 0, texcoords = 0;
+    for (const ObjChunk& c : chunks) normals += c.scan.normals, texcoords += c.scan.texcoords;
+    const bool scans_agree = std::all_of(chunks.begin(), chunks.end(), [&](const ObjChunk& c) {
+      return !c.scan.error && (&c == &chunks.front() || c.scan.independent);
+    });
+    if (scans_agree) {
+      tbb::parallel_for(size_t(0), chunks.size(), [&](size_t k) {
+        parse_chunk(chunks[k], k == 0 ? reader.get() : nullptr, normals > 0, texcoords > 0, path);
+      });
+    }
+    if (!scans_agree || !chunks_agree(chunks)) {
+      chunks.assign(1, ObjChunk{});
+      chunks.front().text = text;
+      reader = std::make_unique<CheckedMaterialReader>(mtl_dir);
+    }
+  }
+  if (chunks.size() == 1) {
+    ObjChunk& whole = chunks.front();
+    if (!whole.parsed) {
+      whole.scan = scan_obj_text(whole.text, path);
+      if (whole.scan.error) throw SceneError(*whole.scan.error);
+      parse_chunk(whole, reader.get(), whole.scan.normals > 0, whole.scan.texcoords > 0, path);
+    }
+    if (!whole.parsed) {
+      const auto errors = split_lines(whole.tiny_err);
+      throw SceneError(path + ": " + (errors.empty() ? std::string("cannot parse OBJ") : errors.front()));
+    }
+  }
+  timing.chunks = chunks.size();
+  text = std::string();  // the text is no longer needed: free it before the scene is built
+
+  // The warnings as one tinyobjloader run over the whole text would give them.
+  ObjScan scan;
+  for (const ObjChunk& c : chunks)
+    for (const std::string& key : c.scan.ignored_order) count_ignored(scan, key, c.scan.ignored.at(key));
+  std::vector<std::string> warnings;
+  for (const auto& [key, count] : listed_ignored(scan))
+    warnings.push_back(path + ": ignored " + std::to_string(count) + " '" + key + "' statement" +
+                       (count == 1 ? "" : "s") + " (only triangles and polygons are rendered)");
+  for (size_t k = 0; k < chunks.size(); ++k) {
+    const std::string tiny_warn = k == 0 ? chunks[k].tiny_warn : without_bounds_warnings(chunks[k].tiny_warn);
+    for (const std::string& w : split_lines(tiny_warn)) warnings.push_back(path + ": " + w);
+    for (const std::string& e : split_lines(chunks[k].tiny_err)) warnings.push_back(path + ": " + e);
+  }
+  warnings.insert(warnings.end(), reader->warnings.begin(), reader->warnings.end());
+
+  // Join the chunks: vertex data in file order, then the triangles; faces
+  // past the first chunk have the material in force at its end.
+  size_t n_positions = 0, n_normals = 0, n_uvs = 0, n_triangles = 0;
+  for (const ObjChunk& c : chunks)
+    n_positions += c.positions.size(), n_normals += c.normals.size(), n_uvs += c.uvs.size(),
+        n_triangles += c.triangles.size();
+  const bool has_vn = n_normals > 0, has_vt = n_uvs > 0;
+  const auto last_usemtl = reader->material_ids.find(chunks.front().scan.last_usemtl);
+  const int material_after_first = last_usemtl != reader->material_ids.end() ? last_usemtl->second : -1;
+  std::vector<vec3> positions;
+  std::vector<uvec3> triangles;
+  std::vector<int> file_materials;
+  SceneAttributes attributes;
+  positions.reserve(n_positions + 1);  // make_scene keeps one more for Embree
+  triangles.reserve(n_triangles);
+  file_materials.reserve(n_triangles);
+  attributes.normals.reserve(n_normals);
+  attributes.uvs.reserve(n_uvs);
+  if (has_vn) attributes.normal_corners.reserve(n_triangles);
+  if (has_vt) attributes.uv_corners.reserve(n_triangles);
+  auto append = [](auto& to, auto& from) {
+    to.insert(to.end(), from.begin(), from.end());
+    std::decay_t<decltype(from)>().swap(from);
+  };
+  for (size_t k = 0; k < chunks.size(); ++k) {
+    ObjChunk& c = chunks[k];
+    append(positions, c.positions);
+    append(attributes.normals, c.normals);
+    append(attributes.uvs, c.uvs);
+    append(triangles, c.triangles);
+    if (has_vn) append(attributes.normal_corners, c.normal_corners);
+    if (has_vt) append(attributes.uv_corners, c.uv_corners);
+    if (k > 0) std::fill(c.materials.begin(), c.materials.end(), material_after_first);
+    append(file_materials, c.materials);
+  }
+  const std::vector<tinyobj::material_t> mtl_materials = std::move(chunks.front().mtl);
+  chunks.clear();
+  for (size_t i = 0; i < positions.size(); ++i)
+    if (!is_finite(positions[i]))  // scan_obj_text reports these with a line; this is a safety net
+      throw SceneError(path + ": vertex " + std::to_string(i + 1) + " has a non-finite coordinate");
+  for (const uvec3& tri : triangles)
+    for (int k = 0; k < 3; ++k)
+      if (tri[k] >= positions.size())
+        throw SceneError(path + ": a face references vertex " + std::to_string(int64_t(int32_t(tri[k])) + 1) +
+                         " but the file has " + std::to_string(positions.size()) + " vertices");
+  timing.parse = seconds_since(parse_start);
+
+  const auto materials_start = clock::now();
+  TextureLibrary textures;
+  std::vector<Material> materials =
+      convert_materials(mtl_materials, reader->blocks, path, warnings, textures);
+  const int n_file_materials = static_cast<int>(materials.size());
+  size_t faces_without_material = 0;
+  std::vector<uint32_t> material_ids(file_materials.size());
+  for (size_t t = 0; t < file_materials.size(); ++t) {
+    const int mid = file_materials[t];
+    if (mid < 0 || mid >= n_file_materials) {
+      ++faces_without_material;
+      material_ids[t] = uint32_t(n_file_materials);  // the default material, added below
+    } else {
+      material_ids[t] = uint32_t(mid);
+    }
+  }
+  std::vector<int>().swap(file_materials);
+  if (faces_without_material > 0) {
+    materials.push_back(Material{});
     warnings.push_back(path + ": " + std::to_string(faces_without_material) +
                        " triangles have no material; using default grey diffuse (Kd 0.5)");
-
+  }
   attributes.textures = std::move(textures.textures);
-  Scene scene = make_scene(std::move(positions), std::move(triangles), std::move(material_ids),
-                           std::move(materials), path, std::move(attributes));
+  timing.materials = seconds_since(materials_start);
+
+  const auto scene_start = clock::now();
+  Scene scene = make_scene(std::move(positions), std::move(triangles), std::move(material_ids), std::move(materials),
+                           path, std::move(attributes));
+  timing.make_scene = seconds_since(scene_start);
   warnings.insert(warnings.end(), scene.warnings.begin(), scene.warnings.end());
   scene.warnings = std::move(warnings);
+  if (times) {
+    timing.read = times->read;
+    *times = timing;
+  }
   return scene;
+}
+
+}  // namespace
+
+Scene load_obj(const std::string& path, LoadTimes* times) {
+  const auto read_start = std::chrono::steady_clock::now();
+  check_readable_file(path);
+  const std::string base_dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() + "/" : "";
+  std::string text = read_obj_text(path);
+  LoadTimes timing;
+  timing.read = std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
+  Scene scene = load_obj_owned(std::move(text), path, base_dir, ObjChunking{}, &timing);
+  const std::string sidecar = camera_sidecar_path(path);
+  if (fs::exists(sidecar)) scene.camera = load_camera_json(sidecar);
+  if (times) *times = timing;
+  return scene;
+}
+
+Scene load_obj_text(const std::string& text, const std::string& path, const std::string& mtl_dir,
+                    const ObjChunking& chunking, LoadTimes* times) {
+  return load_obj_owned(text, path, mtl_dir, chunking, times);
 }
 
 }  // namespace pv

@@ -4,18 +4,36 @@
 
 #include "scene.h"
 
+#include <cstddef>
 #include <string>
 
 namespace pv {
 
+// Where a load's time went, in wall seconds per phase (for `bench` and tests).
+struct LoadTimes {
+  double read = 0.0;        // the file into memory
+  double parse = 0.0;       // pre-scan, tinyobjloader and conversion, chunk by chunk
+  double materials = 0.0;   // MTL mapping and texture files
+  double make_scene = 0.0;  // validation and per-triangle data
+  size_t bytes = 0;         // of OBJ text
+  size_t chunks = 0;        // parsed concurrently (1: the whole file at once)
+};
+
+// How the OBJ text is cut for concurrent parsing. The cut depends on the text
+// alone, never on the thread count, so the triangles keep their order and ids.
+struct ObjChunking {
+  size_t chunk_bytes = size_t(8) << 20;  // each chunk ends at the first line end past this
+};
+
 // Throws SceneError with a one-line message naming the file (and line where
 // known). Unsupported MTL features, unreadable MTL colours (FILE.mtl:LINE) and
 // dropped geometry become warnings.
-Scene load_obj(const std::string& path);
+Scene load_obj(const std::string& path, LoadTimes* times = nullptr);
 
 // The same from OBJ text already in memory (no camera sidecar); `path` names
 // it in messages, MTL files are looked up in `mtl_dir`. The fuzzer's entry.
-Scene load_obj_text(const std::string& text, const std::string& path, const std::string& mtl_dir);
+Scene load_obj_text(const std::string& text, const std::string& path, const std::string& mtl_dir,
+                    const ObjChunking& chunking = {}, LoadTimes* times = nullptr);
 
 // The camera sidecar of an OBJ: same folder, ".obj" replaced by ".camera.json".
 std::string camera_sidecar_path(const std::string& obj_path);

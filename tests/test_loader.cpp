@@ -323,5 +323,42 @@ TEST(Scene, MakeSceneValidates) {
   EXPECT_EQ(s.normals[0], vec3(0, 0, 1));
 }
 
+// The text parsed in chunks (concurrently) gives the scene one parse of the
+// whole gives: same triangles in the same order, same corners, materials and
+// warnings, for any cut; chunks that cannot stand alone (a relative index, a
+// quad, usemtl) make the loader parse the whole text at once.
+TEST(Loader, ChunkedParseMatchesWholeParse) {
+  TempDir dir;
+  dir.write("m.mtl", "newmtl red\nKd 0.8 0.1 0.1\nnewmtl blue\nKd 0.1 0.1 0.8\n");
+  std::string head = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                     "usemtl red\nf 1/1/1 2/2/1 4/3/1 3/1/1\nfoo bar\nusemtl blue\n";
+  std::string tail;
+  for (int i = 0; i < 300; ++i) {
+    const int b = 5 + 3 * i;
+    tail += "v " + std::to_string(i) + " 0 1\nv " + std::to_string(i + 1) + " 0 1\nv " + std::to_string(i) + " 1 1\n";
+    tail += i % 3 ? "f " + std::to_string(b) + " " + std::to_string(b + 1) + " " + std::to_string(b + 2) + "\n"
+                  : "f " + std::to_string(b) + "/1 " + std::to_string(b + 1) + "/2/1 " + std::to_string(b + 2) + "/3\n";
+    if (i % 50 == 0) tail += "g part" + std::to_string(i) + "\nbar 1\n";
+  }
+  for (const std::string& extra : {std::string(), std::string("f -1 -2 -3\n"), std::string("usemtl red\nf 1 2 3\n")}) {
+    const std::string text = head + tail + extra;
+    const Scene whole = load_obj_text(text, "mem.obj", dir.path().string(), ObjChunking{text.size() + 1});
+    for (size_t bytes : {size_t(1), size_t(64), size_t(1000), size_t(4096)}) {
+      LoadTimes times;
+      const Scene cut = load_obj_text(text, "mem.obj", dir.path().string(), ObjChunking{bytes}, &times);
+      SCOPED_TRACE("chunk bytes " + std::to_string(bytes) + ", chunks " + std::to_string(times.chunks));
+      EXPECT_EQ(cut.positions, whole.positions);
+      EXPECT_EQ(cut.triangles, whole.triangles);
+      EXPECT_EQ(cut.material_ids, whole.material_ids);
+      EXPECT_EQ(cut.normal_corners, whole.normal_corners);
+      EXPECT_EQ(cut.uv_corners, whole.uv_corners);
+      EXPECT_EQ(cut.warnings, whole.warnings);
+      EXPECT_EQ(cut.materials.size(), whole.materials.size());
+      if (extra.empty()) EXPECT_GT(times.chunks, 1u);  // the cut was used
+    }
+    EXPECT_EQ(whole.triangles.size(), 302u + (extra.empty() ? 0u : 1u));
+  }
+}
+
 }  // namespace
 }  // namespace pv

@@ -7,7 +7,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
+#include <unistd.h>
 
 namespace pv::bench {
 
@@ -72,6 +76,47 @@ std::vector<uint64_t> parse_sizes(const std::string& list) {
   return out;
 }
 
+namespace {
+
+// Writes the scene's geometry as OBJ text (v and f lines, no materials).
+void write_obj(const std::string& path, const Scene& scene) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw SceneError(path + ": cannot write");
+  for (const vec3& p : scene.positions) std::fprintf(f, "v %.6f %.6f %.6f\n", p.x, p.y, p.z);
+  for (const uvec3& t : scene.triangles) std::fprintf(f, "f %u %u %u\n", t.x + 1, t.y + 1, t.z + 1);
+  std::fclose(f);
+}
+
+// The process's peak resident memory, after restarting its count (Linux: clear_refs 5).
+void reset_peak_resident() { std::ofstream("/proc/self/clear_refs") << "5"; }
+uint64_t peak_resident_bytes() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return uint64_t(std::stoull(line.substr(6))) * 1024;
+  return 0;
+}
+
+// Loads the triangles back from an OBJ file, as `render` and `view` open a scene.
+void measure_obj_load(const Scene& scene, SceneSizeRow& row) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("pathview-sizes-" + std::to_string(getpid()) + ".obj")).string();
+  write_obj(path, scene);
+  row.obj_bytes = double(std::filesystem::file_size(path));
+  reset_peak_resident();
+  const uint64_t before = resident_bytes();
+  {
+    Scene loaded = load_obj(path, &row.obj_load);
+    const Stopwatch build;
+    auto prepared = prepare_scene(std::move(loaded));
+    row.obj_build_seconds = build.seconds();
+    row.obj_resident_bytes = double(resident_bytes()) - double(before);
+    row.obj_peak_bytes = double(peak_resident_bytes()) - double(before);
+  }
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+
 std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const Scene& base) {
   struct Entry {
     SceneSizeRow row;
@@ -85,6 +130,7 @@ std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const
   // Build one at a time, so each one's memory is what it added.
   for (uint64_t n : req.triangles) {
     Entry e;
+    if (req.obj_load) measure_obj_load(make_sphere_scene(base, n), e.row);
     const uint64_t before = resident_bytes();
     const Stopwatch generate;
     Scene scene = make_sphere_scene(base, n);

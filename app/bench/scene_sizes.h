@@ -2,6 +2,7 @@
 // from 1e3 to 1e7 triangles; generation, Embree build, memory and paths/s.
 #pragma once
 
+#include "load_obj.h"
 #include "renderer.h"
 
 #include <string>
@@ -21,6 +22,7 @@ struct SceneSizeRequest {
   RenderSettings settings;  // estimator, resolution, threads
   CameraSpec camera;
   int rounds = 3;
+  bool obj_load = true;  // also write each scene as an OBJ file and time opening it
 };
 
 struct SceneSizeRow {
@@ -31,6 +33,12 @@ struct SceneSizeRow {
   double paths_per_second = 0.0;
   double rays_per_second = 0.0;
   double ns_per_ray_thread = 0.0;  // threads / rays per second: the cost of one ray on one thread
+  // The same triangles written as an OBJ and opened as a user's file is: load_obj then prepare_scene.
+  double obj_bytes = 0.0;
+  LoadTimes obj_load;              // seconds per phase
+  double obj_build_seconds = 0.0;  // Embree BVH and light set of the loaded scene
+  double obj_peak_bytes = 0.0;     // peak resident memory added while loading and building
+  double obj_resident_bytes = 0.0;  // resident memory the loaded, built scene holds
 };
 
 std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const Scene& base);
