@@ -1,6 +1,8 @@
 #include "embree_scene.h"
 
 #include <embree3/rtcore.h>
+
+#include <algorithm>
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
@@ -48,6 +50,18 @@ void set_flush_denormals() {
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
 
+bool needs_robust_traversal(const Scene& scene) {
+  for (const uvec3& t : scene.triangles) {
+    const vec3 a = scene.positions[t.x], b = scene.positions[t.y], c = scene.positions[t.z];
+    const float edge2 = std::max({glm::dot(b - a, b - a), glm::dot(c - b, c - b), glm::dot(a - c, a - c)});
+    const vec3 m = glm::max(glm::max(glm::abs(a), glm::abs(b)), glm::abs(c));
+    const float coord = std::max({m.x, m.y, m.z});
+    const float limit = kRobustEdgeToCoordinate * coord;
+    if (edge2 < limit * limit) return true;
+  }
+  return false;
+}
+
 EmbreeScene::EmbreeScene(const Scene& scene, EmbreeOptions options) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw SceneError("cannot create Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
@@ -55,7 +69,8 @@ EmbreeScene::EmbreeScene(const Scene& scene, EmbreeOptions options) {
 
   scene_ = rtcNewScene(device_);
   // Robust mode: watertight edges, so no light leaks between adjacent triangles.
-  rtcSetSceneFlags(scene_, options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
+  robust_ = options.robust.value_or(needs_robust_traversal(scene));
+  rtcSetSceneFlags(scene_, robust_ ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
 
   RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);

@@ -25,19 +25,31 @@ inline constexpr int kPacketSize = 8;
 // How Embree builds and traverses the scene.
 struct EmbreeOptions {
   // RTC_SCENE_FLAG_ROBUST: watertight triangle tests, so a ray through an
-  // edge or a vertex shared by two triangles hits one of them. Off: Embree's
-  // faster test can let a ray aimed exactly at a shared edge slip through
-  // (measured: 2-3% of rays aimed at edge points, 5-14% at vertices, of
-  // closed icospheres). pathview never aims a ray at an edge: every ray has
-  // a random direction (jittered camera rays, sampled BSDF directions) or a
-  // random end point (light samples), so the chance to fall in that band,
-  // about one float ulp wide, is of the order of 1e-7 per edge crossed
-  // (0 of 2 million random rays escaped closed spheres of 80 to 20480
-  // triangles; Stability.RandomRaysNeverSlipThroughClosedMeshes). Robust
-  // mode cost 1.16x the instructions of the whole render (callgrind,
-  // Cornell box), so it is off; tests that aim rays at edges turn it on.
-  bool robust = false;
+  // edge or a vertex shared by two triangles hits one of them, and hit
+  // distances stay within the error bounds the ray offsets assume. Unset:
+  // decided from the scene by needs_robust_traversal().
+  std::optional<bool> robust;
 };
+
+// Whether a scene needs Embree's robust mode. Without it Embree's faster
+// test can let a ray aimed exactly at a shared edge slip through (measured:
+// 2-3% of rays aimed at edge points, 5-14% at vertices of closed
+// icospheres), but pathview never aims a ray at an edge: every ray has a
+// random direction (jittered camera rays, sampled BSDF directions) or a
+// random end point (light samples), and 0 of 2 million random rays escaped
+// closed spheres of 80 to 20480 triangles
+// (Stability.RandomRaysNeverSlipThroughClosedMeshes). What the fast test
+// does break is its distance error on triangles only a few float steps
+// across: a triangle 0.005 wide 2000 units from the origin (about 20 ulps)
+// blocked 9 of 100 shadow rays to its light, in front of the offset origin
+// (Stability.SpawnedRaysNeverRehitTheirTriangle). So robust mode is used
+// when some triangle's longest edge is below 2^-12 of its largest
+// coordinate (fewer than about 2048 ulps across); the Cornell box, its
+// scaled and translated copies in the stability tests, and generated
+// meshes up to 1e7 triangles are far above that. Robust mode costs about
+// 1.16x the instructions of a whole Cornell box render (callgrind).
+bool needs_robust_traversal(const Scene& scene);
+inline constexpr float kRobustEdgeToCoordinate = 1.0f / 4096.0f;
 
 class EmbreeScene {
  public:
@@ -55,11 +67,14 @@ class EmbreeScene {
   void intersect_packet(const Ray* rays, int count, std::optional<RayHit>* hits) const;
   // Whether anything blocks the ray in (0, ray.tmax), via rtcOccluded1.
   bool occluded(const Ray& ray) const;
+  // Whether Embree runs in robust mode (EmbreeOptions).
+  bool robust() const { return robust_; }
 
  private:
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
   std::string error_;  // last message from Embree's error callback
+  bool robust_ = true;
 };
 
 // Flush denormals to zero for this thread (Embree's recommendation: denormal

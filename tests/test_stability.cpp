@@ -121,6 +121,8 @@ TEST(Stability, SpawnedRaysNeverRehitTheirTriangle) {
       const vec3 target = (1.0f - b.x - b.y) * scene.positions[tri.x] + b.x * scene.positions[tri.y] +
                           b.y * scene.positions[tri.z];
       const vec3 origin = target + size * (1.0f + 10.0f * uni(gen)) * random_dir();
+      // A tiny triangle far out can round the offset away: no direction then.
+      if (!(glm::dot(target - origin, target - origin) > 0.0f)) continue;
       const auto hit = embree.intersect(Ray{origin, glm::normalize(target - origin), kInf});
       if (!hit || hit->prim != 0) continue;
       const SurfacePoint sp = surface_point(scene, *hit);
@@ -181,7 +183,8 @@ TEST(Stability, RandomRaysNeverSlipThroughClosedMeshes) {
   const int n = samples(500000, 4);
   for (size_t k = 0; k < meshes.size(); ++k) {
     const Scene& s = meshes[k];
-    const EmbreeScene fast(s), robust(s, EmbreeOptions{true});
+    EXPECT_FALSE(needs_robust_traversal(s));
+    const EmbreeScene fast(s, EmbreeOptions{false}), robust(s, EmbreeOptions{true});
     const vec3 c = s.bounds.center();
     Rng rng(0, k, 77);
     int escaped = 0;
@@ -207,6 +210,23 @@ TEST(Stability, RandomRaysNeverSlipThroughClosedMeshes) {
     }
     EXPECT_EQ(robust_misses, 0) << "mesh " << k;
   }
+}
+
+// Robust mode is chosen per scene: only where a triangle is a few float
+// steps across (SpawnedRaysNeverRehitTheirTriangle has such triangles).
+TEST(Stability, RobustModeOnlyForTrianglesFewUlpsAcross) {
+  const Scene cornell = cornell_scene();
+  EXPECT_FALSE(needs_robust_traversal(cornell));
+  EXPECT_FALSE(EmbreeScene(cornell).robust());
+  EXPECT_FALSE(needs_robust_traversal(transform_scene(cornell, 1e-4f, vec3(0.0f))));
+  EXPECT_FALSE(needs_robust_traversal(transform_scene(cornell, 1.0f, vec3(1e5f, 0.0f, 0.0f))));
+  const auto tiny_far = [](float size, float distance) {
+    const vec3 c(distance, 0.0f, 0.0f);
+    return make_scene({c, c + vec3(size, 0, 0), c + vec3(0, size, 0)}, {{0, 1, 2}}, {0}, {make_lambert(vec3(0.5f))});
+  };
+  EXPECT_TRUE(needs_robust_traversal(tiny_far(0.005f, 2178.0f)));
+  EXPECT_TRUE(EmbreeScene(tiny_far(0.005f, 2178.0f)).robust());
+  EXPECT_FALSE(needs_robust_traversal(tiny_far(1.0f, 2178.0f)));
 }
 
 TEST(Stability, NextFloatAlongMatchesNextafter) {
