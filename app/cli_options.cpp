@@ -140,6 +140,10 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
                  "0 = emission only, 1 = direct light only, ...; -1 = unlimited (needs --rr >= 0.01)")
       ->capture_default_str()
       ->check(between(-1, kMaxBounceSetting));
+  cmd.add_option("--min-bounces", s.min_bounces,
+                 "Only paths of at least K reflections contribute (K = --max-bounces: that one term alone)")
+      ->capture_default_str()
+      ->check(between(0, kMaxBounceSetting));
   cmd.add_option_function<std::string>(
          "--filter", [&s](const std::string& v) { s.filter = *parse_filter(v); }, "Pixel filter: box|tent|gaussian [box]")
       ->check(CLI::IsMember({"box", "tent", "gaussian"}))
@@ -195,6 +199,7 @@ std::string to_render_command(const std::string& scene_path, const RenderSetting
       << " --eye " << format_vec3(c.eye) << " --target " << format_vec3(c.target) << " --up " << format_vec3(c.up)
       << " --fov " << c.fov_y_deg << " --light-sampling " << to_string(s.light_sampling) << " --rr " << s.rr_alpha << " --rr-start "
       << s.rr_start << " --max-bounces " << s.max_bounces << " --filter " << to_string(s.filter);
+  if (s.min_bounces > 0) cmd << " --min-bounces " << s.min_bounces;
   cmd << " --env " << format_environment(s);
   if (s.env_kind == EnvironmentKind::map) cmd << " --env-rotate " << s.env_rotate;
   if (s.env_kind == EnvironmentKind::map || s.env_kind == EnvironmentKind::sky || s.env_kind == EnvironmentKind::automatic)

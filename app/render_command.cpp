@@ -68,6 +68,7 @@ int run_render(const RenderCommand& cmd) {
     return 2;
   }
   Renderer& renderer = *made;
+  renderer.set_path_length_stats(cmd.json);  // the JSON's energy-by-length table
   if (const EnvironmentImage* map = renderer.environment() ? renderer.environment()->image() : nullptr; map && map->replaced) {
     warnings.push_back("env map '" + map->path + "': " + std::to_string(map->replaced) +
                        " NaN, infinite or negative values set to 0");

@@ -3,6 +3,7 @@
 #include "error_estimate.h"
 #include "progress.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace pv {
@@ -16,9 +17,58 @@ RenderReport make_report(const Renderer& r, const std::string& scene, const std:
   rep.stats = r.stats();
   rep.light_sampling_active = r.light_sampling();
   rep.estimated_relative_error = estimate_relative_error(r.film());
+  if (r.collects_path_length_stats()) rep.path_lengths = r.path_length_stats();
   rep.outputs = outputs;
   rep.warnings = warnings;
   return rep;
+}
+
+std::vector<double> path_length_shares(const PathLengthStats& p) {
+  double total = 0.0;
+  for (const double l : p.luminance) total += l;
+  std::vector<double> share(p.luminance.size(), 0.0);
+  if (total > 0.0)
+    for (size_t k = 0; k < share.size(); ++k) share[k] = p.luminance[k] / total;
+  return share;
+}
+
+std::optional<GeometricFit> fit_geometric_falloff(const PathLengthStats& p) {
+  const std::vector<double> share = path_length_shares(p);
+  double sw = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+  int points = 0;
+  for (int k = 1; k < kPathLengthBins - 1; ++k) {
+    if (!(share[size_t(k)] > 0.0)) continue;
+    const double w = double(p.alive[size_t(k)]), y = std::log(share[size_t(k)]);
+    sw += w;
+    sx += w * k;
+    sy += w * y;
+    sxx += w * k * k;
+    sxy += w * k * y;
+    ++points;
+  }
+  const double det = sw * sxx - sx * sx;
+  if (points < 2 || !(det > 0.0)) return std::nullopt;
+  const double slope = (sw * sxy - sx * sy) / det, intercept = (sy - slope * sx) / sw;
+  return GeometricFit{std::exp(slope), std::exp(intercept), points};
+}
+
+nlohmann::json to_json(const PathLengthStats& p) {
+  const std::vector<double> share = path_length_shares(p);
+  nlohmann::json lengths = nlohmann::json::array();
+  for (size_t k = 0; k < size_t(kPathLengthBins); ++k)
+    lengths.push_back({{"length", int(k)},
+                       {"longer", k + 1 == size_t(kPathLengthBins)},
+                       {"luminance", p.luminance[k]},
+                       {"share", share[k]},
+                       {"alive", p.alive[k]},
+                       {"escaped", p.escaped[k]},
+                       {"absorbed", p.absorbed[k]},
+                       {"capped", p.capped[k]},
+                       {"roulette", p.roulette[k]}});
+  nlohmann::json j = {{"lengths", lengths}};
+  if (const auto fit = fit_geometric_falloff(p)) j["fit"] = {{"rho", fit->rho}, {"scale", fit->scale}, {"points", fit->points}};
+  else j["fit"] = nullptr;
+  return j;
 }
 
 nlohmann::json to_json(const RenderSettings& s) {
@@ -29,6 +79,7 @@ nlohmann::json to_json(const RenderSettings& s) {
           {"rr", s.rr_alpha},
           {"rr_start", s.rr_start},
           {"max_bounces", s.max_bounces},
+          {"min_bounces", s.min_bounces},
           {"filter", to_string(s.filter)},
           {"seed", s.seed},
           {"threads", s.threads},
@@ -72,6 +123,7 @@ nlohmann::json to_json(const RenderReport& r) {
                       {"warnings", r.warnings}};
   if (r.estimated_relative_error >= 0.0) j["estimated_relative_error"] = r.estimated_relative_error;
   else j["estimated_relative_error"] = nullptr;
+  if (r.path_lengths) j["path_lengths"] = to_json(*r.path_lengths);
   return j;
 }
 

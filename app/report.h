@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@ struct RenderReport {
   RenderStats stats;
   LightSampling light_sampling_active = LightSampling::mis;  // bsdf when the scene has no emitter
   double estimated_relative_error = -1.0;  // from the half-buffers; < 0 if unknown
+  std::optional<PathLengthStats> path_lengths;  // when the renderer counted them
   std::vector<std::string> outputs;
   std::vector<std::string> warnings;
 };
@@ -25,6 +27,23 @@ struct RenderReport {
 RenderReport make_report(const Renderer& r, const std::string& scene, const std::vector<std::string>& outputs,
                          const std::vector<std::string>& warnings);
 
+// The geometric fall-off share_k ~ c rho^k of the image's energy by path
+// length: a least-squares line through log share over the lengths 1..31
+// that carry light (length 0 is the emitters seen directly, off the trend),
+// each weighted by the paths alive there (the log of a mean of n paths has
+// variance ~ 1/n). Lengths 1..31 with no light are skipped; fewer than two
+// points give no fit.
+struct GeometricFit {
+  double rho = 0.0;    // the ratio of successive terms
+  double scale = 0.0;  // c
+  int points = 0;
+};
+std::optional<GeometricFit> fit_geometric_falloff(const PathLengthStats& p);
+
+// Each length's share of the summed luminance (0 when there is none).
+std::vector<double> path_length_shares(const PathLengthStats& p);
+
+nlohmann::json to_json(const PathLengthStats& p);
 nlohmann::json to_json(const RenderSettings& s);
 nlohmann::json to_json(const CameraSpec& c);
 nlohmann::json to_json(const RenderReport& r);

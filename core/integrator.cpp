@@ -178,11 +178,23 @@ struct DirectLight {
 // against the chance that BSDF sampling finds the same direction. The shadow
 // ray leaves from origin_wo when the light lies on wo's side, else (glass)
 // from the other side.
+// The random numbers of one light sample, drawn whether or not the sample is
+// taken, so that a path's later vertices do not depend on min_bounces.
+struct LightUniforms {
+  float select;
+  vec2 point;
+};
+inline LightUniforms draw_light_uniforms(Rng& rng) {
+  const float select = rng.next_float();
+  const vec2 point = rng.next_2d();
+  return {select, point};
+}
+
 template <class Vertex>
 DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v,
-                          const vec3& origin_wo, Rng& rng) {
-  float u_select = rng.next_float();
-  const vec2 u_point = rng.next_2d();
+                          const vec3& origin_wo, const LightUniforms& u) {
+  float u_select = u.select;
+  const vec2 u_point = u.point;
   if (ctx.environment) {
     // The environment or a triangle, by power; the leftover of u_select
     // chooses within either.
@@ -215,17 +227,35 @@ DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, 
   return {e.f_cos * ls->radiance * (mis / pdf), true};
 }
 
-template <class Vertex>
-PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng) {
+// Contributions of length k count when k >= min_bounces (k <= max_bounces
+// holds by the loop's end). The bsdf, nee and mis estimators of one length
+// are weighted against each other, so a length range keeps them unbiased:
+// the light sample at the vertex reached after k reflections and the emitter
+// its BSDF sample hits are both paths of length k + 1.
+template <class Vertex, bool kTally>
+PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng,
+                           PathLengthTally* tally) {
   const RenderSettings& s = ctx.settings;
   const LightSampling mode = ctx.light_sampling;
   const int max_bounces = s.unlimited_bounces() ? kHardBounceCap : s.max_bounces;
+  const int min_bounces = s.min_bounces;
   PathSample out;
   vec3 beta(1.0f);          // path throughput: product of f cos / pdf, and roulette weights
   float prev_pdf = 0.0f;    // solid-angle pdf of the BSDF sample that made `ray`
   bool prev_delta = true;   // `ray` came from the camera or a delta lobe
+  // Adds a contribution of path length k; with a tally, counts it there.
+  auto add = [&](int k, const vec3& contribution) {
+    out.radiance += contribution;
+    if constexpr (kTally) tally->add(k, contribution);
+  };
+  // Counts where the path ends, at length k.
+  auto ended = [&](std::array<uint64_t, kPathLengthBins> PathLengthStats::*counter, int k) {
+    if constexpr (kTally) ++(tally->stats->*counter)[size_t(path_length_bin(k))];
+  };
 
   for (int bounce = 0;; ++bounce) {
+    if constexpr (kTally)
+      if (bounce < kPathLengthBins) ++tally->stats->alive[size_t(bounce)];
     // Intersect; an escaped ray sees the environment. A constant one is not
     // light-sampled, so it is always added; a map or the sky is a light like
     // the emitters below.
@@ -233,13 +263,15 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
     if (ctx.record) ctx.record->push_back({ray, false});
     if (bounce > 0) hit = ctx.embree.intersect(ray);
     if (!hit) {
+      ended(&PathLengthStats::escaped, bounce);
+      if (bounce < min_bounces) break;
       if (!ctx.environment) {
-        out.radiance += beta * s.environment;
+        add(bounce, beta * s.environment);
       } else if (prev_delta || mode == LightSampling::bsdf) {
-        out.radiance += beta * ctx.environment->eval(ray.d);
+        add(bounce, beta * ctx.environment->eval(ray.d));
       } else if (mode == LightSampling::mis) {
         const float pdf_light = ctx.p_environment * ctx.environment->pdf(ray.d);
-        out.radiance += beta * ctx.environment->eval(ray.d) * power_heuristic(prev_pdf, pdf_light);
+        add(bounce, beta * ctx.environment->eval(ray.d) * power_heuristic(prev_pdf, pdf_light));
       }
       break;
     }
@@ -252,31 +284,44 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
     // have found this point unless that vertex was a delta bounce: then nee
     // skips it (the light sample counted it), mis weights it against the
     // light sample's density of the same point.
-    if (cos_o > 0.0f && m.emissive()) {
+    if (cos_o > 0.0f && m.emissive() && bounce >= min_bounces) {
       if (prev_delta || mode == LightSampling::bsdf)
-        out.radiance += beta * m.ke;
+        add(bounce, beta * m.ke);
       else if (mode == LightSampling::mis)
-        out.radiance += beta * m.ke * power_heuristic(prev_pdf, (1.0f - ctx.p_environment) *
-                                                                    pdf_light_hit(ctx.lights, m.ke, hit->t, cos_o));
+        add(bounce, beta * m.ke * power_heuristic(prev_pdf, (1.0f - ctx.p_environment) *
+                                                                pdf_light_hit(ctx.lights, m.ke, hit->t, cos_o)));
     }
-    if (bounce >= max_bounces) break;
-    if (Vertex::black(m)) break;  // nothing more can arrive
+    if (bounce >= max_bounces) {
+      ended(&PathLengthStats::capped, bounce);
+      break;
+    }
+    if (Vertex::black(m)) {  // nothing more can arrive
+      ended(&PathLengthStats::absorbed, bounce);
+      break;
+    }
 
     // Reflection leaves on wo's side: the shadow ray and the next ray share
     // one offset origin there.
     const Vertex v(ctx.scene, *hit, m, sp, wo_world, cos_o);
     const vec3 origin_wo = offset_ray_origin(sp, wo_world);
 
-    // Sample a light, unless every lobe here is a delta.
+    // Sample a light, unless every lobe here is a delta: a path of length
+    // bounce + 1, not traced below min_bounces (its random numbers are drawn).
     if (mode != LightSampling::bsdf && v.has_non_delta_lobe()) {
-      const DirectLight d = sample_direct(ctx, sp, v, origin_wo, rng);
-      out.shadow_rays += d.traced;
-      out.radiance += beta * d.contribution;
+      const LightUniforms u = draw_light_uniforms(rng);
+      if (bounce + 1 >= min_bounces) {
+        const DirectLight d = sample_direct(ctx, sp, v, origin_wo, u);
+        out.shadow_rays += d.traced;
+        add(bounce + 1, beta * d.contribution);
+      }
     }
 
     // Sample the BSDF and update the throughput.
     const auto bs = v.sample(rng);
-    if (!bs) break;
+    if (!bs) {
+      ended(&PathLengthStats::absorbed, bounce);
+      break;
+    }
     beta *= bs->weight;
     prev_pdf = bs->pdf;
     prev_delta = bs->delta;
@@ -284,7 +329,10 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
     // Russian roulette after the first rr_start bounces: stop with probability
     // alpha, and divide survivors by 1 - alpha so the estimate stays unbiased.
     if (s.rr_alpha > 0.0f && bounce >= s.rr_start) {
-      if (rng.next_float() < s.rr_alpha) break;
+      if (rng.next_float() < s.rr_alpha) {
+        ended(&PathLengthStats::roulette, bounce);
+        break;
+      }
       beta /= 1.0f - s.rr_alpha;
     }
 
@@ -306,9 +354,26 @@ float environment_selection_probability(const LightSet& lights, const Environmen
   return env > 0.0 ? float(env / (env + area)) : 0.0f;
 }
 
-PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng) {
+PathLengthStats& PathLengthStats::operator+=(const PathLengthStats& o) {
+  for (size_t i = 0; i < size_t(kPathLengthBins); ++i) {
+    luminance[i] += o.luminance[i];
+    alive[i] += o.alive[i];
+    escaped[i] += o.escaped[i];
+    absorbed[i] += o.absorbed[i];
+    capped[i] += o.capped[i];
+    roulette[i] += o.roulette[i];
+  }
+  return *this;
+}
+
+PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng,
+                      PathLengthTally* tally) {
   const bool simple = ctx.scene.features.only_lambert && !ctx.scene.features.textured && !ctx.scene.has_shading_normals();
-  return simple ? trace_path_impl<LambertVertex>(ctx, ray, hit, rng) : trace_path_impl<GeneralVertex>(ctx, ray, hit, rng);
+  if (tally)
+    return simple ? trace_path_impl<LambertVertex, true>(ctx, ray, hit, rng, tally)
+                  : trace_path_impl<GeneralVertex, true>(ctx, ray, hit, rng, tally);
+  return simple ? trace_path_impl<LambertVertex, false>(ctx, ray, hit, rng, nullptr)
+                : trace_path_impl<GeneralVertex, false>(ctx, ray, hit, rng, nullptr);
 }
 
 }  // namespace pv

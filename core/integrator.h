@@ -9,6 +9,8 @@
 #include "rng.h"
 #include "settings.h"
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -40,6 +42,48 @@ struct PathSample {
   vec3 radiance{0.0f};
   uint32_t extension_rays = 0;
   uint32_t shadow_rays = 0;
+};
+
+// Where the image's energy comes from and where paths end, by path length k
+// = the number of reflections (the lecture's L_k: L_0 = L_e seen directly,
+// L_k = T^k L_e). Lengths 0..31 have a bin each, bin 32 takes every longer
+// one. A path is alive at length k when its ray after k reflections is
+// traced; there it ends by escaping the scene, by absorption (a black
+// surface, or no BSDF sample), at the bounce cap (max_bounces), or by
+// roulette (played after its BSDF sample), else it is alive at k + 1:
+// alive[k + 1] = alive[k] - escaped[k] - absorbed[k] - capped[k] - roulette[k],
+// and bin 32 counts each longer path once, in alive[32] and where it ends.
+inline constexpr int kPathLengthBins = 33;
+struct PathLengthStats {
+  // Sum over finite samples of filter weight x luminance of the contributions
+  // of each length: the film's sum(w L) split by length, so the bins add up
+  // to the luminance of the film's weighted sums.
+  std::array<double, kPathLengthBins> luminance{};
+  std::array<uint64_t, kPathLengthBins> alive{}, escaped{}, absorbed{}, capped{}, roulette{};
+  PathLengthStats& operator+=(const PathLengthStats& o);
+  bool operator==(const PathLengthStats&) const = default;
+};
+inline int path_length_bin(int k) { return k < kPathLengthBins - 1 ? k : kPathLengthBins - 1; }
+
+// One path's share of PathLengthStats while it is traced: its end goes
+// straight to `stats`, its contributions wait in `pending` until the
+// renderer knows the sample is finite and its filter weight (commit).
+struct PathLengthTally {
+  PathLengthStats* stats = nullptr;
+  std::array<double, kPathLengthBins> pending{};
+  int pending_bins = 0;  // pending[0, pending_bins) may be non-zero
+  void add(int k, const vec3& contribution) {
+    const int bin = path_length_bin(k);
+    pending[size_t(bin)] += double(luminance(contribution));
+    pending_bins = std::max(pending_bins, bin + 1);
+  }
+  void commit(float weight, bool finite) {
+    for (int i = 0; i < pending_bins; ++i) {
+      if (finite) stats->luminance[size_t(i)] += double(weight) * pending[size_t(i)];
+      pending[size_t(i)] = 0.0;
+    }
+    pending_bins = 0;
+  }
 };
 
 // The surface point hit by a ray, reconstructed from barycentrics (more
@@ -92,9 +136,14 @@ inline vec2 surface_uv(const Scene& scene, const RayHit& hit) { return uv_at(sce
 
 // Estimates the radiance arriving along a camera ray (unit direction), given
 // the ray's closest hit (found by the caller, e.g. in a packet of camera rays).
+// Only paths of settings.min_bounces..max_bounces reflections contribute;
+// the random numbers a path draws do not depend on min_bounces, so the
+// images of single lengths add up to the full image sample by sample. With
+// a tally, the path's events and contributions are counted by length.
 // The path loop is specialised for all-Lambertian, flat-shaded scenes
 // (Scene::features.only_lambert, no vn), which skip the material dispatch.
-PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng);
+PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng,
+                      PathLengthTally* tally = nullptr);
 
 // The same, intersecting the camera ray itself.
 inline PathSample trace_path(const IntegratorContext& ctx, const Ray& ray, Rng& rng) {

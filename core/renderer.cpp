@@ -66,6 +66,7 @@ Renderer::~Renderer() = default;
 void Renderer::reset() {
   film_.clear();
   stats_ = RenderStats{};
+  path_lengths_ = PathLengthStats{};
   next_sample_index_ = 0;
 }
 
@@ -78,7 +79,7 @@ void Renderer::set_ray_recording(bool on) {
   recorded_rays_.assign(on ? size_t(tile_count()) : 0, RayRecord{});
 }
 
-void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local) {
+void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, PathLengthStats* lengths) {
   const int tiles_x = (settings_.width + kTileSize - 1) / kTileSize;
   const int x0 = (tile % tiles_x) * kTileSize, y0 = (tile / tiles_x) * kTileSize;
   const int x1 = std::min(x0 + kTileSize, settings_.width), y1 = std::min(y0 + kTileSize, settings_.height);
@@ -93,6 +94,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local) 
   FilterSample filter_samples[kPacketSize];
   Ray rays[kPacketSize];
   std::optional<RayHit> hits[kPacketSize];
+  PathLengthTally tally{lengths};
   for (int y = y0; y < y1; ++y) {
     for (int xp = x0; xp < x1; xp += kPacketSize) {
       const int count = std::min(kPacketSize, x1 - xp);
@@ -106,12 +108,14 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local) 
       }
       scene_->embree->intersect_packet(rays, count, hits);
       for (int k = 0; k < count; ++k) {
-        const PathSample ps = trace_path(ctx, rays[k], hits[k], rngs[k]);
+        const PathSample ps = trace_path(ctx, rays[k], hits[k], rngs[k], lengths ? &tally : nullptr);
         local.paths += 1;
         local.extension_rays += ps.extension_rays;
         local.shadow_rays += ps.shadow_rays;
         // Every sample is checked: a non-finite one is counted, never added.
-        if (!is_finite(ps.radiance) || !std::isfinite(filter_samples[k].weight)) {
+        const bool finite = is_finite(ps.radiance) && std::isfinite(filter_samples[k].weight);
+        if (lengths) tally.commit(filter_samples[k].weight, finite);
+        if (!finite) {
           ++local.nonfinite;
           continue;
         }
@@ -128,13 +132,19 @@ RenderStats Renderer::render_pass(const std::atomic<bool>* stop) {
 
   tbb::enumerable_thread_specific<RenderStats> per_thread;
   std::atomic<bool> aborted{false};
+  if (collect_path_lengths_) tile_path_lengths_.assign(size_t(n_tiles), PathLengthStats{});
   for_each_tile(*arena_, n_tiles, [&](int tile) {
     if (stop && stop->load(std::memory_order_relaxed)) {
       aborted.store(true, std::memory_order_relaxed);
       return;
     }
-    render_tile(tile, sample_index, per_thread.local());
+    render_tile(tile, sample_index, per_thread.local(),
+                collect_path_lengths_ ? &tile_path_lengths_[size_t(tile)] : nullptr);
   });
+  // In tile order, so the double sums do not depend on the threads. Tiles
+  // an abort skipped add zeros; those done are in the film, and here too.
+  if (collect_path_lengths_)
+    for (const PathLengthStats& t : tile_path_lengths_) path_lengths_ += t;
 
   RenderStats pass;
   for (const RenderStats& s : per_thread) pass += s;

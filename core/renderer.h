@@ -77,6 +77,14 @@ class Renderer {
   // Clears the film and the stats.
   void reset();
 
+  // While on, each pass also counts energy and path ends by path length
+  // (per tile, summed in tile order: the same table for any thread count).
+  // Off by default: the plain path loop then runs, with no counting at all.
+  void set_path_length_stats(bool on) { collect_path_lengths_ = on; }
+  bool collects_path_length_stats() const { return collect_path_lengths_; }
+  // Summed over the passes rendered while on, since the last reset.
+  const PathLengthStats& path_length_stats() const { return path_lengths_; }
+
   // While on, each pass records every ray it casts, per tile in casting order
   // (recorded_rays()[tile]), replacing the previous pass's record. Recording
   // changes no random number: the image stays bit-identical.
@@ -88,7 +96,7 @@ class Renderer {
   tbb::task_arena& arena() const { return *arena_; }
 
  private:
-  void render_tile(int tile, uint32_t sample_index, RenderStats& local);
+  void render_tile(int tile, uint32_t sample_index, RenderStats& local, PathLengthStats* lengths);
 
   std::shared_ptr<const PreparedScene> scene_;
   RenderSettings settings_;
@@ -103,6 +111,9 @@ class Renderer {
   std::unique_ptr<tbb::task_arena> arena_;
   bool record_rays_ = false;
   std::vector<RayRecord> recorded_rays_;  // one per tile while recording
+  bool collect_path_lengths_ = false;
+  PathLengthStats path_lengths_;
+  std::vector<PathLengthStats> tile_path_lengths_;  // one per tile, for the pass under way
 };
 
 // Tile edge in pixels: the unit of parallel work.

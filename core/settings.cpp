@@ -57,6 +57,12 @@ std::optional<std::string> validate(const RenderSettings& s) {
   if (s.max_bounces < -1 || s.max_bounces > kMaxBounceSetting)
     return "max-bounces must be -1 (unlimited) or 0.." + std::to_string(kMaxBounceSetting) + ", got " +
            std::to_string(s.max_bounces);
+  if (s.min_bounces < 0 || s.min_bounces > kMaxBounceSetting)
+    return "min-bounces must be between 0 and " + std::to_string(kMaxBounceSetting) + ", got " +
+           std::to_string(s.min_bounces);
+  if (!s.unlimited_bounces() && s.min_bounces > s.max_bounces)
+    return "min-bounces (" + std::to_string(s.min_bounces) + ") must be at most max-bounces (" +
+           std::to_string(s.max_bounces) + ")";
   if (s.unlimited_bounces() && s.rr_alpha < kMinUnlimitedRR)
     return "unlimited bounces (max-bounces -1) need Russian roulette: rr must be >= 0.01";
   if (s.threads < 0) return "threads must be >= 0 (0 = all), got " + std::to_string(s.threads);

@@ -42,6 +42,11 @@ struct RenderSettings {
   float rr_alpha = 0.25f;     // Russian-roulette termination probability, 0 = off
   int rr_start = 3;           // first bounce at which roulette is played
   int max_bounces = -1;       // 0 = emission only, 1 = direct only, -1 = unlimited (needs rr_alpha >= 0.01)
+  // Only paths of min_bounces..max_bounces reflections contribute (the terms
+  // T^K L_e .. T^N L_e of the Neumann series): an emitter or the environment
+  // reached after k reflections, or a light sample taken at the vertex that
+  // k - 1 reflections reached, is a path of length k. 0 = every path.
+  int min_bounces = 0;
   FilterType filter = FilterType::box;
   uint64_t seed = 0;
   int threads = 0;            // 0 = all hardware threads
