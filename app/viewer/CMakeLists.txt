@@ -30,6 +30,7 @@ add_library(pathview_viewer STATIC
   embedded_shaders.h ${PATHVIEW_SHADERS_CPP}
   screenshot.cpp screenshot.h
   convergence_plot.cpp convergence_plot.h
+  path_length_chart.cpp path_length_chart.h
   ui_panel.cpp ui_panel.h
   bundled_scenes.cpp bundled_scenes.h
   key_actions.cpp key_actions.h

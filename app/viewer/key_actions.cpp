@@ -7,7 +7,7 @@ namespace pv {
 
 const std::vector<std::string>& key_names() {
   static const std::vector<std::string> names = {"F", "R", "S", "F12", "C", "Space", "N", "B",
-                                                 "V", "T", "+", "-",   "O", "Tab",   "Ctrl+Q"};
+                                                 "V", "T", "+", "-",   "[", "]",     "O", "Tab", "Ctrl+Q"};
   return names;
 }
 
@@ -30,6 +30,12 @@ LightSampling next_light_sampling(LightSampling l) {
   return LightSampling::mis;
 }
 
+void step_single_term(RenderSettings& s, int step) {
+  const bool single = s.min_bounces == s.max_bounces;
+  const int term = std::clamp(single ? s.min_bounces + step : s.min_bounces, 0, kMaxBounceSetting);
+  s.min_bounces = s.max_bounces = term;
+}
+
 bool press_key(const std::string& name, ViewParams& p, PanelActions& a) {
   const std::string k = canonical_key_name(name);
   if (k == "F") a.frame_scene = true;
@@ -43,6 +49,8 @@ bool press_key(const std::string& name, ViewParams& p, PanelActions& a) {
   else if (k == "T") p.display.tonemap = Tonemap((int(p.display.tonemap) + 1) % 3);
   else if (k == "+") p.display.exposure = std::min(p.display.exposure + 0.5f, 20.0f);
   else if (k == "-") p.display.exposure = std::max(p.display.exposure - 0.5f, -20.0f);
+  else if (k == "[") step_single_term(p.settings, -1);
+  else if (k == "]") step_single_term(p.settings, +1);
   else if (k == "O") p.show_overlay = !p.show_overlay;
   else if (k == "Tab") p.show_panel = !p.show_panel;
   else if (k == "Ctrl+Q") a.quit = true;

@@ -12,7 +12,7 @@
 namespace pv {
 
 // "F", "R", "S", "F12", "C", "Space", "N", "B", "Tab", "O", "V", "T", "+", "-",
-// "Ctrl+Q", in the order of the README's key table.
+// "[", "]", "Ctrl+Q", in the order of the README's key table.
 const std::vector<std::string>& key_names();
 
 // The key's name as key_names() spells it (letters in any case), or "".
@@ -21,6 +21,10 @@ std::string canonical_key_name(const std::string& name);
 // Applies the key: edits to params, one-shot requests (screenshot, frame,
 // quit, ...) to actions. False for a name that is no shortcut.
 bool press_key(const std::string& name, ViewParams& params, PanelActions& actions);
+
+// [ and ]: one path length alone (min = max bounces), the next shorter or
+// longer one; from a range of lengths, its shortest.
+void step_single_term(RenderSettings& s, int step);
 
 // The next light-sampling mode for N: bsdf -> nee -> mis -> bsdf.
 LightSampling next_light_sampling(LightSampling l);

@@ -40,6 +40,7 @@ SideFrame copy_side(const Renderer& r) {
     }
   }
   s.stats = r.stats();
+  s.path_lengths = r.path_length_stats();
   s.error = estimate_relative_error(film);
   return s;
 }
@@ -217,12 +218,15 @@ void RenderSession::run() {
       // The viewer reads an environment map before it starts a job, so this
       // only fails if the file changed in between: then render without it.
       const auto make_renderer = [&](RenderSettings s) {
+        std::unique_ptr<Renderer> r;
         try {
-          return std::make_unique<Renderer>(job.scene, s, job.camera);
+          r = std::make_unique<Renderer>(job.scene, s, job.camera);
         } catch (const EnvironmentError&) {
           s.env_kind = EnvironmentKind::constant;
-          return std::make_unique<Renderer>(job.scene, s, job.camera);
+          r = std::make_unique<Renderer>(job.scene, s, job.camera);
         }
+        r->set_path_length_stats(true);  // the panel's energy-by-length charts
+        return r;
       };
       if (job.compare) {
         for (LightSampling mode : {job.compare_left, job.compare_right}) {

@@ -47,6 +47,7 @@ struct SideFrame {
   std::vector<float> pixel_error;    // per-pixel relative standard error of the mean; < 0 undefined
   float max_weight = 0.0f;           // max sum w, normalises the weight view
   RenderStats stats;
+  PathLengthStats path_lengths;      // energy and path ends by length (the panel's charts)
   double error = -1.0;               // estimate_relative_error; < 0 unknown
   std::vector<ConvergencePoint> convergence;
 };

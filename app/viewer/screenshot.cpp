@@ -86,6 +86,7 @@ nlohmann::json screenshot_sidecar(const SessionFrame& frame, const std::string& 
     r.stats = side.stats;
     r.light_sampling_active = side.light_sampling_active;
     r.estimated_relative_error = side.error;
+    r.path_lengths = side.path_lengths;
     r.outputs = {paths.png, paths.exr};
     return to_json(r);
   };

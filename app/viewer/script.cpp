@@ -66,7 +66,7 @@ std::optional<long long> parse_integer(const std::string& text) {
 
 const std::vector<std::string>& setting_keys() {
   static const std::vector<std::string> keys = {
-      "light-sampling", "nee",           "rr",      "rr-start",  "max-bounces", "filter",     "seed",
+      "light-sampling", "nee",           "rr",      "rr-start",  "max-bounces", "min-bounces", "filter", "seed",
       "threads",        "env",           "exposure", "tonemap",  "view",        "scale",      "preview",
       "compare",        "compare-left",  "compare-right", "split", "target-spp", "target-time", "forever",
       "paused",         "fov",           "eye",     "target",    "up",          "panel",      "overlay"};
@@ -99,6 +99,9 @@ std::optional<std::string> apply_setting(ViewParams& params, const std::string& 
   } else if (key == "max-bounces") {
     if (!integer || *integer < -1 || *integer > kMaxBounceSetting) return bad("-1 (unlimited) or a count >= 0");
     s.max_bounces = int(*integer);
+  } else if (key == "min-bounces") {  // at most max-bounces (validate says so)
+    if (!integer || *integer < 0 || *integer > kMaxBounceSetting) return bad("a bounce count >= 0");
+    s.min_bounces = int(*integer);
   } else if (key == "filter") {
     const auto f = parse_filter(value);
     if (!f) return bad("box|tent|gaussian");

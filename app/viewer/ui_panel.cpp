@@ -1,6 +1,7 @@
 #include "ui_panel.h"
 
 #include "convergence_plot.h"
+#include "path_length_chart.h"
 #include "script.h"
 
 #include <imgui.h>
@@ -143,10 +144,26 @@ bool transport_settings(RenderSettings& s, bool split_view) {
   changed |= ImGui::SliderInt("RR start bounce", &s.rr_start, 0, 16);
   bool unlimited = s.max_bounces < 0;
   if (ImGui::Checkbox("Unlimited bounces", &unlimited)) {
-    s.max_bounces = unlimited ? -1 : 8;
+    s.max_bounces = unlimited ? -1 : std::max(8, s.min_bounces);
     changed = true;
   }
-  if (!unlimited) changed |= ImGui::SliderInt("Max bounces", &s.max_bounces, 0, 64);
+  // Only paths of K..N reflections contribute; K = N is one term T^K L_e.
+  if (unlimited) {
+    changed |= ImGui::SliderInt("Min bounces ([ ])", &s.min_bounces, 0, 64);
+  } else {
+    int range[2] = {s.min_bounces, s.max_bounces};
+    if (ImGui::SliderInt2("Bounces K..N ([ ])", range, 0, 64)) {
+      // The end that moved drags the other along, so K <= N stays.
+      if (range[0] != s.min_bounces) range[1] = std::max(range[1], range[0]);
+      else range[0] = std::min(range[0], range[1]);
+      s.min_bounces = range[0];
+      s.max_bounces = range[1];
+      changed = true;
+    }
+  }
+  help_marker("Only paths with K..N reflections contribute (K = N: the term T^K L_e alone; [ and ] step it). "
+              "A light sample at the vertex reached after k reflections is a path of k + 1.");
+  s.min_bounces = std::max(s.min_bounces, 0);
   int filter = int(s.filter);
   if (ImGui::Combo("Pixel filter", &filter, "box\0tent\0gaussian\0")) {
     s.filter = FilterType(filter);
@@ -323,6 +340,14 @@ PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInf
   if (ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) {
     if (!f || f->sides.empty()) ImGui::TextDisabled("no samples yet");
     else stats_table(*f);
+  }
+
+  if (ImGui::CollapsingHeader("Energy by path length", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (!f || f->sides.empty()) ImGui::TextDisabled("no samples yet");
+    else {
+      if (f->sides.size() > 1) ImGui::TextDisabled("left side (%s)", to_string(f->sides[0].light_sampling));
+      draw_path_length_charts(f->sides[0].path_lengths, 110.0f);
+    }
   }
 
   if (ImGui::CollapsingHeader("Convergence", ImGuiTreeNodeFlags_DefaultOpen)) {

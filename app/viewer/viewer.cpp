@@ -251,6 +251,7 @@ void Viewer::handle_keys() {
       {GLFW_KEY_N, "N", false},          {GLFW_KEY_B, "B", false},     {GLFW_KEY_V, "V", false},
       {GLFW_KEY_T, "T", false},          {GLFW_KEY_EQUAL, "+", true},  {GLFW_KEY_KP_ADD, "+", true},
       {GLFW_KEY_MINUS, "-", true},       {GLFW_KEY_KP_SUBTRACT, "-", true},
+      {GLFW_KEY_LEFT_BRACKET, "[", true}, {GLFW_KEY_RIGHT_BRACKET, "]", true},
       {GLFW_KEY_O, "O", false},          {GLFW_KEY_TAB, "Tab", false},
   };
   PanelActions a;
