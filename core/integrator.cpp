@@ -366,6 +366,14 @@ PathLengthStats& PathLengthStats::operator+=(const PathLengthStats& o) {
   return *this;
 }
 
+void PathLengthTally::commit(float weight, bool finite) {
+  for (int i = 0; i < pending_bins; ++i) {
+    if (finite) stats->luminance[size_t(i)] += double(weight) * pending[size_t(i)];
+    pending[size_t(i)] = 0.0;
+  }
+  pending_bins = 0;
+}
+
 PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng,
                       PathLengthTally* tally) {
   const bool simple = ctx.scene.features.only_lambert && !ctx.scene.features.textured && !ctx.scene.has_shading_normals();

@@ -77,13 +77,9 @@ struct PathLengthTally {
     pending[size_t(bin)] += double(luminance(contribution));
     pending_bins = std::max(pending_bins, bin + 1);
   }
-  void commit(float weight, bool finite) {
-    for (int i = 0; i < pending_bins; ++i) {
-      if (finite) stats->luminance[size_t(i)] += double(weight) * pending[size_t(i)];
-      pending[size_t(i)] = 0.0;
-    }
-    pending_bins = 0;
-  }
+  // Out of line: it runs once per path and only with a tally, and so keeps
+  // the renderer's tile loop for the plain render as it was.
+  void commit(float weight, bool finite);
 };
 
 // The surface point hit by a ray, reconstructed from barycentrics (more
