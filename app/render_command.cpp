@@ -139,6 +139,7 @@ int render(const RenderCommand& cmd, const char*& stage) {
     return 2;
   }
   Renderer& renderer = *made;
+  renderer.set_path_length_stats(cmd.json);  // the JSON's energy-by-length table
   if (const EnvironmentImage* map = renderer.environment() ? renderer.environment()->image() : nullptr; map && map->replaced) {
     warnings.push_back("env map '" + map->path + "': " + std::to_string(map->replaced) +
                        " NaN, infinite or negative values set to 0");
