@@ -67,7 +67,8 @@ std::optional<long long> parse_integer(const std::string& text) {
 const std::vector<std::string>& setting_keys() {
   static const std::vector<std::string> keys = {
       "light-sampling", "nee",           "rr",      "rr-start",  "max-bounces", "min-bounces", "filter", "seed",
-      "threads",        "env",           "exposure", "tonemap",  "view",        "scale",      "preview",
+      "threads",        "env",           "env-rotate", "env-scale", "sun-elevation", "sun-azimuth", "turbidity",
+      "exposure",       "tonemap",       "view",        "scale",      "preview",
       "compare",        "compare-left",  "compare-right", "split", "target-spp", "target-time", "forever",
       "paused",         "fov",           "eye",     "target",    "up",          "panel",      "overlay"};
   return keys;
