@@ -195,7 +195,7 @@ int run_bench(const BenchCommand& cmd) {
 
   std::shared_ptr<const PreparedScene> prepared;
   try {
-    prepared = prepare_scene(load_obj(o.scene_path));
+    prepared = prepare_scene(load_obj(o.scene_path), o.embree);
   } catch (const SceneError& e) {
     return fail(e.what());
   }

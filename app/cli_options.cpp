@@ -129,6 +129,13 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
          "Alias: --nee on = --light-sampling nee, --nee off = --light-sampling bsdf")
       ->check(CLI::IsMember({"on", "off"}))
       ->type_name("on|off");
+  cmd.add_option_function<std::string>(
+         "--robust-traversal",
+         [&o](const std::string& v) { o.embree.robust = v == "auto" ? std::nullopt : std::optional<bool>(v == "on"); },
+         "Embree's robust (watertight) triangle test: auto = only where some triangle is a few float steps "
+         "across, on = always (slower), off = never [auto]")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->type_name("auto|on|off");
   cmd.add_option("--rr", s.rr_alpha, "Russian-roulette termination probability alpha in [0,1), 0 = off")
       ->capture_default_str()
       ->check(between(0.0f, 0.9999f));

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "camera.h"
+#include "embree_scene.h"
 #include "scene.h"
 #include "settings.h"
 
@@ -29,6 +30,8 @@ struct SceneOptions {
   // sidecar, or else from framing the scene's bounds.
   std::optional<vec3> eye, target, up;
   std::optional<float> fov;
+  // How Embree tests triangles (--robust-traversal): unset = decided per scene.
+  EmbreeOptions embree;
 };
 
 // Range checks with a message a user can read: "must be between 1 and

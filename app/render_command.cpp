@@ -109,7 +109,7 @@ int render(const RenderCommand& cmd, const char*& stage) {
   stage = "loading the scene";
   std::shared_ptr<const PreparedScene> prepared;
   try {
-    prepared = prepare_scene(load_obj(o.scene_path));
+    prepared = prepare_scene(load_obj(o.scene_path), o.embree);
   } catch (const SceneError& e) {
     std::fprintf(stderr, "pathview render: %s\n", e.what());
     return 2;

@@ -16,6 +16,7 @@ RenderReport make_report(const Renderer& r, const std::string& scene, const std:
   rep.camera = r.camera();
   rep.stats = r.stats();
   rep.light_sampling_active = r.light_sampling();
+  rep.robust_traversal = r.scene().embree->robust();
   rep.estimated_relative_error = estimate_relative_error(r.film());
   if (r.collects_path_length_stats()) rep.path_lengths = r.path_length_stats();
   rep.outputs = outputs;
@@ -112,6 +113,7 @@ nlohmann::json to_json(const RenderReport& r) {
                       {"settings", to_json(r.settings)},
                       {"camera", to_json(r.camera)},
                       {"light_sampling_active", to_string(r.light_sampling_active)},
+                      {"robust_traversal", r.robust_traversal},
                       {"spp", st.passes},
                       {"seconds", st.seconds},
                       {"paths", st.paths},

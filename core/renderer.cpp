@@ -23,10 +23,10 @@ RenderStats& RenderStats::operator+=(const RenderStats& o) {
   return *this;
 }
 
-std::shared_ptr<const PreparedScene> prepare_scene(Scene scene) {
+std::shared_ptr<const PreparedScene> prepare_scene(Scene scene, EmbreeOptions embree) {
   auto p = std::make_shared<PreparedScene>();
   p->scene = std::move(scene);
-  p->embree = std::make_unique<EmbreeScene>(p->scene);
+  p->embree = std::make_unique<EmbreeScene>(p->scene, embree);
   p->lights = make_light_set(p->scene);
   return p;
 }

@@ -27,7 +27,7 @@ TEST(Cli, HelpDocumentsEveryRenderOption) {
   EXPECT_EQ(r.status, 0);
   for (const char* opt : {"--out", "--width", "--height", "--spp", "--eye", "--target", "--up", "--fov", "--nee",
                           "--rr", "--rr-start", "--max-bounces", "--filter", "--env", "--env-rotate", "--env-scale", "--sun-elevation",
-                          "--sun-azimuth", "--turbidity", "--seed", "--threads", "--json"})
+                          "--sun-azimuth", "--turbidity", "--seed", "--threads", "--robust-traversal", "--json"})
     EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
 }
 
@@ -130,6 +130,31 @@ TEST(Cli, EnvironmentDefaultsToTheSkyWithoutEmitters) {
   const auto jm = nlohmann::json::parse(mapped.out);
   EXPECT_EQ(jm.at("settings").at("env_map").get<std::string>(), map);
   EXPECT_EQ(jm.at("settings").at("env_scale").get<float>(), 2.0f);
+}
+
+// Embree's robust mode: decided per scene (off for the Cornell box, on for a
+// triangle a few float steps across far from the origin), forced either way
+// by --robust-traversal, and named in the JSON.
+TEST(Cli, RobustTraversalIsDecidedPerSceneOrForced) {
+  TempDir dir;
+  const auto robust = [&](const std::string& scene, const std::string& extra) {
+    const auto r = run_command(exe() + " render " + scene + " --width 8 --height 8 --spp 1 --json --out " +
+                               (dir.path() / "r.exr").string() + extra);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out).at("robust_traversal").get<bool>();
+  };
+  EXPECT_FALSE(robust(cornell(), ""));
+  EXPECT_TRUE(robust(cornell(), " --robust-traversal on"));
+  EXPECT_FALSE(robust(cornell(), " --robust-traversal auto"));
+  // 0.005 wide at 2000 units: about 20 float steps across.
+  const std::string sliver = dir.write("sliver.obj", "v 2000 0 0\nv 2000.005 0 0\nv 2000 0.005 0\nf 1 2 3\n");
+  const std::string cam = " --eye 2000,0,1 --target 2000,0,0";
+  EXPECT_TRUE(robust(sliver, cam));
+  EXPECT_FALSE(robust(sliver, cam + " --robust-traversal off"));
+  const auto bad = run_command(exe() + " render " + cornell() + " --robust-traversal maybe --out " +
+                               (dir.path() / "b.exr").string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--robust-traversal"), std::string::npos) << bad.err;
 }
 
 // An output that cannot be written is found before rendering: exit 2 at
