@@ -59,9 +59,7 @@ const std::map<std::string, std::string> kExpected = {
 
 std::vector<std::string> corpus_files() {
   std::vector<std::string> names;
-  for (const auto& e : std::filesystem::directory_iterator(kCorpus))
-    if (e.path().extension() == ".obj") names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
+  for (const auto& f : test::files_with_extension(kCorpus, ".obj")) names.push_back(f.filename().string());
   return names;
 }
 

@@ -57,9 +57,7 @@ const std::map<std::string, Expected>& expected_outcomes() {
 
 std::vector<std::string> corpus_cases() {
   std::vector<std::string> names;
-  for (const auto& e : std::filesystem::directory_iterator(kFolder))
-    if (e.path().extension() == ".obj") names.push_back(e.path().stem().string());
-  std::sort(names.begin(), names.end());
+  for (const auto& f : test::files_with_extension(kFolder, ".obj")) names.push_back(f.stem().string());
   return names;
 }
 

@@ -120,6 +120,14 @@ CommandResult run_command(const std::string& command) {
 
 std::string pathview_exe() { return PATHVIEW_EXE; }
 
+std::vector<std::filesystem::path> files_with_extension(const std::string& folder, const std::string& extension) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(folder))
+    if (e.path().extension() == extension) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 bool quick_tests() {
   const char* v = std::getenv("PATHVIEW_TEST_QUICK");
   return v && *v && std::string(v) != "0";

@@ -59,4 +59,8 @@ int samples(int n, int divisor = 4);
 // The built pathview executable.
 std::string pathview_exe();
 
+// The files in `folder` (not below) whose extension is `extension` (".obj"),
+// sorted by name: the corpus tests' list of cases.
+std::vector<std::filesystem::path> files_with_extension(const std::string& folder, const std::string& extension);
+
 }  // namespace pv::test

@@ -72,7 +72,7 @@ struct LoadedScene {
 LoadedScene load_scene(const SceneOptions& options) {
   LoadedScene s;
   s.path = options.scene_path;
-  s.prepared = prepare_scene(load_obj(options.scene_path));
+  s.prepared = prepare_scene(load_obj(options.scene_path), options.embree);
   s.camera = resolve_camera(options, s.prepared->scene);
   if (auto err = validate(s.camera)) throw SceneError(options.scene_path + ": camera: " + *err);
   return s;
@@ -392,9 +392,13 @@ void Viewer::apply_params(int viewport_w, int viewport_h, bool restart) {
     if (job_) params_.settings = job_->settings;
     return;
   }
-  if (params_.settings.env_kind == EnvironmentKind::map) {
-    // Read (or find in the cache) the map here, so a bad file is a message
-    // in the window and the previous environment stays.
+  const bool new_map = params_.settings.env_kind == EnvironmentKind::map &&
+                       (!job_ || job_->settings.env_kind != EnvironmentKind::map ||
+                        job_->settings.env_map != params_.settings.env_map);
+  if (new_map) {
+    // Read (or find in the cache) a newly chosen map here, so a bad file is
+    // a message in the window and the previous environment stays. Only when
+    // the choice changes: this runs on every frame's settings.
     try {
       load_environment_image(params_.settings.env_map);
     } catch (const EnvironmentError& e) {
