@@ -62,7 +62,14 @@ bool needs_robust_traversal(const Scene& scene) {
   return false;
 }
 
-EmbreeScene::EmbreeScene(const Scene& scene, EmbreeOptions options) {
+namespace {
+bool on_build_progress(void* user, double fraction) {
+  static_cast<LoadProgress*>(user)->fraction.store(float(fraction), std::memory_order_relaxed);
+  return true;  // never cancels
+}
+}  // namespace
+
+EmbreeScene::EmbreeScene(const Scene& scene, EmbreeOptions options, LoadProgress* progress) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw SceneError("cannot create Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
   rtcSetDeviceErrorFunction(device_, on_embree_error, &error_);
@@ -106,6 +113,10 @@ EmbreeScene::EmbreeScene(const Scene& scene, EmbreeOptions options) {
   rtcCommitGeometry(geom);
   rtcAttachGeometry(scene_, geom);
   rtcReleaseGeometry(geom);
+  if (progress) {
+    progress->begin(LoadProgress::Stage::bvh);
+    rtcSetSceneProgressMonitorFunction(scene_, on_build_progress, progress);
+  }
   rtcCommitScene(scene_);
   if (!error_.empty()) {
     const std::string why = error_;

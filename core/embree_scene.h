@@ -2,6 +2,7 @@
 // two queries the integrator needs.
 #pragma once
 
+#include "load_progress.h"
 #include "ray.h"
 #include "scene.h"
 
@@ -54,8 +55,9 @@ inline constexpr float kRobustEdgeToCoordinate = 1.0f / 4096.0f;
 class EmbreeScene {
  public:
   // Embree reads `scene`'s vertex and index arrays in place: the scene must
-  // outlive this object and keep those arrays unchanged.
-  explicit EmbreeScene(const Scene& scene, EmbreeOptions options = {});
+  // outlive this object and keep those arrays unchanged. `progress`, if
+  // given, follows the BVH build (Embree's progress monitor).
+  explicit EmbreeScene(const Scene& scene, EmbreeOptions options = {}, LoadProgress* progress = nullptr);
   ~EmbreeScene();
   EmbreeScene(const EmbreeScene&) = delete;
   EmbreeScene& operator=(const EmbreeScene&) = delete;

@@ -32,14 +32,6 @@ namespace {
 namespace fs = std::filesystem;
 
 // Fails early, with a clear reason, for paths tinyobjloader would misreport.
-void check_readable_file(const std::string& path) {
-  std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  if (ec || !fs::exists(st)) throw SceneError(path + ": no such file");
-  if (fs::is_directory(st)) throw SceneError(path + ": is a directory, not an OBJ file");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw SceneError(path + ": cannot open: " + std::strerror(errno));
-}
 
 // Reads the whole file; rejects encodings tinyobjloader would misread.
 std::string read_obj_text(const std::string& path) {
@@ -896,12 +888,20 @@ std::string without_bounds_warnings(const std::string& warn) {
 }
 
 Scene load_obj_owned(std::string text, const std::string& path, const std::string& mtl_dir,
-                     const ObjChunking& chunking, LoadTimes* times) {
+                     const ObjChunking& chunking, LoadTimes* times, LoadProgress* progress) {
   using clock = std::chrono::steady_clock;
   auto seconds_since = [](clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); };
   LoadTimes timing;
   timing.bytes = text.size();
   const auto parse_start = clock::now();
+  if (progress) progress->begin(LoadProgress::Stage::parsing);
+  // Each chunk is scanned, then parsed: two steps per byte of text.
+  std::atomic<size_t> steps_done{0};
+  const double steps = 2.0 * double(std::max<size_t>(text.size(), 1));
+  const auto step_done = [&](size_t bytes) {
+    const size_t done = steps_done.fetch_add(bytes, std::memory_order_relaxed) + bytes;
+    if (progress) progress->fraction.store(float(double(done) / steps), std::memory_order_relaxed);
+  };
 
   // Scan and parse chunk by chunk, concurrently; the first chunk reads the MTL files.
   std::vector<ObjChunk> chunks;
@@ -911,6 +911,7 @@ Scene load_obj_owned(std::string text, const std::string& path, const std::strin
   if (chunks.size() > 1) {
     tbb::parallel_for(size_t(0), chunks.size(), [&](size_t k) {
       chunks[k].scan = scan_obj_text(chunks[k].text, path, false);
+      step_done(chunks[k].text.size());
     });
     // The first chunk takes in every chunk that cannot stand alone (usemtl
     // statements, say, all through the file).
@@ -932,6 +933,7 @@ Scene load_obj_owned(std::string text, const std::string& path, const std::strin
     if (scans_agree) {
       tbb::parallel_for(size_t(0), chunks.size(), [&](size_t k) {
         parse_chunk(chunks[k], k == 0 ? reader.get() : nullptr, normals > 0, texcoords > 0, path);
+        step_done(chunks[k].text.size());
       });
     }
     if (!scans_agree || !chunks_agree(chunks)) {
@@ -1018,6 +1020,7 @@ Scene load_obj_owned(std::string text, const std::string& path, const std::strin
   timing.parse = seconds_since(parse_start);
 
   const auto materials_start = clock::now();
+  if (progress) progress->begin(LoadProgress::Stage::materials);
   TextureLibrary textures;
   std::vector<Material> materials =
       convert_materials(mtl_materials, reader->blocks, path, warnings, textures);
@@ -1043,6 +1046,7 @@ Scene load_obj_owned(std::string text, const std::string& path, const std::strin
   timing.materials = seconds_since(materials_start);
 
   const auto scene_start = clock::now();
+  if (progress) progress->begin(LoadProgress::Stage::building);
   Scene scene = make_scene(std::move(positions), std::move(triangles), std::move(material_ids), std::move(materials),
                            path, std::move(attributes));
   timing.make_scene = seconds_since(scene_start);
@@ -1057,14 +1061,36 @@ Scene load_obj_owned(std::string text, const std::string& path, const std::strin
 
 }  // namespace
 
-Scene load_obj(const std::string& path, LoadTimes* times) {
+void check_scene_file(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw SceneError(path + ": no such file");
+  if (fs::is_directory(st)) throw SceneError(path + ": is a directory, not an OBJ file");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw SceneError(path + ": cannot open: " + std::strerror(errno));
+}
+
+const char* describe(LoadProgress::Stage s) {
+  switch (s) {
+    case LoadProgress::Stage::reading: return "reading the file";
+    case LoadProgress::Stage::parsing: return "parsing the OBJ";
+    case LoadProgress::Stage::materials: return "reading materials and textures";
+    case LoadProgress::Stage::building: return "building the scene";
+    case LoadProgress::Stage::bvh: return "building the BVH";
+    case LoadProgress::Stage::done: return "done";
+  }
+  return "loading";
+}
+
+Scene load_obj(const std::string& path, LoadTimes* times, LoadProgress* progress) {
   const auto read_start = std::chrono::steady_clock::now();
-  check_readable_file(path);
+  if (progress) progress->begin(LoadProgress::Stage::reading);
+  check_scene_file(path);
   const std::string base_dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path().string() + "/" : "";
   std::string text = read_obj_text(path);
   LoadTimes timing;
   timing.read = std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
-  Scene scene = load_obj_owned(std::move(text), path, base_dir, ObjChunking{}, &timing);
+  Scene scene = load_obj_owned(std::move(text), path, base_dir, ObjChunking{}, &timing, progress);
   const std::string sidecar = camera_sidecar_path(path);
   if (fs::exists(sidecar)) scene.camera = load_camera_json(sidecar);
   if (times) *times = timing;
@@ -1073,7 +1099,7 @@ Scene load_obj(const std::string& path, LoadTimes* times) {
 
 Scene load_obj_text(const std::string& text, const std::string& path, const std::string& mtl_dir,
                     const ObjChunking& chunking, LoadTimes* times) {
-  return load_obj_owned(text, path, mtl_dir, chunking, times);
+  return load_obj_owned(text, path, mtl_dir, chunking, times, nullptr);
 }
 
 }  // namespace pv

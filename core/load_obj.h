@@ -2,6 +2,7 @@
 // optional camera sidecar "<name>.camera.json" next to the OBJ.
 #pragma once
 
+#include "load_progress.h"
 #include "scene.h"
 
 #include <cstddef>
@@ -27,8 +28,12 @@ struct ObjChunking {
 
 // Throws SceneError with a one-line message naming the file (and line where
 // known). Unsupported MTL features, unreadable MTL colours (FILE.mtl:LINE) and
-// dropped geometry become warnings.
-Scene load_obj(const std::string& path, LoadTimes* times = nullptr);
+// dropped geometry become warnings. `progress`, if given, follows the stages.
+Scene load_obj(const std::string& path, LoadTimes* times = nullptr, LoadProgress* progress = nullptr);
+
+// Throws the SceneError load_obj would if `path` is missing, a folder or
+// unreadable: a check the viewer makes before it opens a window.
+void check_scene_file(const std::string& path);
 
 // The same from OBJ text already in memory (no camera sidecar); `path` names
 // it in messages, MTL files are looked up in `mtl_dir`. The fuzzer's entry.

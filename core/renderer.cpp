@@ -23,11 +23,12 @@ RenderStats& RenderStats::operator+=(const RenderStats& o) {
   return *this;
 }
 
-std::shared_ptr<const PreparedScene> prepare_scene(Scene scene, EmbreeOptions embree) {
+std::shared_ptr<const PreparedScene> prepare_scene(Scene scene, EmbreeOptions embree, LoadProgress* progress) {
   auto p = std::make_shared<PreparedScene>();
   p->scene = std::move(scene);
-  p->embree = std::make_unique<EmbreeScene>(p->scene, embree);
+  p->embree = std::make_unique<EmbreeScene>(p->scene, embree, progress);
   p->lights = make_light_set(p->scene);
+  if (progress) progress->begin(LoadProgress::Stage::done);
   return p;
 }
 

@@ -28,7 +28,7 @@ struct PreparedScene {
   std::unique_ptr<EmbreeScene> embree;
   LightSet lights;
 };
-std::shared_ptr<const PreparedScene> prepare_scene(Scene scene, EmbreeOptions embree = {});
+std::shared_ptr<const PreparedScene> prepare_scene(Scene scene, EmbreeOptions embree = {}, LoadProgress* progress = nullptr);
 
 // Runs body(tile) for every tile in [0, n_tiles) on `arena`'s threads, one
 // tile per task, with denormals flushed on each thread. TBB's fork and join

@@ -27,7 +27,8 @@ const std::map<std::string, CommandShape>& command_shapes() {
       {"pause", {0, 0, A::none}},             {"resume", {0, 0, A::none}},
       {"resize", {2, 2, A::integer}},         {"screenshot", {0, 1, A::text}},
       {"screenshot-window", {1, 1, A::text}}, {"dump-state", {1, 1, A::text}},
-      {"open", {1, 1, A::text}},              {"copy-command", {0, 0, A::none}},
+      {"open", {1, 2, A::text}},              {"copy-command", {0, 0, A::none}},
+      {"wait-loaded", {0, 0, A::none}},
       {"echo", {0, 1000, A::text}},           {"quit", {0, 0, A::none}},
       {"key", {1, 1, A::text}},               {"open-bundled", {1, 1, A::text}},
   };

@@ -69,10 +69,10 @@ struct LoadedScene {
 
 // Loads and prepares a scene; the camera comes from `options` (overrides,
 // else the scene's sidecar, else framing its bounds). Throws SceneError.
-LoadedScene load_scene(const SceneOptions& options) {
+LoadedScene load_scene(const SceneOptions& options, LoadProgress* progress) {
   LoadedScene s;
   s.path = options.scene_path;
-  s.prepared = prepare_scene(load_obj(options.scene_path), options.embree);
+  s.prepared = prepare_scene(load_obj(options.scene_path, nullptr, progress), options.embree, progress);
   s.camera = resolve_camera(options, s.prepared->scene);
   if (auto err = validate(s.camera)) throw SceneError(options.scene_path + ": camera: " + *err);
   return s;
@@ -81,7 +81,12 @@ LoadedScene load_scene(const SceneOptions& options) {
 struct LoadResult {
   std::optional<LoadedScene> scene;
   std::string error;
+  double seconds = 0.0;
 };
+
+// A load that takes longer than this starts with a preview-resolution pass,
+// so that a large scene shows an image as soon as its BVH is built.
+constexpr double kSlowLoadSeconds = 0.5;
 
 struct ScreenshotRequest {
   std::shared_ptr<const SessionFrame> frame;
@@ -97,8 +102,13 @@ struct InputEvents {
 
 class Viewer {
  public:
-  Viewer(GLFWwindow* window, LoadedScene scene, const ViewParams& params, std::optional<Script> script)
-      : window_(window), scene_(std::move(scene)), params_(params), script_(std::move(script)) {}
+  // The window opens at once; the scene loads in the background while the
+  // window shows its progress. If it cannot be loaded, run() says why and
+  // returns 2.
+  Viewer(GLFWwindow* window, const SceneOptions& scene, const ViewParams& params, std::optional<Script> script)
+      : window_(window), params_(params), script_(std::move(script)), embree_(scene.embree) {
+    start_loading(scene);
+  }
 
   int run();
   InputEvents& events() { return events_; }
@@ -112,6 +122,8 @@ class Viewer {
   void handle_actions(const PanelActions& a);
   void camera_changed() { last_camera_change_ = Clock::now(); }
   bool open_scene(const std::string& path);  // false: refused (a load is running)
+  void start_loading(const SceneOptions& options);
+  void draw_loading(float viewport_width, float viewport_height);
   void poll_background_work();
   void request_screenshot(const std::string& target);
   void copy_render_command();
@@ -124,13 +136,17 @@ class Viewer {
   void draw_overlay(float viewport_width, float viewport_height);
 
   GLFWwindow* window_;
-  LoadedScene scene_;
+  LoadedScene scene_;  // no prepared scene until the first load is done
+  EmbreeOptions embree_;  // the command line's, for every scene opened
+  std::shared_ptr<LoadProgress> load_progress_;
+  std::string initial_error_;  // why the command line's scene could not be loaded
   ViewParams params_;
   std::optional<Script> script_;
   size_t script_pc_ = 0;
   int wait_frames_left_ = -1;
   bool script_waiting_screenshot_ = false;
   bool script_waiting_load_ = false;
+  bool script_load_nowait_ = false;  // a script's `open FILE nowait` is loading
   bool script_waiting_capture_ = false;
   int script_failures_ = 0;
   bool script_set_pending_ = false;  // a script's `set` not yet applied by apply_params
@@ -271,6 +287,10 @@ void Viewer::handle_keys() {
 
 void Viewer::handle_actions(const PanelActions& a) {
   const float aspect = float(viewport_w_) / float(std::max(viewport_h_, 1));
+  if (!scene_.prepared) {  // still loading the first scene
+    if (a.quit) quit_ = true;
+    return;
+  }
   if (a.frame_scene) {
     params_.camera = frame_scene(params_.camera, scene_.prepared->scene.bounds, aspect);
     camera_changed();
@@ -290,23 +310,49 @@ bool Viewer::open_scene(const std::string& path) {
     log("still loading " + loading_path_ + "; try again when it is done", true);
     return false;
   }
-  loading_path_ = path;
-  log("loading " + path);
   SceneOptions options;
   options.scene_path = path;
   options.settings = params_.settings;
-  loading_ = std::async(std::launch::async, [options] {
+  options.embree = embree_;
+  start_loading(options);
+  return true;
+}
+
+void Viewer::start_loading(const SceneOptions& options) {
+  loading_path_ = options.scene_path;
+  log("loading " + options.scene_path);
+  load_progress_ = std::make_shared<LoadProgress>();
+  loading_ = std::async(std::launch::async, [options, progress = load_progress_] {
+    const auto start = Clock::now();
     LoadResult r;
     try {
-      r.scene = load_scene(options);
+      r.scene = load_scene(options, progress.get());
     } catch (const std::bad_alloc&) {
       r.error = "out of memory while loading " + options.scene_path;
     } catch (const std::exception& e) {
       r.error = e.what();
     }
+    r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return r;
   });
-  return true;
+}
+
+// While a scene loads: its name, the stage, and a bar for the stage's share
+// done, in the middle of the viewport (over the previous scene's image, if any).
+void Viewer::draw_loading(float viewport_width, float viewport_height) {
+  if (!loading_.valid() || !load_progress_) return;
+  const LoadProgress::Stage stage = load_progress_->stage.load(std::memory_order_relaxed);
+  const float fraction = std::clamp(load_progress_->fraction.load(std::memory_order_relaxed), 0.0f, 1.0f);
+  const float width = std::min(420.0f, viewport_width - 20.0f);
+  ImGui::SetNextWindowPos(ImVec2(0.5f * viewport_width, 0.5f * viewport_height), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSize(ImVec2(std::max(width, 40.0f), 0.0f), ImGuiCond_Always);
+  ImGui::Begin("##loading", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                   ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
+  ImGui::TextWrapped("Loading %s", std::filesystem::path(loading_path_).filename().string().c_str());
+  ImGui::TextUnformatted(describe(stage));
+  ImGui::ProgressBar(fraction, ImVec2(-1.0f, 0.0f));
+  ImGui::End();
 }
 
 void Viewer::poll_background_work() {
@@ -315,15 +361,21 @@ void Viewer::poll_background_work() {
     if (r.scene) {
       scene_ = std::move(*r.scene);
       params_.camera = scene_.camera;
+      // A scene slow to load starts with a low-resolution pass.
+      if (r.seconds > kSlowLoadSeconds) camera_changed();
       log("opened " + scene_.path + " (" + std::to_string(scene_.prepared->scene.triangles.size()) + " triangles)");
       for (const std::string& w : scene_.prepared->scene.warnings) log("warning: " + w);
       if (const auto notice = automatic_environment_notice(params_.settings, !scene_.prepared->lights.empty()))
         log("note: " + *notice);
-    } else if (script_waiting_load_) {
+    } else if (!scene_.prepared) {
+      initial_error_ = r.error;  // the command line's scene: nothing to show
+      quit_ = true;
+    } else if (script_waiting_load_ || script_load_nowait_) {
       script_failed("cannot open scene, keeping the current one: " + r.error);
     } else {
       log("cannot open scene, keeping the current one: " + r.error, true);
     }
+    script_load_nowait_ = false;
   }
   if (is_ready(screenshot_writing_)) {
     const ScreenshotResult r = screenshot_writing_.get();
@@ -373,6 +425,7 @@ void Viewer::copy_render_command() {
 }
 
 void Viewer::apply_params(int viewport_w, int viewport_h, bool restart) {
+  if (!scene_.prepared) return;  // the first scene is still loading
   // Render resolution follows the viewport.
   params_.settings.width = std::max(1, int(std::lround(float(viewport_w) * params_.resolution_scale)));
   params_.settings.height = std::max(1, int(std::lround(float(viewport_h) * params_.resolution_scale)));
@@ -479,6 +532,8 @@ bool Viewer::write_state(const std::string& path) {
   const nlohmann::json state = {
       {"scene", scene_.path},
       {"loading", loading_.valid()},
+      {"loading_stage", loading_.valid() && load_progress_ ? describe(load_progress_->stage.load()) : ""},
+      {"loading_fraction", loading_.valid() && load_progress_ ? load_progress_->fraction.load() : 0.0f},
       {"generation", session_.generation()},
       {"restarts", restarts_},
       {"displayed_generation", shown_ ? shown_->generation : 0},
@@ -587,6 +642,16 @@ bool Viewer::run_command(const ScriptCommand& c) {
     script_waiting_capture_ = false;
   } else if (c.name == "dump-state") {
     if (!write_state(a[0])) ++script_failures_;
+  } else if (c.name == "wait-loaded") {
+    if (loading_.valid()) return false;
+  } else if (c.name == "open" && a.size() == 2) {
+    // `open FILE nowait`: the script goes on while the scene loads.
+    if (a[1] != "nowait") {
+      script_failed(where + "open: the second word can only be 'nowait', got '" + a[1] + "'");
+      return true;
+    }
+    if (open_scene(a[0])) script_load_nowait_ = true;
+    else ++script_failures_;  // open_scene said why
   } else if (c.name == "open" || c.name == "open-bundled") {
     if (!script_waiting_load_) {
       bool started = false;
@@ -627,7 +692,7 @@ bool Viewer::run_command(const ScriptCommand& c) {
 }
 
 bool Viewer::step_script() {
-  if (!script_) return true;
+  if (!script_ || !scene_.prepared) return true;  // a script starts on the loaded scene
   // Several commands per frame, up to the first one that waits.
   for (int budget = 0; budget < 64 && script_pc_ < script_->commands.size() && !quit_; ++budget) {
     if (!run_command(script_->commands[script_pc_])) break;
@@ -739,6 +804,7 @@ int Viewer::run() {
     if (!step_script()) quit_ = true;
     poll_background_work();
     draw_overlay(viewport_units, float(win_h));
+    draw_loading(viewport_units, float(win_h));
     apply_params(viewport_w_, viewport_h_, actions.restart);
 
     glViewport(0, 0, fb_w, fb_h);
@@ -777,6 +843,10 @@ int Viewer::run() {
     }
   }
   if (loading_.valid()) loading_.wait();
+  if (!initial_error_.empty()) {
+    std::fprintf(stderr, "pathview view: %s\n", initial_error_.c_str());
+    return 2;
+  }
   // An automated run that failed a step must not look successful.
   if (script_failures_ > 0) {
     std::fprintf(stderr, "pathview view: %d script command%s failed; exit status 1\n", script_failures_,
@@ -830,22 +900,18 @@ int run_viewer(const ViewCommand& cmd) {
     }
   }
 
+  try {
+    check_scene_file(o.scene_path);  // the rest of the load runs with the window open
+  } catch (const SceneError& e) {
+    std::fprintf(stderr, "pathview view: %s\n", e.what());
+    return 2;
+  }
+
   glfwSetErrorCallback(on_glfw_error);
   if (!glfwInit()) return no_window(glfw_error_text());
   struct GlfwTerminate {
     ~GlfwTerminate() { glfwTerminate(); }
   } glfw_terminate;
-
-  LoadedScene scene;
-  try {
-    scene = load_scene(o);
-  } catch (const SceneError& e) {
-    std::fprintf(stderr, "pathview view: %s\n", e.what());
-    return 2;
-  }
-  for (const std::string& w : scene.prepared->scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  if (const auto notice = automatic_environment_notice(o.settings, !scene.prepared->lights.empty()))
-    std::fprintf(stderr, "note: %s\n", notice->c_str());
 
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
@@ -861,14 +927,13 @@ int run_viewer(const ViewCommand& cmd) {
 
   ViewParams params;
   params.settings = o.settings;
-  params.camera = scene.camera;
   if (cmd.stop_at_spp) {
     params.stop.kind = StopRule::Kind::at_spp;
     params.stop.target_spp = o.settings.spp;
   }
   int status = 0;
   {
-    Viewer viewer(window, std::move(scene), params, std::move(script));
+    Viewer viewer(window, o, params, std::move(script));
     glfwSetWindowUserPointer(window, &viewer);
     // Ours first: the ImGui backend chains to them.
     glfwSetScrollCallback(window, on_scroll);
