@@ -18,6 +18,7 @@ packages=(
   xvfb xauth libgl1-mesa-dri python3
   python3-matplotlib
   assimp-testmodels
+  parallel
 )
 
 missing=()

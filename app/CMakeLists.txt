@@ -11,6 +11,8 @@ add_library(pathview_app STATIC
   bench/throughput.cpp bench/throughput.h
   cli_options.cpp cli_options.h
   memory_check.cpp memory_check.h
+  merge_command.cpp merge_command.h
+  partial_film.cpp partial_film.h
   progress.cpp progress.h
   render_command.cpp render_command.h
   report.cpp report.h

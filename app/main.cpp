@@ -1,5 +1,6 @@
-// pathview: one executable, three subcommands (view is the default).
+// pathview: one executable, four subcommands (view is the default).
 #include "bench_command.h"
+#include "merge_command.h"
 #include "render_command.h"
 #include "view_command.h"
 
@@ -19,9 +20,11 @@ int main(int argc, char** argv) {
   pv::RenderCommand render;
   pv::ViewCommand view;
   pv::BenchCommand bench;
+  pv::MergeCommand merge;
   pv::add_render_command(app, render);
   pv::add_view_command(app, view);
   pv::add_bench_command(app, bench);
+  pv::add_merge_command(app, merge);
 
   try {
     app.parse(argc, argv);
@@ -37,6 +40,7 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("render")) return pv::run_render(render);
     if (app.got_subcommand("bench")) return pv::run_bench(bench);
+    if (app.got_subcommand("merge")) return pv::run_merge(merge);
     if (view.scene.scene_path.empty()) view.scene.scene_path = pv::default_scene_path();
     return pv::run_view(view);
   } catch (const std::bad_alloc&) {

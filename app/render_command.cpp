@@ -1,9 +1,11 @@
 #include "render_command.h"
 
 #include "error_estimate.h"
+#include "film_io.h"
 #include "image_io.h"
 #include "load_obj.h"
 #include "memory_check.h"
+#include "partial_film.h"
 #include "progress.h"
 #include "renderer.h"
 #include "report.h"
@@ -23,6 +25,7 @@ namespace pv {
 
 namespace {
 namespace fs = std::filesystem;
+}  // namespace
 
 // Why `path` cannot be written, or nothing: a known extension, a folder that
 // exists, and a file created there (and removed again) prove it before the
@@ -50,6 +53,8 @@ std::optional<std::string> output_problem(const std::string& path) {
   return std::nullopt;
 }
 
+namespace {
+
 // Size of the scene file, for the memory estimate (0 when it cannot be read:
 // the loader then says why).
 uint64_t file_bytes(const std::string& path) {
@@ -70,6 +75,16 @@ void add_render_command(CLI::App& app, RenderCommand& cmd) {
       ->required()
       ->type_name("FILE");
   sub->add_flag("--json", cmd.json, "Print the summary as one JSON object on stdout");
+  sub->add_option_function<std::string>(
+         "--shard",
+         [&cmd](const std::string& text) {
+           const ShardParse parsed = parse_shard(text);
+           if (!parsed.shard) throw CLI::ValidationError("--shard", parsed.error);
+           cmd.shard = *parsed.shard;
+         },
+         "Render only the samples i with i mod M = K (same seed on every shard); each .exr output is then a "
+         "partial film for `pathview merge`, .png/.pfm show this shard's image")
+      ->type_name("K/M");
 }
 
 int run_render(const RenderCommand& cmd) {
@@ -90,6 +105,12 @@ int render(const RenderCommand& cmd, const char*& stage) {
   const SceneOptions& o = cmd.scene;
   if (auto err = validate(o.settings)) {
     std::fprintf(stderr, "pathview render: %s\n", err->c_str());
+    return 2;
+  }
+  const int passes = shard_passes(cmd.shard, o.settings.spp);
+  if (passes == 0) {
+    std::fprintf(stderr, "pathview render: --shard %u/%u: no sample index below --spp %d is %u mod %u (K must be below --spp)\n",
+                 cmd.shard.index, cmd.shard.count, o.settings.spp, cmd.shard.index, cmd.shard.count);
     return 2;
   }
   // Every output must be writable before anything is rendered.
@@ -139,6 +160,7 @@ int render(const RenderCommand& cmd, const char*& stage) {
     return 2;
   }
   Renderer& renderer = *made;
+  renderer.set_shard(cmd.shard);
   renderer.set_path_length_stats(cmd.json);  // the JSON's energy-by-length table
   if (const EnvironmentImage* map = renderer.environment() ? renderer.environment()->image() : nullptr; map && map->replaced) {
     warnings.push_back("env map '" + map->path + "': " + std::to_string(map->replaced) +
@@ -146,8 +168,8 @@ int render(const RenderCommand& cmd, const char*& stage) {
     std::fprintf(stderr, "warning: %s\n", warnings.back().c_str());
   }
   stage = "rendering";
-  ProgressBar progress("render", o.settings.spp);
-  for (int i = 0; i < o.settings.spp; ++i) {
+  ProgressBar progress("render", passes);
+  for (int i = 0; i < passes; ++i) {
     renderer.render_pass();
     progress.update(i + 1);
   }
@@ -156,18 +178,33 @@ int render(const RenderCommand& cmd, const char*& stage) {
   stage = "writing the images";
   const Film& film = renderer.film();
   Image image{film.width(), film.height(), film.mean_image()};
+  const RenderReport report = make_report(renderer, o.scene_path, cmd.outputs, warnings);
+  // A shard's .exr outputs are partial films: what the merge reads back.
+  std::string metadata;
+  if (!cmd.shard.whole()) {
+    try {
+      metadata = partial_film_metadata(report, scene_content_hash(o.scene_path, prepared->scene, o.settings), cmd.shard).dump();
+    } catch (const SceneError& e) {
+      std::fprintf(stderr, "pathview render: %s\n", e.what());
+      return 1;
+    }
+  }
   int status = 0;
   for (const std::string& out : cmd.outputs) {
     try {
-      write_image(out, image);
+      if (!metadata.empty() && image_format_of(out) == ImageFormat::exr) write_partial_film(out, film, metadata);
+      else write_image(out, image);
     } catch (const ImageError& e) {
       std::fprintf(stderr, "pathview render: %s\n", e.what());
       status = 1;
     }
   }
 
-  const RenderReport report = make_report(renderer, o.scene_path, cmd.outputs, warnings);
-  if (cmd.json) std::cout << to_json(report).dump(2) << std::endl;
+  if (cmd.json) {
+    nlohmann::json j = to_json(report);
+    if (!cmd.shard.whole()) j["shard"] = {{"index", cmd.shard.index}, {"count", cmd.shard.count}};
+    std::cout << j.dump(2) << std::endl;
+  }
   else std::fprintf(stderr, "%s\n", summary_line(report).c_str());
   return status;
 }

@@ -6,6 +6,7 @@ add_library(pathview_core STATIC
   error_estimate.cpp error_estimate.h
   embree_scene.cpp embree_scene.h
   film.cpp film.h
+  film_io.cpp film_io.h
   filter.cpp filter.h
   image_io.cpp image_io.h
   integrator.cpp integrator.h
@@ -21,6 +22,7 @@ add_library(pathview_core STATIC
   sampling.cpp sampling.h
   scene.cpp scene.h
   settings.cpp settings.h
+  shard.cpp shard.h
   texture.cpp texture.h
   tonemap.cpp tonemap.h
 )

@@ -1,8 +1,16 @@
 #include "film.h"
 
+#include <stdexcept>
+#include <utility>
+
 namespace pv {
 
 Film::Film(int width, int height) : width_(width), height_(height), pixels_(size_t(width) * size_t(height)) {}
+
+Film::Film(int width, int height, std::vector<FilmPixel> pixels)
+    : width_(width), height_(height), pixels_(std::move(pixels)) {
+  if (pixels_.size() != size_t(width) * size_t(height)) throw std::invalid_argument("Film: pixel count is not width x height");
+}
 
 void Film::clear() { std::fill(pixels_.begin(), pixels_.end(), FilmPixel{}); }
 

@@ -42,6 +42,9 @@ class Film {
  public:
   Film() = default;
   Film(int width, int height);
+  // A film with these pixels (row-major from the top row): one read back
+  // from a file, or a merge of several.
+  Film(int width, int height, std::vector<FilmPixel> pixels);
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -55,6 +58,7 @@ class Film {
   }
 
   const FilmPixel& pixel(int x, int y) const { return pixels_[size_t(y) * size_t(width_) + size_t(x)]; }
+  const std::vector<FilmPixel>& pixels() const { return pixels_; }
 
   // (sum w L, sum w) over all samples, row-major from the top row: what the
   // display shader divides.

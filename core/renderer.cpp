@@ -67,7 +67,7 @@ void Renderer::reset() {
   film_.clear();
   stats_ = RenderStats{};
   path_lengths_ = PathLengthStats{};
-  next_sample_index_ = 0;
+  next_pass_ = 0;
 }
 
 int Renderer::tile_count() const {
@@ -127,7 +127,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
 
 RenderStats Renderer::render_pass(const std::atomic<bool>* stop) {
   const auto start = std::chrono::steady_clock::now();
-  const uint32_t sample_index = next_sample_index_++;
+  const uint32_t sample_index = shard_sample_index(shard_, next_pass_++);
   const int n_tiles = tile_count();
 
   tbb::enumerable_thread_specific<RenderStats> per_thread;

@@ -9,6 +9,7 @@
 #include "lights.h"
 #include "scene.h"
 #include "settings.h"
+#include "shard.h"
 
 #include <atomic>
 #include <cstdint>
@@ -77,6 +78,11 @@ class Renderer {
   // Clears the film and the stats.
   void reset();
 
+  // Renders only the shard's samples: pass p takes sample index K + M p
+  // (the default, shard 0 of 1, takes p). Set before the first pass.
+  void set_shard(const ShardSpec& shard) { shard_ = shard; }
+  const ShardSpec& shard() const { return shard_; }
+
   // While on, each pass also counts energy and path ends by path length
   // (per tile, summed in tile order: the same table for any thread count).
   // Off by default: the plain path loop then runs, with no counting at all.
@@ -107,7 +113,8 @@ class Renderer {
   LightSampling light_sampling_;
   Film film_;
   RenderStats stats_;
-  uint32_t next_sample_index_ = 0;  // advances on every pass, aborted or not
+  ShardSpec shard_;
+  uint32_t next_pass_ = 0;  // advances on every pass, aborted or not
   std::unique_ptr<tbb::task_arena> arena_;
   bool record_rays_ = false;
   std::vector<RayRecord> recorded_rays_;  // one per tile while recording
