@@ -43,6 +43,8 @@ Part read_part(const std::string& path) {
     if (s.at("width").get<int>() != part.film.width() || s.at("height").get<int>() != part.film.height())
       throw ImageError(path + ": the film's size is not the size its settings name");
     part.meta.at("stats").at("passes").get<uint64_t>();
+    part.meta.at("scene_hash").get<std::string>();
+    part.meta.at("camera").at("eye");
   } catch (const ImageError&) {
     throw;
   } catch (const json::exception&) {
@@ -170,8 +172,12 @@ int run_merge(const MergeCommand& cmd) {
     s.nonfinite = st.value("nonfinite", uint64_t(0));
     s.seconds = st.value("seconds", 0.0);
     report.stats += s;
+    // The parts' own warnings (the scene's, mostly), once each, as render prints them.
     for (const std::string& w : p.meta.value("warnings", std::vector<std::string>()))
-      if (std::find(warnings.begin(), warnings.end(), w) == warnings.end()) warnings.push_back(w);
+      if (std::find(warnings.begin(), warnings.end(), w) == warnings.end()) {
+        warnings.push_back(w);
+        std::fprintf(stderr, "warning: %s\n", w.c_str());
+      }
   }
   report.estimated_relative_error = estimate_relative_error(film);
   report.outputs = cmd.outputs;

@@ -46,8 +46,12 @@ const KahanSum4& kahan(const FilmPixel& p, int sum) { return sum < 2 ? p.half[su
 
 // One plane of the file: a name, a pixel type and its data.
 struct Plane {
+  Plane(std::string n, int t, size_t pixels) : name(std::move(n)), type(t) {
+    if (type == TINYEXR_PIXELTYPE_UINT) uints.resize(pixels);
+    else floats.resize(pixels);
+  }
   std::string name;
-  int type = TINYEXR_PIXELTYPE_FLOAT;
+  int type;
   std::vector<float> floats;
   std::vector<uint32_t> uints;
   unsigned char* data() {
@@ -80,22 +84,19 @@ void write_partial_film(const std::string& path, const Film& film, const std::st
   // The mean image first, as R, G, B.
   const std::vector<vec3> mean = film.mean_image();
   for (int c = 0; c < 3; ++c) {
-    Plane p{std::string(1, "RGB"[c])};
-    p.floats.resize(n);
+    Plane p(std::string(1, "RGB"[c]), TINYEXR_PIXELTYPE_FLOAT, n);
     for (size_t i = 0; i < n; ++i) p.floats[i] = mean[i][c];
     planes.push_back(std::move(p));
   }
   for (const FloatChannel& ch : film_channels()) {
-    Plane p{ch.name};
-    p.floats.resize(n);
+    Plane p(ch.name, TINYEXR_PIXELTYPE_FLOAT, n);
     for (size_t i = 0; i < n; ++i) {
       const KahanSum4& k = kahan(film.pixels()[i], ch.sum);
       p.floats[i] = (ch.compensation ? k.c : k.sum)[ch.component];
     }
     planes.push_back(std::move(p));
   }
-  Plane count{kCountChannel, TINYEXR_PIXELTYPE_UINT};
-  count.uints.resize(n);
+  Plane count(kCountChannel, TINYEXR_PIXELTYPE_UINT, n);
   for (size_t i = 0; i < n; ++i) count.uints[i] = film.pixels()[i].count;
   planes.push_back(std::move(count));
   // OpenEXR lists channels sorted by name.
@@ -181,10 +182,10 @@ PartialFilm read_partial_film(const std::string& path) {
 
   EXRImage image;
   InitEXRImage(&image);
-  if (LoadEXRImageFromMemory(&image, &header, bytes.data(), bytes.size(), &err) != TINYEXR_SUCCESS) {
-    FreeEXRImage(&image);
+  // On failure tinyexr has freed what it allocated already (without clearing
+  // the pointers): freeing again would be a double free.
+  if (LoadEXRImageFromMemory(&image, &header, bytes.data(), bytes.size(), &err) != TINYEXR_SUCCESS)
     throw ImageError(path + ": cannot read the pixels (truncated?): " + take_error(err));
-  }
   const ImageGuard image_guard{&image};
   const auto find = [&](const std::string& name, int type) -> const unsigned char* {
     for (int c = 0; c < header.num_channels; ++c)

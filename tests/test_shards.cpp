@@ -247,6 +247,8 @@ TEST(ShardsCli, PartsOfAnotherRenderAreRefusedByName) {
     std::ifstream in(part1, std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     std::ofstream(p("truncated.exr"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    // Cut in the last block of pixels: the offsets are whole, a chunk is not.
+    std::ofstream(p("cut-short.exr"), std::ios::binary) << bytes.substr(0, bytes.size() - 64);
   }
   ASSERT_EQ(run_command(exe() + render_args(4) + " --out " + p("plain.exr")).status, 0);
 
@@ -263,6 +265,7 @@ TEST(ShardsCli, PartsOfAnotherRenderAreRefusedByName) {
       {other_scene, "the scene (content hash of its files) differs"},
       {p("copy-0.exr"), "are both shard 0 of 2"},
       {p("truncated.exr"), "truncated"},
+      {p("cut-short.exr"), "truncated"},
       {p("plain.exr"), "not a partial film"},
   };
   for (const Case& c : cases) {
@@ -330,6 +333,24 @@ TEST(ShardsCli, GnuParallelShardsMergeIntoTheSingleRender) {
   const auto merged = run_command(exe() + " merge " + d + "/part-*.exr --out " + d + "/final.exr");
   ASSERT_EQ(merged.status, 0) << merged.err;
   EXPECT_LE(max_image_difference(read_exr(d + "/final.exr").pixels, read_exr(d + "/single.exr").pixels), kPixelBound);
+}
+
+// The README's recipe for a bench reference from shards: the reference
+// estimator's settings, a seed other than the bench's, merge, --reference.
+TEST(ShardsCli, BenchTakesAReferenceMergedFromShards) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  for (int k = 0; k < 2; ++k)
+    render_part(dir, "ref-" + std::to_string(k) + ".exr", 8, std::to_string(k) + "/2", "--light-sampling mis --max-bounces -1");
+  const auto merged = run_command(exe() + " merge " + d + "/ref-0.exr " + d + "/ref-1.exr --out " + d + "/reference.exr");
+  ASSERT_EQ(merged.status, 0) << merged.err;
+  const auto bench = run_command(exe() + " bench " + cornell() + " --quick --parts convergence --configs mis --width 32 " +
+                                 "--height 32 --seed 0 --reference " + d + "/reference.exr --out " + d + "/bench");
+  ASSERT_EQ(bench.status, 0) << bench.err;
+  std::ifstream summary(d + "/bench/summary.md");
+  const std::string text((std::istreambuf_iterator<char>(summary)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Reference: `" + d + "/reference.exr`"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(d + "/bench/convergence.csv"));
 }
 
 TEST(ShardsCli, SlurmScriptParsesAndItsTasksAndMergeRun) {

@@ -13,6 +13,7 @@
 # Every task gets the same options, seed included: the shards then hold
 # exactly the samples of one `--spp N` render. PATHVIEW names the executable
 # (default: pathview on PATH). OUTDIR must be on a file system every node sees.
+# Leave --threads out of the options: each task takes SLURM_CPUS_PER_TASK.
 #SBATCH --job-name=pathview
 #SBATCH --array=0-15
 #SBATCH --cpus-per-task=4
