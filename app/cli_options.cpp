@@ -136,6 +136,13 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
          "across, on = always (slower), off = never [auto]")
       ->check(CLI::IsMember({"auto", "on", "off"}))
       ->type_name("auto|on|off");
+  cmd.add_option_function<std::string>(
+         "--bvh-quality",
+         [&o](const std::string& v) { o.embree.quality = parse_bvh_quality(v); },
+         "Embree's BVH build: high traces fastest, medium builds about 4x faster and traces about 5% slower "
+         "[high; the viewer: medium above 250000 triangles]")
+      ->check(CLI::IsMember({"high", "medium", "low"}))
+      ->type_name("high|medium|low");
   cmd.add_option("--rr", s.rr_alpha, "Russian-roulette termination probability alpha in [0,1), 0 = off")
       ->capture_default_str()
       ->check(between(0.0f, 0.9999f));

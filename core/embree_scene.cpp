@@ -62,6 +62,21 @@ bool needs_robust_traversal(const Scene& scene) {
   return false;
 }
 
+const char* to_string(BvhQuality q) {
+  switch (q) {
+    case BvhQuality::low: return "low";
+    case BvhQuality::medium: return "medium";
+    case BvhQuality::high: return "high";
+  }
+  return "high";
+}
+
+std::optional<BvhQuality> parse_bvh_quality(const std::string& s) {
+  for (BvhQuality q : {BvhQuality::low, BvhQuality::medium, BvhQuality::high})
+    if (s == to_string(q)) return q;
+  return std::nullopt;
+}
+
 namespace {
 bool on_build_progress(void* user, double fraction) {
   static_cast<LoadProgress*>(user)->fraction.store(float(fraction), std::memory_order_relaxed);
@@ -78,7 +93,11 @@ EmbreeScene::EmbreeScene(const Scene& scene, EmbreeOptions options, LoadProgress
   // Robust mode: watertight edges, so no light leaks between adjacent triangles.
   robust_ = options.robust.value_or(needs_robust_traversal(scene));
   rtcSetSceneFlags(scene_, robust_ ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE);
-  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+  quality_ = options.quality.value_or(BvhQuality::high);
+  const RTCBuildQuality quality = quality_ == BvhQuality::low      ? RTC_BUILD_QUALITY_LOW
+                                  : quality_ == BvhQuality::medium ? RTC_BUILD_QUALITY_MEDIUM
+                                                                   : RTC_BUILD_QUALITY_HIGH;
+  rtcSetSceneBuildQuality(scene_, quality);
 
   RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
   // Embree reads the scene's own arrays rather than copies (about 18 of the

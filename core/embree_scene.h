@@ -23,6 +23,10 @@ struct RayHit {
 
 inline constexpr int kPacketSize = 8;
 
+enum class BvhQuality { low, medium, high };
+const char* to_string(BvhQuality q);
+std::optional<BvhQuality> parse_bvh_quality(const std::string& s);
+
 // How Embree builds and traverses the scene.
 struct EmbreeOptions {
   // RTC_SCENE_FLAG_ROBUST: watertight triangle tests, so a ray through an
@@ -30,6 +34,12 @@ struct EmbreeOptions {
   // distances stay within the error bounds the ray offsets assume. Unset:
   // decided from the scene by needs_robust_traversal().
   std::optional<bool> robust;
+  // Embree's BVH build quality. high (RTC_BUILD_QUALITY_HIGH, spatial
+  // splits) traces fastest; medium builds about 4x faster (a bumpy
+  // 980 000-triangle grid: 0.30-0.44 s against 1.13-1.61 s here) and traces
+  // about 5% slower. Unset: high; the viewer picks medium for large scenes,
+  // where the build holds up the first image.
+  std::optional<BvhQuality> quality;
 };
 
 // Whether a scene needs Embree's robust mode. Without it Embree's faster
@@ -71,12 +81,14 @@ class EmbreeScene {
   bool occluded(const Ray& ray) const;
   // Whether Embree runs in robust mode (EmbreeOptions).
   bool robust() const { return robust_; }
+  BvhQuality quality() const { return quality_; }
 
  private:
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
   std::string error_;  // last message from Embree's error callback
   bool robust_ = true;
+  BvhQuality quality_ = BvhQuality::high;
 };
 
 // Flush denormals to zero for this thread (Embree's recommendation: denormal

@@ -27,7 +27,7 @@ TEST(Cli, HelpDocumentsEveryRenderOption) {
   EXPECT_EQ(r.status, 0);
   for (const char* opt : {"--out", "--width", "--height", "--spp", "--eye", "--target", "--up", "--fov", "--nee",
                           "--rr", "--rr-start", "--max-bounces", "--filter", "--env", "--env-rotate", "--env-scale", "--sun-elevation",
-                          "--sun-azimuth", "--turbidity", "--seed", "--threads", "--robust-traversal", "--json"})
+                          "--sun-azimuth", "--turbidity", "--seed", "--threads", "--robust-traversal", "--bvh-quality", "--json"})
     EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
 }
 
@@ -151,6 +151,16 @@ TEST(Cli, RobustTraversalIsDecidedPerSceneOrForced) {
   const std::string cam = " --eye 2000,0,1 --target 2000,0,0";
   EXPECT_TRUE(robust(sliver, cam));
   EXPECT_FALSE(robust(sliver, cam + " --robust-traversal off"));
+  // The BVH build: high unless asked otherwise.
+  const auto quality = [&](const std::string& extra) {
+    const auto r = run_command(exe() + " render " + cornell() + " --width 8 --height 8 --spp 1 --json --out " +
+                               (dir.path() / "q.exr").string() + extra);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out).at("bvh_quality").get<std::string>();
+  };
+  EXPECT_EQ(quality(""), "high");
+  EXPECT_EQ(quality(" --bvh-quality medium"), "medium");
+  EXPECT_EQ(quality(" --bvh-quality low"), "low");
   const auto bad = run_command(exe() + " render " + cornell() + " --robust-traversal maybe --out " +
                                (dir.path() / "b.exr").string());
   EXPECT_EQ(bad.status, 2);

@@ -86,6 +86,7 @@ TEST(GuiLoading, WindowShowsTheStageAndABarWhileALargeSceneLoads) {
   EXPECT_NE(a["scene"].get<std::string>().find("grid.obj"), std::string::npos);
   EXPECT_GE(a["spp"].get<int>(), 1);
   EXPECT_NE(r.err.find("opened " + grid + " (980002 triangles)"), std::string::npos) << r.err;
+  EXPECT_EQ(a["bvh_quality"], "medium") << "a large scene gets the faster build in the viewer";
 }
 
 TEST(GuiLoading, SceneThatCannotBeLoadedExitsTwoWithTheReason) {

@@ -67,12 +67,20 @@ struct LoadedScene {
   CameraSpec camera;  // its starting camera (R resets to it)
 };
 
+// Above this many triangles the viewer builds a medium-quality BVH unless
+// told otherwise (--bvh-quality): about 0.3 s of build saved per 250 000.
+constexpr size_t kFastBuildTriangles = 250000;
+
 // Loads and prepares a scene; the camera comes from `options` (overrides,
 // else the scene's sidecar, else framing its bounds). Throws SceneError.
 LoadedScene load_scene(const SceneOptions& options, LoadProgress* progress) {
   LoadedScene s;
   s.path = options.scene_path;
-  s.prepared = prepare_scene(load_obj(options.scene_path, nullptr, progress), options.embree, progress);
+  Scene scene = load_obj(options.scene_path, nullptr, progress);
+  EmbreeOptions embree = options.embree;
+  if (!embree.quality)  // the build holds up the first image; tracing is a few percent slower
+    embree.quality = scene.triangles.size() > kFastBuildTriangles ? BvhQuality::medium : BvhQuality::high;
+  s.prepared = prepare_scene(std::move(scene), embree, progress);
   s.camera = resolve_camera(options, s.prepared->scene);
   if (auto err = validate(s.camera)) throw SceneError(options.scene_path + ": camera: " + *err);
   return s;
@@ -531,6 +539,7 @@ bool Viewer::write_state(const std::string& path) {
   for (const BundledScene& b : bundled_) bundled.push_back({{"name", b.name}, {"path", b.path}});
   const nlohmann::json state = {
       {"scene", scene_.path},
+      {"bvh_quality", scene_.prepared ? to_string(scene_.prepared->embree->quality()) : ""},
       {"loading", loading_.valid()},
       {"loading_stage", loading_.valid() && load_progress_ ? describe(load_progress_->stage.load()) : ""},
       {"loading_fraction", loading_.valid() && load_progress_ ? load_progress_->fraction.load() : 0.0f},
