@@ -255,7 +255,7 @@ EnvironmentLight::EnvironmentLight(std::shared_ptr<const EnvironmentImage> image
       weights[size_t(j) * size_t(nu) + size_t(i)] = float(sum / double((y1 - y0) * (x1 - x0))) * sin_theta;
     }
   }
-  build_distribution(weights, nu, nv);
+  distribution_ = PiecewiseConstant2D(weights, nu, nv);
   double integral = 0.0;  // of luminance over the sphere, from the texels
   for (int y = 0; y < h; ++y) {
     const double sin_theta = std::sin(kPi * (y + 0.5) / h);
@@ -282,14 +282,10 @@ EnvironmentLight::EnvironmentLight(const SkyModel& sky, float scale, float sun_a
     }
   }
   sky_integral *= (2.0 * kPi / nu) * (kPi / nv);
-  build_distribution(weights, nu, nv);
+  distribution_ = PiecewiseConstant2D(weights, nu, nv);
   const double sun_power = double(luminance(sky.sun_radiance)) * (1.0 / double(sun_->pdf()));
   p_sun_ = sun_power > 0.0 ? float(sun_power / (sun_power + sky_integral)) : 0.0f;
   luminance_integral_ = (sky_integral + sun_power) * double(scale_);
-}
-
-void EnvironmentLight::build_distribution(const std::vector<float>& weights, int nu, int nv) {
-  distribution_ = PiecewiseConstant2D(weights, nu, nv);
 }
 
 vec3 EnvironmentLight::map_radiance(vec2 uv) const {
@@ -303,46 +299,55 @@ vec3 EnvironmentLight::map_radiance(vec2 uv) const {
   return (1.0f - ty) * ((1.0f - tx) * at(x0, y0) + tx * at(x1, y0)) + ty * ((1.0f - tx) * at(x0, y1) + tx * at(x1, y1));
 }
 
-vec3 EnvironmentLight::eval(const vec3& d) const {
-  if (sky_) {
-    const vec3 dm = to_map(d);
-    vec3 l = sky_->sky(dm);
-    if (sun_->contains(dm)) l += sky_->sun_radiance;
-    return l * scale_;
-  }
-  return map_radiance(equirect_from_direction(to_map(d))) * scale_;
-}
-
-float EnvironmentLight::pdf_map(const vec3& d_map) const {
-  const vec2 uv = equirect_from_direction(d_map);
-  const float sin_theta = std::sqrt(d_map.x * d_map.x + d_map.z * d_map.z);
+float EnvironmentLight::pdf_map(vec2 uv, float sin_theta) const {
   if (!(sin_theta > 0.0f)) return 0.0f;
   return distribution_.pdf(uv) / (2.0f * kPi * kPi * sin_theta);
 }
 
-float EnvironmentLight::pdf(const vec3& d) const {
-  const vec3 dm = to_map(d);
-  float p = (1.0f - p_sun_) * pdf_map(dm);
+float EnvironmentLight::pdf_unrotated(const vec3& dm, vec2 uv) const {
+  float p = (1.0f - p_sun_) * pdf_map(uv, std::sqrt(dm.x * dm.x + dm.z * dm.z));
   if (sun_ && sun_->contains(dm)) p += p_sun_ * sun_->pdf();
   return p;
 }
 
+vec3 EnvironmentLight::eval_unrotated(const vec3& dm, vec2 uv) const {
+  if (sky_) {
+    vec3 l = sky_->sky(dm);
+    if (sun_->contains(dm)) l += sky_->sun_radiance;
+    return l * scale_;
+  }
+  return map_radiance(uv) * scale_;
+}
+
+vec3 EnvironmentLight::eval(const vec3& d) const {
+  const vec3 dm = to_map(d);
+  return eval_unrotated(dm, sky_ ? vec2(0.0f) : equirect_from_direction(dm));
+}
+
+float EnvironmentLight::pdf(const vec3& d) const {
+  const vec3 dm = to_map(d);
+  return pdf_unrotated(dm, equirect_from_direction(dm));
+}
+
 std::optional<EnvironmentSample> EnvironmentLight::sample(float u_choice, vec2 u) const {
   vec3 dm;
+  vec2 uv;  // the map coordinates of dm
   if (sun_ && u_choice < p_sun_) {
     dm = sample_cone(*sun_, u);
+    uv = equirect_from_direction(dm);
   } else {
     const auto s = distribution_.sample(u);
     if (!(s.pdf > 0.0f) || !(std::sin(kPi * s.uv.y) > 0.0f)) return std::nullopt;
     dm = direction_from_equirect(s.uv);
+    uv = s.uv;
   }
   // The density of the direction under both strategies (one-sample MIS with
-  // the balance heuristic between the sun's cone and the sky's table).
-  const vec3 wi = from_map(dm);
-  const float p = pdf(wi);
-  const vec3 l = eval(wi);
+  // the balance heuristic between the sun's cone and the sky's table), and
+  // its radiance, from the map coordinates already at hand.
+  const float p = pdf_unrotated(dm, uv);
+  const vec3 l = eval_unrotated(dm, uv);
   if (!(p > 0.0f) || !std::isfinite(p) || !is_finite(l)) return std::nullopt;
-  return EnvironmentSample{wi, l, p};
+  return EnvironmentSample{from_map(dm), l, p};
 }
 
 EnvironmentKind resolve_environment(const RenderSettings& s, bool scene_has_emitters) {

@@ -124,8 +124,12 @@ class EnvironmentLight {
   vec3 to_map(const vec3& d) const { return {cos_r_ * d.x - sin_r_ * d.z, d.y, sin_r_ * d.x + cos_r_ * d.z}; }
   vec3 from_map(const vec3& d) const { return {cos_r_ * d.x + sin_r_ * d.z, d.y, -sin_r_ * d.x + cos_r_ * d.z}; }
   vec3 map_radiance(vec2 uv) const;  // bilinear, u wraps, v clamps
-  float pdf_map(const vec3& d_map) const;
-  void build_distribution(const std::vector<float>& weights, int nu, int nv);
+  // The density of the map's table at map coordinates uv (of a direction
+  // whose sin theta is given), and pdf and eval of an unrotated direction dm
+  // whose map coordinates uv are known.
+  float pdf_map(vec2 uv, float sin_theta) const;
+  float pdf_unrotated(const vec3& dm, vec2 uv) const;
+  vec3 eval_unrotated(const vec3& dm, vec2 uv) const;
 
   std::shared_ptr<const EnvironmentImage> image_;
   std::optional<SkyModel> sky_;

@@ -190,6 +190,22 @@ inline LightUniforms draw_light_uniforms(Rng& rng) {
   return {select, point};
 }
 
+// One light sample's share: the BSDF towards it, its MIS weight, the shadow
+// ray. The shadow ray is made only for samples a lobe reaches, by
+// shadow_from(origin), from the side of the surface wi leaves on.
+template <class Vertex, class ShadowRay>
+DirectLight shade_light_sample(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v,
+                               const vec3& origin_wo, const vec3& wi, const vec3& radiance, float pdf,
+                               ShadowRay&& shadow_from) {
+  const VertexEval e = v.eval(wi);
+  if (e.f_cos == vec3(0.0f)) return {};  // no lobe reaches the light
+  const float mis = ctx.light_sampling == LightSampling::mis ? power_heuristic(pdf, e.pdf) : 1.0f;
+  const Ray shadow = shadow_from(v.crosses(wi) ? offset_ray_origin(sp, wi) : origin_wo);
+  if (ctx.record) ctx.record->push_back({shadow, true});
+  if (ctx.embree.occluded(shadow)) return {vec3(0.0f), true};
+  return {e.f_cos * radiance * (mis / pdf), true};
+}
+
 template <class Vertex>
 DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v,
                           const vec3& origin_wo, const LightUniforms& u) {
@@ -202,29 +218,16 @@ DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, 
     if (u_select < p_env) {
       const auto es = ctx.environment->sample(u_select / p_env, u_point);
       if (!es) return {};
-      const VertexEval e = v.eval(es->wi);
-      if (e.f_cos == vec3(0.0f)) return {};
-      const float pdf = p_env * es->pdf;
-      const float mis = ctx.light_sampling == LightSampling::mis ? power_heuristic(pdf, e.pdf) : 1.0f;
-      const Ray shadow{v.crosses(es->wi) ? offset_ray_origin(sp, es->wi) : origin_wo, es->wi, kInf};
-      if (ctx.record) ctx.record->push_back({shadow, true});
-      if (ctx.embree.occluded(shadow)) return {vec3(0.0f), true};
-      return {e.f_cos * es->radiance * (mis / pdf), true};
+      return shade_light_sample(ctx, sp, v, origin_wo, es->wi, es->radiance, p_env * es->pdf,
+                                [&](const vec3& origin) { return Ray{origin, es->wi, kInf}; });
     }
     if (ctx.lights.empty()) return {};
     u_select = std::min((u_select - p_env) / (1.0f - p_env), 0x1.fffffep-1f);
   }
   const auto ls = sample_light(ctx.lights, sp.p, u_select, u_point);
   if (!ls) return {};  // behind the emitter's face
-  const VertexEval e = v.eval(ls->wi);
-  if (e.f_cos == vec3(0.0f)) return {};  // no lobe reaches the light
-  const float pdf = ls->pdf * (1.0f - ctx.p_environment);
-  const float mis = ctx.light_sampling == LightSampling::mis ? power_heuristic(pdf, e.pdf) : 1.0f;
-  const vec3 origin = v.crosses(ls->wi) ? offset_ray_origin(sp, ls->wi) : origin_wo;
-  const Ray shadow = spawn_ray_to(origin, ls->point);
-  if (ctx.record) ctx.record->push_back({shadow, true});
-  if (ctx.embree.occluded(shadow)) return {vec3(0.0f), true};
-  return {e.f_cos * ls->radiance * (mis / pdf), true};
+  return shade_light_sample(ctx, sp, v, origin_wo, ls->wi, ls->radiance, ls->pdf * (1.0f - ctx.p_environment),
+                            [&](const vec3& origin) { return spawn_ray_to(origin, ls->point); });
 }
 
 // Contributions of length k count when k >= min_bounces (k <= max_bounces

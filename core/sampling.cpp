@@ -95,6 +95,7 @@ AliasTable::AliasTable(std::span<const float> weights) {
 PiecewiseConstant1D::PiecewiseConstant1D(std::span<const float> f) : f_(f.begin(), f.end()) {
   const size_t n = f_.size();
   if (n == 0) throw std::invalid_argument("PiecewiseConstant1D: no cells");
+  if (n > (size_t(1) << 24)) throw std::invalid_argument("PiecewiseConstant1D: more than 2^24 cells");
   cdf_.assign(n + 1, 0.0);
   for (size_t i = 0; i < n; ++i) {
     if (!(f_[i] >= 0.0f) || !std::isfinite(f_[i]))
@@ -117,17 +118,19 @@ PiecewiseConstant1D::Sample PiecewiseConstant1D::sample(float u) const {
   const size_t cell = std::min(size_t(std::max<std::ptrdiff_t>(it - cdf_.begin() - 1, 0)), n - 1);
   const double width = cdf_[cell + 1] - cdf_[cell];
   const double t = width > 0.0 ? (double(u) - cdf_[cell]) / width : 0.0;
-  float x = std::min(float((double(cell) + std::clamp(t, 0.0, 1.0)) / double(n)), 0x1.fffffep-1f);
-  // Keep x in its cell after rounding, so pdf(x) gives back this density.
-  while (x > 0.0f && size_t(x * float(n)) > cell) x = std::nextafter(x, 0.0f);
-  while (size_t(x * float(n)) < cell) x = std::nextafter(x, 1.0f);
+  // x stays in the sampled cell after rounding, so pdf(x) gives back this
+  // density: it is clamped to the cell's 24-bit fractions k / 2^24, those
+  // with cell / n <= k / 2^24 < (cell + 1) / n (at least one, as n <= 2^24).
+  auto first_fraction = [n](size_t c) { return float(((uint64_t(c) << 24) + n - 1) / n) * 0x1p-24f; };
+  const float x = std::clamp(float((double(cell) + t) / double(n)), first_fraction(cell),
+                             first_fraction(cell + 1) - 0x1p-24f);
   return {x, float(width * double(n)), cell};
 }
 
 float PiecewiseConstant1D::pdf(float x) const {
   if (!(x >= 0.0f && x < 1.0f)) return 0.0f;
   const size_t n = f_.size();
-  const size_t cell = std::min(size_t(x * float(n)), n - 1);
+  const size_t cell = cell_of(x, n);
   return float((cdf_[cell + 1] - cdf_[cell]) * double(n));
 }
 
@@ -151,7 +154,7 @@ PiecewiseConstant2D::Sample PiecewiseConstant2D::sample(vec2 u) const {
 
 float PiecewiseConstant2D::pdf(vec2 uv) const {
   if (!(uv.y >= 0.0f && uv.y < 1.0f)) return 0.0f;
-  const size_t row = std::min(size_t(uv.y * float(rows_.size())), rows_.size() - 1);
+  const size_t row = PiecewiseConstant1D::cell_of(uv.y, rows_.size());
   return marginal_.pdf(uv.y) * rows_[row].pdf(uv.x);
 }
 

@@ -113,6 +113,8 @@ class PiecewiseConstant1D {
   float pdf(float x) const;
   size_t size() const { return f_.size(); }
   double integral() const { return integral_; }  // mean(f): the integral of f over [0, 1)
+  // The cell holding x: floor(x n), exactly (the product is exact in double).
+  static size_t cell_of(float x, size_t n) { return std::min(size_t(double(x) * double(n)), n - 1); }
 
  private:
   std::vector<float> f_;
