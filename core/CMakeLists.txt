@@ -18,6 +18,7 @@ add_library(pathview_core STATIC
   ray.h
   renderer.cpp renderer.h
   rng.h
+  sampler.h
   sampling.cpp sampling.h
   scene.cpp scene.h
   settings.cpp settings.h

@@ -39,9 +39,10 @@ struct LambertVertex {
     if (c <= 0.0f) return {};
     return {m.kd * (kInvPi * c), c * kInvPi};
   }
+  static constexpr bool kChoosesLobe = false;  // sample() ignores u_lobe
   // Cosine-weighted about n: the weight f cos / pdf is exactly kd.
-  std::optional<VertexSample> sample(Rng& rng) const {
-    const vec3 local = sample_cosine_hemisphere(rng.next_2d());
+  std::optional<VertexSample> sample(float /*u_lobe*/, vec2 u) const {
+    const vec3 local = sample_cosine_hemisphere(u);
     const float pdf = pdf_cosine_hemisphere(local.z);
     if (!(pdf > 0.0f)) return std::nullopt;
     return VertexSample{Frame::from_normal(n).to_world(local), m.kd, pdf, false, false};
@@ -148,9 +149,9 @@ struct GeneralVertex {
     }
     return e;
   }
-  std::optional<VertexSample> sample(Rng& rng) const {
-    const float u_lobe = rng.next_float();
-    const auto bs = sample_bsdf(m, wo, u_lobe, rng.next_2d());
+  static constexpr bool kChoosesLobe = true;
+  std::optional<VertexSample> sample(float u_lobe, vec2 u) const {
+    const auto bs = sample_bsdf(m, wo, u_lobe, u);
     if (!bs) return std::nullopt;
     vec3 wi = frame.to_world(bs->wi);
     const bool crosses_shading = wo.z * bs->wi.z < 0.0f;
@@ -184,9 +185,10 @@ struct LightUniforms {
   float select;
   vec2 point;
 };
-inline LightUniforms draw_light_uniforms(Rng& rng) {
-  const float select = rng.next_float();
-  const vec2 point = rng.next_2d();
+template <class Sampler>
+LightUniforms draw_light_uniforms(Sampler& sampler, int bounce) {
+  const float select = sampler.get_1d(sample_layout::light_choice(bounce));
+  const vec2 point = sampler.get_2d(sample_layout::light_point(bounce));
   return {select, point};
 }
 
@@ -235,8 +237,8 @@ DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, 
 // are weighted against each other, so a length range keeps them unbiased:
 // the light sample at the vertex reached after k reflections and the emitter
 // its BSDF sample hits are both paths of length k + 1.
-template <class Vertex, bool kTally>
-PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng,
+template <class Vertex, bool kTally, class Sampler>
+PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Sampler& sampler,
                            PathLengthTally* tally) {
   const RenderSettings& s = ctx.settings;
   const LightSampling mode = ctx.light_sampling;
@@ -311,7 +313,7 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
     // Sample a light, unless every lobe here is a delta: a path of length
     // bounce + 1, not traced below min_bounces (its random numbers are drawn).
     if (mode != LightSampling::bsdf && v.has_non_delta_lobe()) {
-      const LightUniforms u = draw_light_uniforms(rng);
+      const LightUniforms u = draw_light_uniforms(sampler, bounce);
       if (bounce + 1 >= min_bounces) {
         const DirectLight d = sample_direct(ctx, sp, v, origin_wo, u);
         out.shadow_rays += d.traced;
@@ -319,8 +321,10 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
       }
     }
 
-    // Sample the BSDF and update the throughput.
-    const auto bs = v.sample(rng);
+    // Sample the BSDF and update the throughput (the lobe's number first,
+    // where there is a choice of lobes).
+    const float u_lobe = Vertex::kChoosesLobe ? sampler.get_1d(sample_layout::bsdf_lobe(bounce)) : 0.0f;
+    const auto bs = v.sample(u_lobe, sampler.get_2d(sample_layout::bsdf_direction(bounce)));
     if (!bs) {
       ended(&PathLengthStats::absorbed, bounce);
       break;
@@ -332,7 +336,7 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
     // Russian roulette after the first rr_start bounces: stop with probability
     // alpha, and divide survivors by 1 - alpha so the estimate stays unbiased.
     if (s.rr_alpha > 0.0f && bounce >= s.rr_start) {
-      if (rng.next_float() < s.rr_alpha) {
+      if (sampler.get_1d(sample_layout::roulette(bounce)) < s.rr_alpha) {
         ended(&PathLengthStats::roulette, bounce);
         break;
       }
@@ -377,14 +381,34 @@ void PathLengthTally::commit(float weight, bool finite) {
   pending_bins = 0;
 }
 
-PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng,
-                      PathLengthTally* tally) {
+namespace {
+template <class Sampler>
+PathSample trace_path_with(const IntegratorContext& ctx, const Ray& ray, const std::optional<RayHit>& hit,
+                           Sampler& sampler, PathLengthTally* tally) {
   const bool simple = ctx.scene.features.only_lambert && !ctx.scene.features.textured && !ctx.scene.has_shading_normals();
   if (tally)
-    return simple ? trace_path_impl<LambertVertex, true>(ctx, ray, hit, rng, tally)
-                  : trace_path_impl<GeneralVertex, true>(ctx, ray, hit, rng, tally);
-  return simple ? trace_path_impl<LambertVertex, false>(ctx, ray, hit, rng, nullptr)
-                : trace_path_impl<GeneralVertex, false>(ctx, ray, hit, rng, nullptr);
+    return simple ? trace_path_impl<LambertVertex, true>(ctx, ray, hit, sampler, tally)
+                  : trace_path_impl<GeneralVertex, true>(ctx, ray, hit, sampler, tally);
+  return simple ? trace_path_impl<LambertVertex, false>(ctx, ray, hit, sampler, nullptr)
+                : trace_path_impl<GeneralVertex, false>(ctx, ray, hit, sampler, nullptr);
+}
+}  // namespace
+
+PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, IndependentSampler& sampler,
+                      PathLengthTally* tally) {
+  return trace_path_with(ctx, ray, hit, sampler, tally);
+}
+
+PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, SobolSampler& sampler,
+                      PathLengthTally* tally) {
+  return trace_path_with(ctx, ray, hit, sampler, tally);
+}
+
+PathSample trace_path(const IntegratorContext& ctx, const Ray& ray, Rng& rng) {
+  IndependentSampler sampler(rng);
+  const PathSample out = trace_path(ctx, ray, ctx.embree.intersect(ray), sampler);
+  rng = sampler.rng;
+  return out;
 }
 
 }  // namespace pv

@@ -7,6 +7,7 @@
 #include "environment.h"
 #include "lights.h"
 #include "rng.h"
+#include "sampler.h"
 #include "settings.h"
 
 #include <algorithm>
@@ -137,13 +138,16 @@ inline vec2 surface_uv(const Scene& scene, const RayHit& hit) { return uv_at(sce
 // images of single lengths add up to the full image sample by sample. With
 // a tally, the path's events and contributions are counted by length.
 // The path loop is specialised for all-Lambertian, flat-shaded scenes
-// (Scene::features.only_lambert, no vn), which skip the material dispatch.
-PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Rng& rng,
+// (Scene::features.only_lambert, no vn), which skip the material dispatch,
+// and for each sampler (sampler.h), whose numbers each decision asks for by
+// its dimension in sample_layout.
+PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, IndependentSampler& sampler,
+                      PathLengthTally* tally = nullptr);
+PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, SobolSampler& sampler,
                       PathLengthTally* tally = nullptr);
 
-// The same, intersecting the camera ray itself.
-inline PathSample trace_path(const IntegratorContext& ctx, const Ray& ray, Rng& rng) {
-  return trace_path(ctx, ray, ctx.embree.intersect(ray), rng);
-}
+// The same with independent numbers from rng (advanced as they are drawn),
+// intersecting the camera ray itself.
+PathSample trace_path(const IntegratorContext& ctx, const Ray& ray, Rng& rng);
 
 }  // namespace pv

@@ -89,39 +89,46 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
                               environment_.get(), p_environment_};
 
   // Camera rays go to Embree in packets of adjacent pixels along a row (they
-  // are coherent); each path then continues on its own.
-  Rng rngs[kPacketSize];
-  FilterSample filter_samples[kPacketSize];
-  Ray rays[kPacketSize];
-  std::optional<RayHit> hits[kPacketSize];
-  PathLengthTally tally{lengths};
-  for (int y = y0; y < y1; ++y) {
-    for (int xp = x0; xp < x1; xp += kPacketSize) {
-      const int count = std::min(kPacketSize, x1 - xp);
-      for (int k = 0; k < count; ++k) {
-        const int x = xp + k;
-        // Seeded by pixel and sample index: independent of thread and tile.
-        rngs[k] = Rng(uint64_t(y) * uint64_t(settings_.width) + uint64_t(x), sample_index, settings_.seed);
-        filter_samples[k] = sample_filter(settings_.filter, rngs[k].next_2d());
-        const vec2 film = vec2(float(x), float(y)) + 0.5f + filter_samples[k].offset;
-        rays[k] = Ray{camera_.origin(), camera_.direction(film.x, film.y), kInf};
-      }
-      scene_->embree->intersect_packet(rays, count, hits);
-      for (int k = 0; k < count; ++k) {
-        const PathSample ps = trace_path(ctx, rays[k], hits[k], rngs[k], lengths ? &tally : nullptr);
-        local.paths += 1;
-        local.extension_rays += ps.extension_rays;
-        local.shadow_rays += ps.shadow_rays;
-        // Every sample is checked: a non-finite one is counted, never added.
-        const bool finite = is_finite(ps.radiance) && std::isfinite(filter_samples[k].weight);
-        if (lengths) tally.commit(filter_samples[k].weight, finite);
-        if (!finite) {
-          ++local.nonfinite;
-          continue;
+  // are coherent); each path then continues on its own. One loop per
+  // sampler, so the independent one runs the code it always ran.
+  auto render_packets = [&]<class Sampler>(Sampler* /*type*/) {
+    Sampler samplers[kPacketSize];
+    FilterSample filter_samples[kPacketSize];
+    Ray rays[kPacketSize];
+    std::optional<RayHit> hits[kPacketSize];
+    PathLengthTally tally{lengths};
+    for (int y = y0; y < y1; ++y) {
+      for (int xp = x0; xp < x1; xp += kPacketSize) {
+        const int count = std::min(kPacketSize, x1 - xp);
+        for (int k = 0; k < count; ++k) {
+          const int x = xp + k;
+          // Seeded by pixel and sample index: independent of thread and tile.
+          samplers[k] = Sampler(uint64_t(y) * uint64_t(settings_.width) + uint64_t(x), sample_index, settings_.seed);
+          filter_samples[k] = sample_filter(settings_.filter, samplers[k].get_2d(sample_layout::filter()));
+          const vec2 film = vec2(float(x), float(y)) + 0.5f + filter_samples[k].offset;
+          rays[k] = Ray{camera_.origin(), camera_.direction(film.x, film.y), kInf};
         }
-        film_.add_sample(xp + k, y, sample_index, ps.radiance, filter_samples[k].weight);
+        scene_->embree->intersect_packet(rays, count, hits);
+        for (int k = 0; k < count; ++k) {
+          const PathSample ps = trace_path(ctx, rays[k], hits[k], samplers[k], lengths ? &tally : nullptr);
+          local.paths += 1;
+          local.extension_rays += ps.extension_rays;
+          local.shadow_rays += ps.shadow_rays;
+          // Every sample is checked: a non-finite one is counted, never added.
+          const bool finite = is_finite(ps.radiance) && std::isfinite(filter_samples[k].weight);
+          if (lengths) tally.commit(filter_samples[k].weight, finite);
+          if (!finite) {
+            ++local.nonfinite;
+            continue;
+          }
+          film_.add_sample(xp + k, y, sample_index, ps.radiance, filter_samples[k].weight);
+        }
       }
     }
+  };
+  switch (settings_.sampler) {
+    case SamplerKind::independent: render_packets(static_cast<IndependentSampler*>(nullptr)); break;
+    case SamplerKind::sobol: render_packets(static_cast<SobolSampler*>(nullptr)); break;
   }
 }
 

@@ -20,6 +20,20 @@ std::optional<FilterType> parse_filter(const std::string& s) {
   return std::nullopt;
 }
 
+const char* to_string(SamplerKind k) {
+  switch (k) {
+    case SamplerKind::independent: return "independent";
+    case SamplerKind::sobol: return "sobol";
+  }
+  return "?";
+}
+
+std::optional<SamplerKind> parse_sampler(const std::string& s) {
+  if (s == "independent") return SamplerKind::independent;
+  if (s == "sobol") return SamplerKind::sobol;
+  return std::nullopt;
+}
+
 const char* to_string(LightSampling l) {
   switch (l) {
     case LightSampling::bsdf: return "bsdf";

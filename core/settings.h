@@ -25,6 +25,14 @@ const char* to_string(LightSampling l);
 std::optional<LightSampling> parse_light_sampling(const std::string& s);
 inline constexpr LightSampling kAllLightSampling[] = {LightSampling::bsdf, LightSampling::nee, LightSampling::mis};
 
+// Where a path's random numbers come from (core/sampler.h):
+//   independent: PCG32 streams, one per pixel and sample;
+//   sobol:       an Owen-scrambled Sobol sequence over each pixel's samples
+//                (Burley 2020), a fixed dimension per decision and bounce.
+enum class SamplerKind { independent, sobol };
+const char* to_string(SamplerKind k);
+std::optional<SamplerKind> parse_sampler(const std::string& s);
+
 // What rays that escape the scene see:
 //   constant:  `environment` (black by default), found by BSDF sampling only;
 //   map:       the latitude-longitude HDR image `env_map`, a light;
@@ -48,6 +56,7 @@ struct RenderSettings {
   // k - 1 reflections reached, is a path of length k. 0 = every path.
   int min_bounces = 0;
   FilterType filter = FilterType::box;
+  SamplerKind sampler = SamplerKind::independent;
   uint64_t seed = 0;
   int threads = 0;            // 0 = all hardware threads
   vec3 environment{0.0f};     // constant radiance seen by rays that miss (env_kind constant)

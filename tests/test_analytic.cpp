@@ -2,7 +2,9 @@
 // NEE on and off, Russian roulette alpha in {0, 0.25, 0.5, 0.9} and several
 // bounce limits. Each render must match the analytic value within k standard
 // errors, the standard error measured from the spread of the per-pixel
-// differences (pixels are independent streams).
+// differences (pixels are independent streams; with the Sobol sampler each
+// pixel has its own random scramble, so its mean is an independent draw too,
+// and the spread measured per sampler sets that sampler's tolerance).
 //
 // k = kSigma = 4 (see accuracy_util.h: Bonferroni over ~200 comparisons at a
 // 1% family-wise rate). Every comparison also asserts
@@ -27,8 +29,10 @@ constexpr double kSensitivity = 0.05;
 constexpr double kRoundingFloor = 2e-5;
 constexpr std::array<float, 4> kRussianRoulette = {0.0f, 0.25f, 0.5f, 0.9f};
 
-RenderSettings base_settings(int size, int spp, LightSampling mode, float rr_alpha, int max_bounces) {
+RenderSettings base_settings(int size, int spp, LightSampling mode, float rr_alpha, int max_bounces,
+                             SamplerKind sampler) {
   RenderSettings s;
+  s.sampler = sampler;
   s.width = s.height = size;
   s.light_sampling = mode;
   s.rr_alpha = rr_alpha;
@@ -42,7 +46,7 @@ RenderSettings base_settings(int size, int spp, LightSampling mode, float rr_alp
 }
 
 std::string describe(const RenderSettings& s) {
-  return std::string("light_sampling=") + to_string(s.light_sampling) + " rr_alpha=" + std::to_string(s.rr_alpha) +
+  return std::string("sampler=") + to_string(s.sampler) + " light_sampling=" + to_string(s.light_sampling) + " rr_alpha=" + std::to_string(s.rr_alpha) +
          " max_bounces=" + std::to_string(s.max_bounces) + " spp=" + std::to_string(s.spp);
 }
 
@@ -66,7 +70,7 @@ void expect_analytic(const std::shared_ptr<const PreparedScene>& scene, const Ca
 // rho * L (with rho = 1, exactly L: no energy gained or lost), and with
 // max_bounces = 0 (emission only) it is black.
 
-void furnace_sphere(LightSampling mode) {
+void furnace_sphere(LightSampling mode, SamplerKind sampler) {
   const CameraSpec camera{vec3(0.0f, 0.0f, 4.0f), vec3(0.0f), vec3(0.0f, 1.0f, 0.0f), 12.0f};  // sphere fills the image
   for (const float rho : {1.0f, 0.6f}) {
     std::vector<vec3> positions;
@@ -80,7 +84,7 @@ void furnace_sphere(LightSampling mode) {
     for (const float alpha : kRussianRoulette) {
       for (const int bounces : {0, 1, 3, -1}) {
         if (bounces < 0 && alpha == 0.0f) continue;  // unlimited needs roulette
-        RenderSettings s = base_settings(16, 256, mode, alpha, bounces);
+        RenderSettings s = base_settings(16, 256, mode, alpha, bounces, sampler);
         s.environment = env;
         const vec3 value = bounces == 0 ? vec3(0.0f) : rho * env;
         expect_analytic(scene, camera, s, [&](int, int) { return value; });
@@ -89,9 +93,12 @@ void furnace_sphere(LightSampling mode) {
   }
 }
 
-TEST(Analytic, WhiteFurnaceSphereBsdf) { furnace_sphere(LightSampling::bsdf); }
-TEST(Analytic, WhiteFurnaceSphereNee) { furnace_sphere(LightSampling::nee); }
-TEST(Analytic, WhiteFurnaceSphereMis) { furnace_sphere(LightSampling::mis); }
+TEST(Analytic, WhiteFurnaceSphereBsdf) { furnace_sphere(LightSampling::bsdf, SamplerKind::independent); }
+TEST(Analytic, WhiteFurnaceSphereBsdfSobol) { furnace_sphere(LightSampling::bsdf, SamplerKind::sobol); }
+TEST(Analytic, WhiteFurnaceSphereNee) { furnace_sphere(LightSampling::nee, SamplerKind::independent); }
+TEST(Analytic, WhiteFurnaceSphereNeeSobol) { furnace_sphere(LightSampling::nee, SamplerKind::sobol); }
+TEST(Analytic, WhiteFurnaceSphereMis) { furnace_sphere(LightSampling::mis, SamplerKind::independent); }
+TEST(Analytic, WhiteFurnaceSphereMisSobol) { furnace_sphere(LightSampling::mis, SamplerKind::sobol); }
 
 // ---- closed furnace -------------------------------------------------------------
 // Inside a closed box whose walls all have albedo rho and emit Le (inwards),
@@ -136,7 +143,7 @@ std::shared_ptr<const PreparedScene> closed_box(const vec3& le, const vec3& rho)
   return prepare_scene(std::move(s));
 }
 
-void closed_furnace(LightSampling mode) {
+void closed_furnace(LightSampling mode, SamplerKind sampler) {
   const vec3 le(0.25f, 0.5f, 1.0f);
   const CameraSpec camera{vec3(0.1f, 0.2f, 0.3f), vec3(0.5f, -0.2f, -0.9f), vec3(0.0f, 1.0f, 0.0f), 70.0f};
   for (const float alpha : kRussianRoulette) {
@@ -144,16 +151,19 @@ void closed_furnace(LightSampling mode) {
     const auto scene = closed_box(le, rho);
     for (const int bounces : {0, 1, 2, 4, -1}) {
       if (bounces < 0 && alpha == 0.0f) continue;
-      const RenderSettings settings = base_settings(16, 256, mode, alpha, bounces);
+      const RenderSettings settings = base_settings(16, 256, mode, alpha, bounces, sampler);
       const vec3 value = partial_geometric_sum(le, rho, bounces);
       expect_analytic(scene, camera, settings, [&](int, int) { return value; });
     }
   }
 }
 
-TEST(Analytic, ClosedFurnaceBsdf) { closed_furnace(LightSampling::bsdf); }
-TEST(Analytic, ClosedFurnaceNee) { closed_furnace(LightSampling::nee); }
-TEST(Analytic, ClosedFurnaceMis) { closed_furnace(LightSampling::mis); }
+TEST(Analytic, ClosedFurnaceBsdf) { closed_furnace(LightSampling::bsdf, SamplerKind::independent); }
+TEST(Analytic, ClosedFurnaceBsdfSobol) { closed_furnace(LightSampling::bsdf, SamplerKind::sobol); }
+TEST(Analytic, ClosedFurnaceNee) { closed_furnace(LightSampling::nee, SamplerKind::independent); }
+TEST(Analytic, ClosedFurnaceNeeSobol) { closed_furnace(LightSampling::nee, SamplerKind::sobol); }
+TEST(Analytic, ClosedFurnaceMis) { closed_furnace(LightSampling::mis, SamplerKind::independent); }
+TEST(Analytic, ClosedFurnaceMisSobol) { closed_furnace(LightSampling::mis, SamplerKind::sobol); }
 
 // ---- Lambertian plane under a square emitter ------------------------------------
 // The irradiance from a Lambertian polygon is Lambert's formula (see
@@ -173,7 +183,7 @@ TEST(Analytic, LambertPolygonFormulaMatchesKnownCase) {
               4.0 * s * std::atan(s), 1e-12);
 }
 
-void lambert_plane(LightSampling mode) {
+void lambert_plane(LightSampling mode, SamplerKind sampler) {
   const LambertScene lambert;
   const auto scene = prepare_scene(lambert.build());
   const CameraSpec camera = lambert_camera();
@@ -182,7 +192,8 @@ void lambert_plane(LightSampling mode) {
   for (const float alpha : kRussianRoulette) {
     for (const int bounces : {0, 1, 3, -1}) {
       if (bounces < 0 && alpha == 0.0f) continue;
-      const RenderSettings settings = base_settings(size, mode != LightSampling::bsdf ? 64 : 256, mode, alpha, bounces);
+      const RenderSettings settings =
+          base_settings(size, mode != LightSampling::bsdf ? 64 : 256, mode, alpha, bounces, sampler);
       expect_analytic(scene, camera, settings, [&](int x, int y) {
         return bounces == 0 ? vec3(0.0f) : expected[size_t(y * size + x)];
       });
@@ -190,9 +201,12 @@ void lambert_plane(LightSampling mode) {
   }
 }
 
-TEST(Analytic, LambertPlaneUnderSquareEmitterBsdf) { lambert_plane(LightSampling::bsdf); }
-TEST(Analytic, LambertPlaneUnderSquareEmitterNee) { lambert_plane(LightSampling::nee); }
-TEST(Analytic, LambertPlaneUnderSquareEmitterMis) { lambert_plane(LightSampling::mis); }
+TEST(Analytic, LambertPlaneUnderSquareEmitterBsdf) { lambert_plane(LightSampling::bsdf, SamplerKind::independent); }
+TEST(Analytic, LambertPlaneUnderSquareEmitterBsdfSobol) { lambert_plane(LightSampling::bsdf, SamplerKind::sobol); }
+TEST(Analytic, LambertPlaneUnderSquareEmitterNee) { lambert_plane(LightSampling::nee, SamplerKind::independent); }
+TEST(Analytic, LambertPlaneUnderSquareEmitterNeeSobol) { lambert_plane(LightSampling::nee, SamplerKind::sobol); }
+TEST(Analytic, LambertPlaneUnderSquareEmitterMis) { lambert_plane(LightSampling::mis, SamplerKind::independent); }
+TEST(Analytic, LambertPlaneUnderSquareEmitterMisSobol) { lambert_plane(LightSampling::mis, SamplerKind::sobol); }
 
 }  // namespace
 }  // namespace pv::test

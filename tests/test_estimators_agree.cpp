@@ -35,15 +35,22 @@ const std::shared_ptr<const PreparedScene>& cornell() {
 
 RenderSettings cornell_settings(int spp, uint64_t seed) { return small_settings(kSize, spp, seed); }
 
-// Two light-sampling modes render the same Cornell box (independent seeds).
-void expect_modes_agree(LightSampling a, int spp_a, LightSampling b, int spp_b) {
-  auto settings = [](LightSampling mode, int spp, uint64_t seed) {
+// Two light-sampling modes render the same Cornell box (independent seeds),
+// each with its sampler. With the Sobol sampler the Z-tests' per-pixel
+// variance (the samples' spread over N) overestimates the variance of the
+// QMC mean, so they stay valid, only conservative; the negative control
+// shows they still see a 10% bias.
+void expect_modes_agree(LightSampling a, int spp_a, LightSampling b, int spp_b,
+                        SamplerKind sampler_a = SamplerKind::independent,
+                        SamplerKind sampler_b = SamplerKind::independent) {
+  auto settings = [](LightSampling mode, int spp, uint64_t seed, SamplerKind sampler) {
     RenderSettings s = cornell_settings(spp, seed);
     s.light_sampling = mode;
+    s.sampler = sampler;
     return s;
   };
-  const RenderResult ra = render(cornell(), settings(a, spp_a, 1 + uint64_t(a)), cornell_camera());
-  const RenderResult rb = render(cornell(), settings(b, spp_b, 11 + uint64_t(b)), cornell_camera());
+  const RenderResult ra = render(cornell(), settings(a, spp_a, 1 + uint64_t(a), sampler_a), cornell_camera());
+  const RenderResult rb = render(cornell(), settings(b, spp_b, 11 + uint64_t(b), sampler_b), cornell_camera());
   EXPECT_EQ(ra.stats.nonfinite, 0u);
   EXPECT_EQ(rb.stats.nonfinite, 0u);
   expect_images_agree(ra.film, rb.film, 4);
@@ -51,6 +58,12 @@ void expect_modes_agree(LightSampling a, int spp_a, LightSampling b, int spp_b) 
 
 TEST(EstimatorsAgree, CornellNeeOnVsOff) { expect_modes_agree(LightSampling::nee, 1024, LightSampling::bsdf, 4096); }
 TEST(EstimatorsAgree, CornellMisVsNee) { expect_modes_agree(LightSampling::mis, 1024, LightSampling::nee, 1024); }
+TEST(EstimatorsAgree, CornellSobolVsIndependent) {
+  expect_modes_agree(LightSampling::mis, 1024, LightSampling::mis, 1024, SamplerKind::sobol, SamplerKind::independent);
+}
+TEST(EstimatorsAgree, CornellNeeOnVsOffSobol) {
+  expect_modes_agree(LightSampling::nee, 1024, LightSampling::bsdf, 4096, SamplerKind::sobol, SamplerKind::sobol);
+}
 
 // Russian roulette changes the variance, never the expectation. Reference:
 // no roulette, 40 bounces (the albedo is at most 0.78, so the missing tail is

@@ -134,13 +134,14 @@ TEST(Render, CornellBoxNeeOnAndOffAgree) {
   EXPECT_NEAR(on.mean, off.mean, kSigmas * se) << "on " << on.mean << " off " << off.mean << " se " << se;
 }
 
-TEST(Render, SameSeedIsBitIdenticalForAnyThreadCount) {
+void expect_same_seed_bit_identical_for_any_thread_count(SamplerKind sampler) {
   RenderSettings s;
   s.width = 40;  // not a multiple of the tile size
   s.height = 24;
   s.spp = 3;
   s.seed = 42;
   s.filter = FilterType::gaussian;
+  s.sampler = sampler;
   std::vector<vec4> reference;
   for (int threads : {1, 2, 3, 8}) {
     s.threads = threads;
@@ -156,6 +157,13 @@ TEST(Render, SameSeedIsBitIdenticalForAnyThreadCount) {
   s.seed = 43;
   const std::vector<vec4> other = render(cornell_box(), s, *cornell_box()->scene.camera)->film().weighted_sums();
   EXPECT_NE(std::memcmp(other.data(), reference.data(), other.size() * sizeof(vec4)), 0) << "seed must matter";
+}
+
+TEST(Render, SameSeedIsBitIdenticalForAnyThreadCount) {
+  expect_same_seed_bit_identical_for_any_thread_count(SamplerKind::independent);
+}
+TEST(Render, SameSeedIsBitIdenticalForAnyThreadCountSobol) {
+  expect_same_seed_bit_identical_for_any_thread_count(SamplerKind::sobol);
 }
 
 // Camera rays go to Embree in packets of 8 (rtcIntersect8). A packet, full or

@@ -1,0 +1,215 @@
+// Where a path's random numbers come from. Each decision of the path loop
+// asks for its numbers by name (and bounce); the two samplers answer:
+//   IndependentSampler: PCG32 numbers in the order they are asked for (the
+//     names are ignored), as the renderer has always drawn them;
+//   SobolSampler: an Owen-scrambled Sobol sequence over the sample index, one
+//     4D point per dimension group, so each decision always reads the same
+//     dimension of the sequence whatever other decisions its path took.
+// Both are seeded by (pixel, sample index, seed), never by thread.
+#pragma once
+
+#include "math.h"
+#include "rng.h"
+
+#include <array>
+#include <cstdint>
+
+namespace pv {
+
+// The dimension layout of a path: every decision's group and dimension
+// within its group, in one place. A group is one 4D point of the Sobol
+// sequence; 2D quantities take dimensions (0, 1) of their group, which are
+// the best stratified pair.
+//   group 0:          film filter (0, 1)
+//   group 1 + 2b:     bounce b's light point (0, 1), light choice 2, BSDF lobe 3
+//   group 2 + 2b:     bounce b's BSDF direction (0, 1), roulette 2 (3 spare)
+struct SampleDimension {
+  uint32_t group;
+  uint32_t dim;  // 0..3; a 2D quantity takes dim and dim + 1
+};
+namespace sample_layout {
+inline constexpr uint32_t kGroupsPerBounce = 2;
+inline constexpr SampleDimension filter() { return {0, 0}; }
+inline constexpr SampleDimension light_point(int bounce) { return {1 + kGroupsPerBounce * uint32_t(bounce), 0}; }
+inline constexpr SampleDimension light_choice(int bounce) { return {1 + kGroupsPerBounce * uint32_t(bounce), 2}; }
+inline constexpr SampleDimension bsdf_lobe(int bounce) { return {1 + kGroupsPerBounce * uint32_t(bounce), 3}; }
+inline constexpr SampleDimension bsdf_direction(int bounce) { return {2 + kGroupsPerBounce * uint32_t(bounce), 0}; }
+inline constexpr SampleDimension roulette(int bounce) { return {2 + kGroupsPerBounce * uint32_t(bounce), 2}; }
+}  // namespace sample_layout
+
+// 32 bits to a float in [0, 1): the top 24 bits, as Rng::next_float does.
+inline float u32_to_unit_float(uint32_t bits) { return static_cast<float>(bits >> 8) * 0x1p-24f; }
+
+// ---- Owen-scrambled Sobol (Burley 2020, "Practical Hash-based Owen Scrambling", JCGT 9(4)) ----
+
+constexpr uint32_t reverse_bits(uint32_t x) {
+  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+  x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
+  return (x >> 16) | (x << 16);
+}
+
+// A hash in which each bit depends only on the bits below it (Laine and
+// Karras 2011), with Vegdahl's (2021) constants, which scramble better than
+// the paper's: on bit-reversed input it is a nested uniform (Owen) scramble.
+inline uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
+  x ^= x * 0x3d20adeau;
+  x += seed;
+  x *= (seed >> 16) | 1u;
+  x ^= x * 0x05526c56u;
+  x ^= x * 0x53a22864u;
+  return x;
+}
+
+// Owen scrambling of x's bits from the top: each output bit depends on the
+// bits above it only. Applied to a Sobol coordinate it randomises the point
+// set and keeps it a (t, m, s)-net; applied to an index it permutes the
+// indices so that every aligned block of 2^k indices maps onto a set with all
+// 2^k different low k bits, which keeps every power-of-two prefix a net.
+inline uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
+  return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
+}
+
+inline uint32_t hash_combine(uint32_t seed, uint32_t v) {
+  return seed ^ (v + 0x9e3779b9u + (seed << 6) + (seed >> 2));
+}
+
+// The generator matrices of the first 4 Sobol dimensions, as 32 direction
+// numbers each (Joe and Kuo 2008, new-joe-kuo-6.21201: dimension 1 is the
+// van der Corput sequence; then (s, a, m) = (1, 0, {1}), (2, 1, {1, 3}),
+// (3, 1, {1, 3, 1})).
+inline constexpr int kSobolDimensions = 4;
+struct SobolPolynomial {
+  int s;
+  uint32_t a;
+  std::array<uint32_t, 3> m;
+};
+constexpr std::array<uint32_t, 32> sobol_directions(SobolPolynomial p) {
+  std::array<uint32_t, 32> v{};
+  if (p.s == 0) {  // van der Corput
+    for (int i = 0; i < 32; ++i) v[size_t(i)] = 1u << (31 - i);
+    return v;
+  }
+  for (int i = 0; i < 32; ++i) {
+    if (i < p.s) {
+      v[size_t(i)] = p.m[size_t(i)] << (31 - i);
+      continue;
+    }
+    uint32_t x = v[size_t(i - p.s)] ^ (v[size_t(i - p.s)] >> p.s);
+    for (int k = 1; k < p.s; ++k)
+      if ((p.a >> (p.s - 1 - k)) & 1u) x ^= v[size_t(i - k)];
+    v[size_t(i)] = x;
+  }
+  return v;
+}
+inline constexpr std::array<std::array<uint32_t, 32>, kSobolDimensions> kSobolMatrices = {
+    sobol_directions({0, 0, {}}), sobol_directions({1, 0, {1}}), sobol_directions({2, 1, {1, 3}}),
+    sobol_directions({3, 1, {1, 3, 1}})};
+
+// Coordinate `dim` of Sobol point `index`, as 32 bits of a fraction.
+inline uint32_t sobol(uint32_t index, int dim) {
+  uint32_t x = 0;
+  for (int bit = 0; index != 0; index >>= 1, ++bit)
+    if (index & 1u) x ^= kSobolMatrices[size_t(dim)][size_t(bit)];
+  return x;
+}
+
+// The fast form of the 4D point for the sampler, which works with reversed
+// bits: given r = reverse_bits(index), the 4 coordinates bit-reversed,
+// reverse_bits(sobol(index, d)). Byte tables of the matrices (16 KB) make it
+// four lookups; a loop over the index's bits would cost a mispredicted branch
+// for half of them, as a shuffled index's bits are random.
+using Sobol4 = std::array<uint32_t, kSobolDimensions>;
+struct SobolByteTables {
+  // table[p][v][d]: XOR of the reversed direction numbers of dim d for the
+  // bits set in v, byte p of the reversed index (its bit 7 - b is index bit 8 (3 - p) + b).
+  std::array<std::array<Sobol4, 256>, 4> table{};
+};
+inline constexpr SobolByteTables kSobolByteTables = [] {
+  SobolByteTables t;
+  for (size_t p = 0; p < 4; ++p)
+    for (uint32_t v = 0; v < 256; ++v)
+      for (uint32_t b = 0; b < 8; ++b)
+        if ((v >> (7 - b)) & 1u)
+          for (size_t d = 0; d < size_t(kSobolDimensions); ++d)
+            t.table[p][v][d] ^= reverse_bits(kSobolMatrices[d][8 * (3 - p) + b]);
+  return t;
+}();
+inline Sobol4 sobol_4d_reversed(uint32_t reversed_index) {
+  const auto& t = kSobolByteTables.table;
+  const Sobol4 &a = t[0][reversed_index & 255u], &b = t[1][(reversed_index >> 8) & 255u],
+               &c = t[2][(reversed_index >> 16) & 255u], &e = t[3][reversed_index >> 24];
+  Sobol4 x;
+  for (size_t d = 0; d < size_t(kSobolDimensions); ++d) x[d] = a[d] ^ b[d] ^ c[d] ^ e[d];
+  return x;
+}
+
+// The sampler that draws independent PCG32 numbers in the order asked,
+// exactly as the renderer drew them before samplers had names: the
+// dimensions are ignored.
+class IndependentSampler {
+ public:
+  IndependentSampler() = default;
+  IndependentSampler(uint64_t pixel_index, uint32_t sample_index, uint64_t seed) : rng(pixel_index, sample_index, seed) {}
+  explicit IndependentSampler(const Rng& r) : rng(r) {}
+  float get_1d(SampleDimension /*d*/) { return rng.next_float(); }
+  vec2 get_2d(SampleDimension /*d*/) { return rng.next_2d(); }
+
+  Rng rng;
+};
+
+// The Owen-scrambled, shuffled Sobol sampler (Burley 2020, section 4): per
+// group g, the pixel's seed for g shuffles the sample index (so pixels and
+// groups see differently ordered, decorrelated sequences) and each of the
+// group's 4 dimensions is scrambled with its own seed. Values are a
+// randomised QMC point: each is uniform in [0, 1), and the first 2^k even
+// (or odd) samples of a pixel are a net in every group.
+class SobolSampler {
+ public:
+  SobolSampler() = default;
+  // The film's two half-buffers (even and odd sample indices) get two
+  // independently scrambled sequences, each over its own index i / 2: the
+  // halves' means are then independent, so the reference-free error estimate
+  // (A - B)^2 / 4 (core/error_estimate.h) stays unbiased. One sequence over
+  // all indices would pair sample 2m with 2m + 1 (opposite halves of every
+  // coordinate), and the estimate would overstate the error several times.
+  SobolSampler(uint64_t pixel_index, uint32_t sample_index, uint64_t seed)
+      : pixel_seed_(mix_bits(pixel_index ^ mix_bits(seed + 0x2545f4914f6cdd1dULL * (1u + (sample_index & 1u))))),
+        sample_index_(sample_index >> 1) {}
+
+  float get_1d(SampleDimension d) { return u32_to_unit_float(bits(d.group, d.dim)); }
+  vec2 get_2d(SampleDimension d) {
+    return {u32_to_unit_float(bits(d.group, d.dim)), u32_to_unit_float(bits(d.group, d.dim + 1))};
+  }
+
+  // Coordinate `dim` of group `group` as 32 bits. A path asks for a group's
+  // dimensions together (a bounce's light, then its BSDF), so the group's
+  // whole point is made when it is first asked for.
+  uint32_t bits(uint32_t group, uint32_t dim) {
+    if (group != group_) make_group(group);
+    return point_[dim];
+  }
+
+ private:
+  void make_group(uint32_t group) {
+    group_ = group;
+    const uint32_t group_seed = uint32_t(mix_bits(pixel_seed_ + group));
+    // nested_uniform_scramble(sobol(nested_uniform_scramble(index))), with
+    // the reversals that cancel left out.
+    point_ = sobol_4d_reversed(laine_karras_permutation(reverse_bits(sample_index_), group_seed));
+    for (uint32_t d = 0; d < uint32_t(kSobolDimensions); ++d)
+      point_[d] = reverse_bits(laine_karras_permutation(point_[d], hash_combine(group_seed, kDimensionSalt[d])));
+  }
+  // Arbitrary distinct constants that make each dimension's scramble seed its own.
+  static constexpr uint32_t kDimensionSalt[kSobolDimensions] = {
+      uint32_t(0x910a2dec89025cc1ULL), uint32_t(0xbeeb8da1658eec67ULL), uint32_t(0xf893a2eefb32555eULL),
+      uint32_t(0x71c18690ee42c90bULL)};
+
+  uint64_t pixel_seed_ = 0;
+  uint32_t sample_index_ = 0;
+  uint32_t group_ = ~0u;  // the group whose point is below
+  Sobol4 point_{};
+};
+
+}  // namespace pv

@@ -1,0 +1,252 @@
+// The samplers' numbers: the independent sampler reproduces Rng's stream; the
+// Owen-scrambled Sobol sampler gives values in [0, 1), uniform per dimension
+// and per 2D pair (chi-square over pixels, where each pixel's scramble is an
+// independent draw), power-of-two prefixes that are nets (one point in each
+// elementary interval), decorrelated groups, and different scrambles per pixel.
+#include "accuracy_util.h"
+#include "camera.h"
+#include "error_estimate.h"
+#include "sampler.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <vector>
+
+namespace pv::test {
+namespace {
+
+// Chi-square tests in this file (for the Sidak-corrected level).
+constexpr int kChi2Tests = 4 * 4 + 4 * 2 + 3;
+
+TEST(Sampler, SobolMatricesAreJoeKuo) {
+  // The first points of the 4D Sobol sequence as Joe and Kuo's program lists
+  // them (in Gray-code order: point i is sobol(i ^ (i >> 1))).
+  const double expected[8][4] = {{0, 0, 0, 0},
+                                 {0.5, 0.5, 0.5, 0.5},
+                                 {0.75, 0.25, 0.25, 0.25},
+                                 {0.25, 0.75, 0.75, 0.75},
+                                 {0.375, 0.375, 0.625, 0.875},
+                                 {0.875, 0.875, 0.125, 0.375},
+                                 {0.625, 0.125, 0.875, 0.625},
+                                 {0.125, 0.625, 0.375, 0.125}};
+  for (uint32_t i = 0; i < 8; ++i)
+    for (int d = 0; d < kSobolDimensions; ++d)
+      EXPECT_EQ(double(sobol(i ^ (i >> 1), d)) * 0x1p-32, expected[i][d]) << "point " << i << " dim " << d;
+}
+
+TEST(Sampler, ByteTablesGiveTheSobolPoint) {
+  for (uint32_t i = 0; i < 200000; ++i) {
+    const uint32_t index = i * 2654435761u;  // every bit position in use
+    const Sobol4 p = sobol_4d_reversed(reverse_bits(index));
+    for (int d = 0; d < kSobolDimensions; ++d) ASSERT_EQ(p[size_t(d)], reverse_bits(sobol(index, d))) << index << " " << d;
+  }
+}
+
+TEST(Sampler, NestedUniformScrambleIsABijectionThatKeepsPrefixes) {
+  // Each output's top k bits depend on the input's top k bits only: the
+  // 2^8 values with the same top 8 bits map onto 2^8 values sharing theirs.
+  for (uint32_t seed : {1u, 0xdeadbeefu, 12345u}) {
+    std::set<uint32_t> images;
+    for (uint32_t hi = 0; hi < 256; ++hi) {
+      const uint32_t top = nested_uniform_scramble(hi << 24, seed) >> 24;
+      for (uint32_t lo : {0u, 1u, 0xffffu, 0xffffffu}) EXPECT_EQ(nested_uniform_scramble((hi << 24) | lo, seed) >> 24, top);
+      images.insert(top);
+    }
+    EXPECT_EQ(images.size(), 256u) << "not a bijection of the top 8 bits, seed " << seed;
+  }
+}
+
+TEST(Sampler, IndependentSamplerIsTheRngStream) {
+  Rng rng(17, 3, 5);
+  IndependentSampler s(17, 3, 5);
+  for (int i = 0; i < 100; ++i) {
+    const float a = rng.next_float();
+    const vec2 b = rng.next_2d();
+    EXPECT_EQ(s.get_1d(sample_layout::roulette(i)), a);
+    EXPECT_EQ(s.get_2d(sample_layout::light_point(i)), b);
+  }
+}
+
+std::vector<SampleDimension> groups_to_test() {
+  return {sample_layout::filter(), sample_layout::light_point(0), sample_layout::bsdf_direction(0),
+          sample_layout::bsdf_direction(5)};
+}
+
+// Over many pixels at one sample index, each value is an independent draw
+// of a uniform variable (the pixel's scramble): chi-square per dimension.
+TEST(Sampler, SobolValuesAreUniformPerDimension) {
+  constexpr int kPixels = 40000, kBins = 64;
+  for (const SampleDimension g : groups_to_test()) {
+    for (uint32_t dim = 0; dim < 4; ++dim) {
+      for (uint32_t index : {0u, 37u}) {
+        if (index == 37u && dim > 0) continue;  // two indices for dim 0, one for the others: 4 x 4 + ... tests
+        std::vector<double> observed(kBins, 0.0), expected(kBins, double(kPixels) / kBins);
+        for (int p = 0; p < kPixels; ++p) {
+          SobolSampler s(uint64_t(p), index, 99);
+          const float u = s.get_1d({g.group, dim});
+          ASSERT_GE(u, 0.0f);
+          ASSERT_LT(u, 1.0f);
+          observed[size_t(u * kBins)] += 1.0;
+        }
+        const Chi2Result r = chi2_test(observed, expected);
+        EXPECT_GT(r.p_value, sidak(kChi2FamilyAlpha, kChi2Tests))
+            << "group " << g.group << " dim " << dim << " index " << index << " chi2 " << r.statistic;
+      }
+    }
+  }
+}
+
+TEST(Sampler, SobolPairsAreUniform) {
+  constexpr int kPixels = 40000, kBins = 16;
+  for (const SampleDimension g : groups_to_test()) {
+    for (uint32_t first : {0u, 2u}) {  // (0, 1), the 2D quantities, and (2, 3)
+      std::vector<double> observed(kBins * kBins, 0.0), expected(kBins * kBins, double(kPixels) / (kBins * kBins));
+      for (int p = 0; p < kPixels; ++p) {
+        SobolSampler s(uint64_t(p), 5, 3);
+        const vec2 u = s.get_2d({g.group, first});
+        observed[size_t(u.y * kBins) * kBins + size_t(u.x * kBins)] += 1.0;
+      }
+      const Chi2Result r = chi2_test(observed, expected);
+      EXPECT_GT(r.p_value, sidak(kChi2FamilyAlpha, kChi2Tests)) << "group " << g.group << " dims " << first << ","
+                                                                 << first + 1 << " chi2 " << r.statistic;
+    }
+  }
+}
+
+// Within one pixel, along the sample index: the first 2^k even (and odd)
+// samples of dims (0, 1) of every group put exactly one point in each elementary interval
+// [a / 2^j, (a + 1) / 2^j) x [b / 2^(k-j), (b + 1) / 2^(k-j)), for every j.
+TEST(Sampler, SobolPowerOfTwoPrefixesAreNets) {
+  for (const uint64_t pixel : {0ull, 1ull, 4097ull, 123456789ull}) {
+    for (const uint64_t seed : {0ull, 7ull}) {
+      for (const SampleDimension g : groups_to_test()) {
+        for (uint32_t half : {0u, 1u}) {
+        std::vector<vec2> points;
+        for (uint32_t i = 0; i < 1024; ++i) {
+          SobolSampler s(pixel, 2 * i + half, seed);
+          points.push_back(s.get_2d(g));
+        }
+        for (int k = 2; k <= 10; ++k) {
+          const size_t n = size_t(1) << k;
+          for (int j = 0; j <= k; ++j) {
+            std::vector<int> count(n, 0);
+            for (size_t i = 0; i < n; ++i) {
+              const size_t a = size_t(points[i].x * float(1 << j)), b = size_t(points[i].y * float(1 << (k - j)));
+              ++count[(a << (k - j)) | b];
+            }
+            for (size_t c = 0; c < n; ++c)
+              ASSERT_EQ(count[c], 1) << "pixel " << pixel << " seed " << seed << " group " << g.group << " 2^" << k
+                                     << " points, intervals 2^-" << j << " x 2^-" << k - j << ", interval " << c;
+          }
+        }
+        }
+      }
+    }
+  }
+}
+
+// Pairs of different groups' values within one pixel are independent:
+// chi-square on (group a dim 0, group b dim 0) over the sample index and
+// over pixels.
+TEST(Sampler, SobolGroupsAreDecorrelated) {
+  constexpr int kBins = 16;
+  const std::pair<SampleDimension, SampleDimension> pairs[] = {
+      {sample_layout::filter(), sample_layout::light_point(0)},
+      {sample_layout::light_point(0), sample_layout::bsdf_direction(0)},
+      {sample_layout::bsdf_direction(0), sample_layout::bsdf_direction(1)}};
+  for (const auto& [a, b] : pairs) {
+    std::vector<double> observed(kBins * kBins, 0.0);
+    int n = 0;
+    for (uint64_t pixel = 0; pixel < 16; ++pixel)
+      for (uint32_t i = 0; i < 4096; ++i, ++n) {
+        SobolSampler s(pixel, i, 11);
+        const float ua = s.get_1d(a), ub = s.get_1d(b);
+        observed[size_t(ua * kBins) * kBins + size_t(ub * kBins)] += 1.0;
+      }
+    const std::vector<double> expected(kBins * kBins, double(n) / (kBins * kBins));
+    const Chi2Result r = chi2_test(observed, expected);
+    EXPECT_GT(r.p_value, sidak(kChi2FamilyAlpha, kChi2Tests)) << "groups " << a.group << ", " << b.group << " chi2 "
+                                                               << r.statistic;
+  }
+}
+
+TEST(Sampler, SobolScramblesDifferPerPixelAndSeed) {
+  std::set<uint32_t> seen;
+  for (uint64_t pixel = 0; pixel < 64; ++pixel)
+    for (uint64_t seed = 0; seed < 4; ++seed) {
+      SobolSampler s(pixel, 0, seed);
+      seen.insert(s.bits(0, 0));
+    }
+  EXPECT_EQ(seen.size(), 64u * 4u);
+  // Same inputs, same values; any order of requests.
+  SobolSampler a(5, 9, 1), b(5, 9, 1);
+  const float late = a.get_1d(sample_layout::roulette(3));
+  EXPECT_EQ(b.get_1d(sample_layout::filter()), a.get_1d(sample_layout::filter()));
+  EXPECT_EQ(b.get_1d(sample_layout::roulette(3)), late);
+}
+
+// ---- the half-buffer error estimate ------------------------------------------
+// estimate_relative_error ((A - B)^2 / 4 from the even and odd samples)
+// against the true relative RMS error of the same image (luminance, the same
+// normalisation), measured against a high-spp reference whose own variance
+// (from its halves, independent samples) is subtracted.
+struct ErrorRatio {
+  double estimate = 0.0, truth = 0.0;
+};
+ErrorRatio error_ratio(const Film& image, const Film& reference) {
+  double sq = 0.0, ref_var = 0.0, mean_sq = 0.0;
+  for (int y = 0; y < image.height(); ++y)
+    for (int x = 0; x < image.width(); ++x) {
+      const double m = luminance(image.mean(x, y)), r = luminance(reference.mean(x, y));
+      const double a = luminance(reference.half_mean(x, y, 0)), b = luminance(reference.half_mean(x, y, 1));
+      sq += (m - r) * (m - r);
+      ref_var += 0.25 * (a - b) * (a - b);
+      mean_sq += m * m;
+    }
+  return {estimate_relative_error(image), std::sqrt(std::max(sq - ref_var, 0.0) / mean_sq)};
+}
+
+const Film& cornell_reference() {
+  static const Film film = [] {
+    // Sobol: its error at 8192 spp is well below the independent sampler's
+    // at 256 spp (an independent reference's noise would be as large as
+    // the Sobol image's error it is to measure).
+    RenderSettings s = small_settings(24, 8192, 1);
+    s.sampler = SamplerKind::sobol;
+    return render(prepare_scene(cornell_scene()), s, cornell_camera()).film;
+  }();
+  return film;
+}
+
+// With either sampler the two halves are independent estimates (the Sobol
+// sampler scrambles the even and odd samples as two sequences), so the
+// estimate is unbiased for the variance and its ratio to the true error is
+// near 1. Measured (independent reference of 16384 spp): independent 1.31,
+// 0.99, 1.26 at 16, 64, 256 spp; Sobol 0.55, 0.93, 1.09. At 16 spp a few bright paths per
+// pixel decide both the estimate and the error, so the band [0.75, 1.35]
+// is asserted from 64 spp on.
+// (With one Sobol sequence over all samples the ratio was 4.5 to 11: sample
+// 2m and 2m + 1 are a point pair of the net, so the halves are
+// anti-correlated and (A - B)^2 / 4 overstates the variance of their mean.)
+TEST(Sampler, HalfBufferErrorEstimateAgainstTheTrueError) {
+  const Film& reference = cornell_reference();
+  const auto scene = prepare_scene(cornell_scene());
+  for (const SamplerKind sampler : {SamplerKind::independent, SamplerKind::sobol}) {
+    for (const int spp : {64, 256}) {
+      RenderSettings s = small_settings(24, spp, 7);
+      s.sampler = sampler;
+      const ErrorRatio r = error_ratio(render(scene, s, cornell_camera()).film, reference);
+      const double ratio = r.estimate / r.truth;
+      std::printf("half-buffer estimate, Cornell 24x24, %s, %d spp: estimate %.4f true %.4f ratio %.3f\n",
+                  to_string(sampler), spp, r.estimate, r.truth, ratio);
+      EXPECT_GT(ratio, 0.75) << to_string(sampler) << ", " << spp << " spp";
+      EXPECT_LT(ratio, 1.35) << to_string(sampler) << ", " << spp << " spp";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pv::test
