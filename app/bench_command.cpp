@@ -128,6 +128,7 @@ std::string command_line(const BenchCommand& cmd, const BenchPlan& p) {
   if (p.sizes) o << " --scene-sizes " << p.scene_sizes << " --sizes-size " << p.sizes_size;
   o << " --light-sampling " << to_string(s.light_sampling) << " --rr " << s.rr_alpha << " --max-bounces " << s.max_bounces
     << " --seed " << s.seed;
+  if (s.sampler != SamplerKind::independent) o << " --sampler " << to_string(s.sampler);
   if (s.threads > 0) o << " --threads " << s.threads;
   return o.str();
 }

@@ -149,6 +149,12 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
       ->check(CLI::IsMember({"box", "tent", "gaussian"}))
       ->type_name("NAME");
   cmd.add_option_function<std::string>(
+         "--sampler", [&s](const std::string& v) { s.sampler = *parse_sampler(v); },
+         "Random numbers: independent (PCG32 per pixel and sample) or sobol (Owen-scrambled Sobol, a fixed "
+         "dimension per decision) [independent]")
+      ->check(CLI::IsMember({"independent", "sobol"}))
+      ->type_name("independent|sobol");
+  cmd.add_option_function<std::string>(
          "--env",
          [&s](const std::string& text) {
            if (const auto error = apply_environment(s, text)) throw CLI::ValidationError("--env", *error);
@@ -199,6 +205,7 @@ std::string to_render_command(const std::string& scene_path, const RenderSetting
       << " --eye " << format_vec3(c.eye) << " --target " << format_vec3(c.target) << " --up " << format_vec3(c.up)
       << " --fov " << c.fov_y_deg << " --light-sampling " << to_string(s.light_sampling) << " --rr " << s.rr_alpha << " --rr-start "
       << s.rr_start << " --max-bounces " << s.max_bounces << " --filter " << to_string(s.filter);
+  if (s.sampler != SamplerKind::independent) cmd << " --sampler " << to_string(s.sampler);
   if (s.min_bounces > 0) cmd << " --min-bounces " << s.min_bounces;
   cmd << " --env " << format_environment(s);
   if (s.env_kind == EnvironmentKind::map) cmd << " --env-rotate " << s.env_rotate;

@@ -81,6 +81,7 @@ nlohmann::json to_json(const RenderSettings& s) {
           {"max_bounces", s.max_bounces},
           {"min_bounces", s.min_bounces},
           {"filter", to_string(s.filter)},
+          {"sampler", to_string(s.sampler)},
           {"seed", s.seed},
           {"threads", s.threads},
           {"env", {s.environment.x, s.environment.y, s.environment.z}},

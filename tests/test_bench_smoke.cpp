@@ -232,6 +232,27 @@ TEST(BenchSmoke, ModeVariantNamesResolveAndMerge) {
   }
 }
 
+// NAME@SAMPLER picks the sampler; the samplers preset is every mode with
+// each; a sampler is part of the estimator, so mis@sobol never merges with mis.
+TEST(BenchSmoke, ConfigsChooseTheSampler) {
+  std::string error;
+  const auto c = bench::resolve_configs("mis,mis@sobol,nee:rr-0.5@sobol,mis@independent", RenderSettings{}, error);
+  ASSERT_TRUE(c) << error;
+  ASSERT_EQ(c->size(), 3u);
+  EXPECT_EQ((*c)[0].name, "mis = mis@independent");
+  EXPECT_EQ((*c)[0].settings.sampler, SamplerKind::independent);
+  EXPECT_EQ((*c)[1].name, "mis@sobol");
+  EXPECT_EQ((*c)[1].settings.sampler, SamplerKind::sobol);
+  EXPECT_EQ((*c)[2].settings.sampler, SamplerKind::sobol);
+  EXPECT_EQ((*c)[2].settings.light_sampling, LightSampling::nee);
+  EXPECT_EQ((*c)[2].settings.rr_alpha, 0.5f);
+  const auto all = bench::resolve_configs("samplers", RenderSettings{}, error);
+  ASSERT_TRUE(all) << error;
+  EXPECT_EQ(all->size(), 6u);
+  EXPECT_EQ(bench::resolve_configs("mis@halton", RenderSettings{}, error), std::nullopt);
+  EXPECT_NE(error.find("'halton' is not a sampler"), std::string::npos) << error;
+}
+
 // Synthetic runs: each reaches `relmse` at 1 s (two checkpoints on a 1/t line).
 bench::ConvergenceRun synthetic_run(const bench::BenchConfig& c, double relmse) {
   bench::ConvergenceRun run{c, {}};

@@ -27,7 +27,7 @@ TEST(Cli, HelpDocumentsEveryRenderOption) {
   EXPECT_EQ(r.status, 0);
   for (const char* opt : {"--out", "--width", "--height", "--spp", "--eye", "--target", "--up", "--fov", "--nee",
                           "--rr", "--rr-start", "--max-bounces", "--filter", "--env", "--env-rotate", "--env-scale", "--sun-elevation",
-                          "--sun-azimuth", "--turbidity", "--seed", "--threads", "--json"})
+                          "--sun-azimuth", "--turbidity", "--sampler", "--seed", "--threads", "--json"})
     EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
 }
 
@@ -41,6 +41,7 @@ TEST(Cli, BadInputExitsWithStatusTwoAndOneClearLine) {
       {"render " + cornell() + " --out " + out + " --spp 0", "--spp"},
       {"render " + cornell() + " --out " + out + " --nee maybe", "--nee"},
       {"render " + cornell() + " --out " + out + " --filter sinc", "--filter"},
+      {"render " + cornell() + " --out " + out + " --sampler halton", "--sampler"},
       {"render " + cornell() + " --out " + out + " --eye 1,2", "--eye"},
       {"render " + cornell() + " --out " + out + " --rr 1.5", "--rr"},
       {"render " + cornell() + " --out " + out + " --max-bounces -1 --rr 0", "unlimited"},
@@ -83,6 +84,7 @@ TEST(Cli, RenderWritesEveryFormatAndJson) {
   EXPECT_EQ(j.at("outputs").size(), 3u);
   EXPECT_TRUE(j.at("warnings").is_array());
   EXPECT_EQ(j.at("settings").at("width").get<int>(), 24);
+  EXPECT_EQ(j.at("settings").at("sampler").get<std::string>(), "independent");
   EXPECT_NE(r.err.find("spp"), std::string::npos) << "progress bar on stderr";
 
   const Image exr = read_image(p("a.exr"));
@@ -98,6 +100,22 @@ TEST(Cli, RenderWritesEveryFormatAndJson) {
   EXPECT_TRUE(plain.out.empty());
   EXPECT_NE(plain.err.find("Mpaths/s"), std::string::npos);
   EXPECT_NE(plain.err.find("non-finite"), std::string::npos);
+}
+
+// --sampler sobol renders (the JSON names it) a different image of the same
+// scene; the same command again gives the same bytes.
+TEST(Cli, SobolSamplerIsChosenByName) {
+  TempDir dir;
+  const auto p = [&](const char* n) { return (dir.path() / n).string(); };
+  const std::string args = " render " + cornell() + " --width 16 --height 16 --spp 4 --seed 3 --json";
+  const auto a = run_command(exe() + args + " --sampler sobol --out " + p("a.pfm"));
+  const auto b = run_command(exe() + args + " --sampler sobol --out " + p("b.pfm"));
+  const auto c = run_command(exe() + args + " --sampler independent --out " + p("c.pfm"));
+  ASSERT_EQ(a.status, 0) << a.err;
+  ASSERT_EQ(c.status, 0) << c.err;
+  EXPECT_EQ(nlohmann::json::parse(a.out).at("settings").at("sampler").get<std::string>(), "sobol");
+  EXPECT_EQ(read_image(p("a.pfm")).pixels, read_image(p("b.pfm")).pixels);
+  EXPECT_NE(read_image(p("a.pfm")).pixels, read_image(p("c.pfm")).pixels);
 }
 
 // A scene without emitters: the sky by default, with one notice; --env picks

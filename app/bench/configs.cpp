@@ -44,6 +44,13 @@ std::vector<std::string> mode_names() {
 std::optional<std::vector<std::string>> expand_preset(const std::string& name) {
   if (name == "default") return config_names();
   if (name == "modes") return mode_names();
+  if (name == "samplers") {
+    // Each mode with each sampler.
+    std::vector<std::string> n;
+    for (const std::string& m : mode_names())
+      for (const char* k : {"independent", "sobol"}) n.push_back(m + "@" + k);
+    return n;
+  }
   if (name == "all-modes") {
     // Each variant in all three modes side by side, after the plain modes.
     std::vector<std::string> n = mode_names();
@@ -68,13 +75,31 @@ std::optional<LightSampling> find_mode(const std::string& name, bool allow_alias
   return std::nullopt;
 }
 
-// One name, parsed: a mode and/or a variant (either may be absent, not both).
+// One name, parsed: a mode and/or a variant (either may be absent, not
+// both), and a sampler.
 struct Parsed {
   std::optional<LightSampling> mode;  // unset: the base's
   const Variant* variant = nullptr;   // null: none
+  std::optional<SamplerKind> sampler;  // unset: the base's
 };
 
+std::optional<Parsed> parse_estimator(const std::string& name, std::string& error);
+
+// NAME@SAMPLER: the estimator NAME with that sampler.
 std::optional<Parsed> parse_name(const std::string& name, std::string& error) {
+  const auto at = name.find('@');
+  if (at == std::string::npos) return parse_estimator(name, error);
+  const auto sampler = parse_sampler(name.substr(at + 1));
+  if (!sampler) {
+    error = "unknown config '" + name + "': '" + name.substr(at + 1) + "' is not a sampler (independent, sobol)";
+    return std::nullopt;
+  }
+  auto p = parse_estimator(name.substr(0, at), error);
+  if (p) p->sampler = sampler;
+  return p;
+}
+
+std::optional<Parsed> parse_estimator(const std::string& name, std::string& error) {
   const auto colon = name.find(':');
   if (colon == std::string::npos) {
     if (auto m = find_mode(name, /*allow_alias=*/true)) return Parsed{m, nullptr};
@@ -100,6 +125,7 @@ std::optional<Parsed> parse_name(const std::string& name, std::string& error) {
 
 RenderSettings apply(const Parsed& p, RenderSettings s, bool scene_has_emitters) {
   if (p.mode) s.light_sampling = *p.mode;
+  if (p.sampler) s.sampler = *p.sampler;
   // Without emitters there is nothing to sample: the renderer runs bsdf (effective_light_sampling).
   if (!scene_has_emitters) s.light_sampling = LightSampling::bsdf;
   if (p.variant && p.variant->max_bounces) s.max_bounces = *p.variant->max_bounces;
@@ -110,7 +136,7 @@ RenderSettings apply(const Parsed& p, RenderSettings s, bool scene_has_emitters)
 
 bool same_estimator(const RenderSettings& a, const RenderSettings& b) {
   return a.light_sampling == b.light_sampling && a.rr_alpha == b.rr_alpha && a.rr_start == b.rr_start &&
-         a.max_bounces == b.max_bounces;
+         a.max_bounces == b.max_bounces && a.sampler == b.sampler;
 }
 
 }  // namespace
@@ -143,9 +169,10 @@ std::string config_help() {
     return std::to_string(c ? c->size() : 0) + " runs";
   };
   return "a mode (" + join(mode_names()) + "), a variant in the base mode (" + join(variant_names()) +
-         "), MODE:VARIANT (e.g. nee:rr-0.5), or a preset: default (" + runs("default") +
-         " with the default settings), modes (" + runs("modes") + "), all-modes (every variant in every mode, " +
-         runs("all-modes") + ")";
+         "), MODE:VARIANT (e.g. nee:rr-0.5), any of these with @independent or @sobol (the sampler, e.g. "
+         "mis@sobol), or a preset: default (" + runs("default") + " with the default settings), modes (" +
+         runs("modes") + "), all-modes (every variant in every mode, " + runs("all-modes") +
+         "), samplers (every mode with each sampler, " + runs("samplers") + ")";
 }
 
 std::optional<std::vector<BenchConfig>> resolve_configs(const std::string& list, const RenderSettings& base,

@@ -1,7 +1,8 @@
 // The estimator configurations the bench compares: named variations of the
 // user's settings. A name is a light-sampling mode (bsdf, nee, mis), a variant
 // (rr-0.5, bounces-5, ...: roulette probability or bounce limit, in the base
-// mode), or MODE:VARIANT (nee:rr-0.5); presets expand to lists of names.
+// mode), or MODE:VARIANT (nee:rr-0.5), each optionally with @SAMPLER
+// (mis@sobol); presets expand to lists of names.
 #pragma once
 
 #include "settings.h"

@@ -169,6 +169,13 @@ bool transport_settings(RenderSettings& s, bool split_view) {
     s.filter = FilterType(filter);
     changed = true;
   }
+  int sampler = int(s.sampler);
+  if (ImGui::Combo("Sampler", &sampler, "independent\0sobol\0")) {
+    s.sampler = SamplerKind(sampler);
+    changed = true;
+  }
+  help_marker("independent: PCG32 numbers per pixel and sample; sobol: an Owen-scrambled Sobol sequence over each "
+              "pixel's samples, a fixed dimension per decision (less noise per sample on smooth light).");
   int seed = int(std::min<uint64_t>(s.seed, 1u << 30));
   if (ImGui::InputInt("Seed", &seed)) {
     s.seed = uint64_t(std::max(seed, 0));
