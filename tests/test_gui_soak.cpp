@@ -86,6 +86,7 @@ SoakPlan make_soak_plan(uint64_t seed, int frames, int final_spp, const fs::path
       case 24: out << "set sun-azimuth " << fixed(uniform(-180.0, 180.0)); break;
       case 25: out << "set turbidity " << fixed(uniform(2.0, 10.0)); break;
       case 26: out << "set env " << pick({"sky", "auto"}); break;
+      case 27: out << "set sampler " << pick({"independent", "sobol"}); break;
       case 0: out << "set nee " << pick({"on", "off"}); break;
       case 17: out << "set light-sampling " << pick({"bsdf", "nee", "mis"}); break;
       case 18: out << "set compare-left " << pick({"bsdf", "nee", "mis"}); break;
