@@ -6,6 +6,7 @@
 #include "bench/reference.h"
 #include "bench/scene_sizes.h"
 #include "bench/throughput.h"
+#include "environment.h"
 #include "load_obj.h"
 
 #include <tbb/info.h>
@@ -203,14 +204,17 @@ int run_bench(const BenchCommand& cmd) {
   const CameraSpec camera = resolve_camera(o, prepared->scene);
   if (auto err = validate(camera)) return fail("camera: " + *err);
   for (const std::string& w : prepared->scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  // A map or the sky is a light too (auto: the sky when there is no emitter).
   const bool has_emitters = !prepared->lights.empty();
-  const auto configs = bench::resolve_configs(config_list, o.settings, error, has_emitters);
+  const EnvironmentKind env = resolve_environment(o.settings, has_emitters);
+  const bool has_lights = has_emitters || env == EnvironmentKind::map || env == EnvironmentKind::sky;
+  const auto configs = bench::resolve_configs(config_list, o.settings, error, has_lights);
   if (!configs) return fail(error);
 
   bench::BenchResults results;
   results.scene_path = o.scene_path;
   results.label = cmd.label.empty() ? fs::path(o.scene_path).stem().string() : cmd.label;
-  results.scene_has_emitters = has_emitters;
+  results.scene_has_lights = has_lights;
   results.command_line = command_line(cmd, *plan);
   results.machine = machine_description();
   results.base = o.settings;

@@ -335,5 +335,22 @@ TEST(BenchSmoke, QuickRunWithoutEmittersMergesTheModes) {
   EXPECT_NE(summary.find("| dark room | rr-0.5 | "), std::string::npos) << summary;
 }
 
+// Without emitters but under the sky (the default `auto` environment), the
+// sky is the light: nee and mis sample it and stay apart from bsdf.
+TEST(BenchSmoke, SkyIsALightForTheModes) {
+  TempDir dir;
+  const std::string obj = write_delta_scene(dir, "open", false);
+  const auto out = dir.path() / "out";
+  const CommandResult r = run_command(bench(obj + " --quick --width 32 --height 32 --parts convergence --configs modes "
+                                                  "--out " + out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto rows = last_rows(slurp(out / "convergence.csv"));
+  ASSERT_TRUE(rows.count("\"bsdf\"")) << slurp(out / "convergence.csv");
+  ASSERT_TRUE(rows.count("\"nee\"")) << slurp(out / "convergence.csv");
+  EXPECT_EQ(rows.at("\"bsdf\"")[kShadowRaysColumn], "0");
+  EXPECT_NE(rows.at("\"nee\"")[kShadowRaysColumn], "0") << "the sky is light-sampled";
+  EXPECT_EQ(slurp(out / "summary.md").find("no emitters"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace pv::test

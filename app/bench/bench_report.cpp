@@ -28,8 +28,8 @@ std::string sig(double v) { return fmt("%.4g", v); }
 std::string mega(double v) { return fmt("%.3g", v * 1e-6); }
 
 // The light sampling that runs: without emitters, bsdf whatever was asked.
-RenderSettings effective(RenderSettings s, bool scene_has_emitters) {
-  if (!scene_has_emitters) s.light_sampling = LightSampling::bsdf;
+RenderSettings effective(RenderSettings s, bool scene_has_lights) {
+  if (!scene_has_lights) s.light_sampling = LightSampling::bsdf;
   return s;
 }
 
@@ -213,12 +213,13 @@ void write_summary(const std::string& path, const BenchResults& r) {
             : "the first configuration `" + base->config.name + "` (no bsdf configuration ran)";
     o << "## Run time against error: " << r.label << " (" << b.width << "x" << b.height << ", seed " << b.seed
       << ")\n\n";
-    if (!r.scene_has_emitters)
-      o << "The scene has no emitters: nee and mis have nothing to sample and run as bsdf (merged with it).\n\n";
+    if (!r.scene_has_lights)
+      o << "The scene has no emitters and no environment light: nee and mis have nothing to sample and run as bsdf "
+           "(merged with it).\n\n";
     if (r.reference) {
       o << "Reference: `" << r.reference->source << "`";
       if (r.reference->spp > 0)
-        o << ", " << r.reference->spp << " spp, " << describe(effective(r.reference->settings, r.scene_has_emitters))
+        o << ", " << r.reference->spp << " spp, " << describe(effective(r.reference->settings, r.scene_has_lights))
           << ", seed " << r.reference->settings.seed << (r.reference->cached ? " (cached from an earlier run)" : "");
       o << ".\n\n";
     }
@@ -239,7 +240,7 @@ void write_summary(const std::string& path, const BenchResults& r) {
   if (r.throughput) {
     const ThroughputResult& t = *r.throughput;
     o << "## Throughput against its limit (" << t.width << "x" << t.height << ", "
-      << describe(effective(b, r.scene_has_emitters)) << ")\n\n"
+      << describe(effective(b, r.scene_has_lights)) << ")\n\n"
       << "Medians of " << t.rounds << " interleaved rounds; each round renders one pass with all " << t.threads
       << " threads, records one pass's rays and casts exactly those again through Embree alone "
          "(rtcIntersect1 / rtcOccluded1, same threads, same tiles), and renders one pass on one thread.\n\n"

@@ -17,7 +17,7 @@ namespace pv::bench {
 struct BenchResults {
   std::string scene_path;
   std::string label;  // the scene's name in titles and tables (--label, else the file's stem)
-  bool scene_has_emitters = true;  // false: nee and mis ran as bsdf
+  bool scene_has_lights = true;  // emitters or an environment light (map, sky); false: nee and mis ran as bsdf
   std::string command_line;
   std::string machine;  // e.g. "2 hardware threads, load average 1.9 at start"
   RenderSettings base;

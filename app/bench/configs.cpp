@@ -123,11 +123,12 @@ std::optional<Parsed> parse_estimator(const std::string& name, std::string& erro
   return Parsed{m, v};
 }
 
-RenderSettings apply(const Parsed& p, RenderSettings s, bool scene_has_emitters) {
+RenderSettings apply(const Parsed& p, RenderSettings s, bool scene_has_lights) {
   if (p.mode) s.light_sampling = *p.mode;
   if (p.sampler) s.sampler = *p.sampler;
-  // Without emitters there is nothing to sample: the renderer runs bsdf (effective_light_sampling).
-  if (!scene_has_emitters) s.light_sampling = LightSampling::bsdf;
+  // Without emitters or an environment light there is nothing to sample: the renderer runs bsdf
+  // (effective_light_sampling).
+  if (!scene_has_lights) s.light_sampling = LightSampling::bsdf;
   if (p.variant && p.variant->max_bounces) s.max_bounces = *p.variant->max_bounces;
   if (p.variant && p.variant->rr_alpha) s.rr_alpha = *p.variant->rr_alpha;
   else if (s.unlimited_bounces() && s.rr_alpha < kMinUnlimitedRR) s.rr_alpha = 0.25f;
@@ -176,7 +177,7 @@ std::string config_help() {
 }
 
 std::optional<std::vector<BenchConfig>> resolve_configs(const std::string& list, const RenderSettings& base,
-                                                        std::string& error, bool scene_has_emitters) {
+                                                        std::string& error, bool scene_has_lights) {
   std::vector<std::string> names;
   std::istringstream in(list);
   for (std::string name; std::getline(in, name, ',');) {
@@ -190,7 +191,7 @@ std::optional<std::vector<BenchConfig>> resolve_configs(const std::string& list,
   for (const std::string& name : names) {
     const auto parsed = parse_name(name, error);
     if (!parsed) return std::nullopt;
-    const RenderSettings s = apply(*parsed, base, scene_has_emitters);
+    const RenderSettings s = apply(*parsed, base, scene_has_lights);
     if (auto why = validate(s)) {
       error = "config '" + name + "': " + *why;
       return std::nullopt;

@@ -35,7 +35,7 @@ std::string config_help();
 // merge with it. Returns the error (naming the bad config) in `error` and
 // nothing on bad input.
 std::optional<std::vector<BenchConfig>> resolve_configs(const std::string& list, const RenderSettings& base,
-                                                        std::string& error, bool scene_has_emitters = true);
+                                                        std::string& error, bool scene_has_lights = true);
 
 // Bounce limit of the roulette-off variant ("rr-0"), which needs one to
 // terminate: deep enough that the missing energy is far below the noise.
