@@ -102,8 +102,8 @@ std::optional<Parsed> parse_name(const std::string& name, std::string& error) {
 std::optional<Parsed> parse_estimator(const std::string& name, std::string& error) {
   const auto colon = name.find(':');
   if (colon == std::string::npos) {
-    if (auto m = find_mode(name, /*allow_alias=*/true)) return Parsed{m, nullptr};
-    if (const Variant* v = find_variant(name)) return Parsed{std::nullopt, v};
+    if (auto m = find_mode(name, /*allow_alias=*/true)) return Parsed{m, nullptr, std::nullopt};
+    if (const Variant* v = find_variant(name)) return Parsed{std::nullopt, v, std::nullopt};
     error = "unknown config '" + name + "' (expected " + config_help() + ")";
     return std::nullopt;
   }
@@ -120,7 +120,7 @@ std::optional<Parsed> parse_estimator(const std::string& name, std::string& erro
             ")";
     return std::nullopt;
   }
-  return Parsed{m, v};
+  return Parsed{m, v, std::nullopt};
 }
 
 RenderSettings apply(const Parsed& p, RenderSettings s, bool scene_has_lights) {
