@@ -114,7 +114,7 @@ class Viewer {
   // window shows its progress. If it cannot be loaded, run() says why and
   // returns 2.
   Viewer(GLFWwindow* window, const SceneOptions& scene, const ViewParams& params, std::optional<Script> script)
-      : window_(window), params_(params), script_(std::move(script)), embree_(scene.embree) {
+      : window_(window), embree_(scene.embree), params_(params), script_(std::move(script)) {
     start_loading(scene);
   }
 
