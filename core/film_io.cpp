@@ -182,8 +182,12 @@ PartialFilm read_partial_film(const std::string& path) {
 
   EXRImage image;
   InitEXRImage(&image);
-  // On failure tinyexr has freed what it allocated already (without clearing
-  // the pointers): freeing again would be a double free.
+  // On a failed decode tinyexr calls FreeEXRImage itself (without clearing
+  // the pointers: freeing again would be a double free), which frees the
+  // channel buffers only up to image.num_channels, and tinyexr 1.0.1 sets
+  // that only after a successful decode: set it first, or a file cut in its
+  // pixel data leaks every channel (LeakSanitizer, ShardsCli.PartsOfAnother...).
+  image.num_channels = header.num_channels;
   if (LoadEXRImageFromMemory(&image, &header, bytes.data(), bytes.size(), &err) != TINYEXR_SUCCESS)
     throw ImageError(path + ": cannot read the pixels (truncated?): " + take_error(err));
   const ImageGuard image_guard{&image};
