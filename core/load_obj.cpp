@@ -1070,6 +1070,11 @@ void check_scene_file(const std::string& path) {
   if (!f) throw SceneError(path + ": cannot open: " + std::strerror(errno));
 }
 
+ObjChunking chunking_for(size_t bytes) {
+  constexpr size_t kMin = size_t(1) << 20, kMax = size_t(8) << 20;
+  return ObjChunking{std::clamp(bytes / 8, kMin, kMax)};
+}
+
 const char* describe(LoadProgress::Stage s) {
   switch (s) {
     case LoadProgress::Stage::reading: return "reading the file";
@@ -1090,7 +1095,8 @@ Scene load_obj(const std::string& path, LoadTimes* times, LoadProgress* progress
   std::string text = read_obj_text(path);
   LoadTimes timing;
   timing.read = std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
-  Scene scene = load_obj_owned(std::move(text), path, base_dir, ObjChunking{}, &timing, progress);
+  const ObjChunking chunking = chunking_for(text.size());
+  Scene scene = load_obj_owned(std::move(text), path, base_dir, chunking, &timing, progress);
   const std::string sidecar = camera_sidecar_path(path);
   if (fs::exists(sidecar)) scene.camera = load_camera_json(sidecar);
   if (times) *times = timing;

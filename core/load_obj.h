@@ -26,6 +26,12 @@ struct ObjChunking {
   size_t chunk_bytes = size_t(8) << 20;  // each chunk ends at the first line end past this
 };
 
+// The cut load_obj uses for a file of `bytes`: about 8 chunks, each between
+// 1 and 8 MiB, so that files of a few MB are parsed on several cores too
+// (8 MiB chunks left a 4 MB file to one core: 18 MB/s against 29-36 for
+// larger files).
+ObjChunking chunking_for(size_t bytes);
+
 // Throws SceneError with a one-line message naming the file (and line where
 // known). Unsupported MTL features, unreadable MTL colours (FILE.mtl:LINE) and
 // dropped geometry become warnings. `progress`, if given, follows the stages.

@@ -379,5 +379,22 @@ TEST(Loader, ChunkedParseMatchesWholeParse) {
   }
 }
 
+// load_obj's cut: about 8 chunks, each 1 to 8 MiB, from the file size alone
+// (never the thread count), so a 3 MB file is parsed on several cores.
+TEST(Loader, FilesOfAFewMegabytesAreCutIntoSeveralChunks) {
+  EXPECT_EQ(chunking_for(1000).chunk_bytes, size_t(1) << 20);
+  EXPECT_EQ(chunking_for(size_t(24) << 20).chunk_bytes, size_t(3) << 20);
+  EXPECT_EQ(chunking_for(size_t(1) << 30).chunk_bytes, size_t(8) << 20);
+  TempDir dir;
+  std::string text;
+  for (int i = 0; text.size() < (size_t(3) << 20); ++i)
+    text += "v " + std::to_string(i) + " 0 0\nv " + std::to_string(i) + " 1 0\nv " + std::to_string(i) + " 0 1\nf " +
+            std::to_string(3 * i + 1) + " " + std::to_string(3 * i + 2) + " " + std::to_string(3 * i + 3) + "\n";
+  LoadTimes times;
+  const Scene s = load_obj(dir.write("three-mb.obj", text), &times);
+  EXPECT_EQ(times.chunks, 3u);
+  EXPECT_EQ(s.triangles.size(), s.positions.size() / 3);
+}
+
 }  // namespace
 }  // namespace pv
