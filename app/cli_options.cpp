@@ -211,7 +211,7 @@ CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene) {
 }
 
 std::string to_render_command(const std::string& scene_path, const RenderSettings& s, const CameraSpec& c,
-                              const std::string& out) {
+                              const std::string& out, const EmbreeOptions& embree) {
   std::ostringstream cmd;
   cmd.precision(9);
   cmd << "pathview render " << (scene_path.empty() ? "SCENE.obj" : scene_path) << " --out " << out  //
@@ -227,6 +227,8 @@ std::string to_render_command(const std::string& scene_path, const RenderSetting
     cmd << " --env-scale " << s.env_scale;
   if (s.env_kind == EnvironmentKind::sky || s.env_kind == EnvironmentKind::automatic)
     cmd << " --sun-elevation " << s.sun_elevation << " --sun-azimuth " << s.sun_azimuth << " --turbidity " << s.turbidity;
+  if (embree.robust) cmd << " --robust-traversal " << (*embree.robust ? "on" : "off");
+  if (embree.quality) cmd << " --bvh-quality " << to_string(*embree.quality);
   cmd << " --seed " << s.seed;
   return cmd.str();
 }

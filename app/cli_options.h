@@ -45,9 +45,11 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required);
 // The camera the options describe for this scene.
 CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene);
 
-// A `pathview render` command line that reproduces this view headless.
+// A `pathview render` command line that reproduces this view headless,
+// with the Embree choices the viewer was told to force (`embree`; unset
+// ones are left to render's own defaults).
 std::string to_render_command(const std::string& scene_path, const RenderSettings& s, const CameraSpec& c,
-                              const std::string& out = "render.exr");
+                              const std::string& out = "render.exr", const EmbreeOptions& embree = {});
 
 // --env / `set env` VALUE: "r,g,b" (constant), "sky", "auto", or a map file
 // (.hdr, .exr, .pfm). Returns an error message, or nothing when applied. The

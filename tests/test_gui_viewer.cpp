@@ -115,6 +115,35 @@ TEST(GuiViewer, WindowShowsExactlyWhatTheScreenshotSaves) {
   EXPECT_LE(largest_difference_in(a, w), 1) << "the display shader and the CPU mirror disagree";
 }
 
+// "Copy render command" (C): the command reproduces the view headless,
+// with the settings changed in the window and the Embree choices the viewer
+// was told to force.
+TEST(GuiViewer, CopiedRenderCommandReproducesTheViewAndItsForcedEmbreeChoices) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const auto r = run_view(dir, "set light-sampling nee\nset target-spp 3\nwait-spp 3\ncopy-command\nquit\n",
+                          "--robust-traversal on --bvh-quality medium");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string marker = "copied to the clipboard: pathview render ";
+  const size_t at = r.err.find(marker);
+  ASSERT_NE(at, std::string::npos) << r.err;
+  std::string args = r.err.substr(at + marker.size());
+  args = args.substr(0, args.find('\n'));
+  const std::string out = " --out render.exr";
+  const size_t out_at = args.find(out);
+  ASSERT_NE(out_at, std::string::npos) << args;
+  args.replace(out_at, out.size(), " --out " + (dir.path() / "copied.exr").string());
+  const auto render = test::run_command(test::pathview_exe() + " render " + args + " --json");
+  ASSERT_EQ(render.status, 0) << args << "\n" << render.err;
+  const auto j = nlohmann::json::parse(render.out, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << render.out;
+  EXPECT_EQ(j["settings"]["light_sampling"], "nee") << args;
+  EXPECT_EQ(j["settings"]["width"], kSize);
+  EXPECT_EQ(j["spp"], 3);
+  EXPECT_EQ(j["robust_traversal"], true) << args;
+  EXPECT_EQ(j["bvh_quality"], "medium") << args;
+}
+
 // Resizing the window re-renders at the new viewport size: the screenshot has
 // the new size, shows the box (red wall left of the middle, green right of it),
 // and the window shows that very image.

@@ -67,10 +67,6 @@ struct LoadedScene {
   CameraSpec camera;  // its starting camera (R resets to it)
 };
 
-// Above this many triangles the viewer builds a medium-quality BVH unless
-// told otherwise (--bvh-quality): about 0.3 s of build saved per 250 000.
-constexpr size_t kFastBuildTriangles = 250000;
-
 // Loads and prepares a scene; the camera comes from `options` (overrides,
 // else the scene's sidecar, else framing its bounds). Throws SceneError.
 LoadedScene load_scene(const SceneOptions& options, LoadProgress* progress) {
@@ -78,8 +74,7 @@ LoadedScene load_scene(const SceneOptions& options, LoadProgress* progress) {
   s.path = options.scene_path;
   Scene scene = load_obj(options.scene_path, nullptr, progress);
   EmbreeOptions embree = options.embree;
-  if (!embree.quality)  // the build holds up the first image; tracing is a few percent slower
-    embree.quality = scene.triangles.size() > kFastBuildTriangles ? BvhQuality::medium : BvhQuality::high;
+  if (!embree.quality) embree.quality = interactive_bvh_quality(scene.triangles.size());
   s.prepared = prepare_scene(std::move(scene), embree, progress);
   s.camera = resolve_camera(options, s.prepared->scene);
   if (auto err = validate(s.camera)) throw SceneError(options.scene_path + ": camera: " + *err);
@@ -427,7 +422,7 @@ void Viewer::copy_render_command() {
   RenderSettings s = params_.settings;
   const uint64_t spp = shown_ ? shown_->spp() : 0;
   s.spp = params_.stop.kind == StopRule::Kind::at_spp ? params_.stop.target_spp : int(std::max<uint64_t>(spp, 1));
-  const std::string cmd = to_render_command(scene_.path, s, params_.camera, "render.exr");
+  const std::string cmd = to_render_command(scene_.path, s, params_.camera, "render.exr", embree_);
   glfwSetClipboardString(window_, cmd.c_str());
   log("copied to the clipboard: " + cmd);
 }
