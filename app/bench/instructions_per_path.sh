@@ -17,7 +17,7 @@ shift 2
 command -v valgrind >/dev/null || { echo "$0: valgrind is not installed (apt-get install valgrind)" >&2; exit 2; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-valgrind --tool=callgrind --callgrind-out-file="$work/cg.out" --toggle-collect='pv::Renderer::render_tile*' \
+valgrind --tool=callgrind --callgrind-out-file="$work/cg.out" --toggle-collect='*pv::Renderer::render_tile*' \
   "$exe" render "$scene" --width 64 --height 64 --spp 4 --threads 1 "$@" --json --out "$work/image.exr" \
   >"$work/report.json" 2>"$work/valgrind.log" || { cat "$work/valgrind.log" >&2; exit 1; }
 python3 - "$work" <<'PY'
