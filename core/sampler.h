@@ -185,21 +185,27 @@ class SobolSampler {
 
   // Coordinate `dim` of group `group` as 32 bits. A path asks for a group's
   // dimensions together (a bounce's light, then its BSDF), so the group's
-  // whole point is made when it is first asked for.
+  // Sobol point is made when it is first asked for; each dimension is
+  // scrambled only when asked for, since many are not (the lobe on a
+  // one-lobe material, roulette when it is off, the spare dimension):
+  // Cornell box, nee, 8330 -> 8171 instructions a path (callgrind).
   uint32_t bits(uint32_t group, uint32_t dim) {
     if (group != group_) make_group(group);
+    if (!(scrambled_ & (1u << dim))) {
+      point_[dim] = reverse_bits(laine_karras_permutation(point_[dim], hash_combine(group_seed_, kDimensionSalt[dim])));
+      scrambled_ |= 1u << dim;
+    }
     return point_[dim];
   }
 
  private:
   void make_group(uint32_t group) {
     group_ = group;
-    const uint32_t group_seed = uint32_t(mix_bits(pixel_seed_ + group));
+    group_seed_ = uint32_t(mix_bits(pixel_seed_ + group));
     // nested_uniform_scramble(sobol(nested_uniform_scramble(index))), with
-    // the reversals that cancel left out.
-    point_ = sobol_4d_reversed(laine_karras_permutation(reverse_bits(sample_index_), group_seed));
-    for (uint32_t d = 0; d < uint32_t(kSobolDimensions); ++d)
-      point_[d] = reverse_bits(laine_karras_permutation(point_[d], hash_combine(group_seed, kDimensionSalt[d])));
+    // the reversals that cancel left out; the outer scramble is in bits().
+    point_ = sobol_4d_reversed(laine_karras_permutation(reverse_bits(sample_index_), group_seed_));
+    scrambled_ = 0;
   }
   // Arbitrary distinct constants that make each dimension's scramble seed its own.
   static constexpr uint32_t kDimensionSalt[kSobolDimensions] = {
@@ -209,6 +215,8 @@ class SobolSampler {
   uint64_t pixel_seed_ = 0;
   uint32_t sample_index_ = 0;
   uint32_t group_ = ~0u;  // the group whose point is below
+  uint32_t group_seed_ = 0;
+  uint32_t scrambled_ = 0;  // bit d: point_[d] is scrambled (else the reversed Sobol coordinate)
   Sobol4 point_{};
 };
 
