@@ -65,6 +65,10 @@ struct ObjScan {
   // the first): no material statement, no relative index, only triangles, no
   // line ending tinyobjloader reads differently ("\r" alone).
   bool independent = true;
+  // Whether tinyobjloader's callback API reads the text as LoadObj does: no
+  // l, p or vw statement (LoadObj may fail on them, the callback API skips
+  // them), no NUL, and every face a plain triangle (is_plain_triangle).
+  bool plain = true;
   bool mtllib_after_usemtl = false;
   std::string last_usemtl;  // the name of the last usemtl statement, as tinyobjloader reads it
 };
@@ -86,6 +90,38 @@ std::map<std::string, size_t> listed_ignored(const ObjScan& scan) {
   for (size_t i = 0; i < scan.ignored_order.size() && i < 64; ++i)
     out[scan.ignored_order[i]] = scan.ignored.at(scan.ignored_order[i]);
   return out;
+}
+
+// Whether a face's corners (the text after "f") are three of v, v/vt, v//vn
+// or v/vt/vn, each index a positive decimal of at most 9 digits, apart by
+// spaces or tabs: what LoadObj and tinyobjloader's callback API read alike
+// (LoadObj fails on a zero or missing index, the callback API passes it as 0,
+// which also means "absent").
+bool is_plain_triangle(std::string_view corners) {
+  size_t i = 0, count = 0;
+  const auto at = [&](char ch) { return i < corners.size() && corners[i] == ch; };
+  const auto at_blank = [&] { return at(' ') || at('\t') || at('\r'); };
+  const auto positive_index = [&] {
+    size_t digits = 0;
+    bool nonzero = false;
+    for (; i < corners.size() && corners[i] >= '0' && corners[i] <= '9'; ++i, ++digits) nonzero |= corners[i] != '0';
+    return digits > 0 && digits <= 9 && nonzero;
+  };
+  for (;;) {
+    while (at_blank()) ++i;
+    if (i >= corners.size()) break;
+    if (++count > 3 || !positive_index()) return false;
+    if (at('/')) {
+      ++i;
+      if (!at('/') && !positive_index()) return false;  // vt
+      if (at('/')) {
+        ++i;
+        if (!positive_index()) return false;  // vn
+      }
+    }
+    if (i < corners.size() && !at_blank()) return false;
+  }
+  return count == 3;
 }
 
 // Checks, with line numbers, what tinyobjloader would silently get wrong:
@@ -122,6 +158,7 @@ ObjScan scan_obj_text(std::string_view text, const std::string& path, bool whole
     if (!vertex && !face) {
       static const std::set<std::string_view> kRendered = {"vt", "vn", "g", "o", "s", "usemtl", "mtllib"};
       if (!kRendered.count(key)) count_ignored(scan, std::string(key.substr(0, 32)), 1);
+      if (key == "l" || key == "p" || key == "vw") scan.plain = false;
       // tinyobjloader takes any line starting "usemtl" for one.
       const std::string_view rest = line.substr(i);
       if (rest.substr(0, 6) == "usemtl") {
@@ -166,6 +203,7 @@ ObjScan scan_obj_text(std::string_view text, const std::string& path, bool whole
     // A face: each corner is v, v/vt, v//vn or v/vt/vn; check v.
     ++scan.faces;
     if (std::memchr(c, '-', size_t(stop - c))) scan.independent = false;  // a relative index
+    if (scan.plain && !is_plain_triangle(std::string_view(c, size_t(stop - c)))) scan.plain = false;
     int corners = 0;
     while (c < stop) {
       while (c < stop && (*c == ' ' || *c == '\t' || *c == '\r')) ++c;
@@ -202,6 +240,7 @@ ObjScan scan_obj_text(std::string_view text, const std::string& path, bool whole
                              std::to_string(vertices) + " vertices");
   for (size_t r = text.find('\r'); r != std::string_view::npos && scan.independent; r = text.find('\r', r + 1))
     if (r + 1 >= text.size() || text[r + 1] != '\n') scan.independent = false;
+  if (scan.plain && std::memchr(text.data(), '\0', text.size())) scan.plain = false;
   return scan;
 }
 
@@ -753,18 +792,27 @@ class TextBuffer : public std::streambuf {
   }
 };
 
+// A face's material when tinyobjloader gives none (its -1).
+constexpr uint32_t kNoMaterial = 0xffffffffu;
+
+// How many of each statement some OBJ text has (ObjScan's counts).
+struct ObjCounts {
+  long long vertices = 0, normals = 0, texcoords = 0, faces = 0;
+};
+
 // One chunk of OBJ text as tinyobjloader read it, converted: vertex data in
 // file order, and per triangle its corners (indices into the whole file's
-// arrays) and tinyobjloader's material (-1: none).
+// arrays) and tinyobjloader's material (kNoMaterial: none).
 struct ObjChunk {
   std::string_view text;
   ObjScan scan;
   bool parsed = false;
+  bool callback = false;  // parsed through the callback API (parse_plain_chunk)
   std::string tiny_warn, tiny_err;
   std::vector<vec3> positions, normals;
   std::vector<vec2> uvs;
   std::vector<uvec3> triangles, normal_corners, uv_corners;
-  std::vector<int> materials;
+  std::vector<uint32_t> materials;  // tinyobjloader's material id, kNoMaterial for none
   std::vector<tinyobj::material_t> mtl;  // what the MTL files define (the first chunk reads them)
   long long greatest_normal = -1, greatest_texcoord = -1;  // corner indices, as tinyobjloader checks them
 };
@@ -781,6 +829,7 @@ void parse_chunk(ObjChunk& chunk, tinyobj::MaterialReader* reader, bool keep_nor
   chunk.parsed = tinyobj::LoadObj(&attrib, &shapes, &chunk.mtl, &chunk.tiny_warn, &chunk.tiny_err, &stream,
                                   reader, /*triangulate=*/true, /*default_vcols_fallback=*/false);
   if (!chunk.parsed) return;
+  chunk.positions.reserve(attrib.vertices.size() / 3 + 1);  // make_scene keeps one more for Embree
   chunk.positions.resize(attrib.vertices.size() / 3);
   for (size_t i = 0; i < chunk.positions.size(); ++i) chunk.positions[i] = to_vec3(&attrib.vertices[3 * i]);
   std::vector<tinyobj::real_t>().swap(attrib.vertices);
@@ -830,12 +879,103 @@ void parse_chunk(ObjChunk& chunk, tinyobj::MaterialReader* reader, bool keep_nor
           if (t.x == kNoAttribute || t.y == kNoAttribute || t.z == kNoAttribute) t = uvec3(kNoAttribute);
           chunk.uv_corners.push_back(t);
         }
-        chunk.materials.push_back(f < mesh.material_ids.size() ? mesh.material_ids[f] : -1);
+        chunk.materials.push_back(f < mesh.material_ids.size() ? uint32_t(mesh.material_ids[f]) : kNoMaterial);
       }
       offset += nv;
     }
     shape = {};  // release as we go
   }
+}
+
+// Parses a plain chunk (ObjScan::plain and independent) through
+// tinyobjloader's callback API, straight into the chunk's arrays, reserved
+// from the scan (at least `room` of each): no attrib_t, shape_t or per-face
+// buffers. Returns false, leaving the chunk empty, where LoadObj would warn
+// (an empty group name; in the first chunk, an index past its data): then
+// LoadObj parses it, so the warning reads as before.
+bool parse_plain_chunk(ObjChunk& chunk, bool keep_normals, bool keep_uvs, bool first, const ObjCounts& room) {
+  struct Reading {
+    ObjChunk& chunk;
+    bool keep_normals, keep_uvs;
+    bool as_loadobj = true;  // false: LoadObj would read this differently
+    long long greatest_vertex = -1;
+  } reading{chunk, keep_normals, keep_uvs};
+  const ObjScan& scan = chunk.scan;
+  chunk.positions.reserve(size_t(std::max(room.vertices, scan.vertices)) + 1);  // make_scene keeps one more for Embree
+  chunk.normals.reserve(size_t(std::max(room.normals, scan.normals)));
+  chunk.uvs.reserve(size_t(std::max(room.texcoords, scan.texcoords)));
+  const size_t faces = size_t(std::max(room.faces, scan.faces));
+  chunk.triangles.reserve(faces);
+  chunk.materials.reserve(faces);
+  if (keep_normals) chunk.normal_corners.reserve(faces);
+  if (keep_uvs) chunk.uv_corners.reserve(faces);
+
+  tinyobj::callback_t callbacks;
+  callbacks.vertex_cb = [](void* r, tinyobj::real_t x, tinyobj::real_t y, tinyobj::real_t z, tinyobj::real_t) {
+    static_cast<Reading*>(r)->chunk.positions.emplace_back(float(x), float(y), float(z));
+  };
+  callbacks.normal_cb = [](void* r, tinyobj::real_t x, tinyobj::real_t y, tinyobj::real_t z) {
+    static_cast<Reading*>(r)->chunk.normals.emplace_back(float(x), float(y), float(z));
+  };
+  callbacks.texcoord_cb = [](void* r, tinyobj::real_t u, tinyobj::real_t v, tinyobj::real_t) {
+    static_cast<Reading*>(r)->chunk.uvs.emplace_back(float(u), float(v));
+  };
+  callbacks.group_cb = [](void* r, const char**, int names) {
+    if (names == 0) static_cast<Reading*>(r)->as_loadobj = false;  // LoadObj: "Empty group name"
+  };
+  // Raw OBJ indices: 1-based, 0 for an absent vt or vn (a plain text has no
+  // zero, relative or missing index).
+  callbacks.index_cb = [](void* r, tinyobj::index_t* corners, int count) {
+    Reading& in = *static_cast<Reading*>(r);
+    ObjChunk& c = in.chunk;
+    if (count != 3) {
+      in.as_loadobj = false;
+      return;
+    }
+    uvec3 tri, n, t;
+    for (int k = 0; k < 3; ++k) {
+      const int v = corners[k].vertex_index - 1, vn = corners[k].normal_index - 1, vt = corners[k].texcoord_index - 1;
+      if (v < 0) in.as_loadobj = false;
+      in.greatest_vertex = std::max<long long>(in.greatest_vertex, v);
+      c.greatest_normal = std::max<long long>(c.greatest_normal, vn);
+      c.greatest_texcoord = std::max<long long>(c.greatest_texcoord, vt);
+      tri[k] = uint32_t(v);
+      n[k] = vn < 0 ? kNoAttribute : uint32_t(vn);
+      t[k] = vt < 0 ? kNoAttribute : uint32_t(vt);
+    }
+    c.triangles.push_back(tri);
+    // A face with vn (vt) on only some corners has none.
+    if (in.keep_normals)
+      c.normal_corners.push_back(n.x == kNoAttribute || n.y == kNoAttribute || n.z == kNoAttribute ? uvec3(kNoAttribute) : n);
+    if (in.keep_uvs)
+      c.uv_corners.push_back(t.x == kNoAttribute || t.y == kNoAttribute || t.z == kNoAttribute ? uvec3(kNoAttribute) : t);
+    c.materials.push_back(kNoMaterial);  // a plain text has no usemtl
+  };
+  TextBuffer buffer(chunk.text);
+  std::istream stream(&buffer);
+  chunk.parsed = tinyobj::LoadObjWithCallback(stream, callbacks, &reading, nullptr, &chunk.tiny_warn, &chunk.tiny_err);
+  // LoadObj's end-of-text check; past the first chunk, chunks_agree checks the whole file instead.
+  const bool out_of_bounds = reading.greatest_vertex >= (long long)chunk.positions.size() ||
+                             chunk.greatest_normal >= (long long)chunk.normals.size() ||
+                             chunk.greatest_texcoord >= (long long)chunk.uvs.size();
+  if (chunk.parsed && reading.as_loadobj && chunk.tiny_warn.empty() && chunk.tiny_err.empty() &&
+      !(first && out_of_bounds))
+    return true;
+  ObjChunk retry;
+  retry.text = chunk.text;
+  retry.scan = std::move(chunk.scan);
+  chunk = std::move(retry);
+  return false;
+}
+
+// Parses a chunk: through the callback API where it reads the text as
+// LoadObj would (parse_plain_chunk), else with LoadObj (parse_chunk).
+void parse_any_chunk(ObjChunk& chunk, tinyobj::MaterialReader* reader, bool keep_normals, bool keep_uvs, bool first,
+                     const ObjCounts& room, const ObjChunking& chunking, const std::string& path) {
+  chunk.callback = chunking.callback_api && chunk.scan.plain && chunk.scan.independent &&
+                   parse_plain_chunk(chunk, keep_normals, keep_uvs, first, room);
+  if (chunk.callback) return;
+  parse_chunk(chunk, reader, keep_normals, keep_uvs, path);
 }
 
 // The text cut at the first line end past every `chunk_bytes`.
@@ -925,14 +1065,18 @@ Scene load_obj_owned(std::string text, const std::string& path, const std::strin
       chunks.front().text = first;
       chunks.front().scan = scan_obj_text(first, path, false);
     }
-    long long normals = 0, texcoords = 0;
-    for (const ObjChunk& c : chunks) normals += c.scan.normals, texcoords += c.scan.texcoords;
+    ObjCounts total;
+    for (const ObjChunk& c : chunks)
+      total.vertices += c.scan.vertices, total.normals += c.scan.normals, total.texcoords += c.scan.texcoords,
+          total.faces += c.scan.faces;
     const bool scans_agree = std::all_of(chunks.begin(), chunks.end(), [&](const ObjChunk& c) {
       return !c.scan.error && (&c == &chunks.front() || c.scan.independent);
     });
     if (scans_agree) {
+      // The first chunk's arrays, reserved for the whole file, become the scene's.
       tbb::parallel_for(size_t(0), chunks.size(), [&](size_t k) {
-        parse_chunk(chunks[k], k == 0 ? reader.get() : nullptr, normals > 0, texcoords > 0, path);
+        parse_any_chunk(chunks[k], k == 0 ? reader.get() : nullptr, total.normals > 0, total.texcoords > 0, k == 0,
+                        k == 0 ? total : ObjCounts{}, chunking, path);
         step_done(chunks[k].text.size());
       });
     }
@@ -947,7 +1091,7 @@ Scene load_obj_owned(std::string text, const std::string& path, const std::strin
     if (!whole.parsed) {
       whole.scan = scan_obj_text(whole.text, path);
       if (whole.scan.error) throw SceneError(*whole.scan.error);
-      parse_chunk(whole, reader.get(), whole.scan.normals > 0, whole.scan.texcoords > 0, path);
+      parse_any_chunk(whole, reader.get(), whole.scan.normals > 0, whole.scan.texcoords > 0, true, {}, chunking, path);
     }
     if (!whole.parsed) {
       const auto errors = split_lines(whole.tiny_err);
@@ -955,6 +1099,7 @@ Scene load_obj_owned(std::string text, const std::string& path, const std::strin
     }
   }
   timing.chunks = chunks.size();
+  timing.callback_chunks = size_t(std::count_if(chunks.begin(), chunks.end(), [](const ObjChunk& c) { return c.callback; }));
   text = std::string();  // the text is no longer needed: free it before the scene is built
 
   // The warnings as one tinyobjloader run over the whole text would give them.
@@ -981,32 +1126,32 @@ Scene load_obj_owned(std::string text, const std::string& path, const std::strin
   const bool has_vn = n_normals > 0, has_vt = n_uvs > 0;
   const auto last_usemtl = reader->material_ids.find(chunks.front().scan.last_usemtl);
   const int material_after_first = last_usemtl != reader->material_ids.end() ? last_usemtl->second : -1;
+  for (size_t k = 1; k < chunks.size(); ++k)
+    std::fill(chunks[k].materials.begin(), chunks[k].materials.end(), uint32_t(material_after_first));
+  // One array over the chunks: the first chunk's when it has room for all
+  // (no second copy of the data), else a new one; each chunk's array is
+  // freed once it is in.
+  auto join = [&chunks](auto& to, auto member, size_t total) {
+    auto& first = chunks.front().*member;
+    if (first.capacity() >= total) to.swap(first);
+    else to.reserve(total);
+    for (ObjChunk& c : chunks) {
+      auto& from = c.*member;
+      to.insert(to.end(), from.begin(), from.end());
+      std::decay_t<decltype(from)>().swap(from);
+    }
+  };
   std::vector<vec3> positions;
   std::vector<uvec3> triangles;
-  std::vector<int> file_materials;
+  std::vector<uint32_t> material_ids;  // tinyobjloader's (kNoMaterial: none), then the scene's
   SceneAttributes attributes;
-  positions.reserve(n_positions + 1);  // make_scene keeps one more for Embree
-  triangles.reserve(n_triangles);
-  file_materials.reserve(n_triangles);
-  attributes.normals.reserve(n_normals);
-  attributes.uvs.reserve(n_uvs);
-  if (has_vn) attributes.normal_corners.reserve(n_triangles);
-  if (has_vt) attributes.uv_corners.reserve(n_triangles);
-  auto append = [](auto& to, auto& from) {
-    to.insert(to.end(), from.begin(), from.end());
-    std::decay_t<decltype(from)>().swap(from);
-  };
-  for (size_t k = 0; k < chunks.size(); ++k) {
-    ObjChunk& c = chunks[k];
-    append(positions, c.positions);
-    append(attributes.normals, c.normals);
-    append(attributes.uvs, c.uvs);
-    append(triangles, c.triangles);
-    if (has_vn) append(attributes.normal_corners, c.normal_corners);
-    if (has_vt) append(attributes.uv_corners, c.uv_corners);
-    if (k > 0) std::fill(c.materials.begin(), c.materials.end(), material_after_first);
-    append(file_materials, c.materials);
-  }
+  join(positions, &ObjChunk::positions, n_positions + 1);  // make_scene keeps one more for Embree
+  join(attributes.normals, &ObjChunk::normals, n_normals);
+  join(attributes.uvs, &ObjChunk::uvs, n_uvs);
+  join(triangles, &ObjChunk::triangles, n_triangles);
+  if (has_vn) join(attributes.normal_corners, &ObjChunk::normal_corners, n_triangles);
+  if (has_vt) join(attributes.uv_corners, &ObjChunk::uv_corners, n_triangles);
+  join(material_ids, &ObjChunk::materials, n_triangles);
   const std::vector<tinyobj::material_t> mtl_materials = std::move(chunks.front().mtl);
   chunks.clear();
   for (size_t i = 0; i < positions.size(); ++i)
@@ -1026,17 +1171,12 @@ Scene load_obj_owned(std::string text, const std::string& path, const std::strin
       convert_materials(mtl_materials, reader->blocks, path, warnings, textures);
   const int n_file_materials = static_cast<int>(materials.size());
   size_t faces_without_material = 0;
-  std::vector<uint32_t> material_ids(file_materials.size());
-  for (size_t t = 0; t < file_materials.size(); ++t) {
-    const int mid = file_materials[t];
-    if (mid < 0 || mid >= n_file_materials) {
+  for (uint32_t& mid : material_ids) {
+    if (mid >= uint32_t(n_file_materials)) {  // kNoMaterial, or beyond what the MTL files define
       ++faces_without_material;
-      material_ids[t] = uint32_t(n_file_materials);  // the default material, added below
-    } else {
-      material_ids[t] = uint32_t(mid);
+      mid = uint32_t(n_file_materials);  // the default material, added below
     }
   }
-  std::vector<int>().swap(file_materials);
   if (faces_without_material > 0) {
     materials.push_back(Material{});
     warnings.push_back(path + ": " + std::to_string(faces_without_material) +

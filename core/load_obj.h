@@ -18,12 +18,18 @@ struct LoadTimes {
   double make_scene = 0.0;  // validation and per-triangle data
   size_t bytes = 0;         // of OBJ text
   size_t chunks = 0;        // parsed concurrently (1: the whole file at once)
+  size_t callback_chunks = 0;  // of those, parsed through tinyobjloader's callback API
 };
 
 // How the OBJ text is cut for concurrent parsing. The cut depends on the text
 // alone, never on the thread count, so the triangles keep their order and ids.
 struct ObjChunking {
   size_t chunk_bytes = size_t(8) << 20;  // each chunk ends at the first line end past this
+  // Chunks that tinyobjloader's callback API reads as LoadObj does (only v,
+  // vn, vt, triangles of positive indices, g, o, s) go through that API,
+  // straight into the scene's arrays; false: LoadObj for every chunk (the
+  // tests compare the two).
+  bool callback_api = true;
 };
 
 // The cut load_obj uses for a file of `bytes`: about 8 chunks, each between

@@ -8,6 +8,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <optional>
 #include <stdexcept>
 
 namespace pv {
@@ -342,6 +346,53 @@ TEST(Scene, MakeSceneValidates) {
   EXPECT_EQ(s.normals[0], vec3(0, 0, 1));
 }
 
+// A load's outcome, to compare two ways of parsing: the scene or the error.
+struct Loaded {
+  std::optional<Scene> scene;
+  std::string error;
+  LoadTimes times;
+};
+Loaded load_text(const std::string& text, const std::string& path, const std::string& mtl_dir,
+                 const ObjChunking& chunking) {
+  Loaded out;
+  try {
+    out.scene = load_obj_text(text, path, mtl_dir, chunking, &out.times);
+  } catch (const SceneError& e) {
+    out.error = e.what();
+  }
+  return out;
+}
+
+// Every array, warning and material the two scenes hold are the same.
+void expect_same_scene(const Scene& x, const Scene& y) {
+  EXPECT_EQ(x.positions, y.positions);
+  EXPECT_EQ(x.triangles, y.triangles);
+  EXPECT_EQ(x.material_ids, y.material_ids);
+  EXPECT_EQ(x.normals, y.normals);
+  EXPECT_EQ(x.areas, y.areas);
+  EXPECT_EQ(x.error_bounds, y.error_bounds);
+  EXPECT_EQ(x.bounds.lo, y.bounds.lo);
+  EXPECT_EQ(x.bounds.hi, y.bounds.hi);
+  EXPECT_EQ(x.shading_normals, y.shading_normals);
+  EXPECT_EQ(x.normal_corners, y.normal_corners);
+  EXPECT_EQ(x.uvs, y.uvs);
+  EXPECT_EQ(x.uv_corners, y.uv_corners);
+  EXPECT_EQ(x.textures.size(), y.textures.size());
+  EXPECT_EQ(x.warnings, y.warnings);
+  ASSERT_EQ(x.materials.size(), y.materials.size());
+  for (size_t i = 0; i < x.materials.size(); ++i) {
+    EXPECT_EQ(x.materials[i].name, y.materials[i].name);
+    EXPECT_EQ(x.materials[i].kind, y.materials[i].kind);
+    EXPECT_EQ(x.materials[i].kd, y.materials[i].kd);
+  }
+}
+
+void expect_same_load(const Loaded& a, const Loaded& b) {
+  ASSERT_EQ(a.error, b.error);
+  ASSERT_EQ(a.scene.has_value(), b.scene.has_value());
+  if (a.scene) expect_same_scene(*a.scene, *b.scene);
+}
+
 // The text parsed in chunks (concurrently) gives the scene one parse of the
 // whole gives: same triangles in the same order, same corners, materials and
 // warnings, for any cut; chunks that cannot stand alone (a relative index, a
@@ -366,14 +417,10 @@ TEST(Loader, ChunkedParseMatchesWholeParse) {
       LoadTimes times;
       const Scene cut = load_obj_text(text, "mem.obj", dir.path().string(), ObjChunking{bytes}, &times);
       SCOPED_TRACE("chunk bytes " + std::to_string(bytes) + ", chunks " + std::to_string(times.chunks));
-      EXPECT_EQ(cut.positions, whole.positions);
-      EXPECT_EQ(cut.triangles, whole.triangles);
-      EXPECT_EQ(cut.material_ids, whole.material_ids);
-      EXPECT_EQ(cut.normal_corners, whole.normal_corners);
-      EXPECT_EQ(cut.uv_corners, whole.uv_corners);
-      EXPECT_EQ(cut.warnings, whole.warnings);
-      EXPECT_EQ(cut.materials.size(), whole.materials.size());
-      if (extra.empty()) EXPECT_GT(times.chunks, 1u);  // the cut was used
+      expect_same_scene(cut, whole);
+      if (extra.empty()) {
+        EXPECT_GT(times.chunks, 1u);  // the cut was used
+      }
     }
     EXPECT_EQ(whole.triangles.size(), 302u + (extra.empty() ? 0u : 1u));
   }
@@ -394,6 +441,67 @@ TEST(Loader, FilesOfAFewMegabytesAreCutIntoSeveralChunks) {
   const Scene s = load_obj(dir.write("three-mb.obj", text), &times);
   EXPECT_EQ(times.chunks, 3u);
   EXPECT_EQ(s.triangles.size(), s.positions.size() / 3);
+}
+
+std::string file_text(const std::filesystem::path& file) {
+  std::ifstream f(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+// tinyobjloader's callback API, where the loader uses it, gives the scene
+// LoadObj gives (same arrays, warnings and errors), whole or in chunks, for
+// every bundled scene, every corpus file and texts that are plain but for
+// one line each.
+TEST(Loader, CallbackParseMatchesLoadObj) {
+  std::vector<std::filesystem::path> files;
+  for (const char* folder : {"/cornell-box", "/env-spheres", "/cornell-caustics", "/veach-mis", "/textured-garden"})
+    for (const auto& f : test::files_with_extension(std::string(PATHVIEW_ASSETS_DIR) + folder, ".obj")) files.push_back(f);
+  for (const char* folder : {"/corpus", "/corpus/textures"})
+    for (const auto& f : test::files_with_extension(std::string(PATHVIEW_TESTS_DIR) + folder, ".obj")) files.push_back(f);
+  ASSERT_GT(files.size(), 40u);
+  size_t callback_loads = 0;
+  for (const auto& file : files) {
+    SCOPED_TRACE(file.string());
+    const std::string text = file_text(file);
+    for (size_t bytes : {text.size() + 1, size_t(64)}) {
+      const Loaded loadobj = load_text(text, file.string(), file.parent_path().string(), ObjChunking{bytes, false});
+      const Loaded callback = load_text(text, file.string(), file.parent_path().string(), ObjChunking{bytes, true});
+      expect_same_load(loadobj, callback);
+      EXPECT_EQ(loadobj.times.callback_chunks, 0u);
+      callback_loads += callback.times.callback_chunks > 0;
+    }
+  }
+  EXPECT_GT(callback_loads, 5u);
+
+  // A plain text of triangles with vt and vn, and lines that each make it
+  // not plain (LoadObj then parses it: the same outcome either way).
+  std::string plain = "o thing\ns 1\ng a b\nvn 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1 0\n";
+  for (int i = 0; i < 200; ++i) {
+    const std::string b = std::to_string(3 * i + 1), c = std::to_string(3 * i + 2), d = std::to_string(3 * i + 3);
+    plain += "v " + std::to_string(i) + " 0 1\nv " + std::to_string(i + 1) + " 0 1 0.5\n\tv " + std::to_string(i) +
+             " 1 1 1 0 0\n";
+    plain += i % 4 == 0   ? "f " + b + " " + c + " " + d + "\n"
+             : i % 4 == 1 ? "f " + b + "/1 " + c + "/2/1\t" + d + "/3  \n"
+             : i % 4 == 2 ? "f " + b + "//1 " + c + "//1 " + d + "//1\r\n"
+                          : " f 0" + b + "/1 " + c + " " + d + "/3/1\n";
+    if (i % 50 == 0) plain += "g part" + std::to_string(i) + "\n# comment\nvp 1 2\n";
+  }
+  for (const std::string odd : {"", "g \n", "f 1/0/1 2/1/1 3/1/1\n", "f 1 2 3 # comment\n", "l 1 2\n", "l 0 1\n",
+                                 "p 1\n", "vw 0 0 1\n", "f 1//9 2//9 3//9\n", "f 1/9 2/9 3/9\n", "f 1 2 3 4\n",
+                                 "f 1 2\n", "f -1 -2 -3\n", "f 1/ 2/ 3/\n", "f 1 2 9999\n", "v\nf 1 2 3\n",
+                                 "usemtl x\n", "f 1 2 3\r", "f 1 2 \v3\n"}) {
+    for (const std::string& text : {plain + odd, odd + plain, plain.substr(0, plain.size() / 2) + odd + plain}) {
+      SCOPED_TRACE("odd line '" + odd + "' at " + std::to_string(text.find(odd)));
+      for (size_t bytes : {text.size() + 1, size_t(64), size_t(1000)}) {
+        const Loaded loadobj = load_text(text, "mem.obj", "", ObjChunking{bytes, false});
+        const Loaded callback = load_text(text, "mem.obj", "", ObjChunking{bytes, true});
+        expect_same_load(loadobj, callback);
+        if (odd.empty()) {
+          EXPECT_EQ(callback.times.callback_chunks, callback.times.chunks);
+        }
+      }
+    }
+  }
 }
 
 }  // namespace
