@@ -80,7 +80,12 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
   for (vec2& uv : attributes.uvs)
     if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) uv = vec2(0.0f);
   size_t flat_faces = 0;  // triangles whose vn could not be used
-  s.triangles.reserve(triangles.size());
+  // The kept triangles move down in their own arrays (kept <= t), so the
+  // scene holds no second copy of them; the derived arrays are sized once.
+  size_t kept = 0;
+  s.normals.reserve(triangles.size());
+  s.areas.reserve(triangles.size());
+  s.error_bounds.reserve(triangles.size());
   for (size_t t = 0; t < triangles.size(); ++t) {
     const uvec3 tri = triangles[t];
     for (int k = 0; k < 3; ++k) {
@@ -101,8 +106,8 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
       ++degenerate;
       continue;
     }
-    s.triangles.push_back(tri);
-    s.material_ids.push_back(material_ids[t]);
+    triangles[kept] = tri;
+    material_ids[kept] = material_ids[t];
     const vec3 ng(c / len);
     if (has_normals) {
       // Usable when every corner has a finite, non-zero normal.
@@ -110,20 +115,33 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
       bool usable = corners.x != kNoAttribute;
       for (int k = 0; k < 3 && usable; ++k) usable = corners[k] < normal_ok.size() && normal_ok[corners[k]];
       if (!usable && corners.x != kNoAttribute) ++flat_faces;
-      s.normal_corners.push_back(usable ? corners : uvec3(kNoAttribute));
+      attributes.normal_corners[kept] = usable ? corners : uvec3(kNoAttribute);
     }
     if (has_uvs) {
       const uvec3 corners = attributes.uv_corners[t];
       bool usable = true;
       for (int k = 0; k < 3; ++k) usable = usable && corners[k] < attributes.uvs.size();
-      s.uv_corners.push_back(usable ? corners : uvec3(kNoAttribute));
+      attributes.uv_corners[kept] = usable ? corners : uvec3(kNoAttribute);
     }
+    ++kept;
     s.normals.push_back(ng);
     s.areas.push_back(area);
     s.error_bounds.push_back(triangle_error_bound(p0, p1, p2));
     s.bounds.extend(p0);
     s.bounds.extend(p1);
     s.bounds.extend(p2);
+  }
+  triangles.resize(kept);
+  material_ids.resize(kept);
+  s.triangles = std::move(triangles);
+  s.material_ids = std::move(material_ids);
+  if (has_normals) {
+    attributes.normal_corners.resize(kept);
+    s.normal_corners = std::move(attributes.normal_corners);
+  }
+  if (has_uvs) {
+    attributes.uv_corners.resize(kept);
+    s.uv_corners = std::move(attributes.uv_corners);
   }
   if (degenerate > 0)
     s.warnings.push_back(source + ": dropped " + std::to_string(degenerate) + " degenerate (zero-area) triangle" +
@@ -132,13 +150,13 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
   if (flat_faces > 0)
     s.warnings.push_back(source + ": " + std::to_string(flat_faces) + " triangle" + (flat_faces == 1 ? "" : "s") +
                          " with degenerate or non-finite vn normals shaded flat");
-  // Keep the attribute arrays only if some triangle uses them.
+  // Keep the attribute arrays only if some triangle uses them (else free them).
   if (std::all_of(s.normal_corners.begin(), s.normal_corners.end(), [](const uvec3& c) { return c.x == kNoAttribute; }))
-    s.normal_corners.clear();
+    std::vector<uvec3>().swap(s.normal_corners);
   else
     s.shading_normals = std::move(attributes.normals);
   if (std::all_of(s.uv_corners.begin(), s.uv_corners.end(), [](const uvec3& c) { return c.x == kNoAttribute; }))
-    s.uv_corners.clear();
+    std::vector<uvec3>().swap(s.uv_corners);
   else
     s.uvs = std::move(attributes.uvs);
 

@@ -135,12 +135,12 @@ void write_scene_sizes_csv(const std::string& path, const std::vector<SceneSizeR
   o.precision(9);
   o << "triangles,generate_seconds,build_seconds,memory_bytes,paths_per_second,rays_per_second,ns_per_ray_thread,"
        "obj_bytes,obj_chunks,obj_read_seconds,obj_parse_seconds,obj_materials_seconds,obj_make_scene_seconds,"
-       "obj_build_seconds,obj_peak_bytes,obj_resident_bytes\n";
+       "obj_build_seconds,obj_load_peak_bytes,obj_peak_bytes,obj_resident_bytes\n";
   for (const SceneSizeRow& r : rows)
     o << r.triangles << "," << r.generate_seconds << "," << r.build_seconds << "," << r.memory_bytes << ","
       << r.paths_per_second << "," << r.rays_per_second << "," << r.ns_per_ray_thread << "," << r.obj_bytes << ","
       << r.obj_load.chunks << "," << r.obj_load.read << "," << r.obj_load.parse << "," << r.obj_load.materials << ","
-      << r.obj_load.make_scene << "," << r.obj_build_seconds << "," << r.obj_peak_bytes << ","
+      << r.obj_load.make_scene << "," << r.obj_build_seconds << "," << r.obj_load_peak_bytes << "," << r.obj_peak_bytes << ","
       << r.obj_resident_bytes << "\n";
   write_text(path, o.str());
 }
@@ -271,19 +271,22 @@ void write_summary(const std::string& path, const BenchResults& r) {
     o << "\n";
     if (r.scene_sizes.front().obj_bytes > 0.0) {
       o << "The same triangles written as an OBJ file (v and f lines) and opened with load_obj + prepare_scene, "
-           "as `render` opens a scene: seconds per phase, MB/s of OBJ text up to the built BVH, peak and final "
+           "as `render` opens a scene: seconds per phase, MB/s of OBJ text up to the loaded scene (load) and up "
+           "to the built BVH, peak resident memory added by load_obj alone and up to the built BVH, and the final "
            "resident memory added, per triangle.\n\n"
-        << "| triangles | OBJ MB | chunks | read s | parse s | make_scene s | build s | total s | MB/s | peak B/tri "
-           "| resident B/tri |\n"
-        << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+        << "| triangles | OBJ MB | chunks | read s | parse s | make_scene s | build s | total s | load MB/s | MB/s "
+           "| load peak B/tri | peak B/tri | resident B/tri |\n"
+        << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
       for (const SceneSizeRow& s : r.scene_sizes) {
         const LoadTimes& t = s.obj_load;
-        const double total = t.read + t.parse + t.materials + t.make_scene + s.obj_build_seconds;
+        const double load = t.read + t.parse + t.materials + t.make_scene, total = load + s.obj_build_seconds;
         const double tris = double(std::max<uint64_t>(s.triangles, 1));
         o << "| " << s.triangles << " | " << fmt("%.1f", s.obj_bytes / 1e6) << " | " << t.chunks << " | "
           << fmt("%.3g", t.read) << " | " << fmt("%.3g", t.parse) << " | " << fmt("%.3g", t.make_scene) << " | "
           << fmt("%.3g", s.obj_build_seconds) << " | " << fmt("%.3g", total) << " | "
-          << fmt("%.1f", s.obj_bytes / 1e6 / std::max(total, 1e-9)) << " | " << fmt("%.0f", s.obj_peak_bytes / tris)
+          << fmt("%.1f", s.obj_bytes / 1e6 / std::max(load, 1e-9)) << " | "
+          << fmt("%.1f", s.obj_bytes / 1e6 / std::max(total, 1e-9)) << " | "
+          << fmt("%.0f", s.obj_load_peak_bytes / tris) << " | " << fmt("%.0f", s.obj_peak_bytes / tris)
           << " | " << fmt("%.0f", s.obj_resident_bytes / tris) << " |\n";
       }
       o << "\n";

@@ -106,6 +106,7 @@ void measure_obj_load(const Scene& scene, SceneSizeRow& row) {
   const uint64_t before = resident_bytes();
   {
     Scene loaded = load_obj(path, &row.obj_load);
+    row.obj_load_peak_bytes = double(peak_resident_bytes()) - double(before);
     const Stopwatch build;
     auto prepared = prepare_scene(std::move(loaded));
     row.obj_build_seconds = build.seconds();

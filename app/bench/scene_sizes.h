@@ -37,6 +37,7 @@ struct SceneSizeRow {
   double obj_bytes = 0.0;
   LoadTimes obj_load;              // seconds per phase
   double obj_build_seconds = 0.0;  // Embree BVH and light set of the loaded scene
+  double obj_load_peak_bytes = 0.0;  // peak resident memory added by load_obj alone (before the BVH)
   double obj_peak_bytes = 0.0;     // peak resident memory added while loading and building
   double obj_resident_bytes = 0.0;  // resident memory the loaded, built scene holds
 };
