@@ -124,6 +124,26 @@ bool is_plain_triangle(std::string_view corners) {
   return count == 3;
 }
 
+// The end of a plain decimal starting at c ([+-]digits[.digits], at most 18
+// digits before the point, then a blank or the line's end): where strtod
+// would stop, and a finite value within +-1e18, so strtod need not run (it
+// was half the pre-scan). Null for any other text: strtod decides.
+const char* plain_decimal_end(const char* c, const char* stop) {
+  const auto digits_from = [stop](const char*& p) {
+    const char* from = p;
+    while (p < stop && *p >= '0' && *p <= '9') ++p;
+    return size_t(p - from);
+  };
+  const char* p = c;
+  if (p < stop && (*p == '-' || *p == '+')) ++p;
+  const size_t integer_digits = digits_from(p);
+  size_t fraction_digits = 0;
+  if (p < stop && *p == '.') fraction_digits = digits_from(++p);
+  if (integer_digits + fraction_digits == 0 || integer_digits > 18) return nullptr;
+  const bool blank_or_end = p == stop || *p == ' ' || *p == '\t' || *p == '\r' || *p == '\v' || *p == '\f';
+  return blank_or_end ? p : nullptr;
+}
+
 // Checks, with line numbers, what tinyobjloader would silently get wrong:
 // "nan"/"inf" or overflowing vertex coordinates (it reads them as 0 or inf),
 // face indices that overflow an int, and indices outside the vertex list.
@@ -184,6 +204,10 @@ ObjScan scan_obj_text(std::string_view text, const std::string& path, bool whole
       for (int k = 0; k < 3; ++k) {
         while (c < stop && (*c == ' ' || *c == '\t')) ++c;
         if (!number_ahead(c)) break;
+        if (const char* end = plain_decimal_end(c, stop)) {
+          c = end;
+          continue;
+        }
         char* next = nullptr;
         const double value = std::strtod(c, &next);
         if (next == c) break;  // not a number: leave it to the parser

@@ -101,6 +101,21 @@ TEST(Loader, NonFiniteVertexNamesTheLine) {
   expect_load_error(dir.write("big.obj", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n"), {":2:"});
 }
 
+// The pre-scan reads plain decimals without strtod: the range check still
+// holds at its edge (18 digits before the point are within +-1e18, 19 are
+// not), and every other spelling still goes through strtod.
+TEST(Loader, CoordinateRangeIsCheckedForEverySpelling) {
+  TempDir dir;
+  const Scene edge = load_obj(dir.write("edge.obj", "v 0 0 0\nv -999999999999999999.9 0 0\nv 0 1. -.5\nf 1 2 3\n"));
+  EXPECT_EQ(edge.positions[1].x, -1e18f);
+  EXPECT_EQ(edge.positions[2], vec3(0.0f, 1.0f, -0.5f));
+  expect_load_error(dir.write("digits.obj", "v 0 0 0\nv 0 0 0\nv 0 1999999999999999999 0\nf 1 2 3\n"),
+                    {":3:", "vertex 3", "1999999999999999999", "beyond the supported range"});
+  expect_load_error(dir.write("exp.obj", "v 0 0 0\nv 0 2e18 0\nv 0 1 0\nf 1 2 3\n"), {":2:", "2e18", "beyond"});
+  expect_load_error(dir.write("hex.obj", "v 0 0 0\nv 0 0x1p62 0\nv 0 1 0\nf 1 2 3\n"), {":2:", "0x1p62", "beyond"});
+  expect_load_error(dir.write("word.obj", "v 0 0 0\nv 0 1 0\nv 0 +INF 0\nf 1 2 3\n"), {":3:", "non-finite"});
+}
+
 TEST(Loader, OutOfRangeIndicesNameTheLine) {
   TempDir dir;
   expect_load_error(dir.write("high.obj", std::string(kTriangle) + "f 1 2 9\n"), {":4:", "vertex 9", "only 3"});
