@@ -15,6 +15,7 @@ add_library(pathview_core STATIC
   material.cpp material.h
   microfacet.h
   load_obj.cpp load_obj.h
+  load_progress.cpp load_progress.h
   math.h
   ray.h
   renderer.cpp renderer.h

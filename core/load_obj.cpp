@@ -1239,18 +1239,6 @@ ObjChunking chunking_for(size_t bytes) {
   return ObjChunking{std::clamp(bytes / 8, kMin, kMax)};
 }
 
-const char* describe(LoadProgress::Stage s) {
-  switch (s) {
-    case LoadProgress::Stage::reading: return "reading the file";
-    case LoadProgress::Stage::parsing: return "parsing the OBJ";
-    case LoadProgress::Stage::materials: return "reading materials and textures";
-    case LoadProgress::Stage::building: return "building the scene";
-    case LoadProgress::Stage::bvh: return "building the BVH";
-    case LoadProgress::Stage::done: return "done";
-  }
-  return "loading";
-}
-
 Scene load_obj(const std::string& path, LoadTimes* times, LoadProgress* progress) {
   const auto read_start = std::chrono::steady_clock::now();
   if (progress) progress->begin(LoadProgress::Stage::reading);
