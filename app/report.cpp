@@ -84,6 +84,7 @@ nlohmann::json to_json(const RenderSettings& s) {
           {"min_bounces", s.min_bounces},
           {"filter", to_string(s.filter)},
           {"sampler", to_string(s.sampler)},
+          {"path_loop", to_string(s.path_loop)},
           {"seed", s.seed},
           {"threads", s.threads},
           {"env", {s.environment.x, s.environment.y, s.environment.z}},

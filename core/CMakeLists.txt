@@ -10,6 +10,7 @@ add_library(pathview_core STATIC
   filter.cpp filter.h
   image_io.cpp image_io.h
   integrator.cpp integrator.h
+  path_batch.cpp path_vertex.h
   environment.cpp environment.h
   lights.cpp lights.h
   material.cpp material.h

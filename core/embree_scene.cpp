@@ -150,65 +150,12 @@ EmbreeScene::~EmbreeScene() {
   if (device_) rtcReleaseDevice(device_);
 }
 
-std::optional<RayHit> EmbreeScene::intersect(const Ray& ray) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh;
-  rh.ray.org_x = ray.o.x;
-  rh.ray.org_y = ray.o.y;
-  rh.ray.org_z = ray.o.z;
-  rh.ray.dir_x = ray.d.x;
-  rh.ray.dir_y = ray.d.y;
-  rh.ray.dir_z = ray.d.z;
-  rh.ray.tnear = 0.0f;
-  rh.ray.tfar = ray.tmax;
-  rh.ray.time = 0.0f;
-  rh.ray.mask = 0xffffffffu;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scene_, &ctx, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-  return RayHit{rh.ray.tfar, rh.hit.primID, rh.hit.u, rh.hit.v};
-}
+namespace {
 
-void EmbreeScene::intersect_packet(const Ray* rays, int count, std::optional<RayHit>* hits) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  alignas(32) RTCRayHit8 rh;
-  alignas(32) int valid[kPacketSize];
-  for (int k = 0; k < kPacketSize; ++k) {
-    const bool on = k < count;
-    const Ray& ray = rays[on ? k : 0];
-    valid[k] = on ? -1 : 0;
-    rh.ray.org_x[k] = ray.o.x;
-    rh.ray.org_y[k] = ray.o.y;
-    rh.ray.org_z[k] = ray.o.z;
-    rh.ray.dir_x[k] = ray.d.x;
-    rh.ray.dir_y[k] = ray.d.y;
-    rh.ray.dir_z[k] = ray.d.z;
-    rh.ray.tnear[k] = 0.0f;
-    rh.ray.tfar[k] = ray.tmax;
-    rh.ray.time[k] = 0.0f;
-    rh.ray.mask[k] = 0xffffffffu;
-    rh.ray.id[k] = unsigned(k);
-    rh.ray.flags[k] = 0;
-    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-  }
-  rtcIntersect8(valid, scene_, &ctx, &rh);
-  for (int k = 0; k < count; ++k) {
-    if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) hits[k].reset();
-    else hits[k] = RayHit{rh.ray.tfar[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k]};
-  }
-}
+// Rays of a stream call go to Embree in chunks of this many (on the stack).
+constexpr size_t kStreamChunk = 256;
 
-bool EmbreeScene::occluded(const Ray& ray) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRay r;
+void set_ray(RTCRay& r, const Ray& ray) {
   r.org_x = ray.o.x;
   r.org_y = ray.o.y;
   r.org_z = ray.o.z;
@@ -221,8 +168,175 @@ bool EmbreeScene::occluded(const Ray& ray) const {
   r.mask = 0xffffffffu;
   r.id = 0;
   r.flags = 0;
+}
+
+// A packet of W rays (RTCRayHit8 / 16, RTCRay8 / 16), lanes past count off.
+template <int W, class RayW>
+void set_packet_rays(RayW& r, int* valid, const Ray* rays, int count) {
+  for (int k = 0; k < W; ++k) {
+    const bool on = k < count;
+    const Ray& ray = rays[on ? k : 0];
+    valid[k] = on ? -1 : 0;
+    r.org_x[k] = ray.o.x;
+    r.org_y[k] = ray.o.y;
+    r.org_z[k] = ray.o.z;
+    r.dir_x[k] = ray.d.x;
+    r.dir_y[k] = ray.d.y;
+    r.dir_z[k] = ray.d.z;
+    r.tnear[k] = 0.0f;
+    r.tfar[k] = ray.tmax;
+    r.time[k] = 0.0f;
+    r.mask[k] = 0xffffffffu;
+    r.id[k] = unsigned(k);
+    r.flags[k] = 0;
+  }
+}
+
+template <int W, class RayHitW, class Intersect>
+void intersect_packets(const Ray* rays, size_t count, std::optional<RayHit>* hits, Intersect&& intersect) {
+  alignas(64) RayHitW rh;
+  alignas(64) int valid[W];
+  for (size_t first = 0; first < count; first += W) {
+    const int n = int(std::min(count - first, size_t(W)));
+    set_packet_rays<W>(rh.ray, valid, rays + first, n);
+    for (int k = 0; k < W; ++k) {
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    intersect(valid, rh);
+    for (int k = 0; k < n; ++k) {
+      if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) hits[first + size_t(k)].reset();
+      else hits[first + size_t(k)] = RayHit{rh.ray.tfar[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k]};
+    }
+  }
+}
+
+template <int W, class RayW, class Occluded>
+void occluded_packets(const Ray* rays, size_t count, bool* blocked, Occluded&& occluded) {
+  alignas(64) RayW r;
+  alignas(64) int valid[W];
+  for (size_t first = 0; first < count; first += W) {
+    const int n = int(std::min(count - first, size_t(W)));
+    set_packet_rays<W>(r, valid, rays + first, n);
+    occluded(valid, r);
+    for (int k = 0; k < n; ++k) blocked[first + size_t(k)] = r.tfar[k] < 0.0f;
+  }
+}
+
+}  // namespace
+
+std::optional<RayHit> EmbreeScene::intersect(const Ray& ray) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  set_ray(rh.ray, ray);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene_, &ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+  return RayHit{rh.ray.tfar, rh.hit.primID, rh.hit.u, rh.hit.v};
+}
+
+void EmbreeScene::intersect_packet(const Ray* rays, int count, std::optional<RayHit>* hits) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  intersect_packets<kPacketSize, RTCRayHit8>(rays, size_t(count), hits, [&](int* valid, RTCRayHit8& rh) {
+    rtcIntersect8(valid, scene_, &ctx, &rh);
+  });
+}
+
+bool EmbreeScene::occluded(const Ray& ray) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay r;
+  set_ray(r, ray);
   rtcOccluded1(scene_, &ctx, &r);
   return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
+}
+
+const char* to_string(RayBatchCall c) {
+  switch (c) {
+    case RayBatchCall::single: return "single";
+    case RayBatchCall::stream_incoherent: return "stream";
+    case RayBatchCall::stream_coherent: return "stream-coherent";
+    case RayBatchCall::packet8: return "packet8";
+    case RayBatchCall::packet16: return "packet16";
+  }
+  return "?";
+}
+
+std::optional<RayBatchCall> parse_ray_batch_call(const std::string& s) {
+  for (RayBatchCall c : {RayBatchCall::single, RayBatchCall::stream_incoherent, RayBatchCall::stream_coherent,
+                         RayBatchCall::packet8, RayBatchCall::packet16})
+    if (s == to_string(c)) return c;
+  return std::nullopt;
+}
+
+void EmbreeScene::intersect_batch(const Ray* rays, size_t count, std::optional<RayHit>* hits,
+                                  RayBatchCall call) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  switch (call) {
+    case RayBatchCall::single:
+      for (size_t k = 0; k < count; ++k) hits[k] = intersect(rays[k]);
+      return;
+    case RayBatchCall::packet8:
+      intersect_packets<8, RTCRayHit8>(rays, count, hits,
+                                       [&](int* valid, RTCRayHit8& rh) { rtcIntersect8(valid, scene_, &ctx, &rh); });
+      return;
+    case RayBatchCall::packet16:
+      intersect_packets<16, RTCRayHit16>(
+          rays, count, hits, [&](int* valid, RTCRayHit16& rh) { rtcIntersect16(valid, scene_, &ctx, &rh); });
+      return;
+    case RayBatchCall::stream_incoherent:
+    case RayBatchCall::stream_coherent: break;
+  }
+  ctx.flags = call == RayBatchCall::stream_coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                                                    : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  RTCRayHit rh[kStreamChunk];
+  for (size_t first = 0; first < count; first += kStreamChunk) {
+    const size_t n = std::min(count - first, kStreamChunk);
+    for (size_t k = 0; k < n; ++k) {
+      set_ray(rh[k].ray, rays[first + k]);
+      rh[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect1M(scene_, &ctx, rh, unsigned(n), sizeof(RTCRayHit));
+    for (size_t k = 0; k < n; ++k) {
+      if (rh[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) hits[first + k].reset();
+      else hits[first + k] = RayHit{rh[k].ray.tfar, rh[k].hit.primID, rh[k].hit.u, rh[k].hit.v};
+    }
+  }
+}
+
+void EmbreeScene::occluded_batch(const Ray* rays, size_t count, bool* blocked, RayBatchCall call) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  switch (call) {
+    case RayBatchCall::single:
+      for (size_t k = 0; k < count; ++k) blocked[k] = occluded(rays[k]);
+      return;
+    case RayBatchCall::packet8:
+      occluded_packets<8, RTCRay8>(rays, count, blocked,
+                                   [&](int* valid, RTCRay8& r) { rtcOccluded8(valid, scene_, &ctx, &r); });
+      return;
+    case RayBatchCall::packet16:
+      occluded_packets<16, RTCRay16>(rays, count, blocked,
+                                     [&](int* valid, RTCRay16& r) { rtcOccluded16(valid, scene_, &ctx, &r); });
+      return;
+    case RayBatchCall::stream_incoherent:
+    case RayBatchCall::stream_coherent: break;
+  }
+  ctx.flags = call == RayBatchCall::stream_coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                                                    : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  RTCRay r[kStreamChunk];
+  for (size_t first = 0; first < count; first += kStreamChunk) {
+    const size_t n = std::min(count - first, kStreamChunk);
+    for (size_t k = 0; k < n; ++k) set_ray(r[k], rays[first + k]);
+    rtcOccluded1M(scene_, &ctx, r, unsigned(n), sizeof(RTCRay));
+    for (size_t k = 0; k < n; ++k) blocked[first + k] = r[k].tfar < 0.0f;
+  }
 }
 
 }  // namespace pv

@@ -23,6 +23,14 @@ struct RayHit {
 
 inline constexpr int kPacketSize = 8;
 
+// How a batch of rays goes to Embree (EmbreeScene::intersect_batch and
+// occluded_batch): one rtcIntersect1 / rtcOccluded1 per ray; a stream
+// (rtcIntersect1M / rtcOccluded1M) marked incoherent or coherent; or packets
+// of 8 or 16 consecutive rays (rtcIntersect8 / 16).
+enum class RayBatchCall { single, stream_incoherent, stream_coherent, packet8, packet16 };
+const char* to_string(RayBatchCall c);
+std::optional<RayBatchCall> parse_ray_batch_call(const std::string& s);
+
 enum class BvhQuality { low, medium, high };
 const char* to_string(BvhQuality q);
 std::optional<BvhQuality> parse_bvh_quality(const std::string& s);
@@ -79,6 +87,10 @@ class EmbreeScene {
   void intersect_packet(const Ray* rays, int count, std::optional<RayHit>* hits) const;
   // Whether anything blocks the ray in (0, ray.tmax), via rtcOccluded1.
   bool occluded(const Ray& ray) const;
+  // The same for `count` rays at once, by `call`: hits[k] is intersect(rays[k]),
+  // blocked[k] is occluded(rays[k]), whichever call traced them.
+  void intersect_batch(const Ray* rays, size_t count, std::optional<RayHit>* hits, RayBatchCall call) const;
+  void occluded_batch(const Ray* rays, size_t count, bool* blocked, RayBatchCall call) const;
   // Whether Embree runs in robust mode (EmbreeOptions).
   bool robust() const { return robust_; }
   BvhQuality quality() const { return quality_; }

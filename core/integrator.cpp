@@ -1,351 +1,42 @@
 #include "integrator.h"
 
-#include "bsdf.h"
-#include "bump.h"
+#include "path_vertex.h"
 
 namespace pv {
 
 namespace {
 
-// What the path loop asks of a surface point, in world space: the BSDF
-// towards a light sample, and a sampled continuation. Two versions: any
-// material (the local frame of the shading normal, the material dispatch of
-// bsdf.h) and, for all-Lambertian flat-shaded scenes, a two-sided Lambert
-// lobe about the geometric normal turned towards wo, which needs no frame for
-// the light sample and no dispatch.
-struct VertexEval {
-  vec3 f_cos{0.0f};  // f(wo, wi) |cos theta_i|
-  float pdf = 0.0f;  // pdf_bsdf(wo, wi), for MIS
-};
-struct VertexSample {
-  vec3 wi;      // world direction
-  vec3 weight;  // f |cos| / pdf
-  float pdf;
-  bool delta;
-  bool crosses;  // wi leaves on the other side of the surface than wo (refraction)
-};
+using namespace path;
 
-struct LambertVertex {
-  const Material& m;
-  vec3 n;  // the geometric normal on wo's side
-  LambertVertex(const Scene& /*scene*/, const RayHit& /*hit*/, const Material& mat, const SurfacePoint& sp,
-                const vec3& /*wo*/, float cos_o)
-      : m(mat), n(cos_o > 0.0f ? sp.ng : -sp.ng) {}
-  static bool black(const Material& mat) { return mat.kd == vec3(0.0f); }
-  bool has_non_delta_lobe() const { return true; }
-  bool crosses(const vec3& /*wi*/) const { return false; }  // where eval is not 0
-  VertexEval eval(const vec3& wi) const {
-    const float c = glm::dot(n, wi);
-    if (c <= 0.0f) return {};
-    return {m.kd * (kInvPi * c), c * kInvPi};
-  }
-  static constexpr bool kChoosesLobe = false;  // sample() ignores u_lobe
-  // Cosine-weighted about n: the weight f cos / pdf is exactly kd.
-  std::optional<VertexSample> sample(float /*u_lobe*/, vec2 u) const {
-    const vec3 local = sample_cosine_hemisphere(u);
-    const float pdf = pdf_cosine_hemisphere(local.z);
-    if (!(pdf > 0.0f)) return std::nullopt;
-    return VertexSample{Frame::from_normal(n).to_world(local), m.kd, pdf, false, false};
-  }
-};
-
-// Shading normals (vn): the BSDF is evaluated in the frame of the
-// interpolated normal ns, with the shading cosine |wi . ns| (camera paths
-// carry radiance, so the BSDF needs no adjoint correction; Veach 1997, 5.3).
-// The geometric normal ng decides sides. Where the shading frame and ng
-// disagree about a direction's side (the shading lobe reaches below the
-// geometric surface, or a refraction stays above it), the direction is
-// mirrored in the geometric tangent plane: that part of the lobe is folded
-// back to the side ng allows. Nothing leaks through the surface, nothing is
-// lost (the folded BSDF integrates to the shading BSDF's albedo, so a
-// smooth sphere in the white furnace stays rho L), and eval/pdf include the
-// folded part, so light sampling and MIS see the same BSDF that sampling
-// draws from. Where wo itself lies below the shading hemisphere (silhouettes
-// of low-poly meshes) the vertex uses ng, so no facet renders black.
-struct GeneralVertex {
-  BsdfParams m;  // the material's, with its textures applied at this point
-  vec3 ng;      // geometric normal (world)
-  float cos_o;  // wo . ng
-  Frame frame;  // z = the shading normal
-  vec3 wo;      // local
-  bool folded;  // the shading normal differs from ng: fold as above
-  GeneralVertex(const Scene& scene, const RayHit& hit, const Material& mat, const SurfacePoint& sp,
-                const vec3& wo_world, float cos_geometric)
-      : m(textured(scene, hit, mat)), ng(sp.ng), cos_o(cos_geometric),
-        frame(Frame::from_normal(shaded(scene, hit, mat, sp, wo_world))), wo(frame.to_local(wo_world)),
-        folded(frame.n != sp.ng) {}
-  // Texture maps replace the constant they map (bilinear lookups at the
-  // hit's uv). A metallic-roughness material is rebuilt from its base
-  // colour, Pr and Pm as material_from_mtl builds it from constants; texture
-  // roughness on plastic is rounded to a level of coat_levels().
-  static BsdfParams textured(const Scene& scene, const RayHit& hit, const Material& mat) {
-    BsdfParams p = mat;
-    if (!mat.maps.any()) return p;
-    const vec2 uv = surface_uv(scene, hit);
-    auto lookup = [&](const TextureMap& map) {
-      return vec3(eval_texture(scene.textures[size_t(map.texture)], map.transform(uv)));
-    };
-    auto unit = [&](const TextureMap& map) { return glm::clamp(lookup(map), vec3(0.0f), vec3(1.0f)); };
-    if (mat.pbr && (mat.maps.kd.present() || mat.maps.roughness.present() || mat.maps.metallic.present())) {
-      MetallicRoughness texel = *mat.pbr;
-      if (mat.maps.kd.present()) texel.base = unit(mat.maps.kd);
-      if (mat.maps.metallic.present()) texel.metallic = unit(mat.maps.metallic).x;
-      int level = -1;
-      if (mat.maps.roughness.present()) {
-        texel.roughness = unit(mat.maps.roughness).x;
-        if (texel.metallic < 1.0f) {  // plastic: the coat exists at the levels only
-          level = roughness_level(texel.roughness);
-          texel.roughness = roughness_of_level(level);
-        }
-      }
-      p = bsdf_from_metallic_roughness(texel);
-      if (p.kind == MaterialKind::plastic) p.coat = level >= 0 ? (*mat.coat_levels)[size_t(level)] : mat.coat;
-    } else if (mat.maps.kd.present()) {
-      // A metal's base colour is its reflectance (PBR Pm = 1).
-      (mat.kind == MaterialKind::conductor ? p.ks : p.kd) = unit(mat.maps.kd);
-    }
-    if (mat.maps.ks.present()) p.ks = unit(mat.maps.ks);
-    return p;
-  }
-  // The shading normal: the interpolated one, perturbed by a normal or
-  // height map; where wo lies below its hemisphere, the unperturbed one,
-  // then ng (no black facets).
-  static vec3 shaded(const Scene& scene, const RayHit& hit, const Material& mat, const SurfacePoint& sp,
-                     const vec3& wo_world) {
-    if (!scene.has_shading_normals() && !mat.maps.bumped()) return sp.ng;
-    const vec3 ns = scene.has_shading_normals() ? shading_normal(scene, hit, sp.ng) : sp.ng;
-    auto faces_wo = [&](const vec3& n) { return glm::dot(n, wo_world) * glm::dot(sp.ng, wo_world) > 0.0f; };
-    if (mat.maps.bumped()) {
-      const vec3 nb = bumped_normal(scene, hit.prim, hit.u, hit.v, mat, sp.ng, ns);
-      if (faces_wo(nb)) return nb;
-    }
-    return faces_wo(ns) ? ns : sp.ng;
-  }
-  static bool black(const Material& mat) {
-    return mat.kind == MaterialKind::lambert && mat.kd == vec3(0.0f) && !mat.maps.kd.present();
-  }
-  bool has_non_delta_lobe() const { return pv::has_non_delta_lobe(m); }
-  bool crosses(const vec3& wi_world) const { return glm::dot(ng, wi_world) * cos_o < 0.0f; }
-  vec3 mirrored(const vec3& w) const { return w - 2.0f * glm::dot(w, ng) * ng; }
-  // Whether the shading frame puts w on the side ng puts it on.
-  bool agrees(const vec3& w_world, const vec3& w_local) const { return (wo.z * w_local.z < 0.0f) == crosses(w_world); }
-
-  VertexEval eval(const vec3& wi_world) const {
-    VertexEval e;
-    const vec3 wi = frame.to_local(wi_world);
-    if (agrees(wi_world, wi)) {
-      const vec3 f = eval_bsdf(m, wo, wi);
-      if (f != vec3(0.0f)) e = {f * std::abs(wi.z), pdf_bsdf(m, wo, wi)};
-    }
-    if (folded) {  // the part of the lobe folded onto wi from its mirror image
-      const vec3 wr_world = mirrored(wi_world), wr = frame.to_local(wr_world);
-      if (!agrees(wr_world, wr)) {
-        const vec3 f = eval_bsdf(m, wo, wr);
-        if (f != vec3(0.0f)) {
-          e.f_cos += f * std::abs(wr.z);
-          e.pdf += pdf_bsdf(m, wo, wr);
-        }
-      }
-    }
-    return e;
-  }
-  static constexpr bool kChoosesLobe = true;
-  std::optional<VertexSample> sample(float u_lobe, vec2 u) const {
-    const auto bs = sample_bsdf(m, wo, u_lobe, u);
-    if (!bs) return std::nullopt;
-    vec3 wi = frame.to_world(bs->wi);
-    const bool crosses_shading = wo.z * bs->wi.z < 0.0f;
-    if (!folded) {
-      if (crosses_shading != crosses(wi)) return std::nullopt;  // rounding at grazing angles
-      return VertexSample{wi, bs->weight, bs->pdf, bs->delta, crosses_shading};
-    }
-    if (crosses_shading != crosses(wi)) wi = mirrored(wi);
-    if (bs->delta) return VertexSample{wi, bs->weight, bs->pdf, true, crosses_shading};
-    // The density of the folded direction has both branches: weight by the whole.
-    const VertexEval e = eval(wi);
-    if (!(e.pdf > 0.0f)) return std::nullopt;
-    return VertexSample{wi, e.f_cos / e.pdf, e.pdf, false, crosses_shading};
-  }
-};
-
-struct DirectLight {
-  vec3 contribution{0.0f};  // f * Le * cos / pdf * MIS weight, not yet times beta
-  bool traced = false;      // whether a shadow ray was cast
-};
-
-// Next-event estimation: one light point, one shadow ray. The light sample's
-// pdf is already in solid angle (the G term's r^2 / cos_light lives there), so
-// the estimate is f * Le * |cos_surface| / pdf_w. With MIS it is weighted
-// against the chance that BSDF sampling finds the same direction. The shadow
-// ray leaves from origin_wo when the light lies on wo's side, else (glass)
-// from the other side.
-// The random numbers of one light sample, drawn whether or not the sample is
-// taken, so that a path's later vertices do not depend on min_bounces.
-struct LightUniforms {
-  float select;
-  vec2 point;
-};
-template <class Sampler>
-LightUniforms draw_light_uniforms(Sampler& sampler, int bounce) {
-  const float select = sampler.get_1d(sample_layout::light_choice(bounce));
-  const vec2 point = sampler.get_2d(sample_layout::light_point(bounce));
-  return {select, point};
-}
-
-// One light sample's share: the BSDF towards it, its MIS weight, the shadow
-// ray. The shadow ray is made only for samples a lobe reaches, by
-// shadow_from(origin), from the side of the surface wi leaves on.
-template <class Vertex, class ShadowRay>
-DirectLight shade_light_sample(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v,
-                               const vec3& origin_wo, const vec3& wi, const vec3& radiance, float pdf,
-                               ShadowRay&& shadow_from) {
-  const VertexEval e = v.eval(wi);
-  if (e.f_cos == vec3(0.0f)) return {};  // no lobe reaches the light
-  const float mis = ctx.light_sampling == LightSampling::mis ? power_heuristic(pdf, e.pdf) : 1.0f;
-  const Ray shadow = shadow_from(v.crosses(wi) ? offset_ray_origin(sp, wi) : origin_wo);
-  if (ctx.record) ctx.record->push_back({shadow, true});
-  if (ctx.embree.occluded(shadow)) return {vec3(0.0f), true};
-  return {e.f_cos * radiance * (mis / pdf), true};
-}
-
-template <class Vertex>
-DirectLight sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v,
-                          const vec3& origin_wo, const LightUniforms& u) {
-  float u_select = u.select;
-  const vec2 u_point = u.point;
-  if (ctx.environment) {
-    // The environment or a triangle, by power; the leftover of u_select
-    // chooses within either.
-    const float p_env = ctx.p_environment;
-    if (u_select < p_env) {
-      const auto es = ctx.environment->sample(u_select / p_env, u_point);
-      if (!es) return {};
-      return shade_light_sample(ctx, sp, v, origin_wo, es->wi, es->radiance, p_env * es->pdf,
-                                [&](const vec3& origin) { return Ray{origin, es->wi, kInf}; });
-    }
-    if (ctx.lights.empty()) return {};
-    u_select = std::min((u_select - p_env) / (1.0f - p_env), 0x1.fffffep-1f);
-  }
-  const auto ls = sample_light(ctx.lights, sp.p, u_select, u_point);
-  if (!ls) return {};  // behind the emitter's face
-  return shade_light_sample(ctx, sp, v, origin_wo, ls->wi, ls->radiance, ls->pdf * (1.0f - ctx.p_environment),
-                            [&](const vec3& origin) { return spawn_ray_to(origin, ls->point); });
-}
-
-// Contributions of length k count when k >= min_bounces (k <= max_bounces
-// holds by the loop's end). The bsdf, nee and mis estimators of one length
-// are weighted against each other, so a length range keeps them unbiased:
-// the light sample at the vertex reached after k reflections and the emitter
-// its BSDF sample hits are both paths of length k + 1.
+// One path at a time: intersect, then the steps of path_vertex.h, with the
+// light sample's shadow ray traced at once.
 template <class Vertex, bool kTally, class Sampler>
 PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Sampler& sampler,
                            PathLengthTally* tally) {
-  const RenderSettings& s = ctx.settings;
-  const LightSampling mode = ctx.light_sampling;
-  const int max_bounces = s.unlimited_bounces() ? kHardBounceCap : s.max_bounces;
-  const int min_bounces = s.min_bounces;
-  PathSample out;
-  vec3 beta(1.0f);          // path throughput: product of f cos / pdf, and roulette weights
-  float prev_pdf = 0.0f;    // solid-angle pdf of the BSDF sample that made `ray`
-  bool prev_delta = true;   // `ray` came from the camera or a delta lobe
-  // Adds a contribution of path length k; with a tally, counts it there.
-  auto add = [&](int k, const vec3& contribution) {
-    out.radiance += contribution;
-    if constexpr (kTally) tally->add(k, contribution);
-  };
-  // Counts where the path ends, at length k.
-  auto ended = [&](std::array<uint64_t, kPathLengthBins> PathLengthStats::*counter, int k) {
-    if constexpr (kTally) ++(tally->stats->*counter)[size_t(path_length_bin(k))];
-  };
-
+  const PathLimits lim(ctx);
+  PathState st;
+  PathRadiance<kTally> out{vec3(0.0f), tally};
+  PathSample counts;
   for (int bounce = 0;; ++bounce) {
-    if constexpr (kTally)
-      if (bounce < kPathLengthBins) ++tally->stats->alive[size_t(bounce)];
-    // Intersect; an escaped ray sees the environment. A constant one is not
-    // light-sampled, so it is always added; a map or the sky is a light like
-    // the emitters below.
-    ++out.extension_rays;
+    out.alive(bounce);
+    ++counts.extension_rays;
     if (ctx.record) ctx.record->push_back({ray, false});
     if (bounce > 0) hit = ctx.embree.intersect(ray);
     if (!hit) {
-      ended(&PathLengthStats::escaped, bounce);
-      if (bounce < min_bounces) break;
-      if (!ctx.environment) {
-        add(bounce, beta * s.environment);
-      } else if (prev_delta || mode == LightSampling::bsdf) {
-        add(bounce, beta * ctx.environment->eval(ray.d));
-      } else if (mode == LightSampling::mis) {
-        const float pdf_light = ctx.p_environment * ctx.environment->pdf(ray.d);
-        add(bounce, beta * ctx.environment->eval(ray.d) * power_heuristic(prev_pdf, pdf_light));
-      }
+      shade_escape(ctx, lim, st, ray, bounce, out);
       break;
     }
-    const SurfacePoint sp = surface_point(ctx.scene, *hit);
-    const Material& m = ctx.scene.material_of(hit->prim);
-    const vec3 wo_world = -ray.d;
-    const float cos_o = glm::dot(sp.ng, wo_world);
-
-    // Add emission (one-sided). Light sampling at the previous vertex could
-    // have found this point unless that vertex was a delta bounce: then nee
-    // skips it (the light sample counted it), mis weights it against the
-    // light sample's density of the same point.
-    if (cos_o > 0.0f && m.emissive() && bounce >= min_bounces) {
-      if (prev_delta || mode == LightSampling::bsdf)
-        add(bounce, beta * m.ke);
-      else if (mode == LightSampling::mis)
-        add(bounce, beta * m.ke * power_heuristic(prev_pdf, (1.0f - ctx.p_environment) *
-                                                                pdf_light_hit(ctx.lights, m.ke, hit->t, cos_o)));
+    const HitOutcome next = shade_hit<Vertex>(ctx, lim, st, ray, *hit, bounce, sampler, out);
+    if (next.shadow) {
+      ++counts.shadow_rays;
+      if (ctx.record) ctx.record->push_back({next.shadow->ray, true});
+      out.add_light_sample(bounce, *next.shadow, ctx.embree.occluded(next.shadow->ray));
     }
-    if (bounce >= max_bounces) {
-      ended(&PathLengthStats::capped, bounce);
-      break;
-    }
-    if (Vertex::black(m)) {  // nothing more can arrive
-      ended(&PathLengthStats::absorbed, bounce);
-      break;
-    }
-
-    // Reflection leaves on wo's side: the shadow ray and the next ray share
-    // one offset origin there.
-    const Vertex v(ctx.scene, *hit, m, sp, wo_world, cos_o);
-    const vec3 origin_wo = offset_ray_origin(sp, wo_world);
-
-    // Sample a light, unless every lobe here is a delta: a path of length
-    // bounce + 1, not traced below min_bounces (its random numbers are drawn).
-    if (mode != LightSampling::bsdf && v.has_non_delta_lobe()) {
-      const LightUniforms u = draw_light_uniforms(sampler, bounce);
-      if (bounce + 1 >= min_bounces) {
-        const DirectLight d = sample_direct(ctx, sp, v, origin_wo, u);
-        out.shadow_rays += d.traced;
-        add(bounce + 1, beta * d.contribution);
-      }
-    }
-
-    // Sample the BSDF and update the throughput (the lobe's number first,
-    // where there is a choice of lobes).
-    const float u_lobe = Vertex::kChoosesLobe ? sampler.get_1d(sample_layout::bsdf_lobe(bounce)) : 0.0f;
-    const auto bs = v.sample(u_lobe, sampler.get_2d(sample_layout::bsdf_direction(bounce)));
-    if (!bs) {
-      ended(&PathLengthStats::absorbed, bounce);
-      break;
-    }
-    beta *= bs->weight;
-    prev_pdf = bs->pdf;
-    prev_delta = bs->delta;
-
-    // Russian roulette after the first rr_start bounces: stop with probability
-    // alpha, and divide survivors by 1 - alpha so the estimate stays unbiased.
-    if (s.rr_alpha > 0.0f && bounce >= s.rr_start) {
-      if (sampler.get_1d(sample_layout::roulette(bounce)) < s.rr_alpha) {
-        ended(&PathLengthStats::roulette, bounce);
-        break;
-      }
-      beta /= 1.0f - s.rr_alpha;
-    }
-
-    ray = Ray{bs->crosses ? offset_ray_origin(sp, bs->wi) : origin_wo, bs->wi, kInf};
+    if (!next.next) break;
+    ray = *next.next;
   }
-  return out;
+  counts.radiance = out.radiance;
+  return counts;
 }
 
 }  // namespace
@@ -385,7 +76,7 @@ namespace {
 template <class Sampler>
 PathSample trace_path_with(const IntegratorContext& ctx, const Ray& ray, const std::optional<RayHit>& hit,
                            Sampler& sampler, PathLengthTally* tally) {
-  const bool simple = ctx.scene.features.only_lambert && !ctx.scene.features.textured && !ctx.scene.has_shading_normals();
+  const bool simple = path::uses_lambert_vertex(ctx.scene);
   if (tally)
     return simple ? trace_path_impl<LambertVertex, true>(ctx, ray, hit, sampler, tally)
                   : trace_path_impl<GeneralVertex, true>(ctx, ray, hit, sampler, tally);

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace pv {
@@ -149,5 +150,24 @@ PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHi
 // The same with independent numbers from rng (advanced as they are drawn),
 // intersecting the camera ray itself.
 PathSample trace_path(const IntegratorContext& ctx, const Ray& ray, Rng& rng);
+
+// The batch loop (core/path_batch.cpp): many paths at once, a bounce at a
+// time. Each step shades every live path's hit, traces all their shadow rays
+// in one call to Embree, adds the unblocked light samples, then intersects
+// all their next rays in one call, the live paths kept at the front. Each
+// path draws the same numbers and does the same float operations as in
+// trace_path, so out[i] is trace_path(ctx, rays[i], hits[i], samplers[i],
+// tallies + i) bit for bit; only the order of the recorded rays differs.
+// `calls` says how the rays go to Embree. tallies: null, or one per path.
+struct BatchCalls {
+  RayBatchCall extension = RayBatchCall::stream_incoherent;
+  RayBatchCall shadow = RayBatchCall::stream_incoherent;
+};
+void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, std::span<const std::optional<RayHit>> hits,
+                 std::span<IndependentSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
+                 BatchCalls calls = {});
+void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, std::span<const std::optional<RayHit>> hits,
+                 std::span<SobolSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
+                 BatchCalls calls = {});
 
 }  // namespace pv

@@ -89,6 +89,28 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
   const IntegratorContext ctx{scene_->scene, *scene_->embree, scene_->lights, settings_, light_sampling_, record,
                               environment_.get(), p_environment_};
 
+  // Counts a finished path and adds its sample. Every sample is checked: a
+  // non-finite one is counted, never added.
+  auto add_sample = [&](int x, int y, const PathSample& ps, const FilterSample& fs, PathLengthTally* tally) {
+    local.paths += 1;
+    local.extension_rays += ps.extension_rays;
+    local.shadow_rays += ps.shadow_rays;
+    const bool finite = is_finite(ps.radiance) && std::isfinite(fs.weight);
+    if (tally) tally->commit(fs.weight, finite);
+    if (!finite) {
+      ++local.nonfinite;
+      return;
+    }
+    film_.add_sample(x, y, sample_index, ps.radiance, fs.weight);
+  };
+  // Seeded by pixel and sample index: independent of thread and tile.
+  auto camera_sample = [&]<class Sampler>(int x, int y, Sampler& sampler, FilterSample& fs, Ray& ray) {
+    sampler = Sampler(uint64_t(y) * uint64_t(settings_.width) + uint64_t(x), sample_index, settings_.seed);
+    fs = sample_filter(settings_.filter, sampler.get_2d(sample_layout::filter()));
+    const vec2 film = vec2(float(x), float(y)) + 0.5f + fs.offset;
+    ray = Ray{camera_.origin(), camera_.direction(film.x, film.y), kInf};
+  };
+
   // Camera rays go to Embree in packets of adjacent pixels along a row (they
   // are coherent); each path then continues on its own. One loop per
   // sampler, so the independent one runs the code it always ran.
@@ -101,35 +123,48 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     for (int y = y0; y < y1; ++y) {
       for (int xp = x0; xp < x1; xp += kPacketSize) {
         const int count = std::min(kPacketSize, x1 - xp);
-        for (int k = 0; k < count; ++k) {
-          const int x = xp + k;
-          // Seeded by pixel and sample index: independent of thread and tile.
-          samplers[k] = Sampler(uint64_t(y) * uint64_t(settings_.width) + uint64_t(x), sample_index, settings_.seed);
-          filter_samples[k] = sample_filter(settings_.filter, samplers[k].get_2d(sample_layout::filter()));
-          const vec2 film = vec2(float(x), float(y)) + 0.5f + filter_samples[k].offset;
-          rays[k] = Ray{camera_.origin(), camera_.direction(film.x, film.y), kInf};
-        }
+        for (int k = 0; k < count; ++k) camera_sample(xp + k, y, samplers[k], filter_samples[k], rays[k]);
         scene_->embree->intersect_packet(rays, count, hits);
-        for (int k = 0; k < count; ++k) {
-          const PathSample ps = trace_path(ctx, rays[k], hits[k], samplers[k], lengths ? &tally : nullptr);
-          local.paths += 1;
-          local.extension_rays += ps.extension_rays;
-          local.shadow_rays += ps.shadow_rays;
-          // Every sample is checked: a non-finite one is counted, never added.
-          const bool finite = is_finite(ps.radiance) && std::isfinite(filter_samples[k].weight);
-          if (lengths) tally.commit(filter_samples[k].weight, finite);
-          if (!finite) {
-            ++local.nonfinite;
-            continue;
-          }
-          film_.add_sample(xp + k, y, sample_index, ps.radiance, filter_samples[k].weight);
-        }
+        for (int k = 0; k < count; ++k)
+          add_sample(xp + k, y, trace_path(ctx, rays[k], hits[k], samplers[k], lengths ? &tally : nullptr),
+                     filter_samples[k], lengths ? &tally : nullptr);
       }
     }
   };
+  // The batch loop: the whole tile's camera rays (in the same packets),
+  // then all its paths together; samples are added in pixel order.
+  auto render_batch = [&]<class Sampler>(Sampler* /*type*/) {
+    constexpr int kTilePixels = kTileSize * kTileSize;
+    const int w = x1 - x0, count = w * (y1 - y0);
+    Sampler samplers[kTilePixels];
+    FilterSample filter_samples[kTilePixels];
+    Ray rays[kTilePixels];
+    std::optional<RayHit> hits[kTilePixels];
+    PathSample out[kTilePixels];
+    for (int y = y0; y < y1; ++y) {
+      for (int xp = x0; xp < x1; xp += kPacketSize) {
+        const int first = (y - y0) * w + (xp - x0), n = std::min(kPacketSize, x1 - xp);
+        for (int k = 0; k < n; ++k)
+          camera_sample(xp + k, y, samplers[first + k], filter_samples[first + k], rays[first + k]);
+        scene_->embree->intersect_packet(rays + first, n, hits + first);
+      }
+    }
+    std::vector<PathLengthTally> tallies(lengths ? size_t(count) : 0, PathLengthTally{lengths});
+    const size_t n = size_t(count);
+    trace_paths(ctx, {rays, n}, {hits, n}, std::span<Sampler>(samplers, n), lengths ? tallies.data() : nullptr,
+                {out, n}, batch_calls_);
+    for (int p = 0; p < count; ++p)
+      add_sample(x0 + p % w, y0 + p / w, out[p], filter_samples[p], lengths ? &tallies[size_t(p)] : nullptr);
+  };
+  const bool batch = settings_.path_loop == PathLoop::batch;
   switch (settings_.sampler) {
-    case SamplerKind::independent: render_packets(static_cast<IndependentSampler*>(nullptr)); break;
-    case SamplerKind::sobol: render_packets(static_cast<SobolSampler*>(nullptr)); break;
+    case SamplerKind::independent:
+      batch ? render_batch(static_cast<IndependentSampler*>(nullptr))
+            : render_packets(static_cast<IndependentSampler*>(nullptr));
+      break;
+    case SamplerKind::sobol:
+      batch ? render_batch(static_cast<SobolSampler*>(nullptr)) : render_packets(static_cast<SobolSampler*>(nullptr));
+      break;
   }
 }
 

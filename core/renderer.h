@@ -101,6 +101,9 @@ class Renderer {
   int tile_count() const;
   tbb::task_arena& arena() const { return *arena_; }
 
+  // How the batch loop (settings path_loop batch) hands its rays to Embree.
+  void set_batch_calls(BatchCalls calls) { batch_calls_ = calls; }
+
  private:
   void render_tile(int tile, uint32_t sample_index, RenderStats& local, PathLengthStats* lengths);
 
@@ -116,6 +119,7 @@ class Renderer {
   ShardSpec shard_;
   uint32_t next_pass_ = 0;  // advances on every pass, aborted or not
   std::unique_ptr<tbb::task_arena> arena_;
+  BatchCalls batch_calls_;
   bool record_rays_ = false;
   std::vector<RayRecord> recorded_rays_;  // one per tile while recording
   bool collect_path_lengths_ = false;

@@ -34,6 +34,20 @@ std::optional<SamplerKind> parse_sampler(const std::string& s) {
   return std::nullopt;
 }
 
+const char* to_string(PathLoop p) {
+  switch (p) {
+    case PathLoop::scalar: return "scalar";
+    case PathLoop::batch: return "batch";
+  }
+  return "?";
+}
+
+std::optional<PathLoop> parse_path_loop(const std::string& s) {
+  for (PathLoop p : {PathLoop::scalar, PathLoop::batch})
+    if (s == to_string(p)) return p;
+  return std::nullopt;
+}
+
 const char* to_string(LightSampling l) {
   switch (l) {
     case LightSampling::bsdf: return "bsdf";

@@ -33,6 +33,14 @@ enum class SamplerKind { independent, sobol };
 const char* to_string(SamplerKind k);
 std::optional<SamplerKind> parse_sampler(const std::string& s);
 
+// How the renderer steps a tile's paths (core/integrator.h):
+//   scalar: one path at a time, a ray at a time;
+//   batch:  all the tile's paths together, a bounce at a time, their rays
+//           to Embree in streams. The same image, bit for bit.
+enum class PathLoop { scalar, batch };
+const char* to_string(PathLoop p);
+std::optional<PathLoop> parse_path_loop(const std::string& s);
+
 // What rays that escape the scene see:
 //   constant:  `environment` (black by default), found by BSDF sampling only;
 //   map:       the latitude-longitude HDR image `env_map`, a light;
@@ -57,6 +65,7 @@ struct RenderSettings {
   int min_bounces = 0;
   FilterType filter = FilterType::box;
   SamplerKind sampler = SamplerKind::independent;
+  PathLoop path_loop = PathLoop::scalar;
   uint64_t seed = 0;
   int threads = 0;            // 0 = all hardware threads
   vec3 environment{0.0f};     // constant radiance seen by rays that miss (env_kind constant)

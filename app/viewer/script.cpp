@@ -67,7 +67,7 @@ std::optional<long long> parse_integer(const std::string& text) {
 
 const std::vector<std::string>& setting_keys() {
   static const std::vector<std::string> keys = {
-      "light-sampling", "nee",           "rr",      "rr-start",  "max-bounces", "min-bounces", "filter", "sampler", "seed",
+      "light-sampling", "nee",           "rr",      "rr-start",  "max-bounces", "min-bounces", "filter", "sampler", "path-loop", "seed",
       "threads",        "env",           "env-rotate", "env-scale", "sun-elevation", "sun-azimuth", "turbidity",
       "exposure",       "tonemap",       "view",        "scale",      "preview",
       "compare",        "compare-left",  "compare-right", "split", "target-spp", "target-time", "forever",
@@ -112,6 +112,10 @@ std::optional<std::string> apply_setting(ViewParams& params, const std::string& 
     const auto k = parse_sampler(value);
     if (!k) return bad("independent|sobol");
     s.sampler = *k;
+  } else if (key == "path-loop") {
+    const auto l = parse_path_loop(value);
+    if (!l) return bad("scalar|batch");
+    s.path_loop = *l;
   } else if (key == "seed") {
     if (!integer || *integer < 0) return bad("a seed >= 0");
     s.seed = uint64_t(*integer);

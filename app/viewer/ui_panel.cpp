@@ -176,6 +176,13 @@ bool transport_settings(RenderSettings& s, bool split_view) {
   }
   help_marker("independent: PCG32 numbers per pixel and sample; sobol: an Owen-scrambled Sobol sequence over each "
               "pixel's samples, a fixed dimension per decision (less noise per sample on smooth light).");
+  int path_loop = int(s.path_loop);
+  if (ImGui::Combo("Path loop", &path_loop, "scalar\0batch\0")) {
+    s.path_loop = PathLoop(path_loop);
+    changed = true;
+  }
+  help_marker("scalar: one path at a time; batch: a tile's paths together, a bounce at a time, their rays to "
+              "Embree in streams. The same image bit for bit; only the speed differs.");
   int seed = int(std::min<uint64_t>(s.seed, 1u << 30));
   if (ImGui::InputInt("Seed", &seed)) {
     s.seed = uint64_t(std::max(seed, 0));

@@ -1,0 +1,127 @@
+// The batch (wavefront) path loop: a tile's paths stepped together, one
+// bounce per step, with the steps of path_vertex.h and Embree's stream
+// calls for the rays of a whole step.
+#include "integrator.h"
+#include "path_vertex.h"
+
+#include <memory>
+#include <numeric>
+
+namespace pv {
+namespace {
+
+using namespace path;
+
+// The paths' state, in structure-of-arrays form: by path (state, estimate)
+// and, for the live paths, in compacted order (ray, hit, which path).
+template <bool kTally>
+struct PathBatch {
+  std::vector<PathState> state;
+  std::vector<PathRadiance<kTally>> radiance;
+  std::vector<Ray> rays;
+  std::vector<std::optional<RayHit>> hits;
+  std::vector<uint32_t> path;
+  // This step's light samples waiting for their shadow rays.
+  std::vector<Ray> shadow_rays;
+  std::vector<ShadowQuery> shadows;
+  std::vector<uint32_t> shadow_path;
+  std::unique_ptr<bool[]> blocked;
+};
+
+template <class Vertex, bool kTally, class Sampler>
+void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_rays,
+                      std::span<const std::optional<RayHit>> camera_hits, std::span<Sampler> samplers,
+                      PathLengthTally* tallies, std::span<PathSample> out, BatchCalls calls) {
+  const PathLimits lim(ctx);
+  const size_t n = camera_rays.size();
+  PathBatch<kTally> b;
+  b.state.resize(n);
+  b.radiance.resize(n);
+  if constexpr (kTally)
+    for (size_t i = 0; i < n; ++i) b.radiance[i].tally = tallies + i;
+  b.rays.assign(camera_rays.begin(), camera_rays.end());
+  b.hits.assign(camera_hits.begin(), camera_hits.end());
+  b.path.resize(n);
+  std::iota(b.path.begin(), b.path.end(), 0u);
+  b.shadow_rays.resize(n);
+  b.shadows.resize(n);
+  b.shadow_path.resize(n);
+  b.blocked = std::make_unique<bool[]>(n);
+  for (PathSample& o : out) o = PathSample{};
+
+  size_t live = n;
+  for (int bounce = 0; live > 0; ++bounce) {
+    // Intersect every live path's ray together (the camera rays' hits are given).
+    for (size_t k = 0; k < live; ++k) {
+      const uint32_t i = b.path[k];
+      b.radiance[i].alive(bounce);
+      ++out[i].extension_rays;
+      if (ctx.record) ctx.record->push_back({b.rays[k], false});
+    }
+    if (bounce > 0) ctx.embree.intersect_batch(b.rays.data(), live, b.hits.data(), calls.extension);
+
+    // Shade every hit: emission, a light sample (its shadow ray queued), the
+    // next ray; the paths that go on move to the front, in order.
+    size_t n_shadow = 0, next_live = 0;
+    for (size_t k = 0; k < live; ++k) {
+      const uint32_t i = b.path[k];
+      if (!b.hits[k]) {
+        shade_escape(ctx, lim, b.state[i], b.rays[k], bounce, b.radiance[i]);
+        continue;
+      }
+      const HitOutcome next = shade_hit<Vertex>(ctx, lim, b.state[i], b.rays[k], *b.hits[k], bounce, samplers[i],
+                                                b.radiance[i]);
+      if (next.shadow) {
+        b.shadow_rays[n_shadow] = next.shadow->ray;
+        b.shadows[n_shadow] = *next.shadow;
+        b.shadow_path[n_shadow++] = i;
+      }
+      if (next.next) {
+        b.rays[next_live] = *next.next;
+        b.path[next_live++] = i;
+      }
+    }
+
+    // Trace the shadow rays together, then add the light samples, each to
+    // its path after that path's emission of this step, as trace_path does.
+    ctx.embree.occluded_batch(b.shadow_rays.data(), n_shadow, b.blocked.get(), calls.shadow);
+    for (size_t q = 0; q < n_shadow; ++q) {
+      const uint32_t i = b.shadow_path[q];
+      ++out[i].shadow_rays;
+      if (ctx.record) ctx.record->push_back({b.shadow_rays[q], true});
+      b.radiance[i].add_light_sample(bounce, b.shadows[q], b.blocked[q]);
+    }
+    live = next_live;
+  }
+  for (size_t i = 0; i < n; ++i) out[i].radiance = b.radiance[i].radiance;
+}
+
+template <class Sampler>
+void trace_paths_with(const IntegratorContext& ctx, std::span<const Ray> rays,
+                      std::span<const std::optional<RayHit>> hits, std::span<Sampler> samplers,
+                      PathLengthTally* tallies, std::span<PathSample> out, BatchCalls calls) {
+  const bool simple = uses_lambert_vertex(ctx.scene);
+  if (tallies) {
+    if (simple) trace_paths_impl<LambertVertex, true>(ctx, rays, hits, samplers, tallies, out, calls);
+    else trace_paths_impl<GeneralVertex, true>(ctx, rays, hits, samplers, tallies, out, calls);
+  } else {
+    if (simple) trace_paths_impl<LambertVertex, false>(ctx, rays, hits, samplers, nullptr, out, calls);
+    else trace_paths_impl<GeneralVertex, false>(ctx, rays, hits, samplers, nullptr, out, calls);
+  }
+}
+
+}  // namespace
+
+void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, std::span<const std::optional<RayHit>> hits,
+                 std::span<IndependentSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
+                 BatchCalls calls) {
+  trace_paths_with(ctx, rays, hits, samplers, tallies, out, calls);
+}
+
+void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, std::span<const std::optional<RayHit>> hits,
+                 std::span<SobolSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
+                 BatchCalls calls) {
+  trace_paths_with(ctx, rays, hits, samplers, tallies, out, calls);
+}
+
+}  // namespace pv

@@ -1,0 +1,272 @@
+// The batch (wavefront) path loop against the scalar one: the same image bit
+// for bit, the same counters, the same path-length table and the same rays,
+// on the bundled scenes with every sampler, estimator and bounce setting.
+#include "load_obj.h"
+#include "renderer.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <tuple>
+
+namespace pv {
+namespace {
+
+std::string asset(const std::string& name) { return std::string(PATHVIEW_ASSETS_DIR) + "/" + name + "/" + name + ".obj"; }
+
+struct LoadedAsset {
+  std::shared_ptr<const PreparedScene> scene;
+  CameraSpec camera;
+};
+const LoadedAsset& loaded(const std::string& name) {
+  static std::map<std::string, LoadedAsset> cache;
+  auto it = cache.find(name);
+  if (it == cache.end()) {
+    const std::string path = asset(name);
+    it = cache.emplace(name, LoadedAsset{prepare_scene(load_obj(path)), load_camera_json(camera_sidecar_path(path))})
+             .first;
+  }
+  return it->second;
+}
+
+// Small, with partial tiles (neither side a multiple of 16) and a partial
+// camera packet (width not a multiple of 8).
+RenderSettings small_settings() {
+  RenderSettings s;
+  s.width = 44;
+  s.height = 36;
+  s.seed = 7;
+  s.threads = 1;
+  return s;
+}
+
+struct Render {
+  std::vector<FilmPixel> pixels;
+  RenderStats stats;
+  PathLengthStats lengths;
+  std::vector<RayRecord> rays;  // of the last pass
+};
+Render render(const std::string& scene, RenderSettings s, PathLoop loop, int passes, bool tally = false,
+              bool record = false, BatchCalls calls = {}) {
+  s.path_loop = loop;
+  const LoadedAsset& a = loaded(scene);
+  Renderer r(a.scene, s, a.camera);
+  r.set_batch_calls(calls);
+  r.set_path_length_stats(tally);
+  r.set_ray_recording(record);
+  for (int p = 0; p < passes; ++p) r.render_pass();
+  return {r.film().pixels(), r.stats(), r.path_length_stats(), r.recorded_rays()};
+}
+
+bool same_bits(const vec4& a, const vec4& b) { return std::memcmp(&a, &b, sizeof(vec4)) == 0; }
+
+// Every pixel's sums and moments, bit for bit; the first difference named.
+::testing::AssertionResult same_film(const std::vector<FilmPixel>& a, const std::vector<FilmPixel>& b) {
+  if (a.size() != b.size()) return ::testing::AssertionFailure() << "film sizes differ";
+  for (size_t i = 0; i < a.size(); ++i) {
+    const FilmPixel &p = a[i], &q = b[i];
+    const bool same = p.count == q.count && same_bits(p.half[0].sum, q.half[0].sum) &&
+                      same_bits(p.half[0].c, q.half[0].c) && same_bits(p.half[1].sum, q.half[1].sum) &&
+                      same_bits(p.half[1].c, q.half[1].c) && same_bits(p.moments.sum, q.moments.sum) &&
+                      same_bits(p.moments.c, q.moments.c);
+    if (!same)
+      return ::testing::AssertionFailure() << "pixel " << i << " differs: sum w L (" << p.half[0].sum.x << ", "
+                                           << p.half[0].sum.y << ", " << p.half[0].sum.z << ") against ("
+                                           << q.half[0].sum.x << ", " << q.half[0].sum.y << ", " << q.half[0].sum.z
+                                           << ")";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+void expect_same_stats(const RenderStats& a, const RenderStats& b) {
+  EXPECT_EQ(a.passes, b.passes);
+  EXPECT_EQ(a.paths, b.paths);
+  EXPECT_EQ(a.extension_rays, b.extension_rays);
+  EXPECT_EQ(a.shadow_rays, b.shadow_rays);
+  EXPECT_EQ(a.nonfinite, b.nonfinite);
+}
+
+// The image must not be trivially black, or the comparison proves nothing.
+double total_luminance(const std::vector<FilmPixel>& px) {
+  double sum = 0.0;
+  for (const FilmPixel& p : px) sum += double(luminance(vec3(p.half[0].sum) + vec3(p.half[1].sum)));
+  return sum;
+}
+
+struct Case {
+  std::string scene;
+  SamplerKind sampler;
+  LightSampling light_sampling;
+};
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  std::string scene = info.param.scene;
+  std::replace(scene.begin(), scene.end(), '-', '_');
+  return scene + "_" + to_string(info.param.sampler) + "_" + to_string(info.param.light_sampling);
+}
+
+class BatchLoopMatchesScalar : public ::testing::TestWithParam<Case> {};
+
+// Default bounces (unlimited, roulette from bounce 3), then a length range
+// with roulette from bounce 1 (min_bounces > 0 skips contributions but not
+// random numbers).
+TEST_P(BatchLoopMatchesScalar, BitForBit) {
+  const Case& c = GetParam();
+  RenderSettings s = small_settings();
+  s.sampler = c.sampler;
+  s.light_sampling = c.light_sampling;
+  if (c.scene == "env-spheres") {
+    s.env_kind = EnvironmentKind::map;
+    s.env_map = std::string(PATHVIEW_ASSETS_DIR) + "/env/kiara_1_dawn_512.hdr";
+  }
+  const Render scalar = render(c.scene, s, PathLoop::scalar, 2);
+  const Render batch = render(c.scene, s, PathLoop::batch, 2);
+  EXPECT_GT(total_luminance(scalar.pixels), 0.0);
+  EXPECT_TRUE(same_film(scalar.pixels, batch.pixels));
+  expect_same_stats(scalar.stats, batch.stats);
+
+  s.min_bounces = 2;
+  s.max_bounces = 6;
+  s.rr_start = 1;
+  s.rr_alpha = 0.4f;
+  const Render scalar_range = render(c.scene, s, PathLoop::scalar, 2);
+  const Render batch_range = render(c.scene, s, PathLoop::batch, 2);
+  if (c.light_sampling != LightSampling::bsdf) EXPECT_GT(total_luminance(scalar_range.pixels), 0.0);
+  EXPECT_TRUE(same_film(scalar_range.pixels, batch_range.pixels));
+  expect_same_stats(scalar_range.stats, batch_range.stats);
+}
+
+std::vector<Case> all_cases() {
+  std::vector<Case> cases;
+  for (const char* scene : {"cornell-box", "veach-mis", "textured-garden", "env-spheres", "cornell-caustics"})
+    for (SamplerKind sampler : {SamplerKind::independent, SamplerKind::sobol})
+      for (LightSampling l : kAllLightSampling) cases.push_back({scene, sampler, l});
+  return cases;
+}
+INSTANTIATE_TEST_SUITE_P(BundledScenes, BatchLoopMatchesScalar, ::testing::ValuesIn(all_cases()), case_name);
+
+// The sky and a constant environment (a map is in the cases above).
+TEST(BatchLoop, SkyAndConstantEnvironmentMatchScalar) {
+  for (EnvironmentKind env : {EnvironmentKind::sky, EnvironmentKind::constant}) {
+    RenderSettings s = small_settings();
+    s.env_kind = env;
+    s.environment = vec3(0.3f, 0.4f, 0.5f);
+    for (const char* scene : {"veach-mis", "env-spheres"}) {
+      const Render scalar = render(scene, s, PathLoop::scalar, 2);
+      const Render batch = render(scene, s, PathLoop::batch, 2);
+      EXPECT_GT(total_luminance(scalar.pixels), 0.0) << scene << " " << to_string(env);
+      EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << scene << " " << to_string(env);
+      expect_same_stats(scalar.stats, batch.stats);
+    }
+  }
+}
+
+// Tiles are units of work: one thread or two, the same image.
+TEST(BatchLoop, SameImageForAnyThreadCount) {
+  for (const char* scene : {"cornell-box", "textured-garden"}) {
+    RenderSettings s = small_settings();
+    s.width = 70;  // more tiles than threads
+    s.height = 50;
+    const Render scalar = render(scene, s, PathLoop::scalar, 2);
+    s.threads = 1;
+    const Render one = render(scene, s, PathLoop::batch, 2);
+    s.threads = 2;
+    const Render two = render(scene, s, PathLoop::batch, 2);
+    EXPECT_TRUE(same_film(one.pixels, two.pixels)) << scene;
+    EXPECT_TRUE(same_film(scalar.pixels, two.pixels)) << scene;
+    expect_same_stats(one.stats, two.stats);
+  }
+}
+
+// Every way of handing rays to Embree finds the same hits.
+TEST(BatchLoop, EveryEmbreeCallGivesTheSameImage) {
+  RenderSettings s = small_settings();
+  const Render scalar = render("veach-mis", s, PathLoop::scalar, 1);
+  for (RayBatchCall call : {RayBatchCall::single, RayBatchCall::stream_incoherent, RayBatchCall::stream_coherent,
+                            RayBatchCall::packet8, RayBatchCall::packet16}) {
+    const Render batch = render("veach-mis", s, PathLoop::batch, 1, false, false, BatchCalls{call, call});
+    EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << to_string(call);
+    expect_same_stats(scalar.stats, batch.stats);
+  }
+}
+
+// The path-length table (the viewer's chart) counts the same events and
+// energy, summed in the same order.
+TEST(BatchLoop, PathLengthTableMatchesScalar) {
+  for (const char* scene : {"cornell-box", "veach-mis"}) {
+    RenderSettings s = small_settings();
+    s.min_bounces = 1;
+    const Render scalar = render(scene, s, PathLoop::scalar, 2, true);
+    const Render batch = render(scene, s, PathLoop::batch, 2, true);
+    EXPECT_GT(scalar.lengths.alive[2], 0u) << scene;
+    EXPECT_EQ(scalar.lengths, batch.lengths) << scene;
+    EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << scene;
+  }
+}
+
+// Every sample is checked for NaN/Inf: an emitter bright enough to overflow
+// its light samples gives non-finite samples, counted and kept out of the
+// film by both loops alike.
+TEST(BatchLoop, NonFiniteSamplesAreCountedAlike) {
+  std::vector<vec3> p;
+  std::vector<uvec3> t;
+  std::vector<uint32_t> m;
+  // A unit emitter just above the floor: light samples of the floor below it
+  // see it at a large solid angle, and f Le cos / pdf overflows. (Its power
+  // stays small enough that 1 / power is no denormal: the render threads
+  // flush those to 0, which would leave the light unsampled.)
+  test::append_quad(p, t, m, {-5, 0, -5}, {-5, 0, 5}, {5, 0, 5}, {5, 0, -5}, 0);  // floor, facing up
+  test::append_quad(p, t, m, {-0.5f, 0.06f, -0.5f}, {0.5f, 0.06f, -0.5f}, {0.5f, 0.06f, 0.5f}, {-0.5f, 0.06f, 0.5f},
+                    1);  // emitter, facing down
+  const auto scene =
+      prepare_scene(make_scene(p, t, m, {make_lambert(vec3(0.5f)), make_lambert(vec3(0.5f), vec3(3e37f))}));
+  const CameraSpec camera{{0.0f, 0.03f, 2.0f}, {0.0f, 0.02f, 0.0f}, {0.0f, 1.0f, 0.0f}, 20.0f};
+  RenderSettings s = small_settings();
+  s.light_sampling = LightSampling::nee;
+  auto run = [&](PathLoop loop) {
+    s.path_loop = loop;
+    Renderer r(scene, s, camera);
+    for (int pass = 0; pass < 4; ++pass) r.render_pass();
+    return Render{r.film().pixels(), r.stats(), {}, {}};
+  };
+  const Render scalar = run(PathLoop::scalar), batch = run(PathLoop::batch);
+  EXPECT_GT(scalar.stats.nonfinite, 0u) << scalar.stats.paths << " paths, " << scalar.stats.shadow_rays << " shadow rays, " << total_luminance(scalar.pixels);
+  EXPECT_LT(scalar.stats.nonfinite, scalar.stats.paths);
+  expect_same_stats(scalar.stats, batch.stats);
+  EXPECT_TRUE(same_film(scalar.pixels, batch.pixels));
+}
+
+// Every ray cast is recorded (in another order than the scalar loop's).
+TEST(BatchLoop, RecordsTheSameRays) {
+  const RenderSettings s = small_settings();
+  const Render scalar = render("cornell-box", s, PathLoop::scalar, 1, false, true);
+  const Render batch = render("cornell-box", s, PathLoop::batch, 1, false, true);
+  ASSERT_EQ(scalar.rays.size(), batch.rays.size());
+  auto key = [](const RecordedRay& r) {
+    return std::make_tuple(r.shadow, std::bit_cast<uint32_t>(r.ray.o.x), std::bit_cast<uint32_t>(r.ray.o.y),
+                           std::bit_cast<uint32_t>(r.ray.o.z), std::bit_cast<uint32_t>(r.ray.d.x),
+                           std::bit_cast<uint32_t>(r.ray.d.y), std::bit_cast<uint32_t>(r.ray.d.z),
+                           std::bit_cast<uint32_t>(r.ray.tmax));
+  };
+  size_t total = 0, shadow = 0;
+  for (size_t t = 0; t < scalar.rays.size(); ++t) {
+    std::vector<decltype(key(RecordedRay{}))> a, b;
+    for (const RecordedRay& r : scalar.rays[t]) a.push_back(key(r));
+    for (const RecordedRay& r : batch.rays[t]) b.push_back(key(r));
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    EXPECT_EQ(a, b) << "tile " << t;
+    total += a.size();
+    for (const RecordedRay& r : batch.rays[t]) shadow += r.shadow;
+  }
+  EXPECT_EQ(total, scalar.stats.extension_rays + scalar.stats.shadow_rays);
+  EXPECT_EQ(shadow, scalar.stats.shadow_rays);
+}
+
+}  // namespace
+}  // namespace pv
