@@ -26,14 +26,12 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
       shade_escape(ctx, lim, st, ray, bounce, out);
       break;
     }
-    const HitOutcome next = shade_hit<Vertex>(ctx, lim, st, ray, *hit, bounce, sampler, out);
-    if (next.shadow) {
+    const auto trace_shadow = [&](const ShadowQuery& shadow) {
       ++counts.shadow_rays;
-      if (ctx.record) ctx.record->push_back({next.shadow->ray, true});
-      out.add_light_sample(bounce, *next.shadow, ctx.embree.occluded(next.shadow->ray));
-    }
-    if (!next.next) break;
-    ray = *next.next;
+      if (ctx.record) ctx.record->push_back({shadow.ray, true});
+      out.add_light_sample(bounce, st.beta, shadow, ctx.embree.occluded(shadow.ray));
+    };
+    if (!shade_hit<Vertex>(ctx, lim, st, ray, *hit, bounce, sampler, out, trace_shadow)) break;
   }
   counts.radiance = out.radiance;
   return counts;

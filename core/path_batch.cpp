@@ -24,6 +24,7 @@ struct PathBatch {
   // This step's light samples waiting for their shadow rays.
   std::vector<Ray> shadow_rays;
   std::vector<ShadowQuery> shadows;
+  std::vector<vec3> shadow_beta;  // the throughput at the light sample's vertex
   std::vector<uint32_t> shadow_path;
   std::unique_ptr<bool[]> blocked;
 };
@@ -45,6 +46,7 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   std::iota(b.path.begin(), b.path.end(), 0u);
   b.shadow_rays.resize(n);
   b.shadows.resize(n);
+  b.shadow_beta.resize(n);
   b.shadow_path.resize(n);
   b.blocked = std::make_unique<bool[]>(n);
   for (PathSample& o : out) o = PathSample{};
@@ -69,15 +71,15 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
         shade_escape(ctx, lim, b.state[i], b.rays[k], bounce, b.radiance[i]);
         continue;
       }
-      const HitOutcome next = shade_hit<Vertex>(ctx, lim, b.state[i], b.rays[k], *b.hits[k], bounce, samplers[i],
-                                                b.radiance[i]);
-      if (next.shadow) {
-        b.shadow_rays[n_shadow] = next.shadow->ray;
-        b.shadows[n_shadow] = *next.shadow;
+      const auto queue_shadow = [&](const ShadowQuery& shadow) {
+        b.shadow_rays[n_shadow] = shadow.ray;
+        b.shadows[n_shadow] = shadow;
+        b.shadow_beta[n_shadow] = b.state[i].beta;
         b.shadow_path[n_shadow++] = i;
-      }
-      if (next.next) {
-        b.rays[next_live] = *next.next;
+      };
+      if (shade_hit<Vertex>(ctx, lim, b.state[i], b.rays[k], *b.hits[k], bounce, samplers[i], b.radiance[i],
+                            queue_shadow)) {
+        b.rays[next_live] = b.rays[k];
         b.path[next_live++] = i;
       }
     }
@@ -89,7 +91,7 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
       const uint32_t i = b.shadow_path[q];
       ++out[i].shadow_rays;
       if (ctx.record) ctx.record->push_back({b.shadow_rays[q], true});
-      b.radiance[i].add_light_sample(bounce, b.shadows[q], b.blocked[q]);
+      b.radiance[i].add_light_sample(bounce, b.shadow_beta[q], b.shadows[q], b.blocked[q]);
     }
     live = next_live;
   }

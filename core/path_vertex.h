@@ -41,7 +41,7 @@ struct LambertVertex {
   static bool black(const Material& mat) { return mat.kd == vec3(0.0f); }
   bool has_non_delta_lobe() const { return true; }
   bool crosses(const vec3& /*wi*/) const { return false; }  // where eval is not 0
-  VertexEval eval(const vec3& wi) const {
+  [[gnu::always_inline]] VertexEval eval(const vec3& wi) const {
     const float c = glm::dot(n, wi);
     if (c <= 0.0f) return {};
     return {m.kd * (kInvPi * c), c * kInvPi};
@@ -137,7 +137,7 @@ struct GeneralVertex {
   // Whether the shading frame puts w on the side ng puts it on.
   bool agrees(const vec3& w_world, const vec3& w_local) const { return (wo.z * w_local.z < 0.0f) == crosses(w_world); }
 
-  VertexEval eval(const vec3& wi_world) const {
+  [[gnu::always_inline]] VertexEval eval(const vec3& wi_world) const {
     VertexEval e;
     const vec3 wi = frame.to_local(wi_world);
     if (agrees(wi_world, wi)) {
@@ -188,27 +188,27 @@ LightUniforms draw_light_uniforms(Sampler& sampler, int bounce) {
   return {select, point};
 }
 
-// A light sample waiting for its shadow ray: it adds beta * contribution
-// when the ray is unblocked (beta * 0 when blocked, so a non-finite beta
-// still marks the sample).
+// A light sample waiting for its shadow ray: the path adds beta *
+// contribution when the ray is unblocked (add_light_sample).
 struct ShadowQuery {
   Ray ray;
-  vec3 beta;          // the path's throughput at the vertex
-  vec3 contribution;  // f * Le * cos / pdf * MIS weight
+  vec3 contribution;  // f * Le * cos / pdf * MIS weight, not yet times beta
 };
 
 // One light sample's share: the BSDF towards it, its MIS weight, the shadow
 // ray. The shadow ray is made only for samples a lobe reaches, by
-// shadow_from(origin), from the side of the surface wi leaves on.
-template <class Vertex, class ShadowRay>
-std::optional<ShadowQuery> shade_light_sample(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v,
-                                              const vec3& origin_wo, const vec3& wi, const vec3& radiance, float pdf,
-                                              ShadowRay&& shadow_from) {
+// shadow_from(origin), from the side of the surface wi leaves on, and goes
+// to on_shadow(const ShadowQuery&). Returns whether it was made.
+template <class Vertex, class ShadowRay, class OnShadow>
+[[gnu::always_inline]] inline bool shade_light_sample(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v, const vec3& origin_wo,
+                        const vec3& wi, const vec3& radiance, float pdf, ShadowRay&& shadow_from,
+                        OnShadow&& on_shadow) {
   const VertexEval e = v.eval(wi);
-  if (e.f_cos == vec3(0.0f)) return std::nullopt;  // no lobe reaches the light
+  if (e.f_cos == vec3(0.0f)) return false;  // no lobe reaches the light
   const float mis = ctx.light_sampling == LightSampling::mis ? power_heuristic(pdf, e.pdf) : 1.0f;
   const Ray shadow = shadow_from(v.crosses(wi) ? offset_ray_origin(sp, wi) : origin_wo);
-  return ShadowQuery{shadow, vec3(0.0f), e.f_cos * radiance * (mis / pdf)};
+  on_shadow(ShadowQuery{shadow, e.f_cos * radiance * (mis / pdf)});
+  return true;
 }
 
 // Next-event estimation: one light point, one shadow ray. The light sample's
@@ -216,10 +216,11 @@ std::optional<ShadowQuery> shade_light_sample(const IntegratorContext& ctx, cons
 // the estimate is f * Le * |cos_surface| / pdf_w. With MIS it is weighted
 // against the chance that BSDF sampling finds the same direction. The shadow
 // ray leaves from origin_wo when the light lies on wo's side, else (glass)
-// from the other side.
-template <class Vertex>
-std::optional<ShadowQuery> sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v,
-                                         const vec3& origin_wo, const LightUniforms& u) {
+// from the other side. The shadow ray, if any, goes to on_shadow (the
+// scalar loop traces it there and then, inside this call, as it always did).
+template <class Vertex, class OnShadow>
+bool sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v, const vec3& origin_wo,
+                   const LightUniforms& u, OnShadow&& on_shadow) {
   float u_select = u.select;
   const vec2 u_point = u.point;
   if (ctx.environment) {
@@ -228,17 +229,19 @@ std::optional<ShadowQuery> sample_direct(const IntegratorContext& ctx, const Sur
     const float p_env = ctx.p_environment;
     if (u_select < p_env) {
       const auto es = ctx.environment->sample(u_select / p_env, u_point);
-      if (!es) return std::nullopt;
-      return shade_light_sample(ctx, sp, v, origin_wo, es->wi, es->radiance, p_env * es->pdf,
-                                [&](const vec3& origin) { return Ray{origin, es->wi, kInf}; });
+      if (!es) return false;
+      return shade_light_sample(
+          ctx, sp, v, origin_wo, es->wi, es->radiance, p_env * es->pdf,
+          [&](const vec3& origin) { return Ray{origin, es->wi, kInf}; }, on_shadow);
     }
-    if (ctx.lights.empty()) return std::nullopt;
+    if (ctx.lights.empty()) return false;
     u_select = std::min((u_select - p_env) / (1.0f - p_env), 0x1.fffffep-1f);
   }
   const auto ls = sample_light(ctx.lights, sp.p, u_select, u_point);
-  if (!ls) return std::nullopt;  // behind the emitter's face
-  return shade_light_sample(ctx, sp, v, origin_wo, ls->wi, ls->radiance, ls->pdf * (1.0f - ctx.p_environment),
-                            [&](const vec3& origin) { return spawn_ray_to(origin, ls->point); });
+  if (!ls) return false;  // behind the emitter's face
+  return shade_light_sample(
+      ctx, sp, v, origin_wo, ls->wi, ls->radiance, ls->pdf * (1.0f - ctx.p_environment),
+      [&](const vec3& origin) { return spawn_ray_to(origin, ls->point); }, on_shadow);
 }
 
 // The settings the path loop reads at every bounce, read once.
@@ -267,7 +270,7 @@ struct PathRadiance {
   vec3 radiance{0.0f};
   PathLengthTally* tally = nullptr;
   // Adds a contribution of path length k.
-  void add(int k, const vec3& contribution) {
+  [[gnu::always_inline]] void add(int k, const vec3& contribution) {
     radiance += contribution;
     if constexpr (kTally) tally->add(k, contribution);
   }
@@ -280,9 +283,11 @@ struct PathRadiance {
     if constexpr (kTally)
       if (k < kPathLengthBins) ++tally->stats->alive[size_t(k)];
   }
-  // A light sample's shadow ray came back.
-  void add_light_sample(int bounce, const ShadowQuery& q, bool blocked) {
-    add(bounce + 1, q.beta * (blocked ? vec3(0.0f) : q.contribution));
+  // A light sample's shadow ray came back; beta is the throughput at its
+  // vertex. A blocked one adds beta * 0, so a non-finite beta still marks
+  // the sample.
+  void add_light_sample(int bounce, const vec3& beta, const ShadowQuery& q, bool blocked) {
+    add(bounce + 1, beta * (blocked ? vec3(0.0f) : q.contribution));
   }
 };
 
@@ -296,7 +301,7 @@ struct PathRadiance {
 // constant one is not light-sampled, so it is always added; a map or the
 // sky is a light like the emitters.
 template <bool kTally>
-inline void shade_escape(const IntegratorContext& ctx, const PathLimits& lim, const PathState& st, const Ray& ray,
+[[gnu::always_inline]] inline void shade_escape(const IntegratorContext& ctx, const PathLimits& lim, const PathState& st, const Ray& ray,
                          int bounce, PathRadiance<kTally>& out) {
   out.ended(&PathLengthStats::escaped, bounce);
   if (bounce < lim.min_bounces) return;
@@ -310,19 +315,17 @@ inline void shade_escape(const IntegratorContext& ctx, const PathLimits& lim, co
   }
 }
 
-// What a hit leads to: a light sample's shadow ray to trace, and the next
-// ray (none: the path ends here).
-struct HitOutcome {
-  std::optional<ShadowQuery> shadow;
-  std::optional<Ray> next;
-};
-
 // The path at the hit of `ray` after `bounce` reflections: add emission,
-// sample a light, sample the BSDF, play roulette.
-template <class Vertex, bool kTally, class Sampler>
-inline HitOutcome shade_hit(const IntegratorContext& ctx, const PathLimits& lim, PathState& st, const Ray& ray,
-                            const RayHit& hit, int bounce, Sampler& sampler, PathRadiance<kTally>& out) {
-  HitOutcome result;
+// sample a light (its shadow ray goes to on_shadow(const ShadowQuery&),
+// called while st.beta is the throughput at this vertex, which traces it
+// now or later and calls add_light_sample), sample the
+// BSDF, play roulette. Returns whether the path goes on, `ray` then being
+// its next ray. Inlined into each loop: the scalar loop then runs as one
+// function, as it did before the batch loop shared it.
+template <class Vertex, bool kTally, class Sampler, class OnShadow>
+[[gnu::always_inline]] inline bool shade_hit(const IntegratorContext& ctx, const PathLimits& lim, PathState& st,
+                                             Ray& ray, const RayHit& hit, int bounce, Sampler& sampler,
+                                             PathRadiance<kTally>& out, OnShadow&& on_shadow) {
   const SurfacePoint sp = surface_point(ctx.scene, hit);
   const Material& m = ctx.scene.material_of(hit.prim);
   const vec3 wo_world = -ray.d;
@@ -341,11 +344,11 @@ inline HitOutcome shade_hit(const IntegratorContext& ctx, const PathLimits& lim,
   }
   if (bounce >= lim.max_bounces) {
     out.ended(&PathLengthStats::capped, bounce);
-    return result;
+    return false;
   }
   if (Vertex::black(m)) {  // nothing more can arrive
     out.ended(&PathLengthStats::absorbed, bounce);
-    return result;
+    return false;
   }
 
   // Reflection leaves on wo's side: the shadow ray and the next ray share
@@ -359,11 +362,7 @@ inline HitOutcome shade_hit(const IntegratorContext& ctx, const PathLimits& lim,
   if (lim.mode != LightSampling::bsdf && v.has_non_delta_lobe()) {
     const LightUniforms u = draw_light_uniforms(sampler, bounce);
     if (bounce + 1 >= lim.min_bounces) {
-      result.shadow = sample_direct(ctx, sp, v, origin_wo, u);
-      if (result.shadow)
-        result.shadow->beta = st.beta;
-      else
-        out.add(bounce + 1, st.beta * vec3(0.0f));
+      if (!sample_direct(ctx, sp, v, origin_wo, u, on_shadow)) out.add(bounce + 1, st.beta * vec3(0.0f));
     }
   }
 
@@ -373,7 +372,7 @@ inline HitOutcome shade_hit(const IntegratorContext& ctx, const PathLimits& lim,
   const auto bs = v.sample(u_lobe, sampler.get_2d(sample_layout::bsdf_direction(bounce)));
   if (!bs) {
     out.ended(&PathLengthStats::absorbed, bounce);
-    return result;
+    return false;
   }
   st.beta *= bs->weight;
   st.prev_pdf = bs->pdf;
@@ -384,13 +383,13 @@ inline HitOutcome shade_hit(const IntegratorContext& ctx, const PathLimits& lim,
   if (lim.rr_alpha > 0.0f && bounce >= lim.rr_start) {
     if (sampler.get_1d(sample_layout::roulette(bounce)) < lim.rr_alpha) {
       out.ended(&PathLengthStats::roulette, bounce);
-      return result;
+      return false;
     }
     st.beta /= 1.0f - lim.rr_alpha;
   }
 
-  result.next = Ray{bs->crosses ? offset_ray_origin(sp, bs->wi) : origin_wo, bs->wi, kInf};
-  return result;
+  ray = Ray{bs->crosses ? offset_ray_origin(sp, bs->wi) : origin_wo, bs->wi, kInf};
+  return true;
 }
 
 // Which vertex model a scene takes: all-Lambertian, flat-shaded, untextured

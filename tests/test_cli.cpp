@@ -27,7 +27,7 @@ TEST(Cli, HelpDocumentsEveryRenderOption) {
   EXPECT_EQ(r.status, 0);
   for (const char* opt : {"--out", "--width", "--height", "--spp", "--eye", "--target", "--up", "--fov", "--nee",
                           "--rr", "--rr-start", "--max-bounces", "--filter", "--env", "--env-rotate", "--env-scale", "--sun-elevation",
-                          "--sun-azimuth", "--turbidity", "--sampler", "--seed", "--threads", "--robust-traversal",
+                          "--sun-azimuth", "--turbidity", "--sampler", "--path-loop", "--seed", "--threads", "--robust-traversal",
                           "--bvh-quality", "--shard", "--json"})
     EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
 }
@@ -43,6 +43,7 @@ TEST(Cli, BadInputExitsWithStatusTwoAndOneClearLine) {
       {"render " + cornell() + " --out " + out + " --nee maybe", "--nee"},
       {"render " + cornell() + " --out " + out + " --filter sinc", "--filter"},
       {"render " + cornell() + " --out " + out + " --sampler halton", "--sampler"},
+      {"render " + cornell() + " --out " + out + " --path-loop simd", "--path-loop"},
       {"render " + cornell() + " --out " + out + " --eye 1,2", "--eye"},
       {"render " + cornell() + " --out " + out + " --rr 1.5", "--rr"},
       {"render " + cornell() + " --out " + out + " --max-bounces -1 --rr 0", "unlimited"},
@@ -117,6 +118,21 @@ TEST(Cli, SobolSamplerIsChosenByName) {
   EXPECT_EQ(nlohmann::json::parse(a.out).at("settings").at("sampler").get<std::string>(), "sobol");
   EXPECT_EQ(read_image(p("a.pfm")).pixels, read_image(p("b.pfm")).pixels);
   EXPECT_NE(read_image(p("a.pfm")).pixels, read_image(p("c.pfm")).pixels);
+}
+
+// --path-loop batch is named in the JSON and renders the scalar loop's image,
+// byte for byte.
+TEST(Cli, BatchPathLoopRendersTheSameImage) {
+  TempDir dir;
+  const auto p = [&](const char* n) { return (dir.path() / n).string(); };
+  const std::string args = " render " + cornell() + " --width 24 --height 20 --spp 2 --seed 5 --json";
+  const auto a = run_command(exe() + args + " --path-loop batch --out " + p("a.pfm"));
+  const auto b = run_command(exe() + args + " --out " + p("b.pfm"));
+  ASSERT_EQ(a.status, 0) << a.err;
+  ASSERT_EQ(b.status, 0) << b.err;
+  EXPECT_EQ(nlohmann::json::parse(a.out).at("settings").at("path_loop").get<std::string>(), "batch");
+  EXPECT_EQ(nlohmann::json::parse(b.out).at("settings").at("path_loop").get<std::string>(), "scalar");
+  EXPECT_EQ(read_image(p("a.pfm")).pixels, read_image(p("b.pfm")).pixels);
 }
 
 // A scene without emitters: the sky by default, with one notice; --env picks
