@@ -88,6 +88,7 @@ EmbreeScene::EmbreeScene(const Scene& scene, EmbreeOptions options, LoadProgress
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw SceneError("cannot create Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
   rtcSetDeviceErrorFunction(device_, on_embree_error, &error_);
+  native_packet_width_ = rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED) ? 16 : 8;
 
   scene_ = rtcNewScene(device_);
   // Robust mode: watertight edges, so no light leaks between adjacent triangles.

@@ -91,6 +91,9 @@ class EmbreeScene {
   // blocked[k] is occluded(rays[k]), whichever call traced them.
   void intersect_batch(const Ray* rays, size_t count, std::optional<RayHit>* hits, RayBatchCall call) const;
   void occluded_batch(const Ray* rays, size_t count, bool* blocked, RayBatchCall call) const;
+  // Rays per packet Embree traverses natively on this CPU: 16 with AVX-512
+  // (RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED), else 8.
+  int native_packet_width() const { return native_packet_width_; }
   // Whether Embree runs in robust mode (EmbreeOptions).
   bool robust() const { return robust_; }
   BvhQuality quality() const { return quality_; }
@@ -100,6 +103,7 @@ class EmbreeScene {
   RTCScene scene_ = nullptr;
   std::string error_;  // last message from Embree's error callback
   bool robust_ = true;
+  int native_packet_width_ = 8;
   BvhQuality quality_ = BvhQuality::high;
 };
 

@@ -160,9 +160,17 @@ PathSample trace_path(const IntegratorContext& ctx, const Ray& ray, Rng& rng);
 // tallies + i) bit for bit; only the order of the recorded rays differs.
 // `calls` says how the rays go to Embree. tallies: null, or one per path.
 struct BatchCalls {
-  RayBatchCall extension = RayBatchCall::stream_incoherent;
-  RayBatchCall shadow = RayBatchCall::stream_incoherent;
+  RayBatchCall extension = RayBatchCall::packet8;
+  RayBatchCall shadow = RayBatchCall::packet8;
 };
+// What measured fastest (/work/notes/batch-12-readme.md): packets of
+// consecutive live rays, as wide as Embree traverses natively. Streams
+// (rtcIntersect1M) came close when incoherent, and coherent-flagged streams
+// of these incoherent rays cost 1.3-1.4x the instructions.
+inline BatchCalls default_batch_calls(const EmbreeScene& embree) {
+  const RayBatchCall packets = embree.native_packet_width() >= 16 ? RayBatchCall::packet16 : RayBatchCall::packet8;
+  return {packets, packets};
+}
 void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, std::span<const std::optional<RayHit>> hits,
                  std::span<IndependentSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
                  BatchCalls calls = {});

@@ -60,7 +60,8 @@ Renderer::Renderer(std::shared_ptr<const PreparedScene> scene, const RenderSetti
       light_sampling_(effective_light_sampling(settings.light_sampling, scene_->lights, environment_.get())),
       film_(settings.width, settings.height),
       arena_(std::make_unique<tbb::task_arena>(settings.threads > 0 ? settings.threads
-                                                                     : tbb::info::default_concurrency())) {}
+                                                                     : tbb::info::default_concurrency())),
+      batch_calls_(default_batch_calls(*scene_->embree)) {}
 
 Renderer::~Renderer() = default;
 

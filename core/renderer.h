@@ -101,7 +101,8 @@ class Renderer {
   int tile_count() const;
   tbb::task_arena& arena() const { return *arena_; }
 
-  // How the batch loop (settings path_loop batch) hands its rays to Embree.
+  // How the batch loop (settings path_loop batch) hands its rays to Embree;
+  // default_batch_calls unless set.
   void set_batch_calls(BatchCalls calls) { batch_calls_ = calls; }
 
  private:

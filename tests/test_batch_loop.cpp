@@ -12,6 +12,7 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <tuple>
 
@@ -53,11 +54,11 @@ struct Render {
   std::vector<RayRecord> rays;  // of the last pass
 };
 Render render(const std::string& scene, RenderSettings s, PathLoop loop, int passes, bool tally = false,
-              bool record = false, BatchCalls calls = {}) {
+              bool record = false, std::optional<BatchCalls> calls = std::nullopt) {
   s.path_loop = loop;
   const LoadedAsset& a = loaded(scene);
   Renderer r(a.scene, s, a.camera);
-  r.set_batch_calls(calls);
+  if (calls) r.set_batch_calls(*calls);  // else the renderer's default_batch_calls
   r.set_path_length_stats(tally);
   r.set_ray_recording(record);
   for (int p = 0; p < passes; ++p) r.render_pass();
