@@ -29,7 +29,7 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
     const auto trace_shadow = [&](const ShadowQuery& shadow) {
       ++counts.shadow_rays;
       if (ctx.record) ctx.record->push_back({shadow.ray, true});
-      out.add_light_sample(bounce, st.beta, shadow, ctx.embree.occluded(shadow.ray));
+      out.add_light_sample(bounce, st.beta, shadow.contribution, ctx.embree.occluded(shadow.ray));
     };
     if (!shade_hit<Vertex>(ctx, lim, st, ray, *hit, bounce, sampler, out, trace_shadow)) break;
   }

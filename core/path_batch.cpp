@@ -1,6 +1,6 @@
 // The batch (wavefront) path loop: a tile's paths stepped together, one
-// bounce per step, with the steps of path_vertex.h and Embree's stream
-// calls for the rays of a whole step.
+// bounce per step, with the steps of path_vertex.h and one Embree call
+// (packets or a stream, BatchCalls) for each kind of ray of a whole step.
 #include "integrator.h"
 #include "path_vertex.h"
 
@@ -23,7 +23,7 @@ struct PathBatch {
   std::vector<uint32_t> path;
   // This step's light samples waiting for their shadow rays.
   std::vector<Ray> shadow_rays;
-  std::vector<ShadowQuery> shadows;
+  std::vector<vec3> shadow_contribution;
   std::vector<vec3> shadow_beta;  // the throughput at the light sample's vertex
   std::vector<uint32_t> shadow_path;
   std::unique_ptr<bool[]> blocked;
@@ -45,7 +45,7 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   b.path.resize(n);
   std::iota(b.path.begin(), b.path.end(), 0u);
   b.shadow_rays.resize(n);
-  b.shadows.resize(n);
+  b.shadow_contribution.resize(n);
   b.shadow_beta.resize(n);
   b.shadow_path.resize(n);
   b.blocked = std::make_unique<bool[]>(n);
@@ -73,7 +73,7 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
       }
       const auto queue_shadow = [&](const ShadowQuery& shadow) {
         b.shadow_rays[n_shadow] = shadow.ray;
-        b.shadows[n_shadow] = shadow;
+        b.shadow_contribution[n_shadow] = shadow.contribution;
         b.shadow_beta[n_shadow] = b.state[i].beta;
         b.shadow_path[n_shadow++] = i;
       };
@@ -91,7 +91,7 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
       const uint32_t i = b.shadow_path[q];
       ++out[i].shadow_rays;
       if (ctx.record) ctx.record->push_back({b.shadow_rays[q], true});
-      b.radiance[i].add_light_sample(bounce, b.shadow_beta[q], b.shadows[q], b.blocked[q]);
+      b.radiance[i].add_light_sample(bounce, b.shadow_beta[q], b.shadow_contribution[q], b.blocked[q]);
     }
     live = next_live;
   }

@@ -4,6 +4,9 @@
 // does at an escaped ray and at a hit. Both loops call these same functions
 // in the same order per path, so they draw the same numbers and do the same
 // float operations: their images are bit-identical. Internal to core/.
+// The always_inline marks keep the scalar loop's code as it was when all of
+// this lived in one function (callgrind: left to GCC, the split into steps
+// cost the scalar loop up to 4% more instructions per path).
 #pragma once
 
 #include "bsdf.h"
@@ -200,9 +203,10 @@ struct ShadowQuery {
 // shadow_from(origin), from the side of the surface wi leaves on, and goes
 // to on_shadow(const ShadowQuery&). Returns whether it was made.
 template <class Vertex, class ShadowRay, class OnShadow>
-[[gnu::always_inline]] inline bool shade_light_sample(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v, const vec3& origin_wo,
-                        const vec3& wi, const vec3& radiance, float pdf, ShadowRay&& shadow_from,
-                        OnShadow&& on_shadow) {
+[[gnu::always_inline]] inline bool shade_light_sample(const IntegratorContext& ctx, const SurfacePoint& sp,
+                                                      const Vertex& v, const vec3& origin_wo, const vec3& wi,
+                                                      const vec3& radiance, float pdf, ShadowRay&& shadow_from,
+                                                      OnShadow&& on_shadow) {
   const VertexEval e = v.eval(wi);
   if (e.f_cos == vec3(0.0f)) return false;  // no lobe reaches the light
   const float mis = ctx.light_sampling == LightSampling::mis ? power_heuristic(pdf, e.pdf) : 1.0f;
@@ -286,8 +290,8 @@ struct PathRadiance {
   // A light sample's shadow ray came back; beta is the throughput at its
   // vertex. A blocked one adds beta * 0, so a non-finite beta still marks
   // the sample.
-  void add_light_sample(int bounce, const vec3& beta, const ShadowQuery& q, bool blocked) {
-    add(bounce + 1, beta * (blocked ? vec3(0.0f) : q.contribution));
+  void add_light_sample(int bounce, const vec3& beta, const vec3& contribution, bool blocked) {
+    add(bounce + 1, beta * (blocked ? vec3(0.0f) : contribution));
   }
 };
 

@@ -145,7 +145,7 @@ TEST(GuiScript, CompareModesAreValidatedAndMayBeEqual) {
 TEST(GuiScript, EverySettingKeyTakesItsValue) {
   const std::map<std::string, std::string> example = {
       {"light-sampling", "nee"}, {"nee", "off"},         {"rr", "0.5"},         {"rr-start", "2"},
-      {"max-bounces", "5"},      {"min-bounces", "2"},   {"filter", "tent"},     {"sampler", "sobol"},  {"seed", "7"},         {"threads", "1"},
+      {"max-bounces", "5"},      {"min-bounces", "2"},   {"filter", "tent"},     {"sampler", "sobol"},  {"path-loop", "batch"}, {"seed", "7"},         {"threads", "1"},
       {"env", "0.1,0.2,0.3"},    {"env-rotate", "45"},   {"env-scale", "2"},    {"sun-elevation", "30"},
       {"sun-azimuth", "-20"},    {"turbidity", "4"},     {"exposure", "-1"},     {"tonemap", "aces"},   {"view", "weight"},
       {"scale", "0.5"},          {"preview", "off"},     {"compare", "on"},     {"compare-left", "mis"},
