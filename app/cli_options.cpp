@@ -171,7 +171,7 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
   cmd.add_option_function<std::string>(
          "--path-loop", [&s](const std::string& v) { s.path_loop = *parse_path_loop(v); },
          "How paths are stepped: scalar (one path at a time) or batch (a tile's paths together, a bounce at a "
-         "time, rays to Embree in streams); the same image [scalar]")
+         "time, rays to Embree in packets); the same image [batch]")
       ->check(CLI::IsMember({"scalar", "batch"}))
       ->type_name("scalar|batch");
   cmd.add_option_function<std::string>(
@@ -226,7 +226,7 @@ std::string to_render_command(const std::string& scene_path, const RenderSetting
       << " --fov " << c.fov_y_deg << " --light-sampling " << to_string(s.light_sampling) << " --rr " << s.rr_alpha << " --rr-start "
       << s.rr_start << " --max-bounces " << s.max_bounces << " --filter " << to_string(s.filter);
   if (s.sampler != SamplerKind::independent) cmd << " --sampler " << to_string(s.sampler);
-  if (s.path_loop != PathLoop::scalar) cmd << " --path-loop " << to_string(s.path_loop);
+  if (s.path_loop != RenderSettings{}.path_loop) cmd << " --path-loop " << to_string(s.path_loop);
   if (s.min_bounces > 0) cmd << " --min-bounces " << s.min_bounces;
   cmd << " --env " << format_environment(s);
   if (s.env_kind == EnvironmentKind::map) cmd << " --env-rotate " << s.env_rotate;

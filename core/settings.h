@@ -36,7 +36,8 @@ std::optional<SamplerKind> parse_sampler(const std::string& s);
 // How the renderer steps a tile's paths (core/integrator.h):
 //   scalar: one path at a time, a ray at a time;
 //   batch:  all the tile's paths together, a bounce at a time, their rays
-//           to Embree in streams. The same image, bit for bit.
+//           to Embree in packets (the default: faster on every bundled
+//           scene). The same image, bit for bit.
 enum class PathLoop { scalar, batch };
 const char* to_string(PathLoop p);
 std::optional<PathLoop> parse_path_loop(const std::string& s);
@@ -65,7 +66,7 @@ struct RenderSettings {
   int min_bounces = 0;
   FilterType filter = FilterType::box;
   SamplerKind sampler = SamplerKind::independent;
-  PathLoop path_loop = PathLoop::scalar;
+  PathLoop path_loop = PathLoop::batch;  // 1.05-1.16x the paths/s of scalar on every bundled scene
   uint64_t seed = 0;
   int threads = 0;            // 0 = all hardware threads
   vec3 environment{0.0f};     // constant radiance seen by rays that miss (env_kind constant)

@@ -120,14 +120,14 @@ TEST(Cli, SobolSamplerIsChosenByName) {
   EXPECT_NE(read_image(p("a.pfm")).pixels, read_image(p("c.pfm")).pixels);
 }
 
-// --path-loop batch is named in the JSON and renders the scalar loop's image,
-// byte for byte.
+// --path-loop scalar and batch (the default) are named in the JSON and
+// render the same image, byte for byte.
 TEST(Cli, BatchPathLoopRendersTheSameImage) {
   TempDir dir;
   const auto p = [&](const char* n) { return (dir.path() / n).string(); };
   const std::string args = " render " + cornell() + " --width 24 --height 20 --spp 2 --seed 5 --json";
-  const auto a = run_command(exe() + args + " --path-loop batch --out " + p("a.pfm"));
-  const auto b = run_command(exe() + args + " --out " + p("b.pfm"));
+  const auto a = run_command(exe() + args + " --out " + p("a.pfm"));
+  const auto b = run_command(exe() + args + " --path-loop scalar --out " + p("b.pfm"));
   ASSERT_EQ(a.status, 0) << a.err;
   ASSERT_EQ(b.status, 0) << b.err;
   EXPECT_EQ(nlohmann::json::parse(a.out).at("settings").at("path_loop").get<std::string>(), "batch");

@@ -182,7 +182,7 @@ bool transport_settings(RenderSettings& s, bool split_view) {
     changed = true;
   }
   help_marker("scalar: one path at a time; batch: a tile's paths together, a bounce at a time, their rays to "
-              "Embree in streams. The same image bit for bit; only the speed differs.");
+              "Embree in packets (the default: faster). The same image bit for bit; only the speed differs.");
   int seed = int(std::min<uint64_t>(s.seed, 1u << 30));
   if (ImGui::InputInt("Seed", &seed)) {
     s.seed = uint64_t(std::max(seed, 0));
