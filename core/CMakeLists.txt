@@ -5,6 +5,7 @@ add_library(pathview_core STATIC
   camera.cpp camera.h
   error_estimate.cpp error_estimate.h
   embree_scene.cpp embree_scene.h
+  enum_names.h
   film.cpp film.h
   film_io.cpp film_io.h
   filter.cpp filter.h

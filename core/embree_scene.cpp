@@ -1,5 +1,7 @@
 #include "embree_scene.h"
 
+#include "enum_names.h"
+
 #include <embree3/rtcore.h>
 
 #include <algorithm>
@@ -62,20 +64,13 @@ bool needs_robust_traversal(const Scene& scene) {
   return false;
 }
 
-const char* to_string(BvhQuality q) {
-  switch (q) {
-    case BvhQuality::low: return "low";
-    case BvhQuality::medium: return "medium";
-    case BvhQuality::high: return "high";
-  }
-  return "high";
-}
+namespace {
+constexpr EnumName<BvhQuality> kBvhQualityNames[] = {
+    {BvhQuality::low, "low"}, {BvhQuality::medium, "medium"}, {BvhQuality::high, "high"}};
+}  // namespace
 
-std::optional<BvhQuality> parse_bvh_quality(const std::string& s) {
-  for (BvhQuality q : {BvhQuality::low, BvhQuality::medium, BvhQuality::high})
-    if (s == to_string(q)) return q;
-  return std::nullopt;
-}
+const char* to_string(BvhQuality q) { return name_in(kBvhQualityNames, q); }
+std::optional<BvhQuality> parse_bvh_quality(const std::string& s) { return value_named(kBvhQualityNames, s); }
 
 namespace {
 bool on_build_progress(void* user, double fraction) {

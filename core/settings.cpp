@@ -1,77 +1,34 @@
 #include "settings.h"
 
+#include "enum_names.h"
+
 #include <cmath>
 
 namespace pv {
 
-const char* to_string(FilterType f) {
-  switch (f) {
-    case FilterType::box: return "box";
-    case FilterType::tent: return "tent";
-    case FilterType::gaussian: return "gaussian";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumName<FilterType> kFilterNames[] = {
+    {FilterType::box, "box"}, {FilterType::tent, "tent"}, {FilterType::gaussian, "gaussian"}};
+constexpr EnumName<SamplerKind> kSamplerNames[] = {{SamplerKind::independent, "independent"},
+                                                   {SamplerKind::sobol, "sobol"}};
+constexpr EnumName<PathLoop> kPathLoopNames[] = {{PathLoop::scalar, "scalar"}, {PathLoop::batch, "batch"}};
+constexpr EnumName<LightSampling> kLightSamplingNames[] = {
+    {LightSampling::bsdf, "bsdf"}, {LightSampling::nee, "nee"}, {LightSampling::mis, "mis"}};
+constexpr EnumName<EnvironmentKind> kEnvironmentNames[] = {{EnvironmentKind::constant, "constant"},
+                                                           {EnvironmentKind::map, "map"},
+                                                           {EnvironmentKind::sky, "sky"},
+                                                           {EnvironmentKind::automatic, "automatic"}};
+}  // namespace
 
-std::optional<FilterType> parse_filter(const std::string& s) {
-  if (s == "box") return FilterType::box;
-  if (s == "tent") return FilterType::tent;
-  if (s == "gaussian") return FilterType::gaussian;
-  return std::nullopt;
-}
-
-const char* to_string(SamplerKind k) {
-  switch (k) {
-    case SamplerKind::independent: return "independent";
-    case SamplerKind::sobol: return "sobol";
-  }
-  return "?";
-}
-
-std::optional<SamplerKind> parse_sampler(const std::string& s) {
-  if (s == "independent") return SamplerKind::independent;
-  if (s == "sobol") return SamplerKind::sobol;
-  return std::nullopt;
-}
-
-const char* to_string(PathLoop p) {
-  switch (p) {
-    case PathLoop::scalar: return "scalar";
-    case PathLoop::batch: return "batch";
-  }
-  return "?";
-}
-
-std::optional<PathLoop> parse_path_loop(const std::string& s) {
-  for (PathLoop p : {PathLoop::scalar, PathLoop::batch})
-    if (s == to_string(p)) return p;
-  return std::nullopt;
-}
-
-const char* to_string(LightSampling l) {
-  switch (l) {
-    case LightSampling::bsdf: return "bsdf";
-    case LightSampling::nee: return "nee";
-    case LightSampling::mis: return "mis";
-  }
-  return "?";
-}
-
-std::optional<LightSampling> parse_light_sampling(const std::string& s) {
-  for (LightSampling l : kAllLightSampling)
-    if (s == to_string(l)) return l;
-  return std::nullopt;
-}
-
-const char* to_string(EnvironmentKind k) {
-  switch (k) {
-    case EnvironmentKind::constant: return "constant";
-    case EnvironmentKind::map: return "map";
-    case EnvironmentKind::sky: return "sky";
-    case EnvironmentKind::automatic: return "automatic";
-  }
-  return "?";
-}
+const char* to_string(FilterType f) { return name_in(kFilterNames, f); }
+std::optional<FilterType> parse_filter(const std::string& s) { return value_named(kFilterNames, s); }
+const char* to_string(SamplerKind k) { return name_in(kSamplerNames, k); }
+std::optional<SamplerKind> parse_sampler(const std::string& s) { return value_named(kSamplerNames, s); }
+const char* to_string(PathLoop p) { return name_in(kPathLoopNames, p); }
+std::optional<PathLoop> parse_path_loop(const std::string& s) { return value_named(kPathLoopNames, s); }
+const char* to_string(LightSampling l) { return name_in(kLightSamplingNames, l); }
+std::optional<LightSampling> parse_light_sampling(const std::string& s) { return value_named(kLightSamplingNames, s); }
+const char* to_string(EnvironmentKind k) { return name_in(kEnvironmentNames, k); }
 
 std::optional<std::string> validate(const RenderSettings& s) {
   constexpr int kMaxSide = 16384;

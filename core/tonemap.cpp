@@ -1,24 +1,18 @@
 #include "tonemap.h"
 
+#include "enum_names.h"
+
 #include <cmath>
 
 namespace pv {
 
-const char* to_string(Tonemap t) {
-  switch (t) {
-    case Tonemap::none: return "none";
-    case Tonemap::reinhard: return "reinhard";
-    case Tonemap::aces: return "aces";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumName<Tonemap> kTonemapNames[] = {
+    {Tonemap::none, "none"}, {Tonemap::reinhard, "reinhard"}, {Tonemap::aces, "aces"}};
+}  // namespace
 
-std::optional<Tonemap> parse_tonemap(const std::string& s) {
-  if (s == "none") return Tonemap::none;
-  if (s == "reinhard") return Tonemap::reinhard;
-  if (s == "aces") return Tonemap::aces;
-  return std::nullopt;
-}
+const char* to_string(Tonemap t) { return name_in(kTonemapNames, t); }
+std::optional<Tonemap> parse_tonemap(const std::string& s) { return value_named(kTonemapNames, s); }
 
 namespace {
 

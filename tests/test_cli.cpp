@@ -1,12 +1,16 @@
 // The command line as a user meets it: help, bad options (exit 2), outputs in
 // every format, --json, and file formats read back.
+#include "embree_scene.h"
 #include "image_io.h"
+#include "settings.h"
+#include "tonemap.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <set>
 
 #include <stb_image.h>
 
@@ -18,6 +22,32 @@ using test::TempDir;
 
 std::string cornell() { return std::string(PATHVIEW_ASSETS_DIR) + "/cornell-box/cornell-box.obj"; }
 std::string exe() { return test::pathview_exe(); }
+
+// Every value of every enum the command line names has its own name, and
+// the name parses back to it (the names live in one table per enum).
+template <class E, class Parse>
+void expect_names_round_trip(std::initializer_list<E> values, Parse parse) {
+  std::set<std::string> names;
+  for (E v : values) {
+    const std::string name = to_string(v);
+    EXPECT_NE(name, "?");
+    EXPECT_TRUE(names.insert(name).second) << name << " names two values";
+    EXPECT_EQ(parse(name), std::optional<E>(v)) << name;
+  }
+  EXPECT_EQ(parse("no-such-name"), std::nullopt);
+}
+
+TEST(Cli, EveryEnumValueHasANameThatParsesBack) {
+  expect_names_round_trip({FilterType::box, FilterType::tent, FilterType::gaussian}, parse_filter);
+  expect_names_round_trip({SamplerKind::independent, SamplerKind::sobol}, parse_sampler);
+  expect_names_round_trip({PathLoop::scalar, PathLoop::batch}, parse_path_loop);
+  expect_names_round_trip({LightSampling::bsdf, LightSampling::nee, LightSampling::mis}, parse_light_sampling);
+  expect_names_round_trip({Tonemap::none, Tonemap::reinhard, Tonemap::aces}, parse_tonemap);
+  expect_names_round_trip({BvhQuality::low, BvhQuality::medium, BvhQuality::high}, parse_bvh_quality);
+  for (EnvironmentKind k :
+       {EnvironmentKind::constant, EnvironmentKind::map, EnvironmentKind::sky, EnvironmentKind::automatic})
+    EXPECT_NE(std::string(to_string(k)), "?");
+}
 
 TEST(Cli, HelpDocumentsEveryRenderOption) {
   const auto top = run_command(exe() + " --help");
