@@ -252,7 +252,7 @@ void write_summary(const std::string& path, const BenchResults& r) {
       << "| shadow rays/s | " << mega(t.shadow_rays_per_second) << " M |\n"
       << "| rays per path | " << fmt("%.3g", t.rays_per_path) << " |\n"
       << "| Embree alone, same rays: rays/s | " << mega(t.embree_rays_per_second) << " M |\n"
-      << "| integrator / Embree rays/s (goal >= 0.8) | " << fmt("%.3f", t.ratio_to_embree) << " |\n"
+      << "| integrator / Embree rays/s (goal >= 0.9) | " << fmt("%.3f", t.ratio_to_embree) << " |\n"
       << "| paths/s, 1 thread | " << mega(t.one_thread_paths_per_second) << " M |\n"
       << "| thread scaling, " << t.threads << " threads / 1 thread | " << fmt("%.2f", t.thread_scaling) << " |\n\n";
   }
