@@ -104,6 +104,7 @@ class Renderer {
   // How the batch loop (settings path_loop batch) hands its rays to Embree;
   // default_batch_calls unless set.
   void set_batch_calls(BatchCalls calls) { batch_calls_ = calls; }
+  BatchCalls batch_calls() const { return batch_calls_; }
 
  private:
   void render_tile(int tile, uint32_t sample_index, RenderStats& local, PathLengthStats* lengths);

@@ -99,6 +99,22 @@ TEST(BenchSmoke, QuickRunWritesCsvSummaryAndTables) {
     EXPECT_NE(summary.find(section), std::string::npos) << section;
   EXPECT_TRUE(std::filesystem::exists(out / "reference.exr"));
   EXPECT_TRUE(std::filesystem::exists(out / "throughput.csv"));
+  {
+    // Both replays of the recorded rays ran: one ray at a time, and in the
+    // batch loop's own calls; every rate is a positive number.
+    std::istringstream t(slurp(out / "throughput.csv"));
+    std::string header, values;
+    std::getline(t, header);
+    std::getline(t, values);
+    std::map<std::string, double> row;
+    std::istringstream names(header), numbers(values);
+    for (std::string name, number; std::getline(names, name, ',') && std::getline(numbers, number, ',');)
+      row[name] = std::stod(number);
+    for (const char* key : {"paths_per_second", "embree_rays_per_second", "ratio_to_embree",
+                            "embree_batched_rays_per_second", "ratio_to_embree_batched"})
+      EXPECT_GT(row[key], 0.0) << key << "\n" << header << "\n" << values;
+    EXPECT_NE(summary.find("integrator / Embree in those calls"), std::string::npos);
+  }
   EXPECT_TRUE(std::filesystem::exists(out / "scene_sizes.csv"));
   // The plot is written, or the summary says why not.
   EXPECT_TRUE(std::filesystem::exists(out / "convergence.png") || summary.find("skipped") != std::string::npos);

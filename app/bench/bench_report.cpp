@@ -123,11 +123,12 @@ void write_throughput_csv(const std::string& path, const ThroughputResult& t) {
   o.precision(9);
   o << "width,height,threads,rounds,paths_per_second,extension_rays_per_second,shadow_rays_per_second,"
        "rays_per_second,embree_rays_per_second,ratio_to_embree,one_thread_paths_per_second,thread_scaling,"
-       "rays_per_path\n"
+       "rays_per_path,embree_batched_rays_per_second,ratio_to_embree_batched\n"
     << t.width << "," << t.height << "," << t.threads << "," << t.rounds << "," << t.paths_per_second << ","
     << t.extension_rays_per_second << "," << t.shadow_rays_per_second << "," << t.rays_per_second << ","
     << t.embree_rays_per_second << "," << t.ratio_to_embree << "," << t.one_thread_paths_per_second << ","
-    << t.thread_scaling << "," << t.rays_per_path << "\n";
+    << t.thread_scaling << "," << t.rays_per_path << "," << t.embree_batched_rays_per_second << ","
+    << t.ratio_to_embree_batched << "\n";
   write_text(path, o.str());
 }
 
@@ -253,6 +254,9 @@ void write_summary(const std::string& path, const BenchResults& r) {
       << "| rays per path | " << fmt("%.3g", t.rays_per_path) << " |\n"
       << "| Embree alone, same rays: rays/s | " << mega(t.embree_rays_per_second) << " M |\n"
       << "| integrator / Embree rays/s (goal >= 0.9) | " << fmt("%.3f", t.ratio_to_embree) << " |\n"
+      << "| Embree alone, same rays in the batch loop's calls (packets of a step's rays of one kind): rays/s | "
+      << mega(t.embree_batched_rays_per_second) << " M |\n"
+      << "| integrator / Embree in those calls | " << fmt("%.3f", t.ratio_to_embree_batched) << " |\n"
       << "| paths/s, 1 thread | " << mega(t.one_thread_paths_per_second) << " M |\n"
       << "| thread scaling, " << t.threads << " threads / 1 thread | " << fmt("%.2f", t.thread_scaling) << " |\n\n";
   }

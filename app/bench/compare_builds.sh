@@ -24,10 +24,12 @@ for ((i = 0; i < rounds; ++i)); do
 done
 python3 - "$work" <<'PY'
 import csv, statistics, sys
-cols = "width,height,threads,rounds,paths_per_second,extension_rays_per_second,shadow_rays_per_second,rays_per_second,embree_rays_per_second,ratio_to_embree,one_thread_paths_per_second,thread_scaling,rays_per_path".split(",")
+cols = "width,height,threads,rounds,paths_per_second,extension_rays_per_second,shadow_rays_per_second,rays_per_second,embree_rays_per_second,ratio_to_embree,one_thread_paths_per_second,thread_scaling,rays_per_path,embree_batched_rays_per_second,ratio_to_embree_batched".split(",")
 runs = {w: [dict(zip(cols, map(float, r))) for r in csv.reader(open(f"{sys.argv[1]}/{w}.csv"))] for w in ("before", "after")}
 n = len(runs["before"])
-for key in ("paths_per_second", "rays_per_second", "ratio_to_embree", "one_thread_paths_per_second"):
+for key in ("paths_per_second", "rays_per_second", "ratio_to_embree", "ratio_to_embree_batched", "one_thread_paths_per_second"):
+    if not all(key in r for w in runs for r in runs[w]):
+        continue  # a build whose bench does not report it
     b = statistics.median(r[key] for r in runs["before"])
     a = statistics.median(r[key] for r in runs["after"])
     pair = statistics.median(x[key] / y[key] for x, y in zip(runs["after"], runs["before"]))

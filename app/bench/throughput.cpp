@@ -6,18 +6,46 @@
 #include <tbb/info.h>
 
 #include <atomic>
+#include <memory>
+#include <optional>
+#include <vector>
 
 namespace pv::bench {
 
-double replay_recorded_rays(const Renderer& renderer) {
+double replay_recorded_rays(const Renderer& renderer, bool batched) {
   const auto& record = renderer.recorded_rays();
   const EmbreeScene& embree = *renderer.scene().embree;
+  const BatchCalls calls = renderer.batch_calls();
   std::atomic<uint64_t> hits{0};  // keeps the results observable
   const Stopwatch watch;
   for_each_tile(renderer.arena(), int(record.size()), [&](int tile) {
     uint64_t local = 0;
-    for (const RecordedRay& rr : record[size_t(tile)])
-      local += rr.shadow ? embree.occluded(rr.ray) : embree.intersect(rr.ray).has_value();
+    const RayRecord& rays = record[size_t(tile)];
+    if (!batched) {
+      for (const RecordedRay& rr : rays)
+        local += rr.shadow ? embree.occluded(rr.ray) : embree.intersect(rr.ray).has_value();
+    } else {
+      // The batch loop records a step's extension rays, then its shadow
+      // rays: each run of one kind is one call, as it was cast.
+      std::vector<Ray> run;
+      std::vector<std::optional<RayHit>> found;
+      std::unique_ptr<bool[]> blocked;
+      for (size_t first = 0; first < rays.size();) {
+        size_t end = first;
+        run.clear();
+        while (end < rays.size() && rays[end].shadow == rays[first].shadow) run.push_back(rays[end++].ray);
+        if (rays[first].shadow) {
+          blocked = std::make_unique<bool[]>(run.size());
+          embree.occluded_batch(run.data(), run.size(), blocked.get(), calls.shadow);
+          for (size_t k = 0; k < run.size(); ++k) local += blocked[k];
+        } else {
+          found.resize(run.size());
+          embree.intersect_batch(run.data(), run.size(), found.data(), calls.extension);
+          for (const auto& h : found) local += h.has_value();
+        }
+        first = end;
+      }
+    }
     hits.fetch_add(local, std::memory_order_relaxed);
   });
   return watch.seconds();
@@ -35,7 +63,8 @@ ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_pt
   recording.render_pass();
   replay_recorded_rays(recording);
 
-  std::vector<double> paths_s, ext_s, shadow_s, rays_s, embree_s, ratio, single_s, scaling, rays_per_path;
+  std::vector<double> paths_s, ext_s, shadow_s, rays_s, embree_s, ratio, batched_s, batched_ratio, single_s, scaling,
+      rays_per_path;
   ProgressBar progress("throughput", req.rounds, "rounds");
   for (int round = 0; round < req.rounds; ++round) {
     // Integrator, all threads.
@@ -52,6 +81,8 @@ ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_pt
     const double replay_rays = double(rec.extension_rays + rec.shadow_rays);
     embree_s.push_back(per_second(replay_rays, replay_recorded_rays(recording)));
     ratio.push_back(rays_s.back() / embree_s.back());
+    batched_s.push_back(per_second(replay_rays, replay_recorded_rays(recording, true)));
+    batched_ratio.push_back(rays_s.back() / batched_s.back());
 
     // One thread.
     const RenderStats b = single.render_pass();
@@ -72,6 +103,8 @@ ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_pt
   r.rays_per_second = median(rays_s);
   r.embree_rays_per_second = median(embree_s);
   r.ratio_to_embree = median(ratio);
+  r.embree_batched_rays_per_second = median(batched_s);
+  r.ratio_to_embree_batched = median(batched_ratio);
   r.one_thread_paths_per_second = median(single_s);
   r.thread_scaling = median(scaling);
   r.rays_per_path = median(rays_per_path);

@@ -23,6 +23,10 @@ struct ThroughputResult {
   double rays_per_second = 0.0;           // extension + shadow
   double embree_rays_per_second = 0.0;    // the recorded rays, replayed through Embree alone
   double ratio_to_embree = 0.0;           // median over rounds of integrator / Embree rays/s
+  // The same rays through Embree alone in the batch loop's calls (packets of
+  // each step's rays of one kind), and the integrator's rays/s against that.
+  double embree_batched_rays_per_second = 0.0;
+  double ratio_to_embree_batched = 0.0;
   double one_thread_paths_per_second = 0.0;
   double thread_scaling = 0.0;            // median over rounds of all-thread / one-thread paths/s
   double rays_per_path = 0.0;
@@ -31,7 +35,9 @@ struct ThroughputResult {
 ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_ptr<const PreparedScene> scene);
 
 // Casts every recorded ray again, tile by tile on the renderer's own threads,
-// through EmbreeScene::intersect / occluded alone. Returns the wall seconds.
-double replay_recorded_rays(const Renderer& renderer);
+// through EmbreeScene::intersect / occluded alone, or (batched) each run of
+// consecutive rays of one kind in one intersect_batch / occluded_batch call
+// as the renderer's batch loop makes them. Returns the wall seconds.
+double replay_recorded_rays(const Renderer& renderer, bool batched = false);
 
 }  // namespace pv::bench
