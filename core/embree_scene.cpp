@@ -251,23 +251,16 @@ bool EmbreeScene::occluded(const Ray& ray) const {
   return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
 }
 
-const char* to_string(RayBatchCall c) {
-  switch (c) {
-    case RayBatchCall::single: return "single";
-    case RayBatchCall::stream_incoherent: return "stream";
-    case RayBatchCall::stream_coherent: return "stream-coherent";
-    case RayBatchCall::packet8: return "packet8";
-    case RayBatchCall::packet16: return "packet16";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumName<RayBatchCall> kRayBatchCallNames[] = {{RayBatchCall::single, "single"},
+                                                         {RayBatchCall::stream_incoherent, "stream"},
+                                                         {RayBatchCall::stream_coherent, "stream-coherent"},
+                                                         {RayBatchCall::packet8, "packet8"},
+                                                         {RayBatchCall::packet16, "packet16"}};
+}  // namespace
 
-std::optional<RayBatchCall> parse_ray_batch_call(const std::string& s) {
-  for (RayBatchCall c : {RayBatchCall::single, RayBatchCall::stream_incoherent, RayBatchCall::stream_coherent,
-                         RayBatchCall::packet8, RayBatchCall::packet16})
-    if (s == to_string(c)) return c;
-  return std::nullopt;
-}
+const char* to_string(RayBatchCall c) { return name_in(kRayBatchCallNames, c); }
+std::optional<RayBatchCall> parse_ray_batch_call(const std::string& s) { return value_named(kRayBatchCallNames, s); }
 
 void EmbreeScene::intersect_batch(const Ray* rays, size_t count, std::optional<RayHit>* hits,
                                   RayBatchCall call) const {
