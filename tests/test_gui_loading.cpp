@@ -52,11 +52,12 @@ TEST(GuiLoading, WindowShowsTheStageAndABarWhileALargeSceneLoads) {
   const fs::path d = dir.path();
   const std::string grid = write_grid(d, 700);
   const std::string during = (d / "during.json").string(), after = (d / "after.json").string();
+  const std::string before_capture = (d / "before.json").string();
   const std::string capture = (d / "loading.png").string();
   const auto r = test::run_viewer(dir,
-                                  "wait-spp 1\nopen " + grid + " nowait\nwait-frames 3\nscreenshot-window " + capture +
-                                      "\ndump-state " + during + "\nwait-loaded\nwait-spp 1\ndump-state " + after +
-                                      "\nquit\n",
+                                  "wait-spp 1\nopen " + grid + " nowait\nwait-frames 3\ndump-state " + before_capture +
+                                      "\nscreenshot-window " + capture + "\ndump-state " + during +
+                                      "\nwait-loaded\nwait-spp 1\ndump-state " + after + "\nquit\n",
                                   320, 240);
   ASSERT_EQ(r.status, 0) << r.err;
 
@@ -73,12 +74,18 @@ TEST(GuiLoading, WindowShowsTheStageAndABarWhileALargeSceneLoads) {
   EXPECT_NE(s["scene"].get<std::string>().find("cornell-box.obj"), std::string::npos) << "the old scene stays meanwhile";
 
   // The bar is drawn: its fill covers a share of its width once the stage has
-  // made progress (the dump came one frame after the capture, so compare
-  // loosely), and never when nothing is done.
+  // made progress. The capture lies between two dumps; a stage's fraction
+  // only grows, so when both dumps show the same stage, the capture shows at
+  // least the first dump's fraction (the loader moves in whole chunks, so
+  // the two dumps' fractions can differ by an eighth).
+  const auto b = load_json(before_capture);
+  ASSERT_TRUE(b.is_object()) << r.err;
   const Rgb8Image img = load_png(capture);
   ASSERT_GT(img.width, 0) << r.err;
   const int fill = progress_fill_pixels(img);
-  if (fraction > 0.1f) EXPECT_GT(fill, 20) << stage << " " << fraction;
+  const float fraction_before = b["loading_fraction"].get<float>();
+  if (b["loading"].get<bool>() && b["loading_stage"] == stage && fraction_before > 0.1f)
+    EXPECT_GT(fill, 20) << stage << " " << fraction_before << ".." << fraction;
 
   const auto a = load_json(after);
   ASSERT_TRUE(a.is_object()) << r.err;
