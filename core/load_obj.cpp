@@ -66,12 +66,15 @@ class ObjText {
 ObjText ObjText::read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary | std::ios::ate);
   ObjText t;
+  t.view_ = std::string_view("", 0);  // an empty file: still a string, with a NUL at its end
   const std::streamoff size = f.tellg();
   if (size > 0) {
     constexpr size_t kHugePage = size_t(2) << 20;
     const size_t n = size_t(size);
     const bool huge = n >= 2 * kHugePage;
-    const size_t capacity = huge ? (n + kHugePage - 1) / kHugePage * kHugePage : n;
+    // One byte more for a terminating NUL: the pre-scan's strtod/strtoll
+    // stop there at the text's end, as they did on a std::string.
+    const size_t capacity = huge ? (n + kHugePage) / kHugePage * kHugePage : n + 1;
     char* p = static_cast<char*>(huge ? std::aligned_alloc(kHugePage, capacity) : std::malloc(capacity));
     if (!p) throw std::bad_alloc();
     t.buffer_.reset(p);
@@ -79,6 +82,7 @@ ObjText ObjText::read_file(const std::string& path) {
     f.seekg(0);
     f.read(p, size);
     t.view_ = std::string_view(p, size_t(f.gcount()));
+    p[t.view_.size()] = '\0';
   }
   if (f.bad()) throw SceneError(path + ": read error: " + std::strerror(errno));
   const std::string_view text = t.view_;
