@@ -137,7 +137,9 @@ TEST_P(BatchLoopMatchesScalar, BitForBit) {
   s.rr_alpha = 0.4f;
   const Render scalar_range = render(c.scene, s, PathLoop::scalar, 2);
   const Render batch_range = render(c.scene, s, PathLoop::batch, 2);
-  if (c.light_sampling != LightSampling::bsdf) EXPECT_GT(total_luminance(scalar_range.pixels), 0.0);
+  if (c.light_sampling != LightSampling::bsdf) {
+    EXPECT_GT(total_luminance(scalar_range.pixels), 0.0);
+  }
   EXPECT_TRUE(same_film(scalar_range.pixels, batch_range.pixels));
   expect_same_stats(scalar_range.stats, batch_range.stats);
 }

@@ -84,8 +84,9 @@ TEST(GuiLoading, WindowShowsTheStageAndABarWhileALargeSceneLoads) {
   ASSERT_GT(img.width, 0) << r.err;
   const int fill = progress_fill_pixels(img);
   const float fraction_before = b["loading_fraction"].get<float>();
-  if (b["loading"].get<bool>() && b["loading_stage"] == stage && fraction_before > 0.1f)
+  if (b["loading"].get<bool>() && b["loading_stage"] == stage && fraction_before > 0.1f) {
     EXPECT_GT(fill, 20) << stage << " " << fraction_before << ".." << fraction;
+  }
 
   const auto a = load_json(after);
   ASSERT_TRUE(a.is_object()) << r.err;

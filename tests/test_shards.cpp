@@ -135,7 +135,9 @@ TEST(Shards, MergeOfAllShardsIsTheSingleRender) {
       differing += std::memcmp(&p, &q, sizeof p) != 0;
     }
     // One shard is the render itself, bit for bit.
-    if (m == 1) EXPECT_EQ(differing, 0u);
+    if (m == 1) {
+      EXPECT_EQ(differing, 0u);
+    }
     const double sum_diff = max_sum_difference(single, merged);
     const double pixel_diff = max_image_difference(single.mean_image(), merged.mean_image());
     EXPECT_LE(sum_diff, kSumBound) << "M = " << m;

@@ -184,7 +184,7 @@ TEST(Stability, RandomRaysNeverSlipThroughClosedMeshes) {
   for (size_t k = 0; k < meshes.size(); ++k) {
     const Scene& s = meshes[k];
     EXPECT_FALSE(needs_robust_traversal(s));
-    const EmbreeScene fast(s, EmbreeOptions{false}), robust(s, EmbreeOptions{true});
+    const EmbreeScene fast(s, EmbreeOptions{.robust = false, .quality = {}}), robust(s, EmbreeOptions{.robust = true, .quality = {}});
     const vec3 c = s.bounds.center();
     Rng rng(0, k, 77);
     int escaped = 0;
