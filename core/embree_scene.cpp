@@ -166,7 +166,20 @@ void set_ray(RTCRay& r, const Ray& ray) {
   r.flags = 0;
 }
 
-// A packet of W rays (RTCRayHit8 / 16, RTCRay8 / 16), lanes past count off.
+// A packet of W rays (RTCRayHit8 / 16, RTCRay8 / 16). Embree reads but
+// never writes tnear, time, mask, id and flags, so a call sets them once
+// for all its packets; each packet then sets its lanes' origin, direction,
+// tfar and validity (lanes past count off, holding the first lane's ray).
+template <int W, class RayW>
+void set_packet_constants(RayW& r) {
+  for (int k = 0; k < W; ++k) {
+    r.tnear[k] = 0.0f;
+    r.time[k] = 0.0f;
+    r.mask[k] = 0xffffffffu;
+    r.id[k] = unsigned(k);
+    r.flags[k] = 0;
+  }
+}
 template <int W, class RayW>
 void set_packet_rays(RayW& r, int* valid, const Ray* rays, int count) {
   for (int k = 0; k < W; ++k) {
@@ -179,12 +192,7 @@ void set_packet_rays(RayW& r, int* valid, const Ray* rays, int count) {
     r.dir_x[k] = ray.d.x;
     r.dir_y[k] = ray.d.y;
     r.dir_z[k] = ray.d.z;
-    r.tnear[k] = 0.0f;
     r.tfar[k] = ray.tmax;
-    r.time[k] = 0.0f;
-    r.mask[k] = 0xffffffffu;
-    r.id[k] = unsigned(k);
-    r.flags[k] = 0;
   }
 }
 
@@ -192,6 +200,7 @@ template <int W, class RayHitW, class Intersect>
 void intersect_packets(const Ray* rays, size_t count, std::optional<RayHit>* hits, Intersect&& intersect) {
   alignas(64) RayHitW rh;
   alignas(64) int valid[W];
+  set_packet_constants<W>(rh.ray);
   for (size_t first = 0; first < count; first += W) {
     const int n = int(std::min(count - first, size_t(W)));
     set_packet_rays<W>(rh.ray, valid, rays + first, n);
@@ -211,6 +220,7 @@ template <int W, class RayW, class Occluded>
 void occluded_packets(const Ray* rays, size_t count, bool* blocked, Occluded&& occluded) {
   alignas(64) RayW r;
   alignas(64) int valid[W];
+  set_packet_constants<W>(r);
   for (size_t first = 0; first < count; first += W) {
     const int n = int(std::min(count - first, size_t(W)));
     set_packet_rays<W>(r, valid, rays + first, n);
@@ -262,10 +272,11 @@ constexpr EnumName<RayBatchCall> kRayBatchCallNames[] = {{RayBatchCall::single, 
 const char* to_string(RayBatchCall c) { return name_in(kRayBatchCallNames, c); }
 std::optional<RayBatchCall> parse_ray_batch_call(const std::string& s) { return value_named(kRayBatchCallNames, s); }
 
-void EmbreeScene::intersect_batch(const Ray* rays, size_t count, std::optional<RayHit>* hits,
-                                  RayBatchCall call) const {
+void EmbreeScene::intersect_batch(const Ray* rays, size_t count, std::optional<RayHit>* hits, RayBatchCall call,
+                                  bool coherent) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
+  if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   switch (call) {
     case RayBatchCall::single:
       for (size_t k = 0; k < count; ++k) hits[k] = intersect(rays[k]);
@@ -281,8 +292,8 @@ void EmbreeScene::intersect_batch(const Ray* rays, size_t count, std::optional<R
     case RayBatchCall::stream_incoherent:
     case RayBatchCall::stream_coherent: break;
   }
-  ctx.flags = call == RayBatchCall::stream_coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
-                                                    : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  ctx.flags = call == RayBatchCall::stream_coherent || coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                                                                 : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   RTCRayHit rh[kStreamChunk];
   for (size_t first = 0; first < count; first += kStreamChunk) {
     const size_t n = std::min(count - first, kStreamChunk);

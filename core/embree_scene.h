@@ -96,8 +96,10 @@ class EmbreeScene {
   // Whether anything blocks the ray in (0, ray.tmax), via rtcOccluded1.
   bool occluded(const Ray& ray) const;
   // The same for `count` rays at once, by `call`: hits[k] is intersect(rays[k]),
-  // blocked[k] is occluded(rays[k]), whichever call traced them.
-  void intersect_batch(const Ray* rays, size_t count, std::optional<RayHit>* hits, RayBatchCall call) const;
+  // blocked[k] is occluded(rays[k]), whichever call traced them. `coherent`
+  // tells Embree the rays are coherent (camera rays of adjacent pixels).
+  void intersect_batch(const Ray* rays, size_t count, std::optional<RayHit>* hits, RayBatchCall call,
+                       bool coherent = false) const;
   void occluded_batch(const Ray* rays, size_t count, bool* blocked, RayBatchCall call) const;
   // Rays per packet Embree traverses natively on this CPU: 16 with AVX-512
   // (RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED), else 8.

@@ -132,8 +132,9 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
       }
     }
   };
-  // The batch loop: the whole tile's camera rays (in the same packets),
-  // then all its paths together; samples are added in pixel order.
+  // The batch loop: the whole tile's camera rays (coherent, in the
+  // extension rays' packets: a tile row per 16-wide packet), then all its
+  // paths together; samples are added in pixel order.
   auto render_batch = [&]<class Sampler>(Sampler* /*type*/) {
     constexpr int kTilePixels = kTileSize * kTileSize;
     const int w = x1 - x0, count = w * (y1 - y0);
@@ -142,16 +143,11 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     Ray rays[kTilePixels];
     std::optional<RayHit> hits[kTilePixels];
     PathSample out[kTilePixels];
-    for (int y = y0; y < y1; ++y) {
-      for (int xp = x0; xp < x1; xp += kPacketSize) {
-        const int first = (y - y0) * w + (xp - x0), n = std::min(kPacketSize, x1 - xp);
-        for (int k = 0; k < n; ++k)
-          camera_sample(xp + k, y, samplers[first + k], filter_samples[first + k], rays[first + k]);
-        scene_->embree->intersect_packet(rays + first, n, hits + first);
-      }
-    }
-    std::vector<PathLengthTally> tallies(lengths ? size_t(count) : 0, PathLengthTally{lengths});
+    for (int p = 0; p < count; ++p)
+      camera_sample(x0 + p % w, y0 + p / w, samplers[p], filter_samples[p], rays[p]);
     const size_t n = size_t(count);
+    scene_->embree->intersect_batch(rays, n, hits, batch_calls_.extension, true);
+    std::vector<PathLengthTally> tallies(lengths ? size_t(count) : 0, PathLengthTally{lengths});
     trace_paths(ctx, {rays, n}, {hits, n}, std::span<Sampler>(samplers, n), lengths ? tallies.data() : nullptr,
                 {out, n}, batch_calls_);
     for (int p = 0; p < count; ++p)

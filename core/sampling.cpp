@@ -31,18 +31,6 @@ vec2 invert_concentric_disk(vec2 p) {
 
 vec2 invert_cosine_hemisphere(const vec3& w) { return invert_concentric_disk(vec2(w.x, w.y)); }
 
-vec2 sample_uniform_triangle(vec2 u) {
-  float b0, b1;
-  if (u.x < u.y) {
-    b0 = u.x / 2.0f;
-    b1 = u.y - b0;
-  } else {
-    b1 = u.y / 2.0f;
-    b0 = u.x - b1;
-  }
-  return {b1, 1.0f - b0 - b1};
-}
-
 float sample_tent(float u, float r) {
   // Pick a side, then invert the linear ramp's CDF on that side.
   if (u < 0.5f) {

@@ -49,7 +49,17 @@ vec2 invert_cosine_hemisphere(const vec3& w);
 // Uniform point on a triangle as barycentrics (b1, b2); b0 = 1 - b1 - b2.
 // Uses the low-distortion map of Heitz (2019), "A Low-Distortion Map Between
 // Triangle and Square".
-vec2 sample_uniform_triangle(vec2 u);
+inline vec2 sample_uniform_triangle(vec2 u) {
+  float b0, b1;
+  if (u.x < u.y) {
+    b0 = u.x / 2.0f;
+    b1 = u.y - b0;
+  } else {
+    b1 = u.y / 2.0f;
+    b0 = u.x - b1;
+  }
+  return {b1, 1.0f - b0 - b1};
+}
 inline float pdf_uniform_triangle(float area) { return 1.0f / area; }
 
 // 1D tent of half-width r centred at 0.
