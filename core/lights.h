@@ -53,7 +53,8 @@ struct LightSample {
 // Returns nothing when the point lies behind the emitter's face (one-sided).
 // Always inlined: it runs once per bounce with NEE, and the record makes it
 // short (left to GCC, it stayed a call that built its result in memory).
-[[gnu::always_inline]] inline std::optional<LightSample> sample_light(const LightSet& lights, const vec3& ref, float u_select, vec2 u_point) {
+[[gnu::always_inline]] inline std::optional<LightSample> sample_light(const LightSet& lights, const vec3& ref,
+                                                                   float u_select, vec2 u_point) {
   // Choose the light; with a single emitter there is nothing to choose.
   const size_t index = lights.records.size() > 1 ? lights.selection.sample(u_select).index : 0;
   const LightTriangle& l = lights.records[index];
