@@ -216,27 +216,57 @@ CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene) {
   return c;
 }
 
+namespace {
+
+std::string format_number(double v) {
+  std::ostringstream o;
+  o.precision(9);
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+std::vector<std::string> scene_arguments(const RenderSettings& s, const CameraSpec& c, const EmbreeOptions& embree) {
+  const RenderSettings d = default_app_settings();
+  std::vector<std::string> a;
+  auto add = [&a](const char* name, std::string value) {
+    a.push_back(name);
+    a.push_back(std::move(value));
+  };
+  add("--eye", format_vec3(c.eye));
+  add("--target", format_vec3(c.target));
+  add("--up", format_vec3(c.up));
+  add("--fov", format_number(c.fov_y_deg));
+  if (s.light_sampling != d.light_sampling) add("--light-sampling", to_string(s.light_sampling));
+  if (s.rr_alpha != d.rr_alpha) add("--rr", format_number(s.rr_alpha));
+  if (s.rr_start != d.rr_start) add("--rr-start", std::to_string(s.rr_start));
+  if (s.max_bounces != d.max_bounces) add("--max-bounces", std::to_string(s.max_bounces));
+  if (s.min_bounces != d.min_bounces) add("--min-bounces", std::to_string(s.min_bounces));
+  if (s.filter != d.filter) add("--filter", to_string(s.filter));
+  if (s.sampler != d.sampler) add("--sampler", to_string(s.sampler));
+  if (s.path_loop != d.path_loop) add("--path-loop", to_string(s.path_loop));
+  const EnvironmentKind k = s.env_kind;
+  if (k != d.env_kind) add("--env", format_environment(s));
+  if (k == EnvironmentKind::map && s.env_rotate != d.env_rotate) add("--env-rotate", format_number(s.env_rotate));
+  const bool sky = k == EnvironmentKind::sky || k == EnvironmentKind::automatic;
+  if ((sky || k == EnvironmentKind::map) && s.env_scale != d.env_scale) add("--env-scale", format_number(s.env_scale));
+  if (sky && s.sun_elevation != d.sun_elevation) add("--sun-elevation", format_number(s.sun_elevation));
+  if (sky && s.sun_azimuth != d.sun_azimuth) add("--sun-azimuth", format_number(s.sun_azimuth));
+  if (sky && s.turbidity != d.turbidity) add("--turbidity", format_number(s.turbidity));
+  if (embree.robust) add("--robust-traversal", *embree.robust ? "on" : "off");
+  if (embree.quality) add("--bvh-quality", to_string(*embree.quality));
+  if (s.threads != d.threads) add("--threads", std::to_string(s.threads));
+  add("--seed", std::to_string(s.seed));
+  return a;
+}
+
 std::string to_render_command(const std::string& scene_path, const RenderSettings& s, const CameraSpec& c,
                               const std::string& out, const EmbreeOptions& embree) {
   std::ostringstream cmd;
-  cmd.precision(9);
   cmd << "pathview render " << (scene_path.empty() ? "SCENE.obj" : scene_path) << " --out " << out  //
-      << " --width " << s.width << " --height " << s.height << " --spp " << s.spp                   //
-      << " --eye " << format_vec3(c.eye) << " --target " << format_vec3(c.target) << " --up " << format_vec3(c.up)
-      << " --fov " << c.fov_y_deg << " --light-sampling " << to_string(s.light_sampling) << " --rr " << s.rr_alpha << " --rr-start "
-      << s.rr_start << " --max-bounces " << s.max_bounces << " --filter " << to_string(s.filter);
-  if (s.sampler != SamplerKind::independent) cmd << " --sampler " << to_string(s.sampler);
-  if (s.path_loop != RenderSettings{}.path_loop) cmd << " --path-loop " << to_string(s.path_loop);
-  if (s.min_bounces > 0) cmd << " --min-bounces " << s.min_bounces;
-  cmd << " --env " << format_environment(s);
-  if (s.env_kind == EnvironmentKind::map) cmd << " --env-rotate " << s.env_rotate;
-  if (s.env_kind == EnvironmentKind::map || s.env_kind == EnvironmentKind::sky || s.env_kind == EnvironmentKind::automatic)
-    cmd << " --env-scale " << s.env_scale;
-  if (s.env_kind == EnvironmentKind::sky || s.env_kind == EnvironmentKind::automatic)
-    cmd << " --sun-elevation " << s.sun_elevation << " --sun-azimuth " << s.sun_azimuth << " --turbidity " << s.turbidity;
-  if (embree.robust) cmd << " --robust-traversal " << (*embree.robust ? "on" : "off");
-  if (embree.quality) cmd << " --bvh-quality " << to_string(*embree.quality);
-  cmd << " --seed " << s.seed;
+      << " --width " << s.width << " --height " << s.height << " --spp " << s.spp;
+  for (const std::string& arg : scene_arguments(s, c, embree)) cmd << " " << arg;
   return cmd.str();
 }
 

@@ -45,6 +45,14 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required);
 // The camera the options describe for this scene.
 CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene);
 
+// The options after the scene that give a `render` or `bench` command line
+// this camera (in full), these settings and the Embree choices that were
+// forced (`embree`), as an argument vector. A setting is given only where it
+// differs from the command line's default (the seed always), so that a build
+// older than an option still parses the command while that option is left at
+// its default. Width, height and spp are the caller's.
+std::vector<std::string> scene_arguments(const RenderSettings& s, const CameraSpec& c, const EmbreeOptions& embree = {});
+
 // A `pathview render` command line that reproduces this view headless,
 // with the Embree choices the viewer was told to force (`embree`; unset
 // ones are left to render's own defaults).

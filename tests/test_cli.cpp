@@ -1,5 +1,6 @@
 // The command line as a user meets it: help, bad options (exit 2), outputs in
 // every format, --json, and file formats read back.
+#include "cli_options.h"
 #include "embree_scene.h"
 #include "image_io.h"
 #include "settings.h"
@@ -9,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 
@@ -50,6 +52,76 @@ TEST(Cli, EveryEnumValueHasANameThatParsesBack) {
   for (EnvironmentKind k :
        {EnvironmentKind::constant, EnvironmentKind::map, EnvironmentKind::sky, EnvironmentKind::automatic})
     EXPECT_NE(std::string(to_string(k)), "?");
+}
+
+// The options scene_arguments gives, parsed by the command line's own options.
+SceneOptions parse_scene_arguments(const std::vector<std::string>& args) {
+  CLI::App app;
+  SceneOptions o;
+  add_scene_options(app, o, /*scene_required=*/true);
+  std::vector<std::string> words{"scene.obj"};
+  words.insert(words.end(), args.begin(), args.end());
+  std::reverse(words.begin(), words.end());  // CLI11 takes a vector last word first
+  app.parse(words);
+  return o;
+}
+
+std::set<std::string> option_names(const std::vector<std::string>& args) {
+  std::set<std::string> names;
+  for (const std::string& a : args)
+    if (a.rfind("--", 0) == 0) names.insert(a);
+  return names;
+}
+
+// The camera in full, the seed, and only the settings that differ from the
+// command line's defaults (so that a build older than an option still parses
+// the command); parsed back they give the same settings and camera.
+TEST(Cli, SceneArgumentsGiveTheNonDefaultSettingsAndParseBack) {
+  const CameraSpec c{vec3(0.1f, 1.0f / 3.0f, -2.5f), vec3(1e-3f, 0.7f, 3.0f), vec3(0.0f, 1.0f, 0.1f), 37.123457f};
+  const std::vector<std::string> plain = scene_arguments(default_app_settings(), c);
+  EXPECT_EQ(option_names(plain), (std::set<std::string>{"--eye", "--target", "--up", "--fov", "--seed"}));
+
+  RenderSettings s = default_app_settings();
+  s.light_sampling = LightSampling::nee;
+  s.rr_alpha = 0.4f;
+  s.rr_start = 1;
+  s.max_bounces = 7;
+  s.min_bounces = 2;
+  s.filter = FilterType::tent;
+  s.sampler = SamplerKind::sobol;
+  s.path_loop = PathLoop::scalar;
+  s.threads = 3;
+  s.seed = 42;
+  s.env_kind = EnvironmentKind::sky;
+  s.sun_elevation = 30.0f;
+  s.turbidity = 5.5f;
+  EmbreeOptions embree;
+  embree.robust = true;
+  embree.quality = BvhQuality::medium;
+  const std::vector<std::string> args = scene_arguments(s, c, embree);
+  EXPECT_EQ(option_names(args),
+            (std::set<std::string>{"--eye", "--target", "--up", "--fov", "--light-sampling", "--rr", "--rr-start",
+                                   "--max-bounces", "--min-bounces", "--filter", "--sampler", "--path-loop", "--env",
+                                   "--sun-elevation", "--turbidity", "--robust-traversal", "--bvh-quality",
+                                   "--threads", "--seed"}));
+  const SceneOptions o = parse_scene_arguments(args);
+  EXPECT_EQ(o.settings, s);
+  EXPECT_EQ(o.eye, std::optional<vec3>(c.eye));
+  EXPECT_EQ(o.target, std::optional<vec3>(c.target));
+  EXPECT_EQ(o.up, std::optional<vec3>(c.up));
+  EXPECT_EQ(o.fov, std::optional<float>(c.fov_y_deg));
+  EXPECT_EQ(o.embree.robust, std::optional<bool>(true));
+  EXPECT_EQ(o.embree.quality, std::optional<BvhQuality>(BvhQuality::medium));
+
+  // A map (a path with a space is one argument), turned and scaled; a constant.
+  RenderSettings m = default_app_settings();
+  ASSERT_EQ(apply_environment(m, "/tmp/a sky/dome.hdr"), std::nullopt);
+  m.env_rotate = 90.0f;
+  m.env_scale = 2.0f;
+  EXPECT_EQ(parse_scene_arguments(scene_arguments(m, c)).settings, m);
+  RenderSettings k = default_app_settings();
+  ASSERT_EQ(apply_environment(k, "0.5,0.25,0"), std::nullopt);
+  EXPECT_EQ(parse_scene_arguments(scene_arguments(k, c)).settings, k);
 }
 
 TEST(Cli, HelpDocumentsEveryRenderOption) {
