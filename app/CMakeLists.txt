@@ -2,6 +2,7 @@
 # the interactive viewer, all over pathview_core.
 add_library(pathview_app STATIC
   bench_command.cpp bench_command.h
+  bench/baseline.cpp bench/baseline.h
   bench/bench_report.cpp bench/bench_report.h
   bench/configs.cpp bench/configs.h
   bench/convergence.cpp bench/convergence.h

@@ -1,5 +1,6 @@
 #include "bench_command.h"
 
+#include "bench/baseline.h"
 #include "bench/bench_report.h"
 #include "bench/configs.h"
 #include "bench/convergence.h"
@@ -31,7 +32,8 @@ CLI::Option* add_optional(CLI::App& cmd, const std::string& name, std::optional<
 
 // What one run does, with --quick and the defaults resolved.
 struct BenchPlan {
-  bool convergence = false, throughput = false, sizes = false;
+  bool convergence = false, throughput = false, sizes = false, baseline = false;
+  std::string parts;
   double seconds_per_config = 8.0;
   int reference_spp = 4096;
   int throughput_size = 512;
@@ -57,19 +59,26 @@ std::optional<BenchPlan> make_plan(const BenchCommand& cmd, std::string& error) 
   p.scene_sizes = cmd.scene_sizes.value_or(p.scene_sizes);
   p.sizes_size = cmd.sizes_size.value_or(p.sizes_size);
 
-  std::istringstream in(cmd.parts);
+  const std::string default_parts = "convergence,throughput,sizes";
+  p.parts = cmd.parts.value_or(cmd.baseline.empty() ? default_parts : default_parts + ",baseline");
+  std::istringstream in(p.parts);
   std::string part;
   while (std::getline(in, part, ',')) {
     if (part == "convergence") p.convergence = true;
     else if (part == "throughput") p.throughput = true;
     else if (part == "sizes") p.sizes = true;
+    else if (part == "baseline") p.baseline = true;
     else if (!part.empty()) {
-      error = "unknown part '" + part + "' in --parts (known: convergence,throughput,sizes)";
+      error = "unknown part '" + part + "' in --parts (known: convergence,throughput,sizes,baseline)";
       return std::nullopt;
     }
   }
-  if (!p.convergence && !p.throughput && !p.sizes) {
+  if (!p.convergence && !p.throughput && !p.sizes && !p.baseline) {
     error = "--parts names no part";
+    return std::nullopt;
+  }
+  if (p.baseline && cmd.baseline.empty()) {
+    error = "--parts baseline needs --baseline EXE (the pathview build to compare this one with)";
     return std::nullopt;
   }
   return p;
@@ -114,9 +123,10 @@ std::string machine_description() {
 std::string command_line(const BenchCommand& cmd, const BenchPlan& p) {
   const RenderSettings& s = cmd.scene.settings;
   std::ostringstream o;
-  o << "pathview bench " << cmd.scene.scene_path << " --out " << cmd.out_dir << " --parts " << cmd.parts;
+  o << "pathview bench " << cmd.scene.scene_path << " --out " << cmd.out_dir << " --parts " << p.parts;
   if (cmd.quick) o << " --quick";
-  if (p.convergence) {
+  if (!cmd.baseline.empty()) o << " --baseline " << cmd.baseline;
+  if (p.convergence || p.baseline) {
     o << " --width " << s.width << " --height " << s.height << " --time " << p.seconds_per_config;
     if (!cmd.configs.empty()) o << " --configs " << cmd.configs;
     if (!cmd.label.empty()) o << " --label '" << cmd.label << "'";
@@ -124,8 +134,8 @@ std::string command_line(const BenchCommand& cmd, const BenchPlan& p) {
     else o << " --reference-spp " << p.reference_spp;
     if (cmd.target_relmse) o << " --target-relmse " << *cmd.target_relmse;
   }
-  if (p.throughput || p.sizes) o << " --rounds " << p.rounds;
-  if (p.throughput) o << " --throughput-size " << p.throughput_size;
+  if (p.throughput || p.sizes || p.baseline) o << " --rounds " << p.rounds;
+  if (p.throughput || p.baseline) o << " --throughput-size " << p.throughput_size;
   if (p.sizes) o << " --scene-sizes " << p.scene_sizes << " --sizes-size " << p.sizes_size;
   o << " --light-sampling " << to_string(s.light_sampling) << " --rr " << s.rr_alpha << " --max-bounces " << s.max_bounces
     << " --seed " << s.seed;
@@ -167,13 +177,20 @@ void add_bench_command(CLI::App& app, BenchCommand& cmd) {
   add_optional(*sub, "--target-relmse", cmd.target_relmse,
                "relMSE for 'time to target' [the brute-force run's final relMSE]")
       ->check(at_least(1));
-  sub->add_option("--parts", cmd.parts, "Which parts run: convergence,throughput,sizes")
-      ->capture_default_str()
+  add_optional(*sub, "--parts", cmd.parts,
+               "Which parts run: convergence,throughput,sizes,baseline [convergence,throughput,sizes; with "
+               "--baseline also baseline]")
       ->type_name("LIST");
+  sub->add_option("--baseline", cmd.baseline,
+                  "Another pathview build (e.g. the one before a change) to run against this one, both as child "
+                  "processes in --rounds interleaved rounds: paths/s, rays/s, integrator/Embree, one-thread paths/s "
+                  "(bench --parts throughput) and efficiency 1/(relMSE x s) of the same --width x --height render "
+                  "taking about --time; baseline.csv and a summary table of both builds' medians and ratios")
+      ->type_name("EXE");
   add_optional(*sub, "--throughput-size", cmd.throughput_size, "Image width of the throughput runs [512]")
       ->check(between(1, 16384))
       ->type_name("W");
-  add_optional(*sub, "--rounds", cmd.rounds, "Interleaved rounds of the throughput and size runs (medians) [5]")
+  add_optional(*sub, "--rounds", cmd.rounds, "Interleaved rounds of the throughput, size and baseline runs (medians) [5]")
       ->check(at_least(1));
   add_optional(*sub, "--scene-sizes", cmd.scene_sizes, "Triangle counts of the generated scenes [1e3,1e4,1e5,1e6,1e7]")
       ->type_name("LIST");
@@ -195,6 +212,11 @@ int run_bench(const BenchCommand& cmd) {
   const std::vector<uint64_t> sizes = bench::parse_sizes(plan->scene_sizes);
   if (plan->sizes && sizes.empty()) return fail("--scene-sizes: expected triangle counts like 1e3,1e4, got '" + plan->scene_sizes + "'");
   if (auto err = check_out_dir(cmd.out_dir)) return fail(*err);
+  if (plan->baseline) {
+    if (auto err = bench::baseline_problem(cmd.baseline)) return fail(*err);
+  } else if (!cmd.baseline.empty()) {
+    std::fprintf(stderr, "warning: --baseline is not used: --parts has no baseline\n");
+  }
 
   std::shared_ptr<const PreparedScene> prepared;
   try {
@@ -211,6 +233,17 @@ int run_bench(const BenchCommand& cmd) {
   const bool has_lights = has_emitters || env == EnvironmentKind::map || env == EnvironmentKind::sky;
   const auto configs = bench::resolve_configs(config_list, o.settings, error, has_lights);
   if (!configs) return fail(error);
+  bench::BaselineRequest breq{cmd.baseline, o.scene_path, o.settings, camera, o.embree, plan->throughput_size,
+                              plan->rounds, plan->seconds_per_config};
+  if (plan->baseline) {
+    // An option the baseline lacks stops the run here, not after the other parts.
+    try {
+      bench::probe_baseline(breq);
+    } catch (const bench::BuildRunError& e) {
+      std::fprintf(stderr, "pathview bench: %s\n", e.what());
+      return e.status;
+    }
+  }
 
   bench::BenchResults results;
   results.scene_path = o.scene_path;
@@ -224,11 +257,14 @@ int run_bench(const BenchCommand& cmd) {
   const fs::path out(cmd.out_dir);
 
   try {
-    // Run time against error.
-    if (plan->convergence) {
+    // The reference the convergence runs and the builds' renders are measured against.
+    if (plan->convergence || plan->baseline) {
       const RenderSettings ref_settings = bench::reference_settings(o.settings);
       bench::ReferenceRequest req{cmd.reference, cmd.out_dir, o.scene_path, ref_settings, camera, plan->reference_spp};
       results.reference = bench::get_reference(req, prepared);
+    }
+    // Run time against error.
+    if (plan->convergence) {
       std::fprintf(stderr, "convergence: %zu runs x %g s\n", configs->size(), plan->seconds_per_config);
       const bench::ConvergenceRequest creq{*configs, camera, plan->seconds_per_config, &results.reference->image};
       results.convergence = bench::run_convergence(creq, prepared);
@@ -248,11 +284,20 @@ int run_bench(const BenchCommand& cmd) {
       results.scene_sizes = bench::measure_scene_sizes(sreq, prepared->scene);
       bench::write_scene_sizes_csv((out / "scene_sizes.csv").string(), results.scene_sizes);
     }
+    // This build against the baseline build.
+    if (plan->baseline) {
+      breq.reference = &results.reference->image;
+      results.baseline = bench::compare_with_baseline(breq);
+      bench::write_baseline_csv((out / "baseline.csv").string(), *results.baseline);
+    }
     bench::write_summary((out / "summary.md").string(), results);
   } catch (const ImageError& e) {
     return fail(e.what());
   } catch (const SceneError& e) {
     return fail(e.what());
+  } catch (const bench::BuildRunError& e) {
+    std::fprintf(stderr, "pathview bench: %s\n", e.what());
+    return e.status;
   }
 
   std::ifstream summary(out / "summary.md");

@@ -22,7 +22,8 @@ struct BenchCommand {
   std::string reference;              // --reference REF.exr; empty: render and cache one
   std::string configs;                // --configs; empty: the default list
   std::string label;                  // --label; empty: the scene file's name
-  std::string parts = "convergence,throughput,sizes";
+  std::optional<std::string> parts;   // --parts; unset: convergence,throughput,sizes (and baseline with --baseline)
+  std::string baseline;               // --baseline EXE: another pathview build to run against this one
   bool quick = false;                 // --quick: a seconds-long smoke of every part
   // Unset: the default, or the --quick default.
   std::optional<double> seconds_per_config;

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -366,6 +367,103 @@ TEST(BenchSmoke, SkyIsALightForTheModes) {
   EXPECT_EQ(rows.at("\"bsdf\"")[kShadowRaysColumn], "0");
   EXPECT_NE(rows.at("\"nee\"")[kShadowRaysColumn], "0") << "the sky is light-sampled";
   EXPECT_EQ(slurp(out / "summary.md").find("no emitters"), std::string::npos);
+}
+
+// A CSV file's rows by its header's names.
+std::vector<std::map<std::string, std::string>> csv_rows(const std::string& text) {
+  std::istringstream lines(text);
+  std::string header;
+  std::getline(lines, header);
+  std::vector<std::string> names;
+  std::istringstream h(header);
+  for (std::string name; std::getline(h, name, ',');) names.push_back(name);
+  std::vector<std::map<std::string, std::string>> rows;
+  for (std::string line; std::getline(lines, line);) {
+    std::istringstream in(line);
+    std::map<std::string, std::string> row;
+    size_t i = 0;
+    for (std::string cell; std::getline(in, cell, ',') && i < names.size(); ++i) row[names[i]] = cell;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// --baseline the very build under test: both builds' rows are there, and in
+// each round their renders (same exe, same seed, same spp) are bit-identical,
+// so their relMSE is the same number; the seed changes from round to round.
+TEST(BenchSmoke, ItselfAsBaselineRendersTheSameImage) {
+  TempDir dir;
+  const auto out = dir.path() / "out";
+  const CommandResult r = run_command(bench(kCornell + " --parts baseline --baseline " + pathview_exe() +
+                                            " --quick --rounds 2 --width 24 --height 24 --out " + out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string csv = slurp(out / "baseline.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "build,round,paths_per_second,rays_per_second,ratio_to_embree,one_thread_paths_per_second,spp,seconds,"
+            "relmse,efficiency");
+  const auto rows = csv_rows(csv);
+  ASSERT_EQ(rows.size(), 4u) << csv;
+  std::map<std::string, std::map<std::string, std::string>> by_round_and_build;
+  for (const auto& row : rows) {
+    for (const char* key : {"paths_per_second", "rays_per_second", "ratio_to_embree", "one_thread_paths_per_second",
+                            "seconds", "relmse", "efficiency"}) {
+      const double v = std::stod(row.at(key));
+      EXPECT_TRUE(std::isfinite(v) && v > 0.0) << key << " " << row.at(key) << "\n" << csv;
+    }
+    EXPECT_EQ(row.at("spp"), rows[0].at("spp"));
+    by_round_and_build[row.at("round") + " " + row.at("build")] = row;
+  }
+  for (const char* round : {"0", "1"}) {
+    const std::string self = std::string(round) + " this", base = std::string(round) + " baseline";
+    ASSERT_TRUE(by_round_and_build.count(self) && by_round_and_build.count(base)) << csv;
+    EXPECT_EQ(by_round_and_build[self].at("relmse"), by_round_and_build[base].at("relmse")) << csv;
+  }
+  EXPECT_NE(by_round_and_build["0 this"].at("relmse"), by_round_and_build["1 this"].at("relmse"))
+      << "each round renders with its own seed\n" << csv;
+
+  const std::string summary = slurp(out / "summary.md");
+  for (const char* text : {"## Against the baseline build", "against the baseline `", "in 2 interleaved rounds",
+                           "| measure | this build | baseline | this / baseline |", "| paths/s | ",
+                           "| integrator / Embree rays/s | ", "| paths/s, 1 thread | ", "| relMSE | ",
+                           "| efficiency 1/(relMSE x s) | "})
+    EXPECT_NE(summary.find(text), std::string::npos) << text << "\n" << summary;
+  // Equal images: relMSE's ratio is exactly 1 in every round.
+  EXPECT_NE(summary.find("| relMSE | "), std::string::npos);
+  const std::string rel_row = summary.substr(summary.find("| relMSE | "));
+  EXPECT_NE(rel_row.substr(0, rel_row.find('\n')).find("| 1.000 |"), std::string::npos) << rel_row;
+}
+
+TEST(BenchSmoke, BadBaselineExitsWithStatusTwo) {
+  TempDir dir;
+  const std::string out = (dir.path() / "out").string();
+  const std::string quick = " --quick --width 16 --height 16 --out " + out;
+
+  const CommandResult missing = run_command(bench(kCornell + " --parts baseline" + quick));
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.err.find("--parts baseline needs --baseline EXE"), std::string::npos) << missing.err;
+
+  const CommandResult nothing = run_command(bench(kCornell + " --baseline /no/such/exe" + quick));
+  EXPECT_EQ(nothing.status, 2);
+  EXPECT_NE(nothing.err.find("--baseline /no/such/exe: no such file"), std::string::npos) << nothing.err;
+  EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(out) / "summary.md")) << "stopped before any part ran";
+
+  // An older build that lacks an option: its one-line error is quoted. The
+  // script sits in a folder with spaces (the builds are run without a shell).
+  const std::filesystem::path folder = dir.path() / "old build";
+  std::filesystem::create_directories(folder);
+  const std::string script = (folder / "old pathview").string();
+  std::ofstream(script) << "#!/bin/sh\n"
+                           "if [ \"$1 $2\" = \"bench --help\" ]; then echo usage; exit 0; fi\n"
+                           "echo 'error: unknown option --path-loop' >&2\n"
+                           "echo 'Run with --help for more information.' >&2\n"
+                           "exit 2\n";
+  std::filesystem::permissions(script, std::filesystem::perms::owner_all);
+  const CommandResult old = run_command(bench(kCornell + " --baseline '" + script + "'" + quick));
+  EXPECT_EQ(old.status, 2);
+  EXPECT_NE(old.err.find("the baseline " + script + ": `render` exited with status 2: error: unknown option --path-loop\n"),
+            std::string::npos)
+      << old.err;
+  EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(out) / "summary.md")) << "stopped before any part ran";
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "bench_report.h"
 
 #include "image_io.h"
+#include "measure.h"
 
 #include <algorithm>
 #include <cmath>
@@ -48,9 +49,6 @@ std::string ratio(double a, double b) {
   const double q = a / b;
   return b > 0.0 && std::isfinite(q) ? fmt("%.3g", q) : std::string("-");
 }
-
-// Efficiency at equal time: 1 / (relMSE x time); 0 when the error is exactly 0.
-double efficiency(double relmse, double seconds) { return relmse > 0.0 ? 1.0 / (relmse * seconds) : 0.0; }
 
 // How the "vs" columns name the baseline.
 std::string baseline_label(const ConvergenceRun& base) {
@@ -144,6 +142,21 @@ void write_scene_sizes_csv(const std::string& path, const std::vector<SceneSizeR
       << r.obj_load.chunks << "," << r.obj_load.read << "," << r.obj_load.parse << "," << r.obj_load.materials << ","
       << r.obj_load.make_scene << "," << r.obj_build_seconds << "," << r.obj_load_peak_bytes << "," << r.obj_peak_bytes << ","
       << r.obj_resident_bytes << "\n";
+  write_text(path, o.str());
+}
+
+void write_baseline_csv(const std::string& path, const BaselineResult& b) {
+  std::ostringstream o;
+  o.precision(9);
+  o << "build,round,paths_per_second,rays_per_second,ratio_to_embree,one_thread_paths_per_second,spp,seconds,relmse,"
+       "efficiency\n";
+  for (size_t i = 0; i < b.rounds.size(); ++i) {
+    const BaselineRound& r = b.rounds[i];
+    for (const auto& [build, m] : {std::pair{"this", &r.self}, std::pair{"baseline", &r.baseline}})
+      o << build << "," << i << "," << m->paths_per_second << "," << m->rays_per_second << "," << m->ratio_to_embree
+        << "," << m->one_thread_paths_per_second << "," << b.spp << "," << m->seconds << "," << m->relmse << ","
+        << m->efficiency << "\n";
+  }
   write_text(path, o.str());
 }
 
@@ -259,6 +272,44 @@ void write_summary(const std::string& path, const BenchResults& r) {
       << "| integrator / Embree in those calls | " << fmt("%.3f", t.ratio_to_embree_batched) << " |\n"
       << "| paths/s, 1 thread | " << mega(t.one_thread_paths_per_second) << " M |\n"
       << "| thread scaling, " << t.threads << " threads / 1 thread | " << fmt("%.2f", t.thread_scaling) << " |\n\n";
+  }
+
+  if (r.baseline) {
+    const BaselineResult& bl = *r.baseline;
+    o << "## Against the baseline build\n\n"
+      << "This build (`" << bl.this_exe << "`) against the baseline `" << bl.baseline_exe << "`, in " << bl.rounds.size()
+      << (bl.rounds.size() == 1 ? " round" : " interleaved rounds") << ". Each round runs both as child processes with the same options, alternating which "
+         "goes first: `bench --parts throughput --rounds 1` at "
+      << bl.throughput_width << "x" << bl.throughput_height << ", then `render` of the same image (" << bl.width << "x"
+      << bl.height << ", " << bl.spp << " spp, the round's seed) against the reference"
+      << (r.reference ? " `" + r.reference->source + "`" : std::string()) << "; efficiency = 1 / (relMSE x render "
+      << "seconds). Both builds' medians; the last column is the median over rounds of this build / the baseline "
+         "in the same round.\n\n"
+      << "| measure | this build | baseline | this / baseline |\n|---|---:|---:|---:|\n";
+    struct Row {
+      std::string name;
+      double BuildMeasures::*value;
+      std::string (*format)(double);
+    };
+    const Row rows[] = {{"paths/s", &BuildMeasures::paths_per_second, [](double v) { return mega(v) + " M"; }},
+                        {"rays/s", &BuildMeasures::rays_per_second, [](double v) { return mega(v) + " M"; }},
+                        {"integrator / Embree rays/s", &BuildMeasures::ratio_to_embree, [](double v) { return fmt("%.3f", v); }},
+                        {"paths/s, 1 thread", &BuildMeasures::one_thread_paths_per_second, [](double v) { return mega(v) + " M"; }},
+                        {"render seconds", &BuildMeasures::seconds, [](double v) { return fmt("%.3g", v); }},
+                        {"relMSE", &BuildMeasures::relmse, sig},
+                        {"efficiency 1/(relMSE x s)", &BuildMeasures::efficiency, sig}};
+    for (const Row& row : rows) {
+      std::vector<double> self, base, ratios;
+      for (const BaselineRound& round : bl.rounds) {
+        self.push_back(round.self.*row.value);
+        base.push_back(round.baseline.*row.value);
+        ratios.push_back(round.self.*row.value / round.baseline.*row.value);
+      }
+      const bool all_finite = std::all_of(ratios.begin(), ratios.end(), [](double q) { return std::isfinite(q); });
+      o << "| " << row.name << " | " << row.format(median(self)) << " | " << row.format(median(base)) << " | "
+        << (all_finite && !ratios.empty() ? fmt("%.3f", median(ratios)) : std::string("-")) << " |\n";
+    }
+    o << "\nData: `baseline.csv`.\n\n";
   }
 
   if (!r.scene_sizes.empty()) {

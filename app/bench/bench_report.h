@@ -1,7 +1,8 @@
 // The bench's outputs: convergence.csv, convergence.png (through the plotting
-// script), throughput.csv, scene_sizes.csv and summary.md.
+// script), throughput.csv, scene_sizes.csv, baseline.csv and summary.md.
 #pragma once
 
+#include "baseline.h"
 #include "convergence.h"
 #include "reference.h"
 #include "scene_sizes.h"
@@ -27,6 +28,7 @@ struct BenchResults {
   std::optional<double> target_relmse;  // --target-relmse; else the brute-force run's final relMSE
   std::optional<ThroughputResult> throughput;
   std::vector<SceneSizeRow> scene_sizes;
+  std::optional<BaselineResult> baseline;
   std::string plot_note;  // how the plot went ("written", or why it was skipped)
 };
 
@@ -34,6 +36,8 @@ struct BenchResults {
 void write_convergence_csv(const std::string& path, const std::vector<ConvergenceRun>& runs);
 void write_throughput_csv(const std::string& path, const ThroughputResult& t);
 void write_scene_sizes_csv(const std::string& path, const std::vector<SceneSizeRow>& rows);
+// One row per round per build (this, baseline).
+void write_baseline_csv(const std::string& path, const BaselineResult& b);
 void write_summary(const std::string& path, const BenchResults& r);
 
 // The convergence columns, in order (the smoke test checks them).

@@ -24,6 +24,9 @@ struct ImageErrors {
 inline constexpr double kRelMseEpsilon = 1e-2;
 ImageErrors image_errors(const std::vector<vec3>& image, const std::vector<vec3>& reference);
 
+// Efficiency: 1 / (relMSE x time); 0 when the error is exactly 0.
+inline double efficiency(double relmse, double seconds) { return relmse > 0.0 ? 1.0 / (relmse * seconds) : 0.0; }
+
 struct Checkpoint {
   uint64_t spp = 0;
   double seconds = 0.0;  // render time of this configuration so far (passes only)
