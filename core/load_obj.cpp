@@ -1060,9 +1060,19 @@ std::vector<std::string_view> cut_into_chunks(std::string_view text, size_t chun
   return chunks;
 }
 
+// tinyobjloader's end-of-file check of a chunk past the first: its faces
+// refer to earlier chunks' vertices, which chunks_agree checked instead.
+std::string without_bounds_warnings(const std::string& warn) {
+  std::string out;
+  for (const std::string& line : split_lines(warn))
+    if (line.find("indices out of bounds") == std::string::npos) out += line + "\n";
+  return out;
+}
+
 // Whether the chunks, parsed each on its own, read as the whole text would:
-// the chunks after the first are independent (ObjScan::independent), the
-// material in force at the end of the first is known, and no check needs
+// the chunks after the first are independent (ObjScan::independent) and give
+// no warning of their own (a line number would count from the chunk's
+// start), the material in force at the end of the first is known, and no check needs
 // the whole text (then the whole text is parsed again, which words the
 // messages as for one chunk).
 bool chunks_agree(const std::vector<ObjChunk>& chunks) {
@@ -1072,7 +1082,9 @@ bool chunks_agree(const std::vector<ObjChunk>& chunks) {
     if (c.scan.error || !c.parsed || !c.tiny_err.empty()) return false;
     if (k == 0 && (c.scan.mtllib_after_usemtl || c.tiny_warn.find("indices out of bounds") != std::string::npos))
       return false;
-    if (k > 0 && (!c.scan.independent || (long long)(c.triangles.size()) != c.scan.faces)) return false;
+    if (k > 0 && (!c.scan.independent || (long long)(c.triangles.size()) != c.scan.faces ||
+                  !without_bounds_warnings(c.tiny_warn).empty()))
+      return false;
     vertices += c.scan.vertices;
     normals += (long long)c.normals.size();
     texcoords += (long long)c.uvs.size();
@@ -1081,15 +1093,6 @@ bool chunks_agree(const std::vector<ObjChunk>& chunks) {
     greatest_texcoord = std::max(greatest_texcoord, c.greatest_texcoord);
   }
   return max_index <= vertices && greatest_normal < normals && greatest_texcoord < texcoords;
-}
-
-// tinyobjloader's end-of-file check of a chunk past the first: its faces
-// refer to earlier chunks' vertices, which chunks_agree checked instead.
-std::string without_bounds_warnings(const std::string& warn) {
-  std::string out;
-  for (const std::string& line : split_lines(warn))
-    if (line.find("indices out of bounds") == std::string::npos) out += line + "\n";
-  return out;
 }
 
 Scene load_obj_from(ObjText held, const std::string& path, const std::string& mtl_dir,

@@ -464,9 +464,9 @@ std::string file_text(const std::filesystem::path& file) {
 }
 
 // tinyobjloader's callback API, where the loader uses it, gives the scene
-// LoadObj gives (same arrays, warnings and errors), whole or in chunks, for
-// every bundled scene, every corpus file and texts that are plain but for
-// one line each.
+// LoadObj gives for the whole text (same arrays, warnings and errors), whole
+// or in chunks, for every bundled scene, every corpus file and texts that are
+// plain but for one line each.
 TEST(Loader, CallbackParseMatchesLoadObj) {
   std::vector<std::filesystem::path> files;
   for (const char* folder : {"/cornell-box", "/env-spheres", "/cornell-caustics", "/veach-mis", "/textured-garden"})
@@ -478,10 +478,13 @@ TEST(Loader, CallbackParseMatchesLoadObj) {
   for (const auto& file : files) {
     SCOPED_TRACE(file.string());
     const std::string text = file_text(file);
+    const std::string dir = file.parent_path().string();
+    const Loaded whole = load_text(text, file.string(), dir, ObjChunking{text.size() + 1, false});
     for (size_t bytes : {text.size() + 1, size_t(64)}) {
-      const Loaded loadobj = load_text(text, file.string(), file.parent_path().string(), ObjChunking{bytes, false});
-      const Loaded callback = load_text(text, file.string(), file.parent_path().string(), ObjChunking{bytes, true});
-      expect_same_load(loadobj, callback);
+      const Loaded loadobj = load_text(text, file.string(), dir, ObjChunking{bytes, false});
+      const Loaded callback = load_text(text, file.string(), dir, ObjChunking{bytes, true});
+      expect_same_load(whole, loadobj);
+      expect_same_load(whole, callback);
       EXPECT_EQ(loadobj.times.callback_chunks, 0u);
       callback_loads += callback.times.callback_chunks > 0;
     }
@@ -507,10 +510,12 @@ TEST(Loader, CallbackParseMatchesLoadObj) {
                                  "usemtl x\n", "f 1 2 3\r", "f 1 2 \v3\n"}) {
     for (const std::string& text : {plain + odd, odd + plain, plain.substr(0, plain.size() / 2) + odd + plain}) {
       SCOPED_TRACE("odd line '" + odd + "' at " + std::to_string(text.find(odd)));
+      const Loaded whole = load_text(text, "mem.obj", "", ObjChunking{text.size() + 1, false});
       for (size_t bytes : {text.size() + 1, size_t(64), size_t(1000)}) {
         const Loaded loadobj = load_text(text, "mem.obj", "", ObjChunking{bytes, false});
         const Loaded callback = load_text(text, "mem.obj", "", ObjChunking{bytes, true});
-        expect_same_load(loadobj, callback);
+        expect_same_load(whole, loadobj);
+        expect_same_load(whole, callback);
         if (odd.empty()) {
           EXPECT_EQ(callback.times.callback_chunks, callback.times.chunks);
         }
