@@ -103,14 +103,19 @@ struct ObjScan {
   long long vertices = 0, normals = 0, texcoords = 0, faces = 0;
   long long max_index = 0;
   // Whether the text can be parsed on its own after other text (a chunk past
-  // the first): no material statement, no relative index, only triangles, no
-  // line ending tinyobjloader reads differently ("\r" alone).
+  // the first): no relative index, only triangles, no line ending
+  // tinyobjloader reads differently ("\r" alone). Material statements are
+  // counted apart (mtllib, usemtl).
   bool independent = true;
   // Whether tinyobjloader's callback API reads the text as LoadObj does: no
   // l, p or vw statement (LoadObj may fail on them, the callback API skips
-  // them), no NUL, and every face a plain triangle (is_plain_triangle).
+  // them), no NUL, every face a plain triangle (is_plain_triangle), and every
+  // usemtl keyword followed by a blank (LoadObj takes "usemtlx" for one, the
+  // callback API skips it).
   bool plain = true;
-  bool mtllib_after_usemtl = false;
+  bool mtllib = false;  // a line starting "mtllib": the MTL files it reads change what later usemtl lines mean
+  bool usemtl = false;  // a line starting "usemtl"
+  bool mtllib_after_usemtl = false;  // an mtllib after the last usemtl
   std::string last_usemtl;  // the name of the last usemtl statement, as tinyobjloader reads it
 };
 
@@ -163,6 +168,13 @@ bool is_plain_triangle(std::string_view corners) {
     if (i < corners.size() && !at_blank()) return false;
   }
   return count == 3;
+}
+
+// The material name of a usemtl statement (the text after the keyword) as
+// LoadObj reads it: the first word, up to a blank, a "\r" or a NUL.
+std::string usemtl_name(std::string_view after_keyword) {
+  const std::string_view name = after_keyword.substr(std::min(after_keyword.find_first_not_of(" \t"), after_keyword.size()));
+  return std::string(name.substr(0, std::min(name.find_first_of(std::string_view(" \t\r\0", 4)), name.size())));
 }
 
 // The end of a plain decimal starting at c ([+-]digits[.digits], at most 18
@@ -224,12 +236,15 @@ ObjScan scan_obj_text(std::string_view text, const std::string& path, bool whole
       const std::string_view rest = line.substr(i);
       if (rest.substr(0, 6) == "usemtl") {
         seen_usemtl = true;
+        scan.usemtl = true;
         scan.mtllib_after_usemtl = false;
-        const std::string_view name = rest.substr(std::min(rest.find_first_not_of(" \t", 6), rest.size()));
-        scan.last_usemtl = std::string(name.substr(0, std::min(name.find_first_of(std::string_view(" \t\r\0", 4)), name.size())));
+        if (rest.size() < 7 || (rest[6] != ' ' && rest[6] != '\t')) scan.plain = false;
+        scan.last_usemtl = usemtl_name(rest.substr(6));
       }
-      if (rest.substr(0, 6) == "mtllib" && seen_usemtl) scan.mtllib_after_usemtl = true;
-      if (rest.substr(0, 6) == "usemtl" || rest.substr(0, 6) == "mtllib") scan.independent = false;
+      if (rest.substr(0, 6) == "mtllib") {
+        scan.mtllib = true;
+        scan.mtllib_after_usemtl = seen_usemtl;
+      }
       continue;
     }
     // Parse up to a NUL, as from a C string.
@@ -573,15 +588,25 @@ class CheckedMaterialReader : public tinyobj::MaterialReader {
       if (scan.blocks.size() != added) scan.blocks.assign(added, MtlBlock{file, 0, "", {}, {}});
       blocks.insert(blocks.end(), scan.blocks.begin(), scan.blocks.end());
       material_ids = *names;
+      this->materials = *materials;
       return true;
     }
     if (warn) *warn += "Material file [ " + name + " ] not found in a path : " + mtl_dir_ + "\n";
     return false;
   }
 
+  // Forgets what it read: for a parse started again from the text's start.
+  void reset() {
+    warnings.clear();
+    blocks.clear();
+    material_ids.clear();
+    materials.clear();
+  }
+
   std::vector<std::string> warnings;  // from scan_mtl_text, each naming its MTL file and line
   std::vector<MtlBlock> blocks;       // parallel to the materials tinyobjloader read
   std::map<std::string, int> material_ids;  // tinyobjloader's name -> material, after the last MTL file
+  std::vector<tinyobj::material_t> materials;  // tinyobjloader's materials, after the last MTL file
 
  private:
   std::string mtl_dir_;
@@ -860,6 +885,9 @@ class TextBuffer : public std::streambuf {
 // A face's material when tinyobjloader gives none (its -1).
 constexpr uint32_t kNoMaterial = 0xffffffffu;
 
+// LoadObj's warning for a usemtl naming no material it has read.
+std::string unknown_material_warning(const std::string& name) { return "material [ '" + name + "' ] not found in .mtl\n"; }
+
 // How many of each statement some OBJ text has (ObjScan's counts).
 struct ObjCounts {
   long long vertices = 0, normals = 0, texcoords = 0, faces = 0;
@@ -879,6 +907,9 @@ struct ObjChunk {
   std::vector<uvec3> triangles, normal_corners, uv_corners;
   std::vector<uint32_t> materials;  // tinyobjloader's material id, kNoMaterial for none
   std::vector<tinyobj::material_t> mtl;  // what the MTL files define (the first chunk reads them)
+  // Past the first chunk, each usemtl as (triangles before it in the chunk,
+  // material name): resolved once the first chunk has read the MTL files.
+  std::vector<std::pair<size_t, std::string>> usemtl_runs;
   long long greatest_normal = -1, greatest_texcoord = -1;  // corner indices, as tinyobjloader checks them
 };
 
@@ -958,13 +989,22 @@ void parse_chunk(ObjChunk& chunk, tinyobj::MaterialReader* reader, bool keep_nor
 // buffers. Returns false, leaving the chunk empty, where LoadObj would warn
 // (an empty group name; in the first chunk, an index past its data): then
 // LoadObj parses it, so the warning reads as before.
-bool parse_plain_chunk(ObjChunk& chunk, bool keep_normals, bool keep_uvs, bool first, const ObjCounts& room) {
+//
+// Materials: the first chunk gets `reader` and reads the MTL files at its
+// mtllib lines, as LoadObj does (the same reader, the same warnings); each
+// usemtl then takes the material of that name read so far, with LoadObj's
+// warning for an unknown name. A chunk past the first records its usemtl
+// names (ObjChunk::usemtl_runs) for load_obj_from to resolve.
+bool parse_plain_chunk(ObjChunk& chunk, CheckedMaterialReader* reader, bool keep_normals, bool keep_uvs, bool first,
+                       const ObjCounts& room) {
   struct Reading {
     ObjChunk& chunk;
+    CheckedMaterialReader* reader;
     bool keep_normals, keep_uvs;
     bool as_loadobj = true;  // false: LoadObj would read this differently
     long long greatest_vertex = -1;
-  } reading{chunk, keep_normals, keep_uvs};
+    uint32_t material = kNoMaterial;  // in force (the first chunk; past it, resolved later)
+  } reading{chunk, reader, keep_normals, keep_uvs};
   const ObjScan& scan = chunk.scan;
   chunk.positions.reserve(size_t(std::max(room.vertices, scan.vertices)) + 1);  // make_scene keeps one more for Embree
   chunk.normals.reserve(size_t(std::max(room.normals, scan.normals)));
@@ -1014,18 +1054,34 @@ bool parse_plain_chunk(ObjChunk& chunk, bool keep_normals, bool keep_uvs, bool f
       c.normal_corners.push_back(n.x == kNoAttribute || n.y == kNoAttribute || n.z == kNoAttribute ? uvec3(kNoAttribute) : n);
     if (in.keep_uvs)
       c.uv_corners.push_back(t.x == kNoAttribute || t.y == kNoAttribute || t.z == kNoAttribute ? uvec3(kNoAttribute) : t);
-    c.materials.push_back(kNoMaterial);  // a plain text has no usemtl
+    c.materials.push_back(in.material);
+  };
+  // The name as LoadObj reads it: the callback API passes the whole rest of
+  // the line, LoadObj its first word. With this callback set, the callback
+  // API warns of no unknown name: LoadObj's warning is made here.
+  callbacks.usemtl_cb = [](void* r, const char* rest, int) {
+    Reading& in = *static_cast<Reading*>(r);
+    std::string name = usemtl_name(rest);
+    if (!in.reader) {
+      in.chunk.usemtl_runs.emplace_back(in.chunk.triangles.size(), std::move(name));
+      return;
+    }
+    const auto it = in.reader->material_ids.find(name);
+    in.material = it != in.reader->material_ids.end() ? uint32_t(it->second) : kNoMaterial;
+    if (it == in.reader->material_ids.end()) in.chunk.tiny_warn += unknown_material_warning(name);
   };
   TextBuffer buffer(chunk.text);
   std::istream stream(&buffer);
-  chunk.parsed = tinyobj::LoadObjWithCallback(stream, callbacks, &reading, nullptr, &chunk.tiny_warn, &chunk.tiny_err);
+  chunk.parsed = tinyobj::LoadObjWithCallback(stream, callbacks, &reading, reader, &chunk.tiny_warn, &chunk.tiny_err);
+  if (reader) chunk.mtl = reader->materials;
   // LoadObj's end-of-text check; past the first chunk, chunks_agree checks the whole file instead.
   const bool out_of_bounds = reading.greatest_vertex >= (long long)chunk.positions.size() ||
                              chunk.greatest_normal >= (long long)chunk.normals.size() ||
                              chunk.greatest_texcoord >= (long long)chunk.uvs.size();
-  if (chunk.parsed && reading.as_loadobj && chunk.tiny_warn.empty() && chunk.tiny_err.empty() &&
-      !(first && out_of_bounds))
-    return true;
+  // The warnings are LoadObj's: of the MTL files (the reader's), of unknown
+  // materials (usemtl_cb's); the callback API has no other.
+  if (chunk.parsed && reading.as_loadobj && chunk.tiny_err.empty() && !(first && out_of_bounds)) return true;
+  if (reader) reader->reset();  // LoadObj reads the MTL files again
   ObjChunk retry;
   retry.text = chunk.text;
   retry.scan = std::move(chunk.scan);
@@ -1034,12 +1090,16 @@ bool parse_plain_chunk(ObjChunk& chunk, bool keep_normals, bool keep_uvs, bool f
 }
 
 // Parses a chunk: through the callback API where it reads the text as
-// LoadObj would (parse_plain_chunk), else with LoadObj (parse_chunk).
-void parse_any_chunk(ObjChunk& chunk, tinyobj::MaterialReader* reader, bool keep_normals, bool keep_uvs, bool first,
+// LoadObj would (parse_plain_chunk), else with LoadObj (parse_chunk). Only
+// the first chunk reads MTL files (`reader`). A chunk past the first with a
+// usemtl that the callback API cannot read is left unparsed (LoadObj would
+// not know the materials): then the text is parsed as one.
+void parse_any_chunk(ObjChunk& chunk, CheckedMaterialReader* reader, bool keep_normals, bool keep_uvs, bool first,
                      const ObjCounts& room, const ObjChunking& chunking, const std::string& path) {
   chunk.callback = chunking.callback_api && chunk.scan.plain && chunk.scan.independent &&
-                   parse_plain_chunk(chunk, keep_normals, keep_uvs, first, room);
-  if (chunk.callback) return;
+                   (first || !chunk.scan.mtllib) &&
+                   parse_plain_chunk(chunk, first ? reader : nullptr, keep_normals, keep_uvs, first, room);
+  if (chunk.callback || (!first && chunk.scan.usemtl)) return;
   parse_chunk(chunk, reader, keep_normals, keep_uvs, path);
 }
 
@@ -1069,20 +1129,28 @@ std::string without_bounds_warnings(const std::string& warn) {
   return out;
 }
 
+// Whether a chunk past the first can be parsed on its own: independent, no
+// mtllib (the first chunk reads every MTL file, before any later usemtl is
+// resolved), and its usemtl lines, if any, read through the callback API
+// (which leaves their names to be resolved; LoadObj would not know them).
+bool stands_alone(const ObjScan& scan, const ObjChunking& chunking) {
+  return scan.independent && !scan.mtllib && (!scan.usemtl || (chunking.callback_api && scan.plain));
+}
+
 // Whether the chunks, parsed each on its own, read as the whole text would:
-// the chunks after the first are independent (ObjScan::independent) and give
-// no warning of their own (a line number would count from the chunk's
-// start), the material in force at the end of the first is known, and no check needs
+// the chunks after the first stand alone (stands_alone) and give no warning
+// of their own (a line number would count from the chunk's start), the
+// material in force at the end of the first is known, and no check needs
 // the whole text (then the whole text is parsed again, which words the
 // messages as for one chunk).
-bool chunks_agree(const std::vector<ObjChunk>& chunks) {
+bool chunks_agree(const std::vector<ObjChunk>& chunks, const ObjChunking& chunking) {
   long long vertices = 0, normals = 0, texcoords = 0, max_index = 0, greatest_normal = -1, greatest_texcoord = -1;
   for (size_t k = 0; k < chunks.size(); ++k) {
     const ObjChunk& c = chunks[k];
     if (c.scan.error || !c.parsed || !c.tiny_err.empty()) return false;
     if (k == 0 && (c.scan.mtllib_after_usemtl || c.tiny_warn.find("indices out of bounds") != std::string::npos))
       return false;
-    if (k > 0 && (!c.scan.independent || (long long)(c.triangles.size()) != c.scan.faces ||
+    if (k > 0 && (!stands_alone(c.scan, chunking) || (long long)(c.triangles.size()) != c.scan.faces ||
                   !without_bounds_warnings(c.tiny_warn).empty()))
       return false;
     vertices += c.scan.vertices;
@@ -1122,11 +1190,11 @@ Scene load_obj_from(ObjText held, const std::string& path, const std::string& mt
       chunks[k].scan = scan_obj_text(chunks[k].text, path, false);
       step_done(chunks[k].text.size());
     });
-    // The first chunk takes in every chunk that cannot stand alone (usemtl
-    // statements, say, all through the file).
+    // The first chunk takes in every chunk that cannot stand alone (quads,
+    // say, all through the file; or an mtllib line past the first chunk).
     size_t joined = 0;
     for (size_t k = 1; k < chunks.size(); ++k)
-      if (!chunks[k].scan.independent) joined = k;
+      if (!stands_alone(chunks[k].scan, chunking)) joined = k;
     if (joined > 0) {
       const std::string_view first(chunks.front().text.data(),
                                    size_t(chunks[joined].text.data() + chunks[joined].text.size() - chunks.front().text.data()));
@@ -1139,7 +1207,7 @@ Scene load_obj_from(ObjText held, const std::string& path, const std::string& mt
       total.vertices += c.scan.vertices, total.normals += c.scan.normals, total.texcoords += c.scan.texcoords,
           total.faces += c.scan.faces;
     const bool scans_agree = std::all_of(chunks.begin(), chunks.end(), [&](const ObjChunk& c) {
-      return !c.scan.error && (&c == &chunks.front() || c.scan.independent);
+      return !c.scan.error && (&c == &chunks.front() || stands_alone(c.scan, chunking));
     });
     if (scans_agree) {
       // The first chunk's arrays, reserved for the whole file, become the scene's.
@@ -1149,7 +1217,7 @@ Scene load_obj_from(ObjText held, const std::string& path, const std::string& mt
         step_done(chunks[k].text.size());
       });
     }
-    if (!scans_agree || !chunks_agree(chunks)) {
+    if (!scans_agree || !chunks_agree(chunks, chunking)) {
       chunks.assign(1, ObjChunk{});
       chunks.front().text = text;
       reader = std::make_unique<CheckedMaterialReader>(mtl_dir);
@@ -1171,6 +1239,29 @@ Scene load_obj_from(ObjText held, const std::string& path, const std::string& mt
   timing.callback_chunks = size_t(std::count_if(chunks.begin(), chunks.end(), [](const ObjChunk& c) { return c.callback; }));
   held.release();  // the text is no longer needed: free it before the scene is built
 
+  // Faces past the first chunk: the material of the last usemtl before them,
+  // by the MTL files the first chunk read (every mtllib is in it, and, past
+  // its last usemtl, none: chunks_agree), with LoadObj's warning for an
+  // unknown name in the chunk that has the usemtl.
+  if (chunks.size() > 1) {
+    const auto material_named = [&reader](const std::string& name) {
+      const auto it = reader->material_ids.find(name);
+      return it != reader->material_ids.end() ? uint32_t(it->second) : kNoMaterial;
+    };
+    uint32_t material = chunks.front().scan.usemtl ? material_named(chunks.front().scan.last_usemtl) : kNoMaterial;
+    for (size_t k = 1; k < chunks.size(); ++k) {
+      ObjChunk& c = chunks[k];
+      size_t from = 0;
+      for (const auto& [start, name] : c.usemtl_runs) {
+        std::fill(c.materials.begin() + long(from), c.materials.begin() + long(start), material);
+        material = material_named(name);
+        if (material == kNoMaterial) c.tiny_warn += unknown_material_warning(name);
+        from = start;
+      }
+      std::fill(c.materials.begin() + long(from), c.materials.end(), material);
+    }
+  }
+
   // The warnings as one tinyobjloader run over the whole text would give them.
   ObjScan scan;
   for (const ObjChunk& c : chunks)
@@ -1186,17 +1277,12 @@ Scene load_obj_from(ObjText held, const std::string& path, const std::string& mt
   }
   warnings.insert(warnings.end(), reader->warnings.begin(), reader->warnings.end());
 
-  // Join the chunks: vertex data in file order, then the triangles; faces
-  // past the first chunk have the material in force at its end.
+  // Join the chunks: vertex data in file order, then the triangles.
   size_t n_positions = 0, n_normals = 0, n_uvs = 0, n_triangles = 0;
   for (const ObjChunk& c : chunks)
     n_positions += c.positions.size(), n_normals += c.normals.size(), n_uvs += c.uvs.size(),
         n_triangles += c.triangles.size();
   const bool has_vn = n_normals > 0, has_vt = n_uvs > 0;
-  const auto last_usemtl = reader->material_ids.find(chunks.front().scan.last_usemtl);
-  const int material_after_first = last_usemtl != reader->material_ids.end() ? last_usemtl->second : -1;
-  for (size_t k = 1; k < chunks.size(); ++k)
-    std::fill(chunks[k].materials.begin(), chunks[k].materials.end(), uint32_t(material_after_first));
   // One array over the chunks: the first chunk's when it has room for all
   // (no second copy of the data), else a new one; each chunk's array is
   // freed once it is in.

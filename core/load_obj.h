@@ -26,9 +26,12 @@ struct LoadTimes {
 struct ObjChunking {
   size_t chunk_bytes = size_t(8) << 20;  // each chunk ends at the first line end past this
   // Chunks that tinyobjloader's callback API reads as LoadObj does (only v,
-  // vn, vt, triangles of positive indices, g, o, s) go through that API,
-  // straight into the scene's arrays; false: LoadObj for every chunk (the
-  // tests compare the two).
+  // vn, vt, triangles of positive indices, g, o, s, usemtl; mtllib in the
+  // first chunk) go through that API, straight into the scene's arrays, and
+  // chunks with usemtl lines are parsed concurrently, each starting with the
+  // material of the last usemtl before it; false: LoadObj for every chunk,
+  // and a text with usemtl lines past its first chunk in one (the tests
+  // compare the two).
   bool callback_api = true;
 };
 

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iterator>
 #include <optional>
+#include <set>
 #include <stdexcept>
 
 namespace pv {
@@ -411,7 +412,7 @@ void expect_same_load(const Loaded& a, const Loaded& b) {
 // The text parsed in chunks (concurrently) gives the scene one parse of the
 // whole gives: same triangles in the same order, same corners, materials and
 // warnings, for any cut; chunks that cannot stand alone (a relative index, a
-// quad, usemtl) make the loader parse the whole text at once.
+// quad) make the loader parse the whole text at once.
 TEST(Loader, ChunkedParseMatchesWholeParse) {
   TempDir dir;
   dir.write("m.mtl", "newmtl red\nKd 0.8 0.1 0.1\nnewmtl blue\nKd 0.1 0.1 0.8\n");
@@ -464,9 +465,9 @@ std::string file_text(const std::filesystem::path& file) {
 }
 
 // tinyobjloader's callback API, where the loader uses it, gives the scene
-// LoadObj gives for the whole text (same arrays, warnings and errors), whole
-// or in chunks, for every bundled scene, every corpus file and texts that are
-// plain but for one line each.
+// LoadObj gives (same arrays, warnings and errors), whole or in chunks, for
+// every bundled scene, every corpus file and texts that are plain but for
+// one line each.
 TEST(Loader, CallbackParseMatchesLoadObj) {
   std::vector<std::filesystem::path> files;
   for (const char* folder : {"/cornell-box", "/env-spheres", "/cornell-caustics", "/veach-mis", "/textured-garden"})
@@ -507,7 +508,8 @@ TEST(Loader, CallbackParseMatchesLoadObj) {
   for (const std::string odd : {"", "g \n", "f 1/0/1 2/1/1 3/1/1\n", "f 1 2 3 # comment\n", "l 1 2\n", "l 0 1\n",
                                  "p 1\n", "vw 0 0 1\n", "f 1//9 2//9 3//9\n", "f 1/9 2/9 3/9\n", "f 1 2 3 4\n",
                                  "f 1 2\n", "f -1 -2 -3\n", "f 1/ 2/ 3/\n", "f 1 2 9999\n", "v\nf 1 2 3\n",
-                                 "usemtl x\n", "f 1 2 3\r", "f 1 2 \v3\n"}) {
+                                 "usemtl x\n", "usemtl\n", "usemtlx y\n", "usemtl x y\n", "mtllib x.mtl\n",
+                                 "f 1 2 3\r", "f 1 2 \v3\n"}) {
     for (const std::string& text : {plain + odd, odd + plain, plain.substr(0, plain.size() / 2) + odd + plain}) {
       SCOPED_TRACE("odd line '" + odd + "' at " + std::to_string(text.find(odd)));
       const Loaded whole = load_text(text, "mem.obj", "", ObjChunking{text.size() + 1, false});
@@ -520,6 +522,110 @@ TEST(Loader, CallbackParseMatchesLoadObj) {
           EXPECT_EQ(callback.times.callback_chunks, callback.times.chunks);
         }
       }
+    }
+  }
+}
+
+// OBJ text with materials (usemtl all through it, mtllib at its top) is
+// parsed in chunks, concurrently, through the callback API: each chunk past
+// the first starts with the material of the last usemtl before it. The
+// scene is the one LoadObj gives for the whole text at once (arrays,
+// per-triangle materials, warnings), for cuts from 1 byte to 4 KiB, for every
+// bundled scene and corpus file with materials, and for texts with the odd
+// material statements (unknown names, usemtl before mtllib, a missing MTL
+// file, a material defined twice, mtllib after usemtl).
+TEST(Loader, MaterialChunksMatchOneLoadObjParse) {
+  const auto expect_as_loadobj = [](const std::string& text, const std::string& path, const std::string& dir,
+                                    std::initializer_list<size_t> cuts) {
+    const Loaded whole = load_text(text, path, dir, ObjChunking{text.size() + 1, false});
+    size_t most_chunks = 0;
+    for (bool callback_api : {false, true})
+      for (size_t bytes : cuts) {
+        SCOPED_TRACE("chunk bytes " + std::to_string(bytes) + (callback_api ? ", callback API" : ", LoadObj"));
+        const Loaded cut = load_text(text, path, dir, ObjChunking{bytes, callback_api});
+        expect_same_load(whole, cut);
+        if (callback_api) most_chunks = std::max(most_chunks, cut.times.chunks);
+      }
+    return std::pair{whole, most_chunks};
+  };
+
+  // The bundled scenes and the corpus: those with material statements.
+  std::vector<std::filesystem::path> files;
+  for (const char* folder : {"/cornell-box", "/env-spheres", "/cornell-caustics", "/veach-mis", "/textured-garden"})
+    for (const auto& f : test::files_with_extension(std::string(PATHVIEW_ASSETS_DIR) + folder, ".obj")) files.push_back(f);
+  for (const char* folder : {"/corpus", "/corpus/textures"})
+    for (const auto& f : test::files_with_extension(std::string(PATHVIEW_TESTS_DIR) + folder, ".obj")) files.push_back(f);
+  size_t with_materials = 0;
+  for (const auto& file : files) {
+    const std::string text = file_text(file);
+    if (text.find("usemtl") == std::string::npos && text.find("mtllib") == std::string::npos) continue;
+    SCOPED_TRACE(file.string());
+    ++with_materials;
+    // The larger scenes are quads, which keep the text whole; a few cuts suffice.
+    const auto [whole, most_chunks] =
+        text.size() > 100000
+            ? expect_as_loadobj(text, file.string(), file.parent_path().string(), {4096})
+            : expect_as_loadobj(text, file.string(), file.parent_path().string(), {64, 100, 1000, 4096});
+    // The garden is triangles with five materials: it is cut and parsed in
+    // chunks, the triangles keep their materials.
+    if (file.filename() == "textured-garden.obj") {
+      EXPECT_GT(most_chunks, 20u);
+      ASSERT_TRUE(whole.scene);
+      std::set<uint32_t> used(whole.scene->material_ids.begin(), whole.scene->material_ids.end());
+      EXPECT_EQ(used.size(), 5u);
+    }
+  }
+  EXPECT_GE(with_materials, 17u);
+
+  // Generated: 300 triangles, a usemtl every 7 (red, blue, green in turn),
+  // MTL files in a folder of their own.
+  TempDir dir;
+  dir.write("a.mtl", "newmtl red\nKd 0.8 0.1 0.1\nnewmtl blue\nKd 0.1 0.1 0.8\n");
+  dir.write("b.mtl", "newmtl green\nKd 0.1 0.8 0.1\nnewmtl red\nKd 0.5 0.5 0.5\n");
+  const std::vector<std::string> names = {"red", "blue", "green"};
+  const auto body = [&](const std::string& every_7th) {
+    std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n";
+    for (int i = 0; i < 300; ++i) {
+      if (i % 7 == 0) text += every_7th.empty() ? "usemtl " + names[size_t(i / 7) % 3] + "\n" : every_7th;
+      text += "v " + std::to_string(i) + " 0 1\nv " + std::to_string(i + 1) + " 0 1\nv " + std::to_string(i) + " 1 1\n";
+      const std::string b = std::to_string(4 + 3 * i), c = std::to_string(5 + 3 * i), d = std::to_string(6 + 3 * i);
+      text += i % 2 ? "f " + b + "/1/1 " + c + "/1/1 " + d + "/1/1\n" : "f " + b + " " + c + " " + d + "\n";
+    }
+    return text;
+  };
+  // (Of the names on one mtllib line tinyobjloader reads the first it finds.)
+  const std::string clean = "mtllib a.mtl\nmtllib b.mtl\n" + body("");
+  {
+    const auto [whole, most_chunks] = expect_as_loadobj(clean, "mem.obj", dir.path().string(), {1, 64, 333, 1000, 4096});
+    ASSERT_TRUE(whole.scene);
+    ASSERT_EQ(whole.scene->triangles.size(), 300u);
+    for (size_t i = 0; i < 300; ++i)
+      ASSERT_EQ(whole.scene->materials[whole.scene->material_ids[i]].name, names[(i / 7) % 3]) << "triangle " << i;
+    EXPECT_GT(most_chunks, 100u);
+    // Every chunk goes through the callback API.
+    const Loaded cut = load_text(clean, "mem.obj", dir.path().string(), ObjChunking{256, true});
+    EXPECT_GT(cut.times.chunks, 20u);
+    EXPECT_EQ(cut.times.callback_chunks, cut.times.chunks);
+  }
+  // Only a.mtl: "green" is unknown (a warning per usemtl, in file order).
+  {
+    const std::string text = "mtllib a.mtl\n" + body("");
+    const auto [whole, most_chunks] = expect_as_loadobj(text, "mem.obj", dir.path().string(), {1, 64, 1000});
+    ASSERT_TRUE(whole.scene);
+    EXPECT_EQ(std::count_if(whole.scene->warnings.begin(), whole.scene->warnings.end(),
+                            [](const std::string& w) { return w == "mem.obj: material [ 'green' ] not found in .mtl"; }),
+              14);
+    EXPECT_GT(most_chunks, 100u);
+  }
+  // Odd material statements, each somewhere in the text.
+  for (const std::string odd : {"usemtl nothing\n", "usemtl\n", "usemtl \n", "usemtlred\n", "usemtl blue extra\n",
+                                "usemtl\tgreen\n", "usemtl  red  \r\n", "mtllib a.mtl\n", "mtllib missing.mtl\n",
+                                "mtllib b.mtl\n", "mtllib \n", "usemtl red\nmtllib b.mtl\n", "g \n"}) {
+    const size_t middle = clean.find('\n', clean.size() / 2) + 1;
+    for (const std::string& text : {odd + clean, clean + odd, clean.substr(0, middle) + odd + clean.substr(middle),
+                                    odd + body(""), body(odd)}) {
+      SCOPED_TRACE("odd line '" + odd + "' at " + std::to_string(text.find(odd)));
+      expect_as_loadobj(text, "mem.obj", dir.path().string(), {64, 1000});
     }
   }
 }
