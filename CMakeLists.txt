@@ -24,34 +24,6 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
-# Instruction set. auto: x86-64-v3 (AVX2, FMA, BMI2: x86-64 CPUs since about
-# 2015) when the compiler takes it and the machine building pathview runs it
-# (a build is for the machine it is built on, as setup.sh builds), else the
-# compiler's default. About 4% fewer instructions a path (callgrind). Floating-
-# point contraction stays off, so images are bit for bit the same at every
-# level (an FMA would round once where the code rounds twice): the level
-# changes speed only. `native` also works but may emit AVX-512, which
-# valgrind (app/bench/instructions_per_path.sh) cannot run.
-set(PATHVIEW_ARCH "auto" CACHE STRING "auto, none, or a -march= value (x86-64-v3, native, ...)")
-add_compile_options(-ffp-contract=off)
-set(pathview_march "")
-if(PATHVIEW_ARCH STREQUAL "auto")
-  include(CheckCXXSourceRuns)
-  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
-  check_cxx_source_runs("int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v3\") ? 0 : 1; }"
-                        PATHVIEW_HOST_RUNS_X86_64_V3)
-  unset(CMAKE_REQUIRED_FLAGS)
-  if(PATHVIEW_HOST_RUNS_X86_64_V3)
-    set(pathview_march x86-64-v3)
-  endif()
-elseif(NOT PATHVIEW_ARCH STREQUAL "none")
-  set(pathview_march ${PATHVIEW_ARCH})
-endif()
-if(pathview_march)
-  add_compile_options(-march=${pathview_march})
-endif()
-message(STATUS "pathview: instruction set ${pathview_march} (PATHVIEW_ARCH=${PATHVIEW_ARCH})")
-
 # Sanitizer builds: PATHVIEW_SANITIZE=address (AddressSanitizer + UBSan) or thread.
 set(PATHVIEW_SANITIZE "" CACHE STRING "Sanitizer build: address (ASan+UBSan) or thread (TSan)")
 if(PATHVIEW_SANITIZE STREQUAL "address")
