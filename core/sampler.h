@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
 
 namespace pv {
 
@@ -42,23 +43,40 @@ inline float u32_to_unit_float(uint32_t bits) { return static_cast<float>(bits >
 
 // ---- Owen-scrambled Sobol (Burley 2020, "Practical Hash-based Owen Scrambling", JCGT 9(4)) ----
 
-constexpr uint32_t reverse_bits(uint32_t x) {
+// The bit operations below work on one uint32_t or on 32-bit lanes (GCC/Clang
+// vector extension; the sampler makes two groups' four dimensions at once).
+// Integer operations only, so each lane gives exactly the scalar bits,
+// whatever instructions the target has.
+using U32x8 = uint32_t __attribute__((vector_size(32)));
+// (In place, by reference: a 32-byte vector passed by value between
+// functions built for different targets would change the ABI.)
+template <class V>
+[[gnu::always_inline]] constexpr void reverse_bits_lanes(V& x) {
   x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
   x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
   x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
   x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
-  return (x >> 16) | (x << 16);
+  x = (x >> 16) | (x << 16);
+}
+template <class V>
+[[gnu::always_inline]] inline void laine_karras_permutation_lanes(V& x, const V& seed) {
+  x ^= x * 0x3d20adeau;
+  x += seed;
+  x *= (seed >> 16) | 1u;
+  x ^= x * 0x05526c56u;
+  x ^= x * 0x53a22864u;
+}
+
+constexpr uint32_t reverse_bits(uint32_t x) {
+  reverse_bits_lanes(x);
+  return x;
 }
 
 // A hash in which each bit depends only on the bits below it (Laine and
 // Karras 2011), with Vegdahl's (2021) constants, which scramble better than
 // the paper's: on bit-reversed input it is a nested uniform (Owen) scramble.
 inline uint32_t laine_karras_permutation(uint32_t x, uint32_t seed) {
-  x ^= x * 0x3d20adeau;
-  x += seed;
-  x *= (seed >> 16) | 1u;
-  x ^= x * 0x05526c56u;
-  x ^= x * 0x53a22864u;
+  laine_karras_permutation_lanes(x, seed);
   return x;
 }
 
@@ -159,6 +177,26 @@ class IndependentSampler {
   Rng rng;
 };
 
+// The sampler's value, by its definition: coordinate `dim` of group
+// `group` for pixel seed `pixel_seed` and half-buffer index `index`
+// (sample index / 2), as 32
+// bits: the index shuffled by the group's seed, its Sobol point, that
+// coordinate scrambled with the dimension's own seed. SobolSampler computes
+// the same bits eight at a time (tests check them equal).
+inline constexpr uint32_t kSobolDimensionSalt[kSobolDimensions] = {
+    uint32_t(0x910a2dec89025cc1ULL), uint32_t(0xbeeb8da1658eec67ULL), uint32_t(0xf893a2eefb32555eULL),
+    uint32_t(0x71c18690ee42c90bULL)};  // arbitrary distinct constants: each dimension's scramble its own
+// The seed of a pixel's sequence: one per half-buffer (see SobolSampler).
+inline uint64_t sobol_pixel_seed(uint64_t pixel_index, uint32_t sample_index, uint64_t seed) {
+  return mix_bits(pixel_index ^ mix_bits(seed + 0x2545f4914f6cdd1dULL * (1u + (sample_index & 1u))));
+}
+inline uint32_t sobol_group_seed(uint64_t pixel_seed, uint32_t group) { return uint32_t(mix_bits(pixel_seed + group)); }
+inline uint32_t owen_sobol_bits(uint64_t pixel_seed, uint32_t index, uint32_t group, uint32_t dim) {
+  const uint32_t group_seed = sobol_group_seed(pixel_seed, group);
+  const uint32_t shuffled = nested_uniform_scramble(index, group_seed);
+  return nested_uniform_scramble(sobol(shuffled, int(dim)), hash_combine(group_seed, kSobolDimensionSalt[dim]));
+}
+
 // The Owen-scrambled, shuffled Sobol sampler (Burley 2020, section 4): per
 // group g, the pixel's seed for g shuffles the sample index (so pixels and
 // groups see differently ordered, decorrelated sequences) and each of the
@@ -175,49 +213,53 @@ class SobolSampler {
   // all indices would pair sample 2m with 2m + 1 (opposite halves of every
   // coordinate), and the estimate would overstate the error several times.
   SobolSampler(uint64_t pixel_index, uint32_t sample_index, uint64_t seed)
-      : pixel_seed_(mix_bits(pixel_index ^ mix_bits(seed + 0x2545f4914f6cdd1dULL * (1u + (sample_index & 1u))))),
-        sample_index_(sample_index >> 1) {}
+      : pixel_seed_(sobol_pixel_seed(pixel_index, sample_index, seed)), reversed_index_(reverse_bits(sample_index >> 1)) {}
 
   float get_1d(SampleDimension d) { return u32_to_unit_float(bits(d.group, d.dim)); }
   vec2 get_2d(SampleDimension d) {
     return {u32_to_unit_float(bits(d.group, d.dim)), u32_to_unit_float(bits(d.group, d.dim + 1))};
   }
 
-  // Coordinate `dim` of group `group` as 32 bits. A path asks for a group's
-  // dimensions together (a bounce's light, then its BSDF), so the group's
-  // Sobol point is made when it is first asked for; each dimension is
-  // scrambled only when asked for, since many are not (the lobe on a
-  // one-lobe material, roulette when it is off, the spare dimension):
-  // Cornell box, nee, 8330 -> 8171 instructions a path (callgrind).
+  // Coordinate `dim` of group `group` as 32 bits: owen_sobol_bits(). A path
+  // asks for its groups in order (the filter, then per bounce its light and
+  // its BSDF), so groups are made in pairs (2p, 2p + 1: one bounce's BSDF
+  // and the next bounce's light), the pair's eight coordinates at once in
+  // SIMD lanes, AVX2 where the machine has it (a clone chosen at load time;
+  // integer operations, so the same bits either way). Cornell box, nee,
+  // callgrind: 7897 instructions a path when each dimension was scrambled
+  // alone as asked for, 7458 by group in SSE2 lanes, 7306 by pair in AVX2
+  // lanes (the independent sampler: 6446).
   uint32_t bits(uint32_t group, uint32_t dim) {
-    if (group != group_) make_group(group);
-    if (!(scrambled_ & (1u << dim))) {
-      point_[dim] = reverse_bits(laine_karras_permutation(point_[dim], hash_combine(group_seed_, kDimensionSalt[dim])));
-      scrambled_ |= 1u << dim;
-    }
-    return point_[dim];
+    if ((group >> 1) != pair_) make_pair(group >> 1);
+    return point_[((group & 1u) << 2) | dim];
   }
 
  private:
-  void make_group(uint32_t group) {
-    group_ = group;
-    group_seed_ = uint32_t(mix_bits(pixel_seed_ + group));
-    // nested_uniform_scramble(sobol(nested_uniform_scramble(index))), with
-    // the reversals that cancel left out; the outer scramble is in bits().
-    point_ = sobol_4d_reversed(laine_karras_permutation(reverse_bits(sample_index_), group_seed_));
-    scrambled_ = 0;
+  [[gnu::target_clones("avx2", "default")]] void make_pair(uint32_t pair) {
+    pair_ = pair;
+    const uint32_t seeds[2] = {sobol_group_seed(pixel_seed_, 2 * pair), sobol_group_seed(pixel_seed_, 2 * pair + 1)};
+    // Per group: nested_uniform_scramble(sobol(nested_uniform_scramble(index))),
+    // with the reversals that cancel left out.
+    std::array<uint32_t, 8> sobol_bits, seed_bits;
+    for (size_t g = 0; g < 2; ++g) {
+      const Sobol4 p = sobol_4d_reversed(laine_karras_permutation(reversed_index_, seeds[g]));
+      for (size_t d = 0; d < 4; ++d) {
+        sobol_bits[4 * g + d] = p[d];
+        seed_bits[4 * g + d] = hash_combine(seeds[g], kSobolDimensionSalt[d]);
+      }
+    }
+    U32x8 x, seed;
+    std::memcpy(&x, sobol_bits.data(), sizeof x);
+    std::memcpy(&seed, seed_bits.data(), sizeof seed);
+    laine_karras_permutation_lanes(x, seed);
+    reverse_bits_lanes(x);
+    std::memcpy(point_.data(), &x, sizeof x);
   }
-  // Arbitrary distinct constants that make each dimension's scramble seed its own.
-  static constexpr uint32_t kDimensionSalt[kSobolDimensions] = {
-      uint32_t(0x910a2dec89025cc1ULL), uint32_t(0xbeeb8da1658eec67ULL), uint32_t(0xf893a2eefb32555eULL),
-      uint32_t(0x71c18690ee42c90bULL)};
 
   uint64_t pixel_seed_ = 0;
-  uint32_t sample_index_ = 0;
-  uint32_t group_ = ~0u;  // the group whose point is below
-  uint32_t group_seed_ = 0;
-  uint32_t scrambled_ = 0;  // bit d: point_[d] is scrambled (else the reversed Sobol coordinate)
-  Sobol4 point_{};
+  uint32_t reversed_index_ = 0;       // reverse_bits(the half-buffer's sample index)
+  uint32_t pair_ = ~0u;               // the pair of groups whose points are below
+  std::array<uint32_t, 8> point_{};  // their coordinates, scrambled: group 2p's four, then 2p + 1's
 };
 
 }  // namespace pv

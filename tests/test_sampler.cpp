@@ -45,6 +45,39 @@ TEST(Sampler, ByteTablesGiveTheSobolPoint) {
   }
 }
 
+// The sampler makes two groups' coordinates together in SIMD lanes: they
+// are the bits of the scalar definition, for any order of requests.
+TEST(Sampler, SobolSamplerGivesTheScalarDefinitionsBits) {
+  int checked = 0;
+  for (uint64_t pixel : {0ull, 1ull, 77ull, 65535ull, 0xfedcba987654ull})
+    for (uint64_t seed : {0ull, 3ull, 1ull << 40})
+      for (uint32_t sample = 0; sample < 300; sample += 7) {
+        const uint64_t pixel_seed = sobol_pixel_seed(pixel, sample, seed);
+        SobolSampler s(pixel, sample, seed);
+        // Groups out of order and back again, dimensions in any order.
+        for (uint32_t group : {0u, 1u, 2u, 9u, 2u, 40u, 0u})
+          for (uint32_t dim : {3u, 0u, 2u, 1u, 0u}) {
+            ASSERT_EQ(s.bits(group, dim), owen_sobol_bits(pixel_seed, sample >> 1, group, dim))
+                << "pixel " << pixel << " seed " << seed << " sample " << sample << " group " << group << " dim " << dim;
+            ++checked;
+          }
+      }
+  EXPECT_EQ(checked, 5 * 3 * 43 * 7 * 5);
+  // The vector forms are the scalar ones lane by lane.
+  for (uint32_t i = 0; i < 10000; ++i) {
+    const uint32_t x = i * 2654435761u, seed = i * 0x9e3779b9u + 1u;
+    const U32x8 v = {x, ~x, x ^ 0x5555u, x + 1u, x * 3u, x >> 3, 0u, ~0u},
+                seeds = {seed, seed + 1u, ~seed, seed * 3u, 0u, 1u, seed ^ x, ~0u};
+    U32x8 r = v, p = v;
+    reverse_bits_lanes(r);
+    laine_karras_permutation_lanes(p, seeds);
+    for (size_t k = 0; k < 8; ++k) {
+      ASSERT_EQ(r[k], reverse_bits(uint32_t(v[k])));
+      ASSERT_EQ(p[k], laine_karras_permutation(uint32_t(v[k]), uint32_t(seeds[k])));
+    }
+  }
+}
+
 TEST(Sampler, NestedUniformScrambleIsABijectionThatKeepsPrefixes) {
   // Each output's top k bits depend on the input's top k bits only: the
   // 2^8 values with the same top 8 bits map onto 2^8 values sharing theirs.
