@@ -11,6 +11,7 @@ add_library(pathview_app STATIC
   bench/scene_sizes.cpp bench/scene_sizes.h
   bench/throughput.cpp bench/throughput.h
   cli_options.cpp cli_options.h
+  file_util.cpp file_util.h
   memory_check.cpp memory_check.h
   merge_command.cpp merge_command.h
   partial_film.cpp partial_film.h

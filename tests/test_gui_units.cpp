@@ -94,6 +94,22 @@ TEST(GuiScript, ParsesCommandsAndReportsTheLineOfAnUnknownOne) {
   EXPECT_THROW(load_script("/nonexistent/script.txt"), ScriptError);
 }
 
+TEST(GuiScript, LoadScriptReadsTheFileAndNamesOneItCannot) {
+  test::TempDir dir;
+  const Script s = load_script(dir.write("demo.txt", "wait-frames 2\norbit 10 -5\n"));
+  ASSERT_EQ(s.commands.size(), 2u);
+  EXPECT_EQ(s.commands[1].name, "orbit");
+  EXPECT_EQ(s.commands[1].line, 2);
+  for (const std::string& path : {(dir.path() / "missing.txt").string(), dir.path().string()}) {
+    try {
+      load_script(path);
+      FAIL() << "no error for " << path;
+    } catch (const ScriptError& e) {
+      EXPECT_EQ(std::string(e.what()), path + ": cannot open the script");
+    }
+  }
+}
+
 TEST(GuiScript, ApplySettingChangesOnlyValidCombinations) {
   ViewParams p;
   EXPECT_FALSE(apply_setting(p, "nee", "off"));

@@ -2,6 +2,7 @@
 
 #include "cli_options.h"
 #include "convergence.h"
+#include "file_util.h"
 #include "progress.h"
 
 #include <nlohmann/json.hpp>
@@ -18,7 +19,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -29,32 +29,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
+// A scratch folder for the builds' output; failing to make one is this
+// build's failure (status 1).
+ScratchDir make_scratch_dir() {
+  try {
+    return ScratchDir("pathview-baseline");
+  } catch (const ScratchDirError& e) {
+    throw BuildRunError(e.what(), 1);
+  }
 }
-
-// A fresh folder under the system temp dir, removed with everything in it.
-class ScratchDir {
- public:
-  ScratchDir() {
-    std::string pattern = (fs::temp_directory_path() / "pathview-baseline-XXXXXX").string();
-    if (!mkdtemp(pattern.data())) throw BuildRunError(std::string("cannot create a temporary folder: ") + std::strerror(errno), 1);
-    path_ = pattern;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 struct ChildResult {
   int status = -1;  // the exit status; -1: it did not start or was killed
@@ -92,8 +75,8 @@ ChildResult run_child(const std::string& exe, const std::vector<std::string>& ar
     r.err = std::string("cannot wait for it: ") + std::strerror(errno);
     return r;
   }
-  r.out = slurp(out_path);
-  r.err = slurp(err_path);
+  r.out = read_file(out_path).value_or("");
+  r.err = read_file(err_path).value_or("");
   if (WIFEXITED(wstatus)) r.status = WEXITSTATUS(wstatus);
   else if (WIFSIGNALED(wstatus)) r.err += "\nkilled by signal " + std::to_string(WTERMSIG(wstatus)) + " (" + strsignal(WTERMSIG(wstatus)) + ")";
   return r;
@@ -171,7 +154,7 @@ std::vector<std::string> split(const std::string& line, char by) {
 // The last row of a CSV file, by its header's names: an older build's file
 // has fewer columns.
 std::map<std::string, double> last_row(const fs::path& csv, const Build& b) {
-  std::istringstream lines(slurp(csv));
+  std::istringstream lines(read_file(csv).value_or(""));  // unreadable: the no-row error below
   std::string header, row;
   std::getline(lines, header);
   for (std::string line; std::getline(lines, line);)
@@ -250,7 +233,7 @@ std::optional<std::string> baseline_problem(const std::string& exe) {
   if (!fs::exists(exe, ec)) return name + ": no such file";
   if (fs::is_directory(exe, ec)) return name + ": is a folder, not an executable";
   if (::access(exe.c_str(), X_OK) != 0) return name + ": not executable";
-  const ScratchDir dir;
+  const ScratchDir dir = make_scratch_dir();
   const ChildResult help = run_child(exe, {"bench", "--help"}, dir.path(), "help");
   if (help.status != 0)
     return name + ": `" + exe + " bench --help` " +
@@ -260,13 +243,13 @@ std::optional<std::string> baseline_problem(const std::string& exe) {
 }
 
 void probe_baseline(const BaselineRequest& req) {
-  const ScratchDir dir;
+  const ScratchDir dir = make_scratch_dir();
   render_with(req, {"the baseline", req.baseline_exe, "baseline", 2}, 8, 8, 1, req.settings.seed, dir.path());
 }
 
 BaselineResult compare_with_baseline(const BaselineRequest& req) {
   const Build self{"this build", this_exe(), "this", 1}, base{"the baseline", req.baseline_exe, "baseline", 2};
-  const ScratchDir dir;
+  const ScratchDir dir = make_scratch_dir();
   BaselineResult result;
   result.baseline_exe = base.exe;
   result.this_exe = self.exe;

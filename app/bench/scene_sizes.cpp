@@ -1,5 +1,6 @@
 #include "scene_sizes.h"
 
+#include "file_util.h"
 #include "measure.h"
 #include "progress.h"
 
@@ -11,7 +12,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 namespace pv::bench {
 
@@ -96,10 +96,12 @@ uint64_t peak_resident_bytes() {
   return 0;
 }
 
-// Loads the triangles back from an OBJ file, as `render` and `view` open a scene.
+// Loads the triangles back from an OBJ file, as `render` and `view` open a
+// scene. The file lives in its own scratch folder: runs at once never clash,
+// and it goes even when loading throws.
 void measure_obj_load(const Scene& scene, SceneSizeRow& row) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / ("pathview-sizes-" + std::to_string(getpid()) + ".obj")).string();
+  const ScratchDir dir("pathview-sizes");
+  const std::string path = (dir.path() / "scene.obj").string();
   write_obj(path, scene);
   row.obj_bytes = double(std::filesystem::file_size(path));
   reset_peak_resident();
@@ -113,7 +115,6 @@ void measure_obj_load(const Scene& scene, SceneSizeRow& row) {
     row.obj_resident_bytes = double(resident_bytes()) - double(before);
     row.obj_peak_bytes = double(peak_resident_bytes()) - double(before);
   }
-  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -1,10 +1,10 @@
 #include "script.h"
 
 #include "cli_options.h"
+#include "file_util.h"
 #include "key_actions.h"
 
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -257,12 +257,9 @@ Script parse_script(const std::string& text, const std::string& name) {
 }
 
 Script load_script(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw ScriptError(path + ": cannot open the script");
-  std::stringstream text;
-  text << f.rdbuf();
-  if (f.bad()) throw ScriptError(path + ": cannot read the script");
-  return parse_script(text.str(), path);
+  const std::optional<std::string> text = read_file(path);
+  if (!text) throw ScriptError(path + ": cannot open the script");
+  return parse_script(*text, path);
 }
 
 }  // namespace pv
