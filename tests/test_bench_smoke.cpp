@@ -425,7 +425,8 @@ TEST(BenchSmoke, ItselfAsBaselineRendersTheSameImage) {
   for (const char* text : {"## Against the baseline build", "against the baseline `", "in 2 interleaved rounds",
                            "| measure | this build | baseline | this / baseline |", "| paths/s | ",
                            "| integrator / Embree rays/s | ", "| paths/s, 1 thread | ", "| relMSE | ",
-                           "| efficiency 1/(relMSE x s) | "})
+                           "| efficiency 1/(relMSE x s) | ",
+                           "except the baseline part's (both builds as child processes, alternating which goes first)"})
     EXPECT_NE(summary.find(text), std::string::npos) << text << "\n" << summary;
   // Equal images: relMSE's ratio is exactly 1 in every round.
   EXPECT_NE(summary.find("| relMSE | "), std::string::npos);

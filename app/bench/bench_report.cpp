@@ -218,7 +218,9 @@ void write_summary(const std::string& path, const BenchResults& r) {
   std::ostringstream o;
   o << "# pathview bench: " << r.scene_path << "\n\n"
     << "Command: `" << r.command_line << "`\n\n"
-    << "Machine: " << r.machine << ". Times are wall-clock; ratios compare runs interleaved in the same process.\n\n";
+    << "Machine: " << r.machine
+    << ". Times are wall-clock; ratios compare runs interleaved side by side in this one bench run: in this "
+       "process, except the baseline part's (both builds as child processes, alternating which goes first).\n\n";
 
   if (!r.convergence.empty()) {
     const ConvergenceRun* base = baseline(r);
