@@ -243,15 +243,6 @@ std::optional<RayHit> EmbreeScene::intersect(const Ray& ray) const {
   return RayHit{rh.ray.tfar, rh.hit.primID, rh.hit.u, rh.hit.v};
 }
 
-void EmbreeScene::intersect_packet(const Ray* rays, int count, std::optional<RayHit>* hits) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  intersect_packets<kPacketSize, RTCRayHit8>(rays, size_t(count), hits, [&](int* valid, RTCRayHit8& rh) {
-    rtcIntersect8(valid, scene_, &ctx, &rh);
-  });
-}
-
 bool EmbreeScene::occluded(const Ray& ray) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);

@@ -21,8 +21,6 @@ struct RayHit {
   float u, v;  // Embree barycentrics: p = (1-u-v) p0 + u p1 + v p2
 };
 
-inline constexpr int kPacketSize = 8;
-
 // How a batch of rays goes to Embree (EmbreeScene::intersect_batch and
 // occluded_batch): one rtcIntersect1 / rtcOccluded1 per ray; a stream
 // (rtcIntersect1M / rtcOccluded1M) marked incoherent or coherent; or packets
@@ -90,9 +88,6 @@ class EmbreeScene {
 
   // Closest hit along the ray in (0, ray.tmax), via rtcIntersect1.
   std::optional<RayHit> intersect(const Ray& ray) const;
-  // Closest hits of up to kPacketSize coherent rays (camera rays of adjacent
-  // pixels) at once, via rtcIntersect8: Embree traverses the packet together.
-  void intersect_packet(const Ray* rays, int count, std::optional<RayHit>* hits) const;
   // Whether anything blocks the ray in (0, ray.tmax), via rtcOccluded1.
   bool occluded(const Ray& ray) const;
   // The same for `count` rays at once, by `call`: hits[k] is intersect(rays[k]),

@@ -13,6 +13,11 @@
 
 namespace pv {
 
+namespace {
+// Camera rays per Embree packet in the scalar path loop (rtcIntersect8).
+constexpr int kCameraPacketSize = 8;
+}  // namespace
+
 RenderStats& RenderStats::operator+=(const RenderStats& o) {
   passes += o.passes;
   paths += o.paths;
@@ -116,16 +121,16 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
   // are coherent); each path then continues on its own. One loop per
   // sampler, so the independent one runs the code it always ran.
   auto render_packets = [&]<class Sampler>(Sampler* /*type*/) {
-    Sampler samplers[kPacketSize];
-    FilterSample filter_samples[kPacketSize];
-    Ray rays[kPacketSize];
-    std::optional<RayHit> hits[kPacketSize];
+    Sampler samplers[kCameraPacketSize];
+    FilterSample filter_samples[kCameraPacketSize];
+    Ray rays[kCameraPacketSize];
+    std::optional<RayHit> hits[kCameraPacketSize];
     PathLengthTally tally{lengths};
     for (int y = y0; y < y1; ++y) {
-      for (int xp = x0; xp < x1; xp += kPacketSize) {
-        const int count = std::min(kPacketSize, x1 - xp);
+      for (int xp = x0; xp < x1; xp += kCameraPacketSize) {
+        const int count = std::min(kCameraPacketSize, x1 - xp);
         for (int k = 0; k < count; ++k) camera_sample(xp + k, y, samplers[k], filter_samples[k], rays[k]);
-        scene_->embree->intersect_packet(rays, count, hits);
+        scene_->embree->intersect_batch(rays, size_t(count), hits, RayBatchCall::packet8, /*coherent=*/true);
         for (int k = 0; k < count; ++k)
           add_sample(xp + k, y, trace_path(ctx, rays[k], hits[k], samplers[k], lengths ? &tally : nullptr),
                      filter_samples[k], lengths ? &tally : nullptr);

@@ -172,14 +172,15 @@ TEST(Render, SameSeedIsBitIdenticalForAnyThreadCountSobol) {
 TEST(Render, CameraRayPacketsMatchSingleRays) {
   const PreparedScene& scene = *cornell_box();
   const Camera camera(*scene.scene.camera, 64, 64);
+  constexpr int kPacket = 8;
   int compared = 0, misses = 0, reversed_misses = 0;
-  for (int count = 1; count <= kPacketSize; ++count) {
+  for (int count = 1; count <= kPacket; ++count) {
     for (int row = 0; row < 64; row += 7) {
-      Ray rays[kPacketSize];
+      Ray rays[kPacket];
       for (int k = 0; k < count; ++k) rays[k] = Ray{camera.origin(), camera.direction(8.0f * k + 0.3f, row + 0.6f), kInf};
       if (count == 3) rays[1].d = -rays[1].d;  // out through the open front: a miss inside a packet
-      std::optional<RayHit> hits[kPacketSize];
-      scene.embree->intersect_packet(rays, count, hits);
+      std::optional<RayHit> hits[kPacket];
+      scene.embree->intersect_batch(rays, size_t(count), hits, RayBatchCall::packet8, /*coherent=*/true);
       for (int k = 0; k < count; ++k) {
         const auto single = scene.embree->intersect(rays[k]);
         ASSERT_EQ(single.has_value(), hits[k].has_value()) << count << " " << row << " " << k;
