@@ -393,6 +393,7 @@ template <class Vertex, bool kTally, class Sampler, class OnShadow>
   }
 
   ray = Ray{bs->crosses ? offset_ray_origin(sp, bs->wi) : origin_wo, bs->wi, kInf};
+  sampler.prepare(sample_layout::light_point(bounce + 1));  // the next vertex's numbers, ahead
   return true;
 }
 

@@ -113,6 +113,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
   auto camera_sample = [&]<class Sampler>(int x, int y, Sampler& sampler, FilterSample& fs, Ray& ray) {
     sampler = Sampler(uint64_t(y) * uint64_t(settings_.width) + uint64_t(x), sample_index, settings_.seed);
     fs = sample_filter(settings_.filter, sampler.get_2d(sample_layout::filter()));
+    sampler.prepare(sample_layout::light_point(0));  // the first vertex's numbers, ahead
     const vec2 film = vec2(float(x), float(y)) + 0.5f + fs.offset;
     ray = Ray{camera_.origin(), camera_.direction(film.x, film.y), kInf};
   };

@@ -173,6 +173,7 @@ class IndependentSampler {
   explicit IndependentSampler(const Rng& r) : rng(r) {}
   float get_1d(SampleDimension /*d*/) { return rng.next_float(); }
   vec2 get_2d(SampleDimension /*d*/) { return rng.next_2d(); }
+  void prepare(SampleDimension /*d*/) {}  // nothing to make ahead
 
   Rng rng;
 };
@@ -222,22 +223,31 @@ class SobolSampler {
 
   // Coordinate `dim` of group `group` as 32 bits: owen_sobol_bits(). A path
   // asks for its groups in order (the filter, then per bounce its light and
-  // its BSDF), so groups are made in pairs (2p, 2p + 1: one bounce's BSDF
-  // and the next bounce's light), the pair's eight coordinates at once in
-  // SIMD lanes, AVX2 where the machine has it (a clone chosen at load time;
-  // integer operations, so the same bits either way). Cornell box, nee,
-  // callgrind: 7897 instructions a path when each dimension was scrambled
-  // alone as asked for, 7458 by group in SSE2 lanes, 7306 by pair in AVX2
-  // lanes (the independent sampler: 6446).
+  // its BSDF), so groups are made in pairs, one bounce's two groups (1 + 2b,
+  // 2 + 2b) in pair b + 1 (the filter, group 0, in pair 0), the pair's eight
+  // coordinates at once in SIMD lanes, AVX2 where the machine has it (a
+  // clone chosen at load time; integer operations, so the same bits either
+  // way). Cornell box, nee, callgrind: 7897 instructions a path when each
+  // dimension was scrambled alone as asked for, 7458 by group in SSE2
+  // lanes, 7306 by pair in AVX2 lanes (the independent sampler: 6446).
   uint32_t bits(uint32_t group, uint32_t dim) {
-    if ((group >> 1) != pair_) make_pair(group >> 1);
-    return point_[((group & 1u) << 2) | dim];
+    prepare({group, dim});
+    return point_[(((group + 1u) & 1u) << 2) | dim];
+  }
+  // Makes d's pair now, ahead of its use: a pair is a long chain of
+  // dependent multiplies (about 80 cycles), which stalls the path that
+  // waits for it, but overlaps other work when asked for early (the path
+  // loop prepares the next bounce's pair as it spawns the ray).
+  void prepare(SampleDimension d) {
+    const uint32_t pair = (d.group + 1u) >> 1;
+    if (pair != pair_) make_pair(pair);
   }
 
  private:
   [[gnu::target_clones("avx2", "default")]] void make_pair(uint32_t pair) {
     pair_ = pair;
-    const uint32_t seeds[2] = {sobol_group_seed(pixel_seed_, 2 * pair), sobol_group_seed(pixel_seed_, 2 * pair + 1)};
+    // Groups 2 pair - 1 and 2 pair (for pair 0, "group -1" is made and never read).
+    const uint32_t seeds[2] = {sobol_group_seed(pixel_seed_, 2 * pair - 1), sobol_group_seed(pixel_seed_, 2 * pair)};
     // Per group: nested_uniform_scramble(sobol(nested_uniform_scramble(index))),
     // with the reversals that cancel left out.
     std::array<uint32_t, 8> sobol_bits, seed_bits;
@@ -259,7 +269,7 @@ class SobolSampler {
   uint64_t pixel_seed_ = 0;
   uint32_t reversed_index_ = 0;       // reverse_bits(the half-buffer's sample index)
   uint32_t pair_ = ~0u;               // the pair of groups whose points are below
-  std::array<uint32_t, 8> point_{};  // their coordinates, scrambled: group 2p's four, then 2p + 1's
+  std::array<uint32_t, 8> point_{};  // their coordinates, scrambled: group 2p - 1's four, then 2p's
 };
 
 }  // namespace pv
