@@ -139,7 +139,7 @@ std::string command_line(const BenchCommand& cmd, const BenchPlan& p) {
   if (p.sizes) o << " --scene-sizes " << p.scene_sizes << " --sizes-size " << p.sizes_size;
   o << " --light-sampling " << to_string(s.light_sampling) << " --rr " << s.rr_alpha << " --max-bounces " << s.max_bounces
     << " --seed " << s.seed;
-  if (s.sampler != SamplerKind::independent) o << " --sampler " << to_string(s.sampler);
+  if (s.sampler != RenderSettings{}.sampler) o << " --sampler " << to_string(s.sampler);
   if (s.path_loop != RenderSettings{}.path_loop) o << " --path-loop " << to_string(s.path_loop);
   if (s.threads > 0) o << " --threads " << s.threads;
   return o.str();

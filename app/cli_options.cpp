@@ -165,7 +165,7 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
   cmd.add_option_function<std::string>(
          "--sampler", [&s](const std::string& v) { s.sampler = *parse_sampler(v); },
          "Random numbers: independent (PCG32 per pixel and sample) or sobol (Owen-scrambled Sobol, a fixed "
-         "dimension per decision) [independent]")
+         "dimension per decision) [sobol]")
       ->check(CLI::IsMember({"independent", "sobol"}))
       ->type_name("independent|sobol");
   cmd.add_option_function<std::string>(

@@ -65,7 +65,7 @@ struct RenderSettings {
   // k - 1 reflections reached, is a path of length k. 0 = every path.
   int min_bounces = 0;
   FilterType filter = FilterType::box;
-  SamplerKind sampler = SamplerKind::independent;
+  SamplerKind sampler = SamplerKind::sobol;  // wins or ties at equal time on every bundled scene (README, Sampler)
   PathLoop path_loop = PathLoop::batch;  // 1.05-1.16x the paths/s of scalar on every bundled scene
   uint64_t seed = 0;
   int threads = 0;            // 0 = all hardware threads

@@ -253,14 +253,15 @@ TEST(BenchSmoke, ModeVariantNamesResolveAndMerge) {
 // each; a sampler is part of the estimator, so mis@sobol never merges with mis.
 TEST(BenchSmoke, ConfigsChooseTheSampler) {
   std::string error;
-  const auto c = bench::resolve_configs("mis,mis@sobol,nee:rr-0.5@sobol,mis@independent", RenderSettings{}, error);
+  // Sobol is the default: plain mis is mis@sobol.
+  const auto c = bench::resolve_configs("mis,mis@independent,nee:rr-0.5@independent,mis@sobol", RenderSettings{}, error);
   ASSERT_TRUE(c) << error;
   ASSERT_EQ(c->size(), 3u);
-  EXPECT_EQ((*c)[0].name, "mis = mis@independent");
-  EXPECT_EQ((*c)[0].settings.sampler, SamplerKind::independent);
-  EXPECT_EQ((*c)[1].name, "mis@sobol");
-  EXPECT_EQ((*c)[1].settings.sampler, SamplerKind::sobol);
-  EXPECT_EQ((*c)[2].settings.sampler, SamplerKind::sobol);
+  EXPECT_EQ((*c)[0].name, "mis = mis@sobol");
+  EXPECT_EQ((*c)[0].settings.sampler, SamplerKind::sobol);
+  EXPECT_EQ((*c)[1].name, "mis@independent");
+  EXPECT_EQ((*c)[1].settings.sampler, SamplerKind::independent);
+  EXPECT_EQ((*c)[2].settings.sampler, SamplerKind::independent);
   EXPECT_EQ((*c)[2].settings.light_sampling, LightSampling::nee);
   EXPECT_EQ((*c)[2].settings.rr_alpha, 0.5f);
   const auto all = bench::resolve_configs("samplers", RenderSettings{}, error);

@@ -88,7 +88,7 @@ TEST(Cli, SceneArgumentsGiveTheNonDefaultSettingsAndParseBack) {
   s.max_bounces = 7;
   s.min_bounces = 2;
   s.filter = FilterType::tent;
-  s.sampler = SamplerKind::sobol;
+  s.sampler = SamplerKind::independent;  // not the default
   s.path_loop = PathLoop::scalar;
   s.threads = 3;
   s.seed = 42;
@@ -191,7 +191,7 @@ TEST(Cli, RenderWritesEveryFormatAndJson) {
   EXPECT_EQ(j.at("outputs").size(), 3u);
   EXPECT_TRUE(j.at("warnings").is_array());
   EXPECT_EQ(j.at("settings").at("width").get<int>(), 24);
-  EXPECT_EQ(j.at("settings").at("sampler").get<std::string>(), "independent");
+  EXPECT_EQ(j.at("settings").at("sampler").get<std::string>(), "sobol");  // the default
   EXPECT_NE(r.err.find("spp"), std::string::npos) << "progress bar on stderr";
 
   const Image exr = read_image(p("a.exr"));

@@ -24,6 +24,10 @@ RenderResult render_mode(const std::shared_ptr<const PreparedScene>& scene, Ligh
   s.seed = seed;
   s.threads = 2;
   s.light_sampling = mode;
+  // The block z-tests take each pixel's samples as independent draws (their
+  // variance from the sample variance): independent numbers, as that model
+  // needs; the samplers are compared by EstimatorsAgree and the furnaces.
+  s.sampler = SamplerKind::independent;
   return render(scene, s, *scene->scene.camera);
 }
 

@@ -67,9 +67,11 @@ TEST(Render, DiffuseSphereInConstantEnvironmentShowsRhoTimesL) {
   const CameraSpec cam{vec3(0, 0, 5), vec3(0), vec3(0, 1, 0), 30.0f};
   const int size = 48;
   const Regions regions = sphere_regions(size);
+  for (SamplerKind sampler : {SamplerKind::independent, SamplerKind::sobol})
   for (LightSampling mode : kAllLightSampling) {
     for (int max_bounces : {1, 3, -1}) {
       RenderSettings s;
+      s.sampler = sampler;
       s.width = s.height = size;
       s.spp = 32;
       s.light_sampling = mode;
@@ -89,11 +91,18 @@ TEST(Render, DiffuseSphereInConstantEnvironmentShowsRhoTimesL) {
         // cancels the BSDF), so the spread is only float rounding: allow a few
         // float ulps on top of the k-sigma bound.
         const double rounding = 8.0 * std::numeric_limits<float>::epsilon() * expected;
-        if (s.rr_alpha > 0.0f) {
+        // Roulette at bounce 0 with alpha 0.5: independent numbers add
+        // variance; Sobol's roulette dimension is stratified (32 spp = two
+        // 16-point nets, the half-buffers), so exactly half the paths of
+        // every pixel survive, doubled: rho L again, up to rounding.
+        if (s.rr_alpha > 0.0f && sampler == SamplerKind::independent) {
           EXPECT_GT(me.std_error, 1e-3 * expected) << "roulette must add variance";
         }
+        if (s.rr_alpha > 0.0f && sampler == SamplerKind::sobol) {
+          EXPECT_LE(me.std_error, rounding) << "sobol's roulette is stratified";
+        }
         EXPECT_NEAR(me.mean, expected, kSigmas * me.std_error + rounding)
-            << "channel " << c << " " << to_string(mode) << " max_bounces " << max_bounces << " se " << me.std_error;
+            << "channel " << c << " " << to_string(sampler) << " " << to_string(mode) << " max_bounces " << max_bounces << " se " << me.std_error;
         for (auto [x, y] : regions.background) ASSERT_FLOAT_EQ(r->film().mean(x, y)[c], env[c]);
       }
     }

@@ -39,7 +39,7 @@ std::string describe(const RenderSettings& s) {
   o << "light sampling " << to_string(s.light_sampling) << ", RR " << s.rr_alpha;
   if (s.rr_alpha > 0.0f) o << " from bounce " << s.rr_start;
   o << ", max bounces " << (s.unlimited_bounces() ? std::string("unlimited") : std::to_string(s.max_bounces));
-  if (s.sampler != SamplerKind::independent) o << ", sampler " << to_string(s.sampler);
+  if (s.sampler != RenderSettings{}.sampler) o << ", sampler " << to_string(s.sampler);
   if (s.path_loop != RenderSettings{}.path_loop) o << ", path loop " << to_string(s.path_loop);
   return o.str();
 }
