@@ -89,8 +89,14 @@ inline uint32_t nested_uniform_scramble(uint32_t x, uint32_t seed) {
   return reverse_bits(laine_karras_permutation(reverse_bits(x), seed));
 }
 
+// (seed becomes the combined hash.)
+template <class V>
+[[gnu::always_inline]] inline void hash_combine_lanes(V& seed, const V& v) {
+  seed ^= v + 0x9e3779b9u + (seed << 6) + (seed >> 2);
+}
 inline uint32_t hash_combine(uint32_t seed, uint32_t v) {
-  return seed ^ (v + 0x9e3779b9u + (seed << 6) + (seed >> 2));
+  hash_combine_lanes(seed, v);
+  return seed;
 }
 
 // The generator matrices of the first 4 Sobol dimensions, as 32 direction
@@ -234,10 +240,14 @@ class SobolSampler {
     prepare({group, dim});
     return point_[(((group + 1u) & 1u) << 2) | dim];
   }
-  // Makes d's pair now, ahead of its use: a pair is a long chain of
-  // dependent multiplies (about 80 cycles), which stalls the path that
-  // waits for it, but overlaps other work when asked for early (the path
-  // loop prepares the next bounce's pair as it spawns the ray).
+  // Makes d's pair now, ahead of its use: a pair is a chain of dependent
+  // multiplies, which stalls the path that waits for it but overlaps other
+  // work when made early. (Its latency is inferred from timing, not counted:
+  // a render with a fake pair of a few instructions took 0.87x the time,
+  // and this machine has no hardware counters.) The scalar loop prepares
+  // the next bounce's pair as it spawns the ray; the batch loop prepares the
+  // pairs of all the paths that hit something in one pass after each
+  // intersection, where the paths' chains overlap each other.
   void prepare(SampleDimension d) {
     const uint32_t pair = (d.group + 1u) >> 1;
     if (pair != pair_) make_pair(pair);
@@ -250,17 +260,19 @@ class SobolSampler {
     const uint32_t seeds[2] = {sobol_group_seed(pixel_seed_, 2 * pair - 1), sobol_group_seed(pixel_seed_, 2 * pair)};
     // Per group: nested_uniform_scramble(sobol(nested_uniform_scramble(index))),
     // with the reversals that cancel left out.
-    std::array<uint32_t, 8> sobol_bits, seed_bits;
+    std::array<uint32_t, 8> sobol_bits;
     for (size_t g = 0; g < 2; ++g) {
       const Sobol4 p = sobol_4d_reversed(laine_karras_permutation(reversed_index_, seeds[g]));
-      for (size_t d = 0; d < 4; ++d) {
-        sobol_bits[4 * g + d] = p[d];
-        seed_bits[4 * g + d] = hash_combine(seeds[g], kSobolDimensionSalt[d]);
-      }
+      std::memcpy(&sobol_bits[4 * g], p.data(), sizeof p);
     }
-    U32x8 x, seed;
+    // Each dimension's scramble seed: its group's seed combined with its salt.
+    U32x8 seed = {seeds[0], seeds[0], seeds[0], seeds[0], seeds[1], seeds[1], seeds[1], seeds[1]};
+    constexpr U32x8 salt = {kSobolDimensionSalt[0], kSobolDimensionSalt[1], kSobolDimensionSalt[2],
+                            kSobolDimensionSalt[3], kSobolDimensionSalt[0], kSobolDimensionSalt[1],
+                            kSobolDimensionSalt[2], kSobolDimensionSalt[3]};
+    hash_combine_lanes(seed, salt);
+    U32x8 x;
     std::memcpy(&x, sobol_bits.data(), sizeof x);
-    std::memcpy(&seed, seed_bits.data(), sizeof seed);
     laine_karras_permutation_lanes(x, seed);
     reverse_bits_lanes(x);
     std::memcpy(point_.data(), &x, sizeof x);
