@@ -31,7 +31,7 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
       if (ctx.record) ctx.record->push_back({shadow.ray, true});
       out.add_light_sample(bounce, st.beta, shadow.contribution, ctx.embree.occluded(shadow.ray));
     };
-    if (!shade_hit<Vertex, true>(ctx, lim, st, ray, *hit, bounce, sampler, out, trace_shadow)) break;
+    if (!shade_hit<Vertex>(ctx, lim, st, ray, *hit, bounce, sampler, out, trace_shadow)) break;
   }
   counts.radiance = out.radiance;
   return counts;

@@ -61,13 +61,6 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
       if (ctx.record) ctx.record->push_back({b.rays[k], false});
     }
     if (bounce > 0) ctx.embree.intersect_batch(b.rays.data(), live, b.hits.data(), calls.extension);
-    // The sampler numbers of the vertices just found, made in one pass: each
-    // is a long chain of dependent operations (Sobol), and independent paths'
-    // chains overlap here, where inside the shading each would stall its path.
-    // Escaped paths and those capped at this vertex need none.
-    if (bounce < lim.max_bounces)
-      for (size_t k = 0; k < live; ++k)
-        if (b.hits[k]) samplers[b.path[k]].prepare(sample_layout::light_point(bounce));
 
     // Shade every hit: emission, a light sample (its shadow ray queued), the
     // next ray; the paths that go on move to the front, in order.
@@ -84,7 +77,7 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
         b.shadow_beta[n_shadow] = b.state[i].beta;
         b.shadow_path[n_shadow++] = i;
       };
-      if (shade_hit<Vertex, false>(ctx, lim, b.state[i], b.rays[k], *b.hits[k], bounce, samplers[i], b.radiance[i],
+      if (shade_hit<Vertex>(ctx, lim, b.state[i], b.rays[k], *b.hits[k], bounce, samplers[i], b.radiance[i],
                             queue_shadow)) {
         b.rays[next_live] = b.rays[k];
         b.path[next_live++] = i;

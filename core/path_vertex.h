@@ -325,11 +325,8 @@ template <bool kTally>
 // now or later and calls add_light_sample), sample the
 // BSDF, play roulette. Returns whether the path goes on, `ray` then being
 // its next ray. Inlined into each loop: the scalar loop then runs as one
-// function, as it did before the batch loop shared it. With kPrepareNext,
-// the next vertex's sampler numbers are made ahead as the ray is spawned
-// (the scalar loop); the batch loop makes them itself, only for the paths
-// whose next ray hits something.
-template <class Vertex, bool kPrepareNext, bool kTally, class Sampler, class OnShadow>
+// function, as it did before the batch loop shared it.
+template <class Vertex, bool kTally, class Sampler, class OnShadow>
 [[gnu::always_inline]] inline bool shade_hit(const IntegratorContext& ctx, const PathLimits& lim, PathState& st,
                                              Ray& ray, const RayHit& hit, int bounce, Sampler& sampler,
                                              PathRadiance<kTally>& out, OnShadow&& on_shadow) {
@@ -396,7 +393,7 @@ template <class Vertex, bool kPrepareNext, bool kTally, class Sampler, class OnS
   }
 
   ray = Ray{bs->crosses ? offset_ray_origin(sp, bs->wi) : origin_wo, bs->wi, kInf};
-  if constexpr (kPrepareNext) sampler.prepare(sample_layout::light_point(bounce + 1));  // the next vertex's numbers
+  sampler.prepare(sample_layout::light_point(bounce + 1));  // the next vertex's numbers, ahead
   return true;
 }
 

@@ -113,6 +113,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
   auto camera_sample = [&]<class Sampler>(int x, int y, Sampler& sampler, FilterSample& fs, Ray& ray) {
     sampler = Sampler(uint64_t(y) * uint64_t(settings_.width) + uint64_t(x), sample_index, settings_.seed);
     fs = sample_filter(settings_.filter, sampler.get_2d(sample_layout::filter()));
+    sampler.prepare(sample_layout::light_point(0));  // the first vertex's numbers, ahead
     const vec2 film = vec2(float(x), float(y)) + 0.5f + fs.offset;
     ray = Ray{camera_.origin(), camera_.direction(film.x, film.y), kInf};
   };
@@ -129,10 +130,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     for (int y = y0; y < y1; ++y) {
       for (int xp = x0; xp < x1; xp += kCameraPacketSize) {
         const int count = std::min(kCameraPacketSize, x1 - xp);
-        for (int k = 0; k < count; ++k) {
-          camera_sample(xp + k, y, samplers[k], filter_samples[k], rays[k]);
-          samplers[k].prepare(sample_layout::light_point(0));  // the first vertex's numbers, ahead
-        }
+        for (int k = 0; k < count; ++k) camera_sample(xp + k, y, samplers[k], filter_samples[k], rays[k]);
         scene_->embree->intersect_batch(rays, size_t(count), hits, RayBatchCall::packet8, /*coherent=*/true);
         for (int k = 0; k < count; ++k)
           add_sample(xp + k, y, trace_path(ctx, rays[k], hits[k], samplers[k], lengths ? &tally : nullptr),

@@ -244,10 +244,12 @@ class SobolSampler {
   // multiplies, which stalls the path that waits for it but overlaps other
   // work when made early. (Its latency is inferred from timing, not counted:
   // a render with a fake pair of a few instructions took 0.87x the time,
-  // and this machine has no hardware counters.) The scalar loop prepares
-  // the next bounce's pair as it spawns the ray; the batch loop prepares the
-  // pairs of all the paths that hit something in one pass after each
-  // intersection, where the paths' chains overlap each other.
+  // and this machine has no hardware counters.) The path loop prepares the
+  // next bounce's pair as it spawns the ray, so the chain runs beside the
+  // Embree call that follows. (A pass over the paths that hit something,
+  // after each intersection, made no pair in vain and cut 2-4% of the
+  // instructions, but took 1.02x the time: its chains had nothing to hide
+  // behind.)
   void prepare(SampleDimension d) {
     const uint32_t pair = (d.group + 1u) >> 1;
     if (pair != pair_) make_pair(pair);
