@@ -10,7 +10,7 @@
 
 #include <cstdint>
 #include <cstdlib>
-#include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,11 +36,11 @@ inline Rgb8Image load_png(const std::string& path) {
   return img;
 }
 
-// null when the file is missing; discarded (is_discarded()) when malformed.
+// null when the file is missing or unreadable; discarded (is_discarded()) when malformed.
 inline nlohmann::json load_json(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) return nullptr;
-  return nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
+  const std::optional<std::string> text = read_file(path);
+  if (!text) return nullptr;
+  return nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
 }
 
 inline bool have_xvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }

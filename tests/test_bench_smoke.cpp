@@ -22,13 +22,6 @@ namespace {
 
 const std::string kCornell = std::string(PATHVIEW_ASSETS_DIR) + "/cornell-box/cornell-box.obj";
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 std::string bench(const std::string& args) { return pathview_exe() + " bench " + args; }
 
 // A small room: a floor, a one-sided light above it (unless `with_light` is

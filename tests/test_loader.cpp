@@ -9,8 +9,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -459,11 +457,6 @@ TEST(Loader, FilesOfAFewMegabytesAreCutIntoSeveralChunks) {
   EXPECT_EQ(s.triangles.size(), s.positions.size() / 3);
 }
 
-std::string file_text(const std::filesystem::path& file) {
-  std::ifstream f(file, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
-
 // tinyobjloader's callback API, where the loader uses it, gives the scene
 // LoadObj gives (same arrays, warnings and errors), whole or in chunks, for
 // every bundled scene, every corpus file and texts that are plain but for
@@ -478,7 +471,7 @@ TEST(Loader, CallbackParseMatchesLoadObj) {
   size_t callback_loads = 0;
   for (const auto& file : files) {
     SCOPED_TRACE(file.string());
-    const std::string text = file_text(file);
+    const std::string text = test::slurp(file);
     const std::string dir = file.parent_path().string();
     const Loaded whole = load_text(text, file.string(), dir, ObjChunking{text.size() + 1, false});
     for (size_t bytes : {text.size() + 1, size_t(64)}) {
@@ -557,7 +550,7 @@ TEST(Loader, MaterialChunksMatchOneLoadObjParse) {
     for (const auto& f : test::files_with_extension(std::string(PATHVIEW_TESTS_DIR) + folder, ".obj")) files.push_back(f);
   size_t with_materials = 0;
   for (const auto& file : files) {
-    const std::string text = file_text(file);
+    const std::string text = test::slurp(file);
     if (text.find("usemtl") == std::string::npos && text.find("mtllib") == std::string::npos) continue;
     SCOPED_TRACE(file.string());
     ++with_materials;

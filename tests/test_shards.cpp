@@ -246,8 +246,7 @@ TEST(ShardsCli, PartsOfAnotherRenderAreRefusedByName) {
   // A copy of shard 0, a truncated shard 1, and a plain image.
   fs::copy_file(part0, p("copy-0.exr"));
   {
-    std::ifstream in(part1, std::ios::binary);
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string bytes = test::slurp(part1);
     std::ofstream(p("truncated.exr"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
     // Cut in the last block of pixels: the offsets are whole, a chunk is not.
     std::ofstream(p("cut-short.exr"), std::ios::binary) << bytes.substr(0, bytes.size() - 64);
@@ -349,8 +348,7 @@ TEST(ShardsCli, BenchTakesAReferenceMergedFromShards) {
   const auto bench = run_command(exe() + " bench " + cornell() + " --quick --parts convergence --configs mis --width 32 " +
                                  "--height 32 --seed 0 --reference " + d + "/reference.exr --out " + d + "/bench");
   ASSERT_EQ(bench.status, 0) << bench.err;
-  std::ifstream summary(d + "/bench/summary.md");
-  const std::string text((std::istreambuf_iterator<char>(summary)), std::istreambuf_iterator<char>());
+  const std::string text = test::slurp(d + "/bench/summary.md");
   EXPECT_NE(text.find("Reference: `" + d + "/reference.exr`"), std::string::npos) << text;
   EXPECT_TRUE(fs::exists(d + "/bench/convergence.csv"));
 }

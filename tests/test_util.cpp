@@ -1,15 +1,14 @@
 #include "test_util.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <array>
-#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
-#include <random>
-#include <sstream>
 #include <sys/wait.h>
 
 namespace pv::test {
@@ -20,20 +19,14 @@ void write_ppm(const std::string& path, int w, int h, const std::vector<glm::u8v
   f.write(reinterpret_cast<const char*>(px.data()), std::streamsize(px.size() * 3));
 }
 
-TempDir::TempDir() {
-  std::random_device rd;
-  path_ = std::filesystem::temp_directory_path() / ("pathview-test-" + std::to_string(rd()) + std::to_string(rd()));
-  std::filesystem::create_directories(path_);
-}
-
 TempDir::~TempDir() {
+  // A test may have taken the folder's own permissions away; ~ScratchDir then removes it.
   std::error_code ec;
-  std::filesystem::permissions(path_, std::filesystem::perms::owner_all, std::filesystem::perm_options::add, ec);
-  std::filesystem::remove_all(path_, ec);
+  std::filesystem::permissions(path(), std::filesystem::perms::owner_all, std::filesystem::perm_options::add, ec);
 }
 
 std::string TempDir::write(const std::string& name, const std::string& text) const {
-  const auto p = path_ / name;
+  const auto p = path() / name;
   std::ofstream(p, std::ios::binary) << text;
   return p.string();
 }
@@ -97,25 +90,22 @@ MeanAndError mean_and_error(const std::vector<double>& values) {
 }
 
 CommandResult run_command(const std::string& command) {
-  static int counter = 0;
-  const auto dir = std::filesystem::temp_directory_path();
-  const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(counter++);
-  const std::string out_path = (dir / ("pv-cmd-out-" + tag)).string();
-  const std::string err_path = (dir / ("pv-cmd-err-" + tag)).string();
+  const ScratchDir dir("pathview-test-cmd");
+  const std::string out_path = (dir.path() / "out").string();
+  const std::string err_path = (dir.path() / "err").string();
   const int raw = std::system((command + " >" + out_path + " 2>" + err_path + " </dev/null").c_str());
   CommandResult r;
   r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  auto slurp = [](const std::string& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-  };
-  r.out = slurp(out_path);
-  r.err = slurp(err_path);
-  std::filesystem::remove(out_path);
-  std::filesystem::remove(err_path);
+  // Missing only when the shell never ran; the status (-1) says so.
+  r.out = read_file(out_path).value_or("");
+  r.err = read_file(err_path).value_or("");
   return r;
+}
+
+std::string slurp(const std::filesystem::path& path) {
+  std::optional<std::string> bytes = read_file(path);
+  if (!bytes) ADD_FAILURE() << "cannot read " << path.string();
+  return bytes.value_or("");
 }
 
 std::string pathview_exe() { return PATHVIEW_EXE; }

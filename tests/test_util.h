@@ -1,6 +1,7 @@
 // Helpers shared by the tests: temporary folders, scene builders, statistics.
 #pragma once
 
+#include "file_util.h"
 #include "renderer.h"
 #include "scene.h"
 
@@ -10,18 +11,19 @@
 
 namespace pv::test {
 
-// A fresh folder under the system temp dir, removed when this goes out of scope.
-class TempDir {
+// The app's ScratchDir named pathview-test-XXXXXX: a fresh folder under the
+// system temp dir, removed with everything in it when this goes out of scope.
+class TempDir : public ScratchDir {
  public:
-  TempDir();
+  TempDir() : ScratchDir("pathview-test") {}
   ~TempDir();
-  const std::filesystem::path& path() const { return path_; }
   // Writes text to a file in the folder and returns its path.
   std::string write(const std::string& name, const std::string& text) const;
-
- private:
-  std::filesystem::path path_;
 };
+
+// The file's bytes (read_file). A file that cannot be read fails the calling
+// test with its path and gives "".
+std::string slurp(const std::filesystem::path& path);
 
 // A closed, outward-facing triangulated sphere (an icosphere with `subdiv`
 // subdivisions), appended to positions/triangles with material `mat`.
