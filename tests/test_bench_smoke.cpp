@@ -109,7 +109,15 @@ TEST(BenchSmoke, QuickRunWritesCsvSummaryAndTables) {
       EXPECT_GT(row[key], 0.0) << key << "\n" << header << "\n" << values;
     EXPECT_NE(summary.find("integrator / Embree in those calls"), std::string::npos);
   }
-  EXPECT_TRUE(std::filesystem::exists(out / "scene_sizes.csv"));
+  // The columns from before the file with materials keep their names and places.
+  const std::string sizes = slurp(out / "scene_sizes.csv");
+  EXPECT_EQ(sizes.rfind("triangles,generate_seconds,build_seconds,memory_bytes,paths_per_second,rays_per_second,"
+                        "ns_per_ray_thread,obj_bytes,obj_chunks,obj_read_seconds,obj_parse_seconds,"
+                        "obj_materials_seconds,obj_make_scene_seconds,obj_build_seconds,obj_load_peak_bytes,"
+                        "obj_peak_bytes,obj_resident_bytes,",
+                        0),
+            0u)
+      << sizes;
   // The plot is written, or the summary says why not.
   EXPECT_TRUE(std::filesystem::exists(out / "convergence.png") || summary.find("skipped") != std::string::npos);
 }
@@ -385,6 +393,50 @@ std::vector<std::map<std::string, std::string>> csv_rows(const std::string& text
 // --baseline the very build under test: both builds' rows are there, and in
 // each round their renders (same exe, same seed, same spp) are bit-identical,
 // so their relMSE is the same number; the seed changes from round to round.
+// The sizes part opens each size's triangles as two OBJ files: v and f lines
+// only, and the same with an MTL file whose materials change every
+// kUsemtlEvery triangles. Both load every triangle; the second its materials.
+TEST(BenchSmoke, SizesPartLoadsTheFileWithMaterialsToo) {
+  TempDir dir;
+  const auto out = dir.path() / "out";
+  const CommandResult r = run_command(
+      bench(kCornell + " --parts sizes --scene-sizes 1e3,2e4 --sizes-size 16 --rounds 1 --out " + out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string csv = slurp(out / "scene_sizes.csv");
+  const auto rows = csv_rows(csv);
+  ASSERT_EQ(rows.size(), 2u) << csv;
+  const std::string summary = slurp(out / "summary.md");
+  for (const auto& row : rows) {
+    SCOPED_TRACE(row.at("triangles"));
+    const uint64_t triangles = std::stoull(row.at("triangles"));
+    EXPECT_EQ(std::stoull(row.at("obj_triangles")), triangles);
+    EXPECT_EQ(std::stoull(row.at("usemtl_obj_triangles")), triangles);
+    EXPECT_EQ(row.at("obj_materials"), "1") << "the default material";
+    EXPECT_EQ(row.at("obj_material_changes"), "0");
+    EXPECT_EQ(std::stoull(row.at("usemtl_obj_materials")), uint64_t(bench::kUsemtlMaterials));
+    // A usemtl line before triangle 0, kUsemtlEvery, 2 kUsemtlEvery, ..., each naming the next material.
+    EXPECT_EQ(std::stoull(row.at("usemtl_obj_material_changes")), (triangles - 1) / bench::kUsemtlEvery);
+    EXPECT_GT(std::stod(row.at("usemtl_obj_bytes")), std::stod(row.at("obj_bytes")));
+    for (const std::string prefix : {"obj_", "usemtl_obj_"}) {
+      double load = 0.0;
+      for (const char* phase : {"read_seconds", "parse_seconds", "materials_seconds", "make_scene_seconds"}) {
+        const double seconds = std::stod(row.at(prefix + phase));
+        EXPECT_TRUE(std::isfinite(seconds) && seconds >= 0.0) << prefix << phase << " " << seconds;
+        load += seconds;
+      }
+      const double build = std::stod(row.at(prefix + "build_seconds"));
+      EXPECT_TRUE(std::isfinite(load) && load > 0.0) << prefix << " load " << load;
+      EXPECT_TRUE(std::isfinite(build) && build > 0.0) << prefix << " build " << build;
+      EXPECT_GE(std::stoull(row.at(prefix + "chunks")), 1u) << prefix;
+    }
+    const std::string usemtl_cells = " | usemtl | " + std::to_string(bench::kUsemtlMaterials) + " | ";
+    for (const std::string& file : {std::string(" | v, f | 1 | "), usemtl_cells})
+      EXPECT_NE(summary.find("\n| " + row.at("triangles") + file), std::string::npos) << file << "\n" << summary;
+  }
+  EXPECT_GE(std::stoull(rows[1].at("usemtl_obj_material_changes")), uint64_t(bench::kUsemtlMaterials - 1))
+      << "the larger file uses every material";
+}
+
 TEST(BenchSmoke, ItselfAsBaselineRendersTheSameImage) {
   TempDir dir;
   const auto out = dir.path() / "out";

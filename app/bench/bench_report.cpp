@@ -131,17 +131,27 @@ void write_throughput_csv(const std::string& path, const ThroughputResult& t) {
 }
 
 void write_scene_sizes_csv(const std::string& path, const std::vector<SceneSizeRow>& rows) {
+  // Each OBJ file's columns, under its prefix: obj_ (v and f lines; its first
+  // ten columns come where they always did) and usemtl_obj_ (with materials).
+  const char* obj_columns[] = {"bytes", "chunks", "read_seconds", "parse_seconds", "materials_seconds",
+                               "make_scene_seconds", "build_seconds", "load_peak_bytes", "peak_bytes",
+                               "resident_bytes", "triangles", "materials", "material_changes"};
   std::ostringstream o;
   o.precision(9);
-  o << "triangles,generate_seconds,build_seconds,memory_bytes,paths_per_second,rays_per_second,ns_per_ray_thread,"
-       "obj_bytes,obj_chunks,obj_read_seconds,obj_parse_seconds,obj_materials_seconds,obj_make_scene_seconds,"
-       "obj_build_seconds,obj_load_peak_bytes,obj_peak_bytes,obj_resident_bytes\n";
-  for (const SceneSizeRow& r : rows)
+  o << "triangles,generate_seconds,build_seconds,memory_bytes,paths_per_second,rays_per_second,ns_per_ray_thread";
+  for (const char* prefix : {"obj_", "usemtl_obj_"})
+    for (const char* column : obj_columns) o << "," << prefix << column;
+  o << "\n";
+  for (const SceneSizeRow& r : rows) {
     o << r.triangles << "," << r.generate_seconds << "," << r.build_seconds << "," << r.memory_bytes << ","
-      << r.paths_per_second << "," << r.rays_per_second << "," << r.ns_per_ray_thread << "," << r.obj_bytes << ","
-      << r.obj_load.chunks << "," << r.obj_load.read << "," << r.obj_load.parse << "," << r.obj_load.materials << ","
-      << r.obj_load.make_scene << "," << r.obj_build_seconds << "," << r.obj_load_peak_bytes << "," << r.obj_peak_bytes << ","
-      << r.obj_resident_bytes << "\n";
+      << r.paths_per_second << "," << r.rays_per_second << "," << r.ns_per_ray_thread;
+    for (const ObjLoadRow* f : {&r.obj, &r.obj_usemtl})
+      o << "," << f->bytes << "," << f->load.chunks << "," << f->load.read << "," << f->load.parse << ","
+        << f->load.materials << "," << f->load.make_scene << "," << f->build_seconds << "," << f->load_peak_bytes
+        << "," << f->peak_bytes << "," << f->resident_bytes << "," << f->triangles << "," << f->materials << ","
+        << f->material_changes;
+    o << "\n";
+  }
   write_text(path, o.str());
 }
 
@@ -327,25 +337,30 @@ void write_summary(const std::string& path, const BenchResults& r) {
         << " | " << fmt("%.1f", s.memory_bytes / (1024.0 * 1024.0)) << " | " << mega(s.paths_per_second) << " M | "
         << mega(s.rays_per_second) << " M | " << fmt("%.0f", s.ns_per_ray_thread) << " |\n";
     o << "\n";
-    if (r.scene_sizes.front().obj_bytes > 0.0) {
-      o << "The same triangles written as an OBJ file (v and f lines) and opened with load_obj + prepare_scene, "
-           "as `render` opens a scene: seconds per phase, MB/s of OBJ text up to the loaded scene (load) and up "
-           "to the built BVH, peak resident memory added by load_obj alone and up to the built BVH, and the final "
-           "resident memory added, per triangle.\n\n"
-        << "| triangles | OBJ MB | chunks | read s | parse s | make_scene s | build s | total s | load MB/s | MB/s "
-           "| load peak B/tri | peak B/tri | resident B/tri |\n"
-        << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    if (r.scene_sizes.front().obj.bytes > 0.0) {
+      o << "The same triangles written as OBJ files and opened with load_obj + prepare_scene, as `render` opens a "
+           "scene: `v, f` holds v and f lines only; `usemtl` adds an mtllib line and a usemtl line before every "
+        << kUsemtlEvery << " triangles, cycling over " << kUsemtlMaterials
+        << " Lambert materials (materials = what the loaded scene holds). Seconds per phase, MB/s of OBJ text up to "
+           "the loaded scene (load) and up to the built BVH, peak resident memory added by load_obj alone and up "
+           "to the built BVH, and the final resident memory added, per triangle.\n\n"
+        << "| triangles | file | materials | OBJ MB | chunks | read s | parse s | materials s | make_scene s | "
+           "build s | total s | load MB/s | MB/s | load peak B/tri | peak B/tri | resident B/tri |\n"
+        << "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
       for (const SceneSizeRow& s : r.scene_sizes) {
-        const LoadTimes& t = s.obj_load;
-        const double load = t.read + t.parse + t.materials + t.make_scene, total = load + s.obj_build_seconds;
-        const double tris = double(std::max<uint64_t>(s.triangles, 1));
-        o << "| " << s.triangles << " | " << fmt("%.1f", s.obj_bytes / 1e6) << " | " << t.chunks << " | "
-          << fmt("%.3g", t.read) << " | " << fmt("%.3g", t.parse) << " | " << fmt("%.3g", t.make_scene) << " | "
-          << fmt("%.3g", s.obj_build_seconds) << " | " << fmt("%.3g", total) << " | "
-          << fmt("%.1f", s.obj_bytes / 1e6 / std::max(load, 1e-9)) << " | "
-          << fmt("%.1f", s.obj_bytes / 1e6 / std::max(total, 1e-9)) << " | "
-          << fmt("%.0f", s.obj_load_peak_bytes / tris) << " | " << fmt("%.0f", s.obj_peak_bytes / tris)
-          << " | " << fmt("%.0f", s.obj_resident_bytes / tris) << " |\n";
+        for (const auto& [file, f] : {std::pair{"v, f", &s.obj}, std::pair{"usemtl", &s.obj_usemtl}}) {
+          const LoadTimes& t = f->load;
+          const double load = t.read + t.parse + t.materials + t.make_scene, total = load + f->build_seconds;
+          const double tris = double(std::max<uint64_t>(s.triangles, 1));
+          o << "| " << s.triangles << " | " << file << " | " << f->materials << " | " << fmt("%.1f", f->bytes / 1e6)
+            << " | " << t.chunks << " | " << fmt("%.3g", t.read) << " | " << fmt("%.3g", t.parse) << " | "
+            << fmt("%.3g", t.materials) << " | " << fmt("%.3g", t.make_scene) << " | "
+            << fmt("%.3g", f->build_seconds) << " | " << fmt("%.3g", total) << " | "
+            << fmt("%.1f", f->bytes / 1e6 / std::max(load, 1e-9)) << " | "
+            << fmt("%.1f", f->bytes / 1e6 / std::max(total, 1e-9)) << " | "
+            << fmt("%.0f", f->load_peak_bytes / tris) << " | " << fmt("%.0f", f->peak_bytes / tris) << " | "
+            << fmt("%.0f", f->resident_bytes / tris) << " |\n";
+        }
       }
       o << "\n";
     }

@@ -13,6 +13,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <malloc.h>  // malloc_trim
+
 namespace pv::bench {
 
 Scene make_sphere_scene(const Scene& base, uint64_t triangles) {
@@ -78,12 +80,36 @@ std::vector<uint64_t> parse_sizes(const std::string& list) {
 
 namespace {
 
-// Writes the scene's geometry as OBJ text (v and f lines, no materials).
-void write_obj(const std::string& path, const Scene& scene) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw SceneError(path + ": cannot write");
+// Writes the scene's geometry as OBJ text: v and f lines and, when
+// `usemtl_every` > 0, an mtllib line naming PATH's stem + ".mtl" (written
+// beside it, kUsemtlMaterials Lambert materials) and a usemtl line before
+// every `usemtl_every` triangles, cycling over those materials.
+void write_obj(const std::filesystem::path& path, const Scene& scene, uint64_t usemtl_every) {
+  const std::string name = path.string();
+  std::FILE* f = std::fopen(name.c_str(), "wb");
+  if (!f) throw SceneError(name + ": cannot write");
+  if (usemtl_every > 0) {
+    std::filesystem::path mtl_path = path;
+    mtl_path.replace_extension(".mtl");
+    std::FILE* mtl = std::fopen(mtl_path.string().c_str(), "wb");
+    if (!mtl) {
+      std::fclose(f);
+      throw SceneError(mtl_path.string() + ": cannot write");
+    }
+    for (int m = 0; m < kUsemtlMaterials; ++m) {
+      const float k = 0.2f + 0.5f * float(m) / float(kUsemtlMaterials);
+      std::fprintf(mtl, "newmtl bench-%d\nKd %.3f %.3f %.3f\n", m, k, 0.6f, 0.9f - k);
+    }
+    std::fclose(mtl);
+    std::fprintf(f, "mtllib %s\n", mtl_path.filename().string().c_str());
+  }
   for (const vec3& p : scene.positions) std::fprintf(f, "v %.6f %.6f %.6f\n", p.x, p.y, p.z);
-  for (const uvec3& t : scene.triangles) std::fprintf(f, "f %u %u %u\n", t.x + 1, t.y + 1, t.z + 1);
+  for (size_t i = 0; i < scene.triangles.size(); ++i) {
+    if (usemtl_every > 0 && i % usemtl_every == 0)
+      std::fprintf(f, "usemtl bench-%d\n", int(i / usemtl_every % kUsemtlMaterials));
+    const uvec3& t = scene.triangles[i];
+    std::fprintf(f, "f %u %u %u\n", t.x + 1, t.y + 1, t.z + 1);
+  }
   std::fclose(f);
 }
 
@@ -96,25 +122,35 @@ uint64_t peak_resident_bytes() {
   return 0;
 }
 
-// Loads the triangles back from an OBJ file, as `render` and `view` open a
-// scene. The file lives in its own scratch folder: runs at once never clash,
-// and it goes even when loading throws.
-void measure_obj_load(const Scene& scene, SceneSizeRow& row) {
+// Loads the triangles back from an OBJ file (with materials when
+// `usemtl_every` > 0), as `render` and `view` open a scene. The file lives in
+// its own scratch folder: runs at once never clash, and it goes even when
+// loading throws.
+ObjLoadRow measure_obj_load(const Scene& scene, uint64_t usemtl_every) {
   const ScratchDir dir("pathview-sizes");
-  const std::string path = (dir.path() / "scene.obj").string();
-  write_obj(path, scene);
-  row.obj_bytes = double(std::filesystem::file_size(path));
+  const std::filesystem::path path = dir.path() / "scene.obj";
+  write_obj(path, scene, usemtl_every);
+  ObjLoadRow row;
+  row.bytes = double(std::filesystem::file_size(path));
+  // Hand the heap that earlier loads freed back to the system, so that this
+  // load's pages count as added whichever file went before.
+  malloc_trim(0);
   reset_peak_resident();
   const uint64_t before = resident_bytes();
   {
-    Scene loaded = load_obj(path, &row.obj_load);
-    row.obj_load_peak_bytes = double(peak_resident_bytes()) - double(before);
+    Scene loaded = load_obj(path.string(), &row.load);
+    row.load_peak_bytes = double(peak_resident_bytes()) - double(before);
+    row.triangles = loaded.triangles.size();
+    row.materials = loaded.materials.size();
+    for (size_t i = 1; i < loaded.material_ids.size(); ++i)
+      row.material_changes += loaded.material_ids[i] != loaded.material_ids[i - 1];
     const Stopwatch build;
     auto prepared = prepare_scene(std::move(loaded));
-    row.obj_build_seconds = build.seconds();
-    row.obj_resident_bytes = double(resident_bytes()) - double(before);
-    row.obj_peak_bytes = double(peak_resident_bytes()) - double(before);
+    row.build_seconds = build.seconds();
+    row.resident_bytes = double(resident_bytes()) - double(before);
+    row.peak_bytes = double(peak_resident_bytes()) - double(before);
   }
+  return row;
 }
 
 }  // namespace
@@ -132,7 +168,11 @@ std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const
   // Build one at a time, so each one's memory is what it added.
   for (uint64_t n : req.triangles) {
     Entry e;
-    if (req.obj_load) measure_obj_load(make_sphere_scene(base, n), e.row);
+    if (req.obj_load) {
+      const Scene written = make_sphere_scene(base, n);
+      e.row.obj = measure_obj_load(written, 0);
+      e.row.obj_usemtl = measure_obj_load(written, kUsemtlEvery);
+    }
     const uint64_t before = resident_bytes();
     const Stopwatch generate;
     Scene scene = make_sphere_scene(base, n);

@@ -1,5 +1,6 @@
 // Cost against scene size: the scene with a finely tessellated sphere added,
-// from 1e3 to 1e7 triangles; generation, Embree build, memory and paths/s.
+// from 1e3 to 1e7 triangles; generation, Embree build, memory and paths/s, and
+// opening the same triangles as OBJ files without and with materials.
 #pragma once
 
 #include "load_obj.h"
@@ -17,12 +18,34 @@ Scene make_sphere_scene(const Scene& base, uint64_t triangles);
 // Parses "1e3,1e4,..." (integers or powers of ten); empty on bad input.
 std::vector<uint64_t> parse_sizes(const std::string& list);
 
+// The OBJ file with materials: an mtllib line, and a usemtl line before every
+// kUsemtlEvery triangles, cycling over kUsemtlMaterials Lambert materials of
+// an MTL file beside it (a file that changes material all through, as
+// exports do).
+constexpr uint64_t kUsemtlEvery = 3000;
+constexpr int kUsemtlMaterials = 4;
+
 struct SceneSizeRequest {
   std::vector<uint64_t> triangles;
   RenderSettings settings;  // estimator, resolution, threads
   CameraSpec camera;
   int rounds = 3;
-  bool obj_load = true;  // also write each scene as an OBJ file and time opening it
+  bool obj_load = true;  // also write each scene as OBJ files (without and with materials) and time opening them
+};
+
+// One OBJ file of the triangles opened as a user's file is: load_obj then prepare_scene.
+struct ObjLoadRow {
+  double bytes = 0.0;
+  LoadTimes load;              // seconds per phase
+  double build_seconds = 0.0;  // Embree BVH and light set of the loaded scene
+  double load_peak_bytes = 0.0;  // peak resident memory added by load_obj alone (before the BVH)
+  double peak_bytes = 0.0;     // peak resident memory added while loading and building
+  double resident_bytes = 0.0;  // resident memory the loaded, built scene holds
+  // What was loaded: the triangles, the materials (the MTL file's, or the
+  // default one) and how often the material changes from one triangle to the next.
+  uint64_t triangles = 0;
+  uint64_t materials = 0;
+  uint64_t material_changes = 0;
 };
 
 struct SceneSizeRow {
@@ -33,13 +56,8 @@ struct SceneSizeRow {
   double paths_per_second = 0.0;
   double rays_per_second = 0.0;
   double ns_per_ray_thread = 0.0;  // threads / rays per second: the cost of one ray on one thread
-  // The same triangles written as an OBJ and opened as a user's file is: load_obj then prepare_scene.
-  double obj_bytes = 0.0;
-  LoadTimes obj_load;              // seconds per phase
-  double obj_build_seconds = 0.0;  // Embree BVH and light set of the loaded scene
-  double obj_load_peak_bytes = 0.0;  // peak resident memory added by load_obj alone (before the BVH)
-  double obj_peak_bytes = 0.0;     // peak resident memory added while loading and building
-  double obj_resident_bytes = 0.0;  // resident memory the loaded, built scene holds
+  ObjLoadRow obj;         // the same triangles as v and f lines, no materials
+  ObjLoadRow obj_usemtl;  // and with mtllib and usemtl lines (kUsemtlEvery)
 };
 
 std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const Scene& base);
