@@ -341,9 +341,11 @@ void write_summary(const std::string& path, const BenchResults& r) {
       o << "The same triangles written as OBJ files and opened with load_obj + prepare_scene, as `render` opens a "
            "scene: `v, f` holds v and f lines only; `usemtl` adds an mtllib line and a usemtl line before every "
         << kUsemtlEvery << " triangles, cycling over " << kUsemtlMaterials
-        << " Lambert materials (materials = what the loaded scene holds). Seconds per phase, MB/s of OBJ text up to "
-           "the loaded scene (load) and up to the built BVH, peak resident memory added by load_obj alone and up "
-           "to the built BVH, and the final resident memory added, per triangle.\n\n"
+        << " Lambert materials (materials = what the loaded scene holds), opened right after `v, f`. Seconds per "
+           "phase, MB/s of OBJ text up to the loaded scene (load) and up to the built BVH, peak resident memory "
+           "added by load_obj alone and up to the built BVH, and the final resident memory added, per triangle "
+           "(the file opened second of a pair reuses some of what the first left cached: its memory columns can "
+           "differ by 10-20 bytes a triangle whichever file it is).\n\n"
         << "| triangles | file | materials | OBJ MB | chunks | read s | parse s | materials s | make_scene s | "
            "build s | total s | load MB/s | MB/s | load peak B/tri | peak B/tri | resident B/tri |\n"
         << "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
