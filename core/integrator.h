@@ -93,6 +93,26 @@ inline SurfacePoint surface_point(const Scene& scene, const RayHit& hit) {
   return SurfacePoint{p, scene.normals[hit.prim], scene.error_bounds[hit.prim]};
 }
 
+// Prefetches what surface_point and material_of read for a hit on triangle
+// `prim`, in two steps: first the triangle's own records (its vertex
+// indices among them), then, once those have arrived, its vertices. The
+// batch loop runs each step over all of a step's hits before shading any,
+// so their cache misses overlap instead of stalling one path after another.
+// Only for scenes too large for the caches (kPrefetchTriangles).
+inline constexpr size_t kPrefetchTriangles = size_t(1) << 15;  // about 2 MB of per-triangle records
+inline void prefetch_triangle(const Scene& scene, uint32_t prim) {
+  __builtin_prefetch(&scene.triangles[prim]);
+  __builtin_prefetch(&scene.normals[prim]);
+  __builtin_prefetch(&scene.error_bounds[prim]);
+  __builtin_prefetch(&scene.material_ids[prim]);
+}
+inline void prefetch_vertices(const Scene& scene, uint32_t prim) {
+  const uvec3 idx = scene.triangles[prim];
+  __builtin_prefetch(&scene.positions[idx.x]);
+  __builtin_prefetch(&scene.positions[idx.y]);
+  __builtin_prefetch(&scene.positions[idx.z]);
+}
+
 // The light sampling a scene allows: without emitters or an environment
 // light there is nothing to sample.
 inline LightSampling effective_light_sampling(LightSampling requested, const LightSet& lights,

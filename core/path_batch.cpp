@@ -51,6 +51,7 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   b.blocked = std::make_unique<bool[]>(n);
   for (PathSample& o : out) o = PathSample{};
 
+  const bool prefetch = ctx.scene.triangles.size() >= kPrefetchTriangles;
   size_t live = n;
   for (int bounce = 0; live > 0; ++bounce) {
     // Intersect every live path's ray together (the camera rays' hits are given).
@@ -61,6 +62,12 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
       if (ctx.record) ctx.record->push_back({b.rays[k], false});
     }
     if (bounce > 0) ctx.embree.intersect_batch(b.rays.data(), live, b.hits.data(), calls.extension);
+    if (prefetch) {
+      for (size_t k = 0; k < live; ++k)
+        if (b.hits[k]) prefetch_triangle(ctx.scene, b.hits[k]->prim);
+      for (size_t k = 0; k < live; ++k)
+        if (b.hits[k]) prefetch_vertices(ctx.scene, b.hits[k]->prim);
+    }
 
     // Shade every hit: emission, a light sample (its shadow ray queued), the
     // next ray; the paths that go on move to the front, in order.

@@ -53,16 +53,19 @@ struct Render {
   PathLengthStats lengths;
   std::vector<RayRecord> rays;  // of the last pass
 };
-Render render(const std::string& scene, RenderSettings s, PathLoop loop, int passes, bool tally = false,
+Render render(const LoadedAsset& a, RenderSettings s, PathLoop loop, int passes, bool tally = false,
               bool record = false, std::optional<BatchCalls> calls = std::nullopt) {
   s.path_loop = loop;
-  const LoadedAsset& a = loaded(scene);
   Renderer r(a.scene, s, a.camera);
   if (calls) r.set_batch_calls(*calls);  // else the renderer's default_batch_calls
   r.set_path_length_stats(tally);
   r.set_ray_recording(record);
   for (int p = 0; p < passes; ++p) r.render_pass();
   return {r.film().pixels(), r.stats(), r.path_length_stats(), r.recorded_rays()};
+}
+Render render(const std::string& scene, RenderSettings s, PathLoop loop, int passes, bool tally = false,
+              bool record = false, std::optional<BatchCalls> calls = std::nullopt) {
+  return render(loaded(scene), s, loop, passes, tally, record, calls);
 }
 
 bool same_bits(const vec4& a, const vec4& b) { return std::memcmp(&a, &b, sizeof(vec4)) == 0; }
@@ -166,6 +169,31 @@ TEST(BatchLoop, SkyAndConstantEnvironmentMatchScalar) {
       EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << scene << " " << to_string(env);
       expect_same_stats(scalar.stats, batch.stats);
     }
+  }
+}
+
+// A scene too large for the caches, where the batch loop prefetches each
+// step's triangles before shading (kPrefetchTriangles): still the scalar
+// loop's image, with both samplers.
+TEST(BatchLoop, LargeScenePrefetchingMatchesScalar) {
+  const LoadedAsset& box = loaded("cornell-box");
+  const Scene& base = box.scene->scene;
+  std::vector<vec3> positions = base.positions;
+  std::vector<uvec3> triangles = base.triangles;
+  std::vector<uint32_t> mats = base.material_ids;
+  // A sphere of 20 * 4^6 = 81920 triangles on the floor, in white.
+  test::append_icosphere(positions, triangles, mats, vec3(278.0f, 150.0f, 280.0f), 150.0f, 6, mats.front());
+  Scene scene = make_scene(std::move(positions), std::move(triangles), std::move(mats), base.materials, "big");
+  ASSERT_GE(scene.triangles.size(), kPrefetchTriangles);
+  const LoadedAsset big{prepare_scene(std::move(scene)), box.camera};
+  for (SamplerKind sampler : {SamplerKind::independent, SamplerKind::sobol}) {
+    RenderSettings s = small_settings();
+    s.sampler = sampler;
+    const Render scalar = render(big, s, PathLoop::scalar, 2);
+    const Render batch = render(big, s, PathLoop::batch, 2);
+    EXPECT_GT(total_luminance(scalar.pixels), 0.0);
+    EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << to_string(sampler);
+    expect_same_stats(scalar.stats, batch.stats);
   }
 }
 
