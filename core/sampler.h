@@ -235,7 +235,9 @@ class SobolSampler {
   // clone chosen at load time; integer operations, so the same bits either
   // way). Cornell box, nee, callgrind: 7897 instructions a path when each
   // dimension was scrambled alone as asked for, 7458 by group in SSE2
-  // lanes, 7306 by pair in AVX2 lanes (the independent sampler: 6446).
+  // lanes, 7306 by pair in AVX2 lanes, 7431 once pairs were prepared
+  // ahead (below), 7353 with the scramble seeds hashed in lanes too (the
+  // independent sampler: 6446).
   uint32_t bits(uint32_t group, uint32_t dim) {
     prepare({group, dim});
     return point_[(((group + 1u) & 1u) << 2) | dim];
