@@ -44,17 +44,20 @@ struct LightSample {
   vec3 radiance;       // emitted towards the reference point
   vec3 wi;             // unit direction from the reference point to the light
   float distance;
-  float pdf;           // solid-angle density of wi (selection x area x change of measure)
+  float pdf = 0.0f;    // solid-angle density of wi (selection x area x change of measure)
+  explicit operator bool() const { return pdf > 0.0f; }  // false: no sample
 };
 
 // Picks a light (u_select) and a point on it uniformly by area (u_point), and
 // converts the area density to solid angle at ref:
 //   pdf_w = pmf(light) / area * distance^2 / cos_light.
-// Returns nothing when the point lies behind the emitter's face (one-sided).
-// Always inlined: it runs once per bounce with NEE, and the record makes it
-// short (left to GCC, it stayed a call that built its result in memory).
-[[gnu::always_inline]] inline std::optional<LightSample> sample_light(const LightSet& lights, const vec3& ref,
-                                                                   float u_select, vec2 u_point) {
+// Returns no sample (pdf 0, false) when the point lies behind the emitter's
+// face (one-sided). Always inlined: it runs once per bounce with NEE, and the
+// record makes it short (left to GCC, it stayed a call that built its result
+// in memory). Not a std::optional: the path loop's copy of one went through
+// memory and stalled its reads (see BsdfSample).
+[[gnu::always_inline]] inline LightSample sample_light(const LightSet& lights, const vec3& ref, float u_select,
+                                                       vec2 u_point) {
   // Choose the light; with a single emitter there is nothing to choose.
   const size_t index = lights.records.size() > 1 ? lights.selection.sample(u_select).index : 0;
   const LightTriangle& l = lights.records[index];
@@ -66,15 +69,15 @@ struct LightSample {
   // One-sided emitter: only its front face (along n) emits.
   const vec3 to_light = p - ref;
   const float dist2 = glm::dot(to_light, to_light);
-  if (!(dist2 > 0.0f)) return std::nullopt;
+  if (!(dist2 > 0.0f)) return {};
   const float dist = std::sqrt(dist2);
   const vec3 wi = to_light / dist;
   const float cos_light = -glm::dot(l.n, wi);
-  if (cos_light <= 0.0f) return std::nullopt;
+  if (cos_light <= 0.0f) return {};
 
   // Area density becomes solid-angle density by the Jacobian r^2 / cos_light.
   const float pdf = l.pdf_area * dist2 / cos_light;
-  if (!(pdf > 0.0f) || !std::isfinite(pdf)) return std::nullopt;
+  if (!(pdf > 0.0f) || !std::isfinite(pdf)) return {};
   return LightSample{SurfacePoint{p, l.n, l.p_error}, l.radiance, wi, dist, pdf};
 }
 

@@ -79,14 +79,14 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
         continue;
       }
       const auto queue_shadow = [&](const ShadowQuery& shadow) {
-        b.shadow_rays[n_shadow] = shadow.ray;
+        set_ray(b.shadow_rays[n_shadow], shadow.ray);
         b.shadow_contribution[n_shadow] = shadow.contribution;
         b.shadow_beta[n_shadow] = b.state[i].beta;
         b.shadow_path[n_shadow++] = i;
       };
       if (shade_hit<Vertex>(ctx, lim, b.state[i], b.rays[k], *b.hits[k], bounce, samplers[i], b.radiance[i],
                             queue_shadow)) {
-        b.rays[next_live] = b.rays[k];
+        if (next_live != k) set_ray(b.rays[next_live], b.rays[k]);
         b.path[next_live++] = i;
       }
     }

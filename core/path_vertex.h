@@ -33,7 +33,7 @@ struct VertexSample {
   float pdf;
   bool delta;
   bool crosses;  // wi leaves on the other side of the surface than wo (refraction)
-};
+};  // returned built in place, by std::make_optional (see BsdfSample)
 
 struct LambertVertex {
   const Material& m;
@@ -55,7 +55,7 @@ struct LambertVertex {
     const vec3 local = sample_cosine_hemisphere(u);
     const float pdf = pdf_cosine_hemisphere(local.z);
     if (!(pdf > 0.0f)) return std::nullopt;
-    return VertexSample{Frame::from_normal(n).to_world(local), m.kd, pdf, false, false};
+    return std::make_optional<VertexSample>(Frame::from_normal(n).to_world(local), m.kd, pdf, false, false);
   }
 };
 
@@ -167,14 +167,14 @@ struct GeneralVertex {
     const bool crosses_shading = wo.z * bs->wi.z < 0.0f;
     if (!folded) {
       if (crosses_shading != crosses(wi)) return std::nullopt;  // rounding at grazing angles
-      return VertexSample{wi, bs->weight, bs->pdf, bs->delta, crosses_shading};
+      return std::make_optional<VertexSample>(wi, bs->weight, bs->pdf, bs->delta, crosses_shading);
     }
     if (crosses_shading != crosses(wi)) wi = mirrored(wi);
-    if (bs->delta) return VertexSample{wi, bs->weight, bs->pdf, true, crosses_shading};
+    if (bs->delta) return std::make_optional<VertexSample>(wi, bs->weight, bs->pdf, true, crosses_shading);
     // The density of the folded direction has both branches: weight by the whole.
     const VertexEval e = eval(wi);
     if (!(e.pdf > 0.0f)) return std::nullopt;
-    return VertexSample{wi, e.f_cos / e.pdf, e.pdf, false, crosses_shading};
+    return std::make_optional<VertexSample>(wi, e.f_cos / e.pdf, e.pdf, false, crosses_shading);
   }
 };
 
@@ -241,11 +241,11 @@ bool sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const V
     if (ctx.lights.empty()) return false;
     u_select = std::min((u_select - p_env) / (1.0f - p_env), 0x1.fffffep-1f);
   }
-  const auto ls = sample_light(ctx.lights, sp.p, u_select, u_point);
+  const LightSample ls = sample_light(ctx.lights, sp.p, u_select, u_point);
   if (!ls) return false;  // behind the emitter's face
   return shade_light_sample(
-      ctx, sp, v, origin_wo, ls->wi, ls->radiance, ls->pdf * (1.0f - ctx.p_environment),
-      [&](const vec3& origin) { return spawn_ray_to(origin, ls->point); }, on_shadow);
+      ctx, sp, v, origin_wo, ls.wi, ls.radiance, ls.pdf * (1.0f - ctx.p_environment),
+      [&](const vec3& origin) { return spawn_ray_to(origin, ls.point); }, on_shadow);
 }
 
 // The settings the path loop reads at every bounce, read once.

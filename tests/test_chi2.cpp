@@ -163,7 +163,7 @@ TEST(Chi2, LightSamplingSolidAnglePdf) {
     const auto ls = sample_light(lights, ref, rng.next_float(), rng.next_2d());
     if (!ls) continue;
     ++produced;
-    hist[size_t(bins.index(ls->wi))] += 1.0;
+    hist[size_t(bins.index(ls.wi))] += 1.0;
   }
   auto first_hit = [&](const vec3& w) { return embree.intersect(Ray{ref, w, kInf}); };
   const auto pdf = [&](const vec3& w) -> double {
