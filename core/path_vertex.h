@@ -178,19 +178,6 @@ struct GeneralVertex {
   }
 };
 
-// The random numbers of one light sample, drawn whether or not the sample is
-// taken, so that a path's later vertices do not depend on min_bounces.
-struct LightUniforms {
-  float select;
-  vec2 point;
-};
-template <class Sampler>
-LightUniforms draw_light_uniforms(Sampler& sampler, int bounce) {
-  const float select = sampler.get_1d(sample_layout::light_choice(bounce));
-  const vec2 point = sampler.get_2d(sample_layout::light_point(bounce));
-  return {select, point};
-}
-
 // A light sample waiting for its shadow ray: the path adds beta *
 // contribution when the ray is unblocked (add_light_sample).
 struct ShadowQuery {
@@ -224,9 +211,7 @@ template <class Vertex, class ShadowRay, class OnShadow>
 // scalar loop traces it there and then, inside this call, as it always did).
 template <class Vertex, class OnShadow>
 bool sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v, const vec3& origin_wo,
-                   const LightUniforms& u, OnShadow&& on_shadow) {
-  float u_select = u.select;
-  const vec2 u_point = u.point;
+                   float u_select, const vec2 u_point, OnShadow&& on_shadow) {
   if (ctx.environment) {
     // The environment or a triangle, by power; the leftover of u_select
     // chooses within either.
@@ -363,10 +348,15 @@ template <class Vertex, bool kTally, class Sampler, class OnShadow>
   // Sample a light, unless every lobe here is a delta: a path of length
   // bounce + 1, not traced below min_bounces (its random numbers are drawn).
   // A sample with no shadow ray adds beta * 0, as a blocked one does.
+  // The numbers are drawn whether or not the sample is taken, so that the
+  // path's later vertices do not depend on min_bounces; as two values, not
+  // a struct, whose copies went through memory and stalled (see BsdfSample).
   if (lim.mode != LightSampling::bsdf && v.has_non_delta_lobe()) {
-    const LightUniforms u = draw_light_uniforms(sampler, bounce);
+    const float u_select = sampler.get_1d(sample_layout::light_choice(bounce));
+    const vec2 u_point = sampler.get_2d(sample_layout::light_point(bounce));
     if (bounce + 1 >= lim.min_bounces) {
-      if (!sample_direct(ctx, sp, v, origin_wo, u, on_shadow)) out.add(bounce + 1, st.beta * vec3(0.0f));
+      if (!sample_direct(ctx, sp, v, origin_wo, u_select, u_point, on_shadow))
+        out.add(bounce + 1, st.beta * vec3(0.0f));
     }
   }
 

@@ -81,7 +81,7 @@ inline float next_float_along(float v, float dir) {
 // of every coordinate, not pbrt's projection onto the normal: Embree's error in
 // the next ray's hit distance grows with all of the origin's coordinates, so a
 // plane such as y = 0 (exact along its normal) still needs an offset.
-inline vec3 offset_ray_origin(const SurfacePoint& s, const vec3& w) {
+[[gnu::always_inline]] inline vec3 offset_ray_origin(const SurfacePoint& s, const vec3& w) {
   const vec3 offset = (glm::dot(w, s.ng) < 0.0f ? -s.p_error : s.p_error) * s.ng;
   vec3 po = s.p + offset;
   for (int i = 0; i < 3; ++i) po[i] = next_float_along(po[i], offset[i]);
