@@ -59,7 +59,7 @@ struct LightSample {
 [[gnu::always_inline]] inline LightSample sample_light(const LightSet& lights, const vec3& ref, float u_select,
                                                        vec2 u_point) {
   // Choose the light; with a single emitter there is nothing to choose.
-  const size_t index = lights.records.size() > 1 ? lights.selection.sample(u_select).index : 0;
+  const size_t index = lights.records.size() > 1 ? lights.selection.sample_index(u_select) : 0;
   const LightTriangle& l = lights.records[index];
 
   // Uniform point on the triangle.

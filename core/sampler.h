@@ -48,6 +48,7 @@ inline float u32_to_unit_float(uint32_t bits) { return static_cast<float>(bits >
 // Integer operations only, so each lane gives exactly the scalar bits,
 // whatever instructions the target has.
 using U32x8 = uint32_t __attribute__((vector_size(32)));
+using U32x4 = uint32_t __attribute__((vector_size(16)));
 // (In place, by reference: a 32-byte vector passed by value between
 // functions built for different targets would change the ABI.)
 template <class V>
@@ -264,10 +265,13 @@ class SobolSampler {
     const uint32_t seeds[2] = {sobol_group_seed(pixel_seed_, 2 * pair - 1), sobol_group_seed(pixel_seed_, 2 * pair)};
     // Per group: nested_uniform_scramble(sobol(nested_uniform_scramble(index))),
     // with the reversals that cancel left out.
-    std::array<uint32_t, 8> sobol_bits;
+    // The two groups' points are joined in registers: stored as two halves
+    // and read back as one 32-byte vector, they stalled (a load cannot take
+    // its bytes from two stores; 17% of make_pair's time).
+    U32x4 half[2];
     for (size_t g = 0; g < 2; ++g) {
       const Sobol4 p = sobol_4d_reversed(laine_karras_permutation(reversed_index_, seeds[g]));
-      std::memcpy(&sobol_bits[4 * g], p.data(), sizeof p);
+      std::memcpy(&half[g], p.data(), sizeof p);
     }
     // Each dimension's scramble seed: its group's seed combined with its salt.
     U32x8 seed = {seeds[0], seeds[0], seeds[0], seeds[0], seeds[1], seeds[1], seeds[1], seeds[1]};
@@ -275,8 +279,7 @@ class SobolSampler {
                             kSobolDimensionSalt[3], kSobolDimensionSalt[0], kSobolDimensionSalt[1],
                             kSobolDimensionSalt[2], kSobolDimensionSalt[3]};
     hash_combine_lanes(seed, salt);
-    U32x8 x;
-    std::memcpy(&x, sobol_bits.data(), sizeof x);
+    U32x8 x = __builtin_shufflevector(half[0], half[1], 0, 1, 2, 3, 4, 5, 6, 7);
     laine_karras_permutation_lanes(x, seed);
     reverse_bits_lanes(x);
     std::memcpy(point_.data(), &x, sizeof x);
