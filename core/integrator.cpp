@@ -26,10 +26,11 @@ PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<
       shade_escape(ctx, lim, st, ray, bounce, out);
       break;
     }
-    const auto trace_shadow = [&](const ShadowQuery& shadow) {
+    const auto trace_shadow = [&](const auto& make_ray, const vec3& origin, const vec3& contribution) {
+      const Ray shadow = make_ray(origin);
       ++counts.shadow_rays;
-      if (ctx.record) ctx.record->push_back({shadow.ray, true});
-      out.add_light_sample(bounce, st.beta, shadow.contribution, ctx.embree.occluded(shadow.ray));
+      if (ctx.record) ctx.record->push_back({shadow, true});
+      out.add_light_sample(bounce, st.beta, contribution, ctx.embree.occluded(shadow));
     };
     if (!shade_hit<Vertex>(ctx, lim, st, ray, *hit, bounce, sampler, out, trace_shadow)) break;
   }

@@ -78,15 +78,15 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
         shade_escape(ctx, lim, b.state[i], b.rays[k], bounce, b.radiance[i]);
         continue;
       }
-      const auto queue_shadow = [&](const ShadowQuery& shadow) {
-        set_ray(b.shadow_rays[n_shadow], shadow.ray);
-        b.shadow_contribution[n_shadow] = shadow.contribution;
+      const auto queue_shadow = [&](const auto& make_ray, const vec3& origin, const vec3& contribution) {
+        ::new (&b.shadow_rays[n_shadow]) Ray(make_ray(origin));  // made in place, not copied
+        b.shadow_contribution[n_shadow] = contribution;
         b.shadow_beta[n_shadow] = b.state[i].beta;
         b.shadow_path[n_shadow++] = i;
       };
       if (shade_hit<Vertex>(ctx, lim, b.state[i], b.rays[k], *b.hits[k], bounce, samplers[i], b.radiance[i],
                             queue_shadow)) {
-        if (next_live != k) set_ray(b.rays[next_live], b.rays[k]);
+        b.rays[next_live] = b.rays[k];
         b.path[next_live++] = i;
       }
     }

@@ -178,17 +178,15 @@ struct GeneralVertex {
   }
 };
 
-// A light sample waiting for its shadow ray: the path adds beta *
-// contribution when the ray is unblocked (add_light_sample).
-struct ShadowQuery {
-  Ray ray;
-  vec3 contribution;  // f * Le * cos / pdf * MIS weight, not yet times beta
-};
-
 // One light sample's share: the BSDF towards it, its MIS weight, the shadow
-// ray. The shadow ray is made only for samples a lobe reaches, by
-// shadow_from(origin), from the side of the surface wi leaves on, and goes
-// to on_shadow(const ShadowQuery&). Returns whether it was made.
+// ray. The shadow ray is made only for samples a lobe reaches, from the
+// side of the surface wi leaves on: on_shadow(shadow_from, origin,
+// contribution) makes it as shadow_from(origin), where it is kept, and the
+// path adds beta * contribution (f * Le * cos / pdf * MIS weight) when the
+// ray is unblocked (add_light_sample). The loop makes the ray where it keeps
+// it: a ray made here and copied there went through memory, in pieces the
+// copy's loads straddled (failed store forwarding, as at BsdfSample).
+// Returns whether the ray was made.
 template <class Vertex, class ShadowRay, class OnShadow>
 [[gnu::always_inline]] inline bool shade_light_sample(const IntegratorContext& ctx, const SurfacePoint& sp,
                                                       const Vertex& v, const vec3& origin_wo, const vec3& wi,
@@ -197,8 +195,8 @@ template <class Vertex, class ShadowRay, class OnShadow>
   const VertexEval e = v.eval(wi);
   if (e.f_cos == vec3(0.0f)) return false;  // no lobe reaches the light
   const float mis = ctx.light_sampling == LightSampling::mis ? power_heuristic(pdf, e.pdf) : 1.0f;
-  const Ray shadow = shadow_from(v.crosses(wi) ? offset_ray_origin(sp, wi) : origin_wo);
-  on_shadow(ShadowQuery{shadow, e.f_cos * radiance * (mis / pdf)});
+  on_shadow(shadow_from, v.crosses(wi) ? offset_ray_origin(sp, wi) : origin_wo,
+            e.f_cos * radiance * (mis / pdf));
   return true;
 }
 
@@ -305,8 +303,9 @@ template <bool kTally>
 }
 
 // The path at the hit of `ray` after `bounce` reflections: add emission,
-// sample a light (its shadow ray goes to on_shadow(const ShadowQuery&),
-// called while st.beta is the throughput at this vertex, which traces it
+// sample a light (its shadow ray goes to on_shadow, as in
+// shade_light_sample, called while st.beta is the throughput at this
+// vertex, which traces it
 // now or later and calls add_light_sample), sample the
 // BSDF, play roulette. Returns whether the path goes on, `ray` then being
 // its next ray. Inlined into each loop: the scalar loop then runs as one

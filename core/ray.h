@@ -15,15 +15,6 @@ struct Ray {
   float tmax = kInf;
 };
 
-// Copies a ray member by member. A struct copy moves it in 16-byte blocks
-// that straddle members just written one at a time, and such a load waits
-// for those stores to complete (store forwarding fails).
-[[gnu::always_inline]] inline void set_ray(Ray& to, const Ray& from) {
-  to.o = from.o;
-  to.d = from.d;
-  to.tmax = from.tmax;
-}
-
 // A point on a surface with a conservative bound on the floating-point error of
 // its position (pbrt-v4 style), and the unit geometric normal.
 struct SurfacePoint {
