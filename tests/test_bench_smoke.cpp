@@ -3,6 +3,7 @@
 #include "bench/bench_report.h"
 #include "bench/configs.h"
 #include "bench/convergence.h"
+#include "bench/scene_sizes.h"
 #include "image_io.h"
 #include "load_obj.h"
 #include "ray.h"
@@ -396,6 +397,39 @@ std::vector<std::map<std::string, std::string>> csv_rows(const std::string& text
 // The sizes part opens each size's triangles as two OBJ files: v and f lines
 // only, and the same with an MTL file whose materials change every
 // kUsemtlEvery triangles. Both load every triangle; the second its materials.
+// The sizes part times the loading of files it writes; a file it could not
+// write in full (a full disk) must stop it with the reason, never be timed
+// as a shorter file. /dev/full takes the open and fails every write; an MTL
+// path that is a folder cannot be opened.
+TEST(BenchSmoke, WriteObjFailsOnAFullDiskAndAnUnwritableMtl) {
+  const Scene scene = load_obj(kCornell);
+  {
+    TempDir dir;
+    const auto path = dir.path() / "scene.obj";
+    bench::write_obj(path, scene, 5);
+    const Scene back = load_obj(path.string());
+    EXPECT_EQ(back.triangles, scene.triangles);
+    EXPECT_EQ(back.positions.size(), scene.positions.size());
+    EXPECT_EQ(back.materials.size(), size_t(bench::kUsemtlMaterials));
+  }
+  if (std::filesystem::exists("/dev/full")) {
+    try {
+      bench::write_obj("/dev/full", scene, 0);
+      ADD_FAILURE() << "writing to /dev/full did not throw";
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find("/dev/full: cannot write"), std::string::npos) << e.what();
+    }
+  }
+  TempDir dir;
+  std::filesystem::create_directory(dir.path() / "scene.mtl");
+  try {
+    bench::write_obj(dir.path() / "scene.obj", scene, 5);
+    ADD_FAILURE() << "an MTL path that is a folder did not throw";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("scene.mtl: cannot write"), std::string::npos) << e.what();
+  }
+}
+
 TEST(BenchSmoke, SizesPartLoadsTheFileWithMaterialsToo) {
   TempDir dir;
   const auto out = dir.path() / "out";

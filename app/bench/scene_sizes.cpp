@@ -80,10 +80,15 @@ std::vector<uint64_t> parse_sizes(const std::string& list) {
 
 namespace {
 
-// Writes the scene's geometry as OBJ text: v and f lines and, when
-// `usemtl_every` > 0, an mtllib line naming PATH's stem + ".mtl" (written
-// beside it, kUsemtlMaterials Lambert materials) and a usemtl line before
-// every `usemtl_every` triangles, cycling over those materials.
+// Closes a file written with fprintf: a write that failed (a full disk) or a
+// failed close throws, so that a truncated file is never loaded and timed.
+void close_written(std::FILE* f, const std::string& name) {
+  const bool failed = std::ferror(f) != 0;
+  if (std::fclose(f) != 0 || failed) throw SceneError(name + ": cannot write (the disk may be full)");
+}
+
+}  // namespace
+
 void write_obj(const std::filesystem::path& path, const Scene& scene, uint64_t usemtl_every) {
   const std::string name = path.string();
   std::FILE* f = std::fopen(name.c_str(), "wb");
@@ -100,7 +105,12 @@ void write_obj(const std::filesystem::path& path, const Scene& scene, uint64_t u
       const float k = 0.2f + 0.5f * float(m) / float(kUsemtlMaterials);
       std::fprintf(mtl, "newmtl bench-%d\nKd %.3f %.3f %.3f\n", m, k, 0.6f, 0.9f - k);
     }
-    std::fclose(mtl);
+    try {
+      close_written(mtl, mtl_path.string());
+    } catch (...) {
+      std::fclose(f);
+      throw;
+    }
     std::fprintf(f, "mtllib %s\n", mtl_path.filename().string().c_str());
   }
   for (const vec3& p : scene.positions) std::fprintf(f, "v %.6f %.6f %.6f\n", p.x, p.y, p.z);
@@ -110,8 +120,10 @@ void write_obj(const std::filesystem::path& path, const Scene& scene, uint64_t u
     const uvec3& t = scene.triangles[i];
     std::fprintf(f, "f %u %u %u\n", t.x + 1, t.y + 1, t.z + 1);
   }
-  std::fclose(f);
+  close_written(f, name);
 }
+
+namespace {
 
 // The process's peak resident memory, after restarting its count (Linux: clear_refs 5).
 void reset_peak_resident() { std::ofstream("/proc/self/clear_refs") << "5"; }

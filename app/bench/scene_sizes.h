@@ -6,6 +6,8 @@
 #include "load_obj.h"
 #include "renderer.h"
 
+#include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,13 @@ std::vector<uint64_t> parse_sizes(const std::string& list);
 // exports do).
 constexpr uint64_t kUsemtlEvery = 3000;
 constexpr int kUsemtlMaterials = 4;
+
+// Writes the scene's geometry as OBJ text: v and f lines and, when
+// `usemtl_every` > 0, an mtllib line naming PATH's stem + ".mtl" (written
+// beside it, kUsemtlMaterials Lambert materials) and a usemtl line before
+// every `usemtl_every` triangles, cycling over those materials. Throws
+// SceneError when a file cannot be opened or written in full.
+void write_obj(const std::filesystem::path& path, const Scene& scene, uint64_t usemtl_every);
 
 struct SceneSizeRequest {
   std::vector<uint64_t> triangles;
