@@ -305,9 +305,8 @@ template <bool kTally>
 // The path at the hit of `ray` after `bounce` reflections: add emission,
 // sample a light (its shadow ray goes to on_shadow, as in
 // shade_light_sample, called while st.beta is the throughput at this
-// vertex, which traces it
-// now or later and calls add_light_sample), sample the
-// BSDF, play roulette. Returns whether the path goes on, `ray` then being
+// vertex, which traces it now or later and calls add_light_sample), sample
+// the BSDF, play roulette. Returns whether the path goes on, `ray` then being
 // its next ray. Inlined into each loop: the scalar loop then runs as one
 // function, as it did before the batch loop shared it.
 template <class Vertex, bool kTally, class Sampler, class OnShadow>

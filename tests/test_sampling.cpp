@@ -71,8 +71,10 @@ TEST(AliasTable, StratifiedFrequenciesAndZeroWeights) {
   const int n = 1 << 20;
   std::vector<int> counts(w.size(), 0);
   for (int i = 0; i < n; ++i) {
-    const auto s = t.sample((float(i) + 0.5f) / float(n));
+    const float u = (float(i) + 0.5f) / float(n);
+    const auto s = t.sample(u);
     ASSERT_LT(s.index, w.size());
+    ASSERT_EQ(t.sample_index(u), s.index) << u;  // the light sample's shortcut picks the same item
     EXPECT_EQ(s.pmf, t.pmf(s.index));
     EXPECT_GE(s.u_remapped, 0.0f);
     EXPECT_LT(s.u_remapped, 1.0f);
@@ -84,7 +86,10 @@ TEST(AliasTable, StratifiedFrequenciesAndZeroWeights) {
     }
     EXPECT_NEAR(double(counts[i]) / n, t.pmf(i), double(w.size() + 1) / n) << i;
   }
-  for (float u : {0.0f, 0x1.fffffep-1f, 0.125f, 0.5f}) EXPECT_GT(w[t.sample(u).index], 0.0f) << u;
+  for (float u : {0.0f, 0x1.fffffep-1f, 0.125f, 0.5f}) {
+    EXPECT_GT(w[t.sample(u).index], 0.0f) << u;
+    EXPECT_EQ(t.sample_index(u), t.sample(u).index) << u;
+  }
 }
 
 TEST(AliasTable, SinglePositiveWeightIsAlwaysChosen) {
