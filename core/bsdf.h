@@ -31,8 +31,9 @@ struct BsdfSample {
 // place: a braced BsdfSample{...} is a temporary that the optional copies in
 // 16-byte blocks across members just stored one by one, and the path loop's
 // reads of them then wait for those stores to drain (store forwarding
-// fails). The same holds for VertexSample and LightSample (path_vertex.h,
-// lights.h); on the Cornell box those copies were 13% of the time.
+// fails). VertexSample and EnvironmentSample are returned the same way, and
+// LightSample, for the same reason, is no optional at all (lights.h); on
+// the Cornell box those copies were 13% of the time.
 
 // ---- the lobes -----------------------------------------------------------------
 

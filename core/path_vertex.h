@@ -209,7 +209,7 @@ template <class Vertex, class ShadowRay, class OnShadow>
 // scalar loop traces it there and then, inside this call, as it always did).
 template <class Vertex, class OnShadow>
 bool sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v, const vec3& origin_wo,
-                   float u_select, const vec2 u_point, OnShadow&& on_shadow) {
+                   float u_select, vec2 u_point, OnShadow&& on_shadow) {
   if (ctx.environment) {
     // The environment or a triangle, by power; the leftover of u_select
     // chooses within either.

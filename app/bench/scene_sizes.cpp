@@ -91,28 +91,20 @@ void close_written(std::FILE* f, const std::string& name) {
 
 void write_obj(const std::filesystem::path& path, const Scene& scene, uint64_t usemtl_every) {
   const std::string name = path.string();
-  std::FILE* f = std::fopen(name.c_str(), "wb");
-  if (!f) throw SceneError(name + ": cannot write");
-  if (usemtl_every > 0) {
-    std::filesystem::path mtl_path = path;
-    mtl_path.replace_extension(".mtl");
+  std::filesystem::path mtl_path = path;
+  mtl_path.replace_extension(".mtl");
+  if (usemtl_every > 0) {  // the MTL file first, so that only one file is ever open
     std::FILE* mtl = std::fopen(mtl_path.string().c_str(), "wb");
-    if (!mtl) {
-      std::fclose(f);
-      throw SceneError(mtl_path.string() + ": cannot write");
-    }
+    if (!mtl) throw SceneError(mtl_path.string() + ": cannot write");
     for (int m = 0; m < kUsemtlMaterials; ++m) {
       const float k = 0.2f + 0.5f * float(m) / float(kUsemtlMaterials);
       std::fprintf(mtl, "newmtl bench-%d\nKd %.3f %.3f %.3f\n", m, k, 0.6f, 0.9f - k);
     }
-    try {
-      close_written(mtl, mtl_path.string());
-    } catch (...) {
-      std::fclose(f);
-      throw;
-    }
-    std::fprintf(f, "mtllib %s\n", mtl_path.filename().string().c_str());
+    close_written(mtl, mtl_path.string());
   }
+  std::FILE* f = std::fopen(name.c_str(), "wb");
+  if (!f) throw SceneError(name + ": cannot write");
+  if (usemtl_every > 0) std::fprintf(f, "mtllib %s\n", mtl_path.filename().string().c_str());
   for (const vec3& p : scene.positions) std::fprintf(f, "v %.6f %.6f %.6f\n", p.x, p.y, p.z);
   for (size_t i = 0; i < scene.triangles.size(); ++i) {
     if (usemtl_every > 0 && i % usemtl_every == 0)
