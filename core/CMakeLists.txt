@@ -11,6 +11,7 @@ add_library(pathview_core STATIC
   filter.cpp filter.h
   image_io.cpp image_io.h
   integrator.cpp integrator.h
+  lambert_lanes.cpp lambert_lanes.h
   path_batch.cpp path_vertex.h
   environment.cpp environment.h
   lights.cpp lights.h
@@ -36,3 +37,6 @@ target_link_libraries(pathview_core
   PRIVATE tinyobjloader::tinyobjloader tinyexr::tinyexr PkgConfig::STB nlohmann_json::nlohmann_json)
 # The path loop never reads errno: let sqrt be one instruction, not a call guard.
 target_compile_options(pathview_core PRIVATE -fno-math-errno)
+# The lane kernel's AVX clones compute what the scalar loop computes, bit for
+# bit: no fused multiply-adds, and both sides of a branch may be computed.
+set_source_files_properties(lambert_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-trapping-math")

@@ -48,37 +48,50 @@ struct LightSample {
   explicit operator bool() const { return pdf > 0.0f; }  // false: no sample
 };
 
-// Picks a light (u_select) and a point on it uniformly by area (u_point), and
-// converts the area density to solid angle at ref:
-//   pdf_w = pmf(light) / area * distance^2 / cos_light.
-// Returns no sample (pdf 0, false) when the point lies behind the emitter's
-// face (one-sided). Always inlined: it runs once per bounce with NEE, and the
-// record makes it short (left to GCC, it stayed a call that built its result
-// in memory). Not a std::optional: the path loop's copy of one went through
-// memory and stalled its reads (see BsdfSample).
-[[gnu::always_inline]] inline LightSample sample_light(const LightSet& lights, const vec3& ref, float u_select,
-                                                       vec2 u_point) {
-  // Choose the light; with a single emitter there is nothing to choose.
-  const size_t index = lights.records.size() > 1 ? lights.selection.sample_index(u_select) : 0;
-  const LightTriangle& l = lights.records[index];
-
-  // Uniform point on the triangle.
+// A point on light record l uniformly by area (u_point), and its area density
+// converted to solid angle at ref: pdf_w = pmf(light) / area * distance^2 /
+// cos_light. A point behind the emitter's face (one-sided), or at ref, has
+// pdf 0. Straight-line code, no early return: the batch loop's lane kernel
+// (core/lambert_lanes.cpp) vectorises this same function across paths, so
+// both loops compute the same bits. (Small, so that GCC keeps it in
+// registers there; a whole LightSample stayed in memory and blocked that.)
+struct LightPoint {
+  vec3 p;
+  vec3 wi;  // unit direction from ref to p
+  float dist;
+  float pdf;
+};
+[[gnu::always_inline]] inline LightPoint sample_light_point(const LightTriangle& l, const vec3& ref, vec2 u_point) {
   const vec2 b = sample_uniform_triangle(u_point);
   const vec3 p = (1.0f - b.x - b.y) * l.p0 + b.x * l.p1 + b.y * l.p2;
-
-  // One-sided emitter: only its front face (along n) emits.
   const vec3 to_light = p - ref;
   const float dist2 = glm::dot(to_light, to_light);
-  if (!(dist2 > 0.0f)) return {};
-  const float dist = std::sqrt(dist2);
-  const vec3 wi = to_light / dist;
-  const float cos_light = -glm::dot(l.n, wi);
-  if (cos_light <= 0.0f) return {};
-
+  LightPoint q{p, vec3(0.0f), std::sqrt(dist2), 0.0f};
+  q.wi = to_light / q.dist;
+  const float cos_light = -glm::dot(l.n, q.wi);
   // Area density becomes solid-angle density by the Jacobian r^2 / cos_light.
   const float pdf = l.pdf_area * dist2 / cos_light;
-  if (!(pdf > 0.0f) || !std::isfinite(pdf)) return {};
-  return LightSample{SurfacePoint{p, l.n, l.p_error}, l.radiance, wi, dist, pdf};
+  const bool ok = dist2 > 0.0f && cos_light > 0.0f && pdf > 0.0f && std::isfinite(pdf);
+  q.pdf = ok ? pdf : 0.0f;
+  return q;
+}
+
+// The light record u_select picks, in proportion to power; with a single
+// emitter there is nothing to choose.
+[[gnu::always_inline]] inline size_t choose_light(const LightSet& lights, float u_select) {
+  return lights.records.size() > 1 ? lights.selection.sample_index(u_select) : 0;
+}
+
+// Picks a light (u_select) and a point on it (u_point), sample_light_point.
+// Always inlined: it runs once per bounce with NEE, and the record makes it
+// short (left to GCC, it stayed a call that built its result in memory). Not
+// a std::optional: the path loop's copy of one went through memory and
+// stalled its reads (see BsdfSample).
+[[gnu::always_inline]] inline LightSample sample_light(const LightSet& lights, const vec3& ref, float u_select,
+                                                       vec2 u_point) {
+  const LightTriangle& l = lights.records[choose_light(lights, u_select)];
+  const LightPoint q = sample_light_point(l, ref, u_point);
+  return LightSample{SurfacePoint{q.p, l.n, l.p_error}, l.radiance, q.wi, q.dist, q.pdf};
 }
 
 // Solid-angle density with which sample_light would produce the point `p_light`

@@ -36,26 +36,34 @@ struct VertexSample {
 };  // returned built in place, by std::make_optional (see BsdfSample)
 
 struct LambertVertex {
-  const Material& m;
+  vec3 kd;
   vec3 n;  // the geometric normal on wo's side
   LambertVertex(const Scene& /*scene*/, const RayHit& /*hit*/, const Material& mat, const SurfacePoint& sp,
                 const vec3& /*wo*/, float cos_o)
-      : m(mat), n(cos_o > 0.0f ? sp.ng : -sp.ng) {}
+      : kd(mat.kd), n(cos_o > 0.0f ? sp.ng : -sp.ng) {}
+  LambertVertex(const vec3& albedo, const vec3& normal) : kd(albedo), n(normal) {}
   static bool black(const Material& mat) { return mat.kd == vec3(0.0f); }
   bool has_non_delta_lobe() const { return true; }
   bool crosses(const vec3& /*wi*/) const { return false; }  // where eval is not 0
   [[gnu::always_inline]] VertexEval eval(const vec3& wi) const {
     const float c = glm::dot(n, wi);
     if (c <= 0.0f) return {};
-    return {m.kd * (kInvPi * c), c * kInvPi};
+    return {kd * (kInvPi * c), c * kInvPi};
   }
   static constexpr bool kChoosesLobe = false;  // sample() ignores u_lobe
-  // Cosine-weighted about n: the weight f cos / pdf is exactly kd.
-  std::optional<VertexSample> sample(float /*u_lobe*/, vec2 u) const {
+  // Cosine-weighted about n, and its pdf (0: no direction). Straight-line
+  // code: the batch loop's lane kernel vectorises it across paths.
+  [[gnu::always_inline]] vec3 sample_direction(vec2 u, float& pdf) const {
     const vec3 local = sample_cosine_hemisphere(u);
-    const float pdf = pdf_cosine_hemisphere(local.z);
+    pdf = pdf_cosine_hemisphere(local.z);
+    return Frame::from_normal(n).to_world(local);
+  }
+  // The weight f cos / pdf is exactly kd.
+  std::optional<VertexSample> sample(float /*u_lobe*/, vec2 u) const {
+    float pdf;
+    const vec3 wi = sample_direction(u, pdf);
     if (!(pdf > 0.0f)) return std::nullopt;
-    return std::make_optional<VertexSample>(Frame::from_normal(n).to_world(local), m.kd, pdf, false, false);
+    return std::make_optional<VertexSample>(wi, kd, pdf, false, false);
   }
 };
 
@@ -178,6 +186,14 @@ struct GeneralVertex {
   }
 };
 
+// A light sample's contribution per unit throughput, f |cos| Le / pdf, with
+// MIS weighted against the BSDF's density of the same direction.
+[[gnu::always_inline]] inline vec3 light_contribution(LightSampling mode, const VertexEval& e, const vec3& radiance,
+                                                      float pdf) {
+  const float mis = mode == LightSampling::mis ? power_heuristic(pdf, e.pdf) : 1.0f;
+  return e.f_cos * radiance * (mis / pdf);
+}
+
 // One light sample's share: the BSDF towards it, its MIS weight, the shadow
 // ray. The shadow ray is made only for samples a lobe reaches, from the
 // side of the surface wi leaves on: on_shadow(shadow_from, origin,
@@ -194,9 +210,8 @@ template <class Vertex, class ShadowRay, class OnShadow>
                                                       OnShadow&& on_shadow) {
   const VertexEval e = v.eval(wi);
   if (e.f_cos == vec3(0.0f)) return false;  // no lobe reaches the light
-  const float mis = ctx.light_sampling == LightSampling::mis ? power_heuristic(pdf, e.pdf) : 1.0f;
   on_shadow(shadow_from, v.crosses(wi) ? offset_ray_origin(sp, wi) : origin_wo,
-            e.f_cos * radiance * (mis / pdf));
+            light_contribution(ctx.light_sampling, e, radiance, pdf));
   return true;
 }
 
@@ -302,26 +317,17 @@ template <bool kTally>
   }
 }
 
-// The path at the hit of `ray` after `bounce` reflections: add emission,
-// sample a light (its shadow ray goes to on_shadow, as in
-// shade_light_sample, called while st.beta is the throughput at this
-// vertex, which traces it now or later and calls add_light_sample), sample
-// the BSDF, play roulette. Returns whether the path goes on, `ray` then being
-// its next ray. Inlined into each loop: the scalar loop then runs as one
-// function, as it did before the batch loop shared it.
-template <class Vertex, bool kTally, class Sampler, class OnShadow>
-[[gnu::always_inline]] inline bool shade_hit(const IntegratorContext& ctx, const PathLimits& lim, PathState& st,
-                                             Ray& ray, const RayHit& hit, int bounce, Sampler& sampler,
-                                             PathRadiance<kTally>& out, OnShadow&& on_shadow) {
-  const SurfacePoint sp = surface_point(ctx.scene, hit);
-  const Material& m = ctx.scene.material_of(hit.prim);
-  const vec3 wo_world = -ray.d;
-  const float cos_o = glm::dot(sp.ng, wo_world);
-
-  // Add emission (one-sided). Light sampling at the previous vertex could
-  // have found this point unless that vertex was a delta bounce: then nee
-  // skips it (the light sample counted it), mis weights it against the
-  // light sample's density of the same point.
+// The path arrives at a hit after `bounce` reflections, the surface seen
+// from wo at cosine cos_o (to ng): add emission (one-sided). Light sampling
+// at the previous vertex could have found this point unless that vertex was
+// a delta bounce: then nee skips it (the light sample counted it), mis
+// weights it against the light sample's density of the same point. Returns
+// whether the path goes on to sample this vertex (not at the bounce cap, not
+// on a black surface).
+template <class Vertex, bool kTally>
+[[gnu::always_inline]] inline bool arrive(const IntegratorContext& ctx, const PathLimits& lim, const PathState& st,
+                                          const RayHit& hit, const Material& m, float cos_o, int bounce,
+                                          PathRadiance<kTally>& out) {
   if (cos_o > 0.0f && m.emissive() && bounce >= lim.min_bounces) {
     if (st.prev_delta || lim.mode == LightSampling::bsdf)
       out.add(bounce, st.beta * m.ke);
@@ -337,6 +343,48 @@ template <class Vertex, bool kTally, class Sampler, class OnShadow>
     out.ended(&PathLengthStats::absorbed, bounce);
     return false;
   }
+  return true;
+}
+
+// The path leaves its vertex by the BSDF sample bs: update the throughput,
+// play Russian roulette after the first rr_start bounces (stop with
+// probability alpha, divide survivors by 1 - alpha so the estimate stays
+// unbiased), and make `ray` its next ray, from `origin` (offset to the side
+// bs.wi leaves on). Returns whether it goes on.
+template <bool kTally, class Sampler>
+[[gnu::always_inline]] inline bool leave(const PathLimits& lim, PathState& st, Ray& ray, const VertexSample& bs,
+                                         const vec3& origin, int bounce, Sampler& sampler, PathRadiance<kTally>& out) {
+  st.beta *= bs.weight;
+  st.prev_pdf = bs.pdf;
+  st.prev_delta = bs.delta;
+  if (lim.rr_alpha > 0.0f && bounce >= lim.rr_start) {
+    if (sampler.get_1d(sample_layout::roulette(bounce)) < lim.rr_alpha) {
+      out.ended(&PathLengthStats::roulette, bounce);
+      return false;
+    }
+    st.beta /= 1.0f - lim.rr_alpha;
+  }
+  ray = Ray{origin, bs.wi, kInf};
+  sampler.prepare(sample_layout::light_point(bounce + 1));  // the next vertex's numbers, ahead
+  return true;
+}
+
+// The path at the hit of `ray` after `bounce` reflections: arrive (emission),
+// sample a light (its shadow ray goes to on_shadow, as in
+// shade_light_sample, called while st.beta is the throughput at this
+// vertex, which traces it now or later and calls add_light_sample), sample
+// the BSDF, leave. Returns whether the path goes on, `ray` then being its
+// next ray. Inlined into each loop: the scalar loop then runs as one
+// function, as it did before the batch loop shared it.
+template <class Vertex, bool kTally, class Sampler, class OnShadow>
+[[gnu::always_inline]] inline bool shade_hit(const IntegratorContext& ctx, const PathLimits& lim, PathState& st,
+                                             Ray& ray, const RayHit& hit, int bounce, Sampler& sampler,
+                                             PathRadiance<kTally>& out, OnShadow&& on_shadow) {
+  const SurfacePoint sp = surface_point(ctx.scene, hit);
+  const Material& m = ctx.scene.material_of(hit.prim);
+  const vec3 wo_world = -ray.d;
+  const float cos_o = glm::dot(sp.ng, wo_world);
+  if (!arrive<Vertex>(ctx, lim, st, hit, m, cos_o, bounce, out)) return false;
 
   // Reflection leaves on wo's side: the shadow ray and the next ray share
   // one offset origin there.
@@ -358,31 +406,15 @@ template <class Vertex, bool kTally, class Sampler, class OnShadow>
     }
   }
 
-  // Sample the BSDF and update the throughput (the lobe's number first,
-  // where there is a choice of lobes).
+  // Sample the BSDF (the lobe's number first, where there is a choice of
+  // lobes) and leave.
   const float u_lobe = Vertex::kChoosesLobe ? sampler.get_1d(sample_layout::bsdf_lobe(bounce)) : 0.0f;
   const auto bs = v.sample(u_lobe, sampler.get_2d(sample_layout::bsdf_direction(bounce)));
   if (!bs) {
     out.ended(&PathLengthStats::absorbed, bounce);
     return false;
   }
-  st.beta *= bs->weight;
-  st.prev_pdf = bs->pdf;
-  st.prev_delta = bs->delta;
-
-  // Russian roulette after the first rr_start bounces: stop with probability
-  // alpha, and divide survivors by 1 - alpha so the estimate stays unbiased.
-  if (lim.rr_alpha > 0.0f && bounce >= lim.rr_start) {
-    if (sampler.get_1d(sample_layout::roulette(bounce)) < lim.rr_alpha) {
-      out.ended(&PathLengthStats::roulette, bounce);
-      return false;
-    }
-    st.beta /= 1.0f - lim.rr_alpha;
-  }
-
-  ray = Ray{bs->crosses ? offset_ray_origin(sp, bs->wi) : origin_wo, bs->wi, kInf};
-  sampler.prepare(sample_layout::light_point(bounce + 1));  // the next vertex's numbers, ahead
-  return true;
+  return leave(lim, st, ray, *bs, bs->crosses ? offset_ray_origin(sp, bs->wi) : origin_wo, bounce, sampler, out);
 }
 
 // Which vertex model a scene takes: all-Lambertian, flat-shaded, untextured

@@ -44,7 +44,7 @@ float sample_tent(float u, float r) {
 AliasTable::AliasTable(std::span<const float> weights) {
   const size_t n = weights.size();
   if (n == 0) throw std::invalid_argument("AliasTable: no weights");
-  if (n > std::numeric_limits<uint32_t>::max()) throw std::invalid_argument("AliasTable: too many weights");
+  if (n > size_t(std::numeric_limits<int32_t>::max())) throw std::invalid_argument("AliasTable: too many weights");
   double sum = 0.0;
   for (float w : weights) {
     if (!(w >= 0.0f) || !std::isfinite(w)) throw std::invalid_argument("AliasTable: weights must be finite and non-negative");

@@ -85,15 +85,16 @@ class AliasTable {
   };
   Sample sample(float u) const {
     const auto [i, up] = bucket_of(u);
-    const Bucket& b = buckets_[i];
-    if (up < b.threshold) return {i, pmf_[i], std::min(up / b.threshold, 0x1.fffffep-1f)};
+    const Bucket& b = buckets_[size_t(i)];
+    if (up < b.threshold) return {size_t(i), pmf_[size_t(i)], std::min(up / b.threshold, 0x1.fffffep-1f)};
     return {b.alias, pmf_[b.alias], std::min((up - b.threshold) / (1.0f - b.threshold), 0x1.fffffep-1f)};
   }
   // sample(u).index alone, inlined: the light sample needs no pmf or
   // leftover, and their division lay on its critical path.
   [[gnu::always_inline]] size_t sample_index(float u) const {
     const auto [i, up] = bucket_of(u);
-    return up < buckets_[i].threshold ? i : buckets_[i].alias;
+    const Bucket* b = buckets_.data();
+    return up < b[i].threshold ? size_t(i) : size_t(b[i].alias);
   }
   float pmf(size_t i) const { return i < pmf_.size() ? pmf_[i] : 0.0f; }
   size_t size() const { return pmf_.size(); }
@@ -104,14 +105,16 @@ class AliasTable {
     float threshold;  // probability of keeping the bucket's own item
     uint32_t alias;   // the item chosen otherwise
   };
-  // The bucket u falls in, and u's position within it in [0, 1).
+  // The bucket u falls in, and u's position within it in [0, 1). An int
+  // index (tables hold fewer than 2^31 items): the batch loop's lane kernel
+  // vectorises sample_index, and GCC gathers by int indices only.
   struct BucketPosition {
-    size_t bucket;
+    int bucket;
     float u;
   };
   [[gnu::always_inline]] BucketPosition bucket_of(float u) const {
     const float scaled = u * float(buckets_.size());
-    const size_t i = std::min(size_t(scaled), buckets_.size() - 1);
+    const int i = std::min(int(scaled), int(buckets_.size()) - 1);
     return {i, std::min(scaled - float(i), 0x1.fffffep-1f)};
   }
   std::vector<Bucket> buckets_;
