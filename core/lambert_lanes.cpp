@@ -11,8 +11,37 @@
 namespace pv::path {
 
 namespace {
-// The loop for one mode, a constant in it: GCC would not vectorise a select
-// on a loop-invariant flag.
+
+// Each loop reads its fields through plain pointers, one per field: GCC
+// sees unit-stride arrays.
+[[gnu::always_inline]] inline void put(float* x, float* y, float* z, size_t k, const vec3& v) {
+  x[k] = v.x;
+  y[k] = v.y;
+  z[k] = v.z;
+}
+
+// The vertex: the normal on wo's side (LambertVertex::facing) and the offset
+// origin on wo's side (offset_ray_origin).
+[[gnu::always_inline]] inline void vertex_lanes(size_t count, LambertLanes& lanes) {
+  const float *px = lanes[LambertLanes::px], *py = lanes[LambertLanes::py], *pz = lanes[LambertLanes::pz];
+  const float *gx = lanes[LambertLanes::gx], *gy = lanes[LambertLanes::gy], *gz = lanes[LambertLanes::gz];
+  const float *wox = lanes[LambertLanes::wox], *woy = lanes[LambertLanes::woy], *woz = lanes[LambertLanes::woz];
+  const float* err = lanes[LambertLanes::err];
+  float *nx = lanes[LambertLanes::nx], *ny = lanes[LambertLanes::ny], *nz = lanes[LambertLanes::nz];
+  float *ox = lanes[LambertLanes::ox], *oy = lanes[LambertLanes::oy], *oz = lanes[LambertLanes::oz];
+#pragma GCC ivdep
+  for (size_t k = 0; k < count; ++k) {
+    const SurfacePoint sp{vec3(px[k], py[k], pz[k]), vec3(gx[k], gy[k], gz[k]), err[k]};
+    const vec3 wo(wox[k], woy[k], woz[k]);
+    const vec3 n = LambertVertex::facing(sp.ng, glm::dot(sp.ng, wo));
+    const vec3 o = offset_ray_origin(sp, wo);
+    put(nx, ny, nz, k, n);
+    put(ox, oy, oz, k, o);
+  }
+}
+
+// The light sample, for one mode, a constant in the loop: GCC would not
+// vectorise a select on a loop-invariant flag.
 template <LightSampling kMode, bool kChoose>
 [[gnu::always_inline]] inline void light_lanes(const LightSet& lights, float pdf_scale, size_t count,
                                                LambertLanes& lanes) {
@@ -30,10 +59,11 @@ template <LightSampling kMode, bool kChoose>
   int32_t* ok = lanes.light_ok();
   const float *px = lanes[LambertLanes::px], *py = lanes[LambertLanes::py], *pz = lanes[LambertLanes::pz];
   const float *nx = lanes[LambertLanes::nx], *ny = lanes[LambertLanes::ny], *nz = lanes[LambertLanes::nz];
+  const float *ox = lanes[LambertLanes::ox], *oy = lanes[LambertLanes::oy], *oz = lanes[LambertLanes::oz];
   const float *kdx = lanes[LambertLanes::kdx], *kdy = lanes[LambertLanes::kdy], *kdz = lanes[LambertLanes::kdz];
   const float *ulx = lanes[LambertLanes::ulx], *uly = lanes[LambertLanes::uly];
   float *cx = lanes[LambertLanes::cx], *cy = lanes[LambertLanes::cy], *cz = lanes[LambertLanes::cz];
-  float *lx = lanes[LambertLanes::lx], *ly = lanes[LambertLanes::ly], *lz = lanes[LambertLanes::lz];
+  float *sx = lanes[LambertLanes::sx], *sy = lanes[LambertLanes::sy], *sz = lanes[LambertLanes::sz];
 #pragma GCC ivdep
   for (size_t k = 0; k < count; ++k) {
     // choose_light, with the single emitter's case outside the loop
@@ -42,25 +72,13 @@ template <LightSampling kMode, bool kChoose>
     const LightPoint q = sample_light_point(l, vec3(px[k], py[k], pz[k]), vec2(ulx[k], uly[k]));
     const VertexEval e = LambertVertex(vec3(kdx[k], kdy[k], kdz[k]), vec3(nx[k], ny[k], nz[k])).eval(q.wi);
     const vec3 c = light_contribution(kMode, e, l.radiance, q.pdf * pdf_scale);
+    // (The light point rebuilt from its coordinates: copied whole, q stayed
+    // in memory and the loop was not vectorised.)
+    const vec3 d =
+        shadow_ray_direction(vec3(ox[k], oy[k], oz[k]), SurfacePoint{vec3(q.p.x, q.p.y, q.p.z), l.n, l.p_error});
     ok[k] = q.pdf > 0.0f && e.f_cos != vec3(0.0f);
-    cx[k] = c.x;
-    cy[k] = c.y;
-    cz[k] = c.z;
-    lx[k] = q.p.x;
-    ly[k] = q.p.y;
-    lz[k] = q.p.z;
-  }
-}
-
-[[gnu::always_inline]] inline void light_lanes(const LightSet& lights, LightSampling mode, float pdf_scale,
-                                               size_t count, LambertLanes& lanes) {
-  const bool choose = lights.records.size() > 1;
-  if (mode == LightSampling::mis) {
-    if (choose) light_lanes<LightSampling::mis, true>(lights, pdf_scale, count, lanes);
-    else light_lanes<LightSampling::mis, false>(lights, pdf_scale, count, lanes);
-  } else {
-    if (choose) light_lanes<LightSampling::nee, true>(lights, pdf_scale, count, lanes);
-    else light_lanes<LightSampling::nee, false>(lights, pdf_scale, count, lanes);
+    put(cx, cy, cz, k, c);
+    put(sx, sy, sz, k, d);
   }
 }
 
@@ -73,34 +91,41 @@ template <LightSampling kMode, bool kChoose>
   for (size_t k = 0; k < count; ++k) {
     float p;
     const vec3 wi = LambertVertex(vec3(0.0f), vec3(nx[k], ny[k], nz[k])).sample_direction(vec2(udx[k], udy[k]), p);
-    wx[k] = wi.x;
-    wy[k] = wi.y;
-    wz[k] = wi.z;
+    put(wx, wy, wz, k, wi);
     pdf[k] = p;
   }
 }
 
-// The loops built for each instruction set (GCC vectorises them for its
-// widest vectors), chosen by the caller: a test runs each one this machine
-// has against the scalar functions.
-[[gnu::target("arch=x86-64-v4")]] void lights_v4(const LightSet& lights, LightSampling mode, float pdf_scale,
+[[gnu::always_inline]] inline void lambert_lanes(const LightSet* lights, LightSampling mode, float pdf_scale,
                                                  size_t count, LambertLanes& lanes) {
-  light_lanes(lights, mode, pdf_scale, count, lanes);
-}
-[[gnu::target("arch=x86-64-v3")]] void lights_v3(const LightSet& lights, LightSampling mode, float pdf_scale,
-                                                 size_t count, LambertLanes& lanes) {
-  light_lanes(lights, mode, pdf_scale, count, lanes);
-}
-void lights_v1(const LightSet& lights, LightSampling mode, float pdf_scale, size_t count, LambertLanes& lanes) {
-  light_lanes(lights, mode, pdf_scale, count, lanes);
-}
-[[gnu::target("arch=x86-64-v4")]] void directions_v4(size_t count, LambertLanes& lanes) {
+  vertex_lanes(count, lanes);
+  if (lights) {
+    const bool choose = lights->records.size() > 1;
+    if (mode == LightSampling::mis) {
+      if (choose) light_lanes<LightSampling::mis, true>(*lights, pdf_scale, count, lanes);
+      else light_lanes<LightSampling::mis, false>(*lights, pdf_scale, count, lanes);
+    } else {
+      if (choose) light_lanes<LightSampling::nee, true>(*lights, pdf_scale, count, lanes);
+      else light_lanes<LightSampling::nee, false>(*lights, pdf_scale, count, lanes);
+    }
+  }
   direction_lanes(count, lanes);
 }
-[[gnu::target("arch=x86-64-v3")]] void directions_v3(size_t count, LambertLanes& lanes) {
-  direction_lanes(count, lanes);
+
+// The kernel built for each instruction set (GCC vectorises its loops for
+// the widest vectors), chosen by the caller: a test runs each one this
+// machine has against the scalar functions.
+[[gnu::target("arch=x86-64-v4")]] void lambert_v4(const LightSet* lights, LightSampling mode, float pdf_scale,
+                                                  size_t count, LambertLanes& lanes) {
+  lambert_lanes(lights, mode, pdf_scale, count, lanes);
 }
-void directions_v1(size_t count, LambertLanes& lanes) { direction_lanes(count, lanes); }
+[[gnu::target("arch=x86-64-v3")]] void lambert_v3(const LightSet* lights, LightSampling mode, float pdf_scale,
+                                                  size_t count, LambertLanes& lanes) {
+  lambert_lanes(lights, mode, pdf_scale, count, lanes);
+}
+void lambert_v1(const LightSet* lights, LightSampling mode, float pdf_scale, size_t count, LambertLanes& lanes) {
+  lambert_lanes(lights, mode, pdf_scale, count, lanes);
+}
 
 }  // namespace
 
@@ -111,20 +136,12 @@ LaneIsa best_lane_isa() {
   return best;
 }
 
-void sample_lights_in_lanes(const LightSet& lights, LightSampling mode, float pdf_scale, size_t count,
-                            LambertLanes& lanes, LaneIsa isa) {
+void shade_lambert_lanes(const LightSet* lights, LightSampling mode, float pdf_scale, size_t count,
+                         LambertLanes& lanes, LaneIsa isa) {
   switch (isa) {
-    case LaneIsa::x86_64_v4: return lights_v4(lights, mode, pdf_scale, count, lanes);
-    case LaneIsa::x86_64_v3: return lights_v3(lights, mode, pdf_scale, count, lanes);
-    case LaneIsa::x86_64: return lights_v1(lights, mode, pdf_scale, count, lanes);
-  }
-}
-
-void sample_directions_in_lanes(size_t count, LambertLanes& lanes, LaneIsa isa) {
-  switch (isa) {
-    case LaneIsa::x86_64_v4: return directions_v4(count, lanes);
-    case LaneIsa::x86_64_v3: return directions_v3(count, lanes);
-    case LaneIsa::x86_64: return directions_v1(count, lanes);
+    case LaneIsa::x86_64_v4: return lambert_v4(lights, mode, pdf_scale, count, lanes);
+    case LaneIsa::x86_64_v3: return lambert_v3(lights, mode, pdf_scale, count, lanes);
+    case LaneIsa::x86_64: return lambert_v1(lights, mode, pdf_scale, count, lanes);
   }
 }
 

@@ -19,12 +19,13 @@ namespace pv::path {
 class LambertLanes {
  public:
   enum Field : size_t {
-    // in: the hit point, the normal on wo's side, kd, the light choice's,
-    // the light point's and the direction's numbers
-    px, py, pz, nx, ny, nz, kdx, kdy, kdz, us, ulx, uly, udx, udy,
-    // out: the light sample's contribution and point; the next direction
-    // and its pdf (0: none)
-    cx, cy, cz, lx, ly, lz, wx, wy, wz, pdf,
+    // in: the hit point, its geometric normal and error bound, wo (world),
+    // kd, the light choice's, the light point's and the direction's numbers
+    px, py, pz, gx, gy, gz, err, wox, woy, woz, kdx, kdy, kdz, us, ulx, uly, udx, udy,
+    // out: the normal on wo's side, the offset origin on wo's side (both
+    // rays leave from it), the light sample's contribution and its shadow
+    // ray's direction (tmax 1); the next direction and its pdf (0: none)
+    nx, ny, nz, ox, oy, oz, cx, cy, cz, sx, sy, sz, wx, wy, wz, pdf,
     kFields
   };
   explicit LambertLanes(size_t capacity)
@@ -32,6 +33,12 @@ class LambertLanes {
         light_(std::make_unique<uint32_t[]>(capacity)), light_ok_(std::make_unique<int32_t[]>(capacity)) {}
   float* operator[](Field f) { return data_.get() + f * capacity_; }
   const float* operator[](Field f) const { return data_.get() + f * capacity_; }
+  vec3 get(Field x, size_t k) const { return vec3((*this)[x][k], (*this)[Field(x + 1)][k], (*this)[Field(x + 2)][k]); }
+  void set(Field x, size_t k, const vec3& v) {
+    (*this)[x][k] = v.x;
+    (*this)[Field(x + 1)][k] = v.y;
+    (*this)[Field(x + 2)][k] = v.z;
+  }
   uint32_t* light() { return light_.get(); }        // out: the light record chosen
   int32_t* light_ok() { return light_ok_.get(); }   // out: the sample reaches a lobe and has a density
   const uint32_t* light() const { return light_.get(); }
@@ -49,12 +56,13 @@ class LambertLanes {
 enum class LaneIsa { x86_64, x86_64_v3, x86_64_v4 };
 LaneIsa best_lane_isa();
 
-// Light samples of slots [0, count): the light chosen (choose_light),
-// light_ok, the contribution (per unit throughput, the light's pdf scaled by
-// pdf_scale as sample_direct scales it) and the light point.
-void sample_lights_in_lanes(const LightSet& lights, LightSampling mode, float pdf_scale, size_t count,
-                            LambertLanes& lanes, LaneIsa isa);
-// Cosine-weighted directions of slots [0, count), and their pdfs.
-void sample_directions_in_lanes(size_t count, LambertLanes& lanes, LaneIsa isa);
+// Slots [0, count): the vertex (the normal on wo's side, the offset
+// origin), then, with lights (null: no light sample), the light sample (the
+// light chosen by choose_light, light_ok, the contribution per unit
+// throughput with the light's pdf scaled by pdf_scale as sample_direct
+// scales it, the shadow ray of spawn_ray_to), then the cosine-weighted
+// direction and its pdf.
+void shade_lambert_lanes(const LightSet* lights, LightSampling mode, float pdf_scale, size_t count,
+                         LambertLanes& lanes, LaneIsa isa);
 
 }  // namespace pv::path

@@ -30,22 +30,24 @@ struct PathBatch {
   std::unique_ptr<bool[]> blocked;
   // The Lambert step's slots (lambert_lanes.h), one per shaded path.
   std::optional<LambertLanes> lanes;
-  std::vector<uint32_t> slot_k;    // the path's index among the live ones
-  std::vector<vec3> slot_origin;   // offset_ray_origin to wo's side
+  std::vector<uint32_t> slot_k;     // the path's index among the live ones
   std::vector<uint8_t> slot_light;  // the light sample is taken
+  LaneIsa isa = best_lane_isa();
 };
 
 // The step of a Lambert vertex in three passes, for scenes without an
-// environment light: per path, what shade_hit does up to its samples
-// (emission, the end checks, the vertex, its numbers, the light's choice);
-// then the light and BSDF samples of all paths in SIMD lanes; then per path
-// the rest (the shadow ray or its zero, leave). Each path draws its numbers
-// and adds its contributions in shade_hit's order, with the same functions,
-// so the image is shade_hit's bit for bit. Returns the live paths after it.
+// environment light: per path, what shade_hit does up to its vertex
+// (emission, the end checks) and its numbers; then the vertex, the light and
+// BSDF samples and both rays' origin of all paths in SIMD lanes; then per
+// path the rest (the shadow ray or its zero, leave). Each path draws its
+// numbers and adds its contributions in shade_hit's order, with the same
+// functions, so the image is shade_hit's bit for bit. Returns the live
+// paths after it.
 template <bool kTally, class Sampler, class QueueShadow>
 size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBatch<kTally>& b, size_t live, int bounce,
                     std::span<Sampler> samplers, QueueShadow&& queue_shadow) {
-  LambertLanes& lanes = *b.lanes;
+  using L = LambertLanes;
+  L& lanes = *b.lanes;
   const bool light = lim.mode != LightSampling::bsdf;
   size_t n = 0;
   for (size_t k = 0; k < live; ++k) {
@@ -60,64 +62,50 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
     const vec3 wo_world = -b.rays[k].d;
     const float cos_o = glm::dot(sp.ng, wo_world);
     if (!arrive<LambertVertex>(ctx, lim, b.state[i], hit, m, cos_o, bounce, b.radiance[i])) continue;
-    const LambertVertex v(ctx.scene, hit, m, sp, wo_world, cos_o);
     b.slot_k[n] = uint32_t(k);
-    b.slot_origin[n] = offset_ray_origin(sp, wo_world);
-    lanes[LambertLanes::px][n] = sp.p.x;
-    lanes[LambertLanes::py][n] = sp.p.y;
-    lanes[LambertLanes::pz][n] = sp.p.z;
-    lanes[LambertLanes::nx][n] = v.n.x;
-    lanes[LambertLanes::ny][n] = v.n.y;
-    lanes[LambertLanes::nz][n] = v.n.z;
-    lanes[LambertLanes::kdx][n] = v.kd.x;
-    lanes[LambertLanes::kdy][n] = v.kd.y;
-    lanes[LambertLanes::kdz][n] = v.kd.z;
+    lanes.set(L::px, n, sp.p);
+    lanes.set(L::gx, n, sp.ng);
+    lanes[L::err][n] = sp.p_error;
+    lanes.set(L::wox, n, wo_world);
+    lanes.set(L::kdx, n, m.kd);
     Sampler& sampler = samplers[i];
     if (light) {
       const float u_select = sampler.get_1d(sample_layout::light_choice(bounce));
       const vec2 u_point = sampler.get_2d(sample_layout::light_point(bounce));
       b.slot_light[n] = bounce + 1 >= lim.min_bounces;
-      lanes[LambertLanes::us][n] = u_select;
-      lanes[LambertLanes::ulx][n] = u_point.x;
-      lanes[LambertLanes::uly][n] = u_point.y;
+      lanes[L::us][n] = u_select;
+      lanes[L::ulx][n] = u_point.x;
+      lanes[L::uly][n] = u_point.y;
     }
     const vec2 u_direction = sampler.get_2d(sample_layout::bsdf_direction(bounce));
-    lanes[LambertLanes::udx][n] = u_direction.x;
-    lanes[LambertLanes::udy][n] = u_direction.y;
+    lanes[L::udx][n] = u_direction.x;
+    lanes[L::udy][n] = u_direction.y;
     ++n;
   }
 
-  const LaneIsa isa = best_lane_isa();
-  if (light) sample_lights_in_lanes(ctx.lights, lim.mode, 1.0f - ctx.p_environment, n, lanes, isa);
-  sample_directions_in_lanes(n, lanes, isa);
+  shade_lambert_lanes(light ? &ctx.lights : nullptr, lim.mode, 1.0f - ctx.p_environment, n, lanes, b.isa);
 
   size_t next_live = 0;
   for (size_t q = 0; q < n; ++q) {
     const uint32_t k = b.slot_k[q], i = b.path[k];
     PathState& st = b.state[i];
+    const vec3 origin = lanes.get(L::ox, q);
     if (light && b.slot_light[q]) {
       if (lanes.light_ok()[q]) {
-        const LightTriangle& l = ctx.lights.records[lanes.light()[q]];
-        const SurfacePoint point{
-            vec3(lanes[LambertLanes::lx][q], lanes[LambertLanes::ly][q], lanes[LambertLanes::lz][q]), l.n,
-            l.p_error};
+        const vec3 d = lanes.get(L::sx, q);
         queue_shadow(
-            i, [&](const vec3& origin) { return spawn_ray_to(origin, point); }, b.slot_origin[q],
-            vec3(lanes[LambertLanes::cx][q], lanes[LambertLanes::cy][q], lanes[LambertLanes::cz][q]));
+            i, [&](const vec3& o) { return Ray{o, d, 1.0f}; }, origin, lanes.get(L::cx, q));  // spawn_ray_to's
       } else {
         b.radiance[i].add(bounce + 1, st.beta * vec3(0.0f));
       }
     }
-    const float pdf = lanes[LambertLanes::pdf][q];
+    const float pdf = lanes[L::pdf][q];
     if (!(pdf > 0.0f)) {
       b.radiance[i].ended(&PathLengthStats::absorbed, bounce);
       continue;
     }
-    const VertexSample bs{vec3(lanes[LambertLanes::wx][q], lanes[LambertLanes::wy][q], lanes[LambertLanes::wz][q]),
-                          vec3(lanes[LambertLanes::kdx][q], lanes[LambertLanes::kdy][q], lanes[LambertLanes::kdz][q]),
-                          pdf, false, false};
-    if (leave(lim, st, b.rays[next_live], bs, b.slot_origin[q], bounce, samplers[i], b.radiance[i]))
-      b.path[next_live++] = i;
+    const VertexSample bs{lanes.get(L::wx, q), lanes.get(L::kdx, q), pdf, false, false};
+    if (leave(lim, st, b.rays[next_live], bs, origin, bounce, samplers[i], b.radiance[i])) b.path[next_live++] = i;
   }
   return next_live;
 }
@@ -147,7 +135,6 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   if (lambert_lanes) {
     b.lanes.emplace(n);
     b.slot_k.resize(n);
-    b.slot_origin.resize(n);
     b.slot_light.resize(n);
   }
   for (PathSample& o : out) o = PathSample{};

@@ -40,8 +40,10 @@ struct LambertVertex {
   vec3 n;  // the geometric normal on wo's side
   LambertVertex(const Scene& /*scene*/, const RayHit& /*hit*/, const Material& mat, const SurfacePoint& sp,
                 const vec3& /*wo*/, float cos_o)
-      : kd(mat.kd), n(cos_o > 0.0f ? sp.ng : -sp.ng) {}
+      : kd(mat.kd), n(facing(sp.ng, cos_o)) {}
   LambertVertex(const vec3& albedo, const vec3& normal) : kd(albedo), n(normal) {}
+  // ng turned to wo's side, cos_o = ng . wo.
+  [[gnu::always_inline]] static vec3 facing(const vec3& ng, float cos_o) { return cos_o > 0.0f ? ng : -ng; }
   static bool black(const Material& mat) { return mat.kd == vec3(0.0f); }
   bool has_non_delta_lobe() const { return true; }
   bool crosses(const vec3& /*wi*/) const { return false; }  // where eval is not 0

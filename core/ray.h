@@ -86,9 +86,11 @@ inline Ray spawn_ray(const SurfacePoint& s, const vec3& dir) { return Ray{offset
 // offset_ray_origin) to surface point `to`, whose end is offset too; tmax = 1
 // along the unnormalised direction, so neither endpoint's own triangle can
 // occlude it.
+[[gnu::always_inline]] inline vec3 shadow_ray_direction(const vec3& origin, const SurfacePoint& to) {
+  return offset_ray_origin(to, origin - to.p) - origin;
+}
 inline Ray spawn_ray_to(const vec3& origin, const SurfacePoint& to) {
-  const vec3 t = offset_ray_origin(to, origin - to.p);
-  return Ray{origin, t - origin, 1.0f};
+  return Ray{origin, shadow_ray_direction(origin, to), 1.0f};
 }
 inline Ray spawn_ray_to(const SurfacePoint& from, const SurfacePoint& to) {
   return spawn_ray_to(offset_ray_origin(from, to.p - from.p), to);

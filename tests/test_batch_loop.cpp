@@ -305,9 +305,10 @@ TEST(BatchLoop, RecordsTheSameRays) {
 // The lane kernel of the batch loop's Lambert step (lambert_lanes.h), in
 // every instruction set this machine runs, against the scalar functions the
 // scalar loop calls, slot by slot and bit for bit: one emitter and several,
-// nee and mis, numbers at the ends of [0, 1) (the disk's centre, u_select's
-// last bucket), and points behind the emitter and at its plane, which have
-// no light sample.
+// nee, mis and none, numbers at the ends of [0, 1) (the disk's centre,
+// u_select's last bucket), points behind the emitter and in its plane (no
+// light sample), and wo at grazing angles, exactly in the surface and on
+// either side.
 TEST(BatchLoop, LaneKernelsMatchTheScalarFunctionsInEveryInstructionSet) {
   using path::LambertLanes;
   const LightSet& several = loaded("cornell-box").scene->lights;
@@ -323,62 +324,78 @@ TEST(BatchLoop, LaneKernelsMatchTheScalarFunctionsInEveryInstructionSet) {
   LambertLanes lanes(n);
   const float ends[] = {0.0f, 0.5f, 0x1.fffffep-1f};
   const vec3 centre = (several.records[0].p0 + several.records[0].p1 + several.records[0].p2) / 3.0f;
+  const auto unit = [&] {
+    return glm::normalize(vec3(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f));
+  };
   for (size_t k = 0; k < n; ++k) {
     const auto u = [&](int which) { return k < 9 ? ends[(k + size_t(which)) % 3] : rng.next_float(); };
     // Points in the box, some above the light (behind it) or in its plane.
     vec3 p(rng.next_float() * 556.0f, rng.next_float() * 600.0f, rng.next_float() * 560.0f);
     if (k % 17 == 5) p.y = centre.y;
-    const vec3 n_world = glm::normalize(vec3(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f));
-    const float values[] = {p.x, p.y, p.z, n_world.x, n_world.y, n_world.z, rng.next_float(), rng.next_float(),
-                            rng.next_float(), u(0), u(1), u(2), u(0), u(2)};
-    for (size_t f = 0; f <= LambertLanes::udy; ++f) lanes[LambertLanes::Field(f)][k] = values[f];
+    const vec3 ng = unit();
+    vec3 wo = unit();
+    if (k % 13 == 3) wo = glm::normalize(glm::cross(ng, wo));  // in the surface, or nearly
+    if (k % 13 == 4) wo = ng * -1e-30f + glm::normalize(glm::cross(ng, wo));
+    lanes.set(LambertLanes::px, k, p);
+    lanes.set(LambertLanes::gx, k, ng);
+    lanes[LambertLanes::err][k] = 1e-4f * (1.0f + rng.next_float());
+    lanes.set(LambertLanes::wox, k, wo);
+    lanes.set(LambertLanes::kdx, k, vec3(rng.next_float(), rng.next_float(), rng.next_float()));
+    lanes[LambertLanes::us][k] = u(0);
+    lanes[LambertLanes::ulx][k] = u(1);
+    lanes[LambertLanes::uly][k] = u(2);
+    lanes[LambertLanes::udx][k] = u(0);
+    lanes[LambertLanes::udy][k] = u(2);
   }
-  const auto at = [&](LambertLanes::Field f, size_t k) { return lanes[f][k]; };
-  const auto same = [](float a, float b) { return std::bit_cast<uint32_t>(a) == std::bit_cast<uint32_t>(b); };
+  const auto same = [](const vec3& a, const vec3& b) { return std::memcmp(&a, &b, sizeof(vec3)) == 0; };
 
-  std::vector<path::LaneIsa> isas = {path::LaneIsa::x86_64};
-  if (path::best_lane_isa() >= path::LaneIsa::x86_64_v3) isas.push_back(path::LaneIsa::x86_64_v3);
-  if (path::best_lane_isa() >= path::LaneIsa::x86_64_v4) isas.push_back(path::LaneIsa::x86_64_v4);
+  using path::LaneIsa;
+  std::vector<LaneIsa> isas = {LaneIsa::x86_64};
+  if (path::best_lane_isa() >= LaneIsa::x86_64_v3) isas.push_back(LaneIsa::x86_64_v3);
+  if (path::best_lane_isa() >= LaneIsa::x86_64_v4) isas.push_back(LaneIsa::x86_64_v4);
   int with_sample = 0, without = 0;
-  for (path::LaneIsa isa : isas) {
-    for (const LightSet* lights : {&several, static_cast<const LightSet*>(&one)}) {
+  for (LaneIsa isa : isas) {
+    for (const LightSet* lights : {&several, static_cast<const LightSet*>(&one), static_cast<const LightSet*>(nullptr)}) {
       for (LightSampling mode : {LightSampling::nee, LightSampling::mis}) {
-        SCOPED_TRACE(testing::Message() << "isa " << int(isa) << ", lights " << lights->records.size() << ", "
-                                        << to_string(mode));
+        SCOPED_TRACE(testing::Message() << "isa " << int(isa) << ", lights "
+                                        << (lights ? lights->records.size() : 0) << ", " << to_string(mode));
         const float pdf_scale = 0.75f;
-        path::sample_lights_in_lanes(*lights, mode, pdf_scale, n, lanes, isa);
-        path::sample_directions_in_lanes(n, lanes, isa);
+        path::shade_lambert_lanes(lights, mode, pdf_scale, n, lanes, isa);
         for (size_t k = 0; k < n; ++k) {
-          const vec3 p(at(LambertLanes::px, k), at(LambertLanes::py, k), at(LambertLanes::pz, k));
-          const path::LambertVertex v(vec3(at(LambertLanes::kdx, k), at(LambertLanes::kdy, k), at(LambertLanes::kdz, k)),
-                                      vec3(at(LambertLanes::nx, k), at(LambertLanes::ny, k), at(LambertLanes::nz, k)));
-          const float us = at(LambertLanes::us, k);
-          const LightSample ls = sample_light(*lights, p, us, vec2(at(LambertLanes::ulx, k), at(LambertLanes::uly, k)));
-          const path::VertexEval e = v.eval(ls.wi);
-          const bool ok = ls && e.f_cos != vec3(0.0f);
-          ASSERT_EQ(lanes.light()[k], choose_light(*lights, us)) << k;
-          ASSERT_EQ(lanes.light_ok()[k] != 0, ok) << k;
-          (ok ? with_sample : without)++;
-          if (ok) {
-            const vec3 c = path::light_contribution(mode, e, ls.radiance, ls.pdf * pdf_scale);
-            ASSERT_TRUE(same(at(LambertLanes::cx, k), c.x) && same(at(LambertLanes::cy, k), c.y) &&
-                        same(at(LambertLanes::cz, k), c.z))
-                << k;
-            ASSERT_TRUE(same(at(LambertLanes::lx, k), ls.point.p.x) && same(at(LambertLanes::ly, k), ls.point.p.y) &&
-                        same(at(LambertLanes::lz, k), ls.point.p.z))
-                << k;
+          const SurfacePoint sp{lanes.get(LambertLanes::px, k), lanes.get(LambertLanes::gx, k),
+                                lanes[LambertLanes::err][k]};
+          const vec3 wo = lanes.get(LambertLanes::wox, k);
+          const path::LambertVertex v(lanes.get(LambertLanes::kdx, k),
+                                      path::LambertVertex::facing(sp.ng, glm::dot(sp.ng, wo)));
+          const vec3 origin = offset_ray_origin(sp, wo);
+          ASSERT_TRUE(same(lanes.get(LambertLanes::nx, k), v.n)) << k;
+          ASSERT_TRUE(same(lanes.get(LambertLanes::ox, k), origin)) << k;
+          if (lights) {
+            const float us = lanes[LambertLanes::us][k];
+            const LightSample ls =
+                sample_light(*lights, sp.p, us, vec2(lanes[LambertLanes::ulx][k], lanes[LambertLanes::uly][k]));
+            const path::VertexEval e = v.eval(ls.wi);
+            const bool ok = ls && e.f_cos != vec3(0.0f);
+            ASSERT_EQ(lanes.light()[k], choose_light(*lights, us)) << k;
+            ASSERT_EQ(lanes.light_ok()[k] != 0, ok) << k;
+            (ok ? with_sample : without)++;
+            if (ok) {
+              ASSERT_TRUE(same(lanes.get(LambertLanes::cx, k),
+                               path::light_contribution(mode, e, ls.radiance, ls.pdf * pdf_scale)))
+                  << k;
+              ASSERT_TRUE(same(lanes.get(LambertLanes::sx, k), spawn_ray_to(origin, ls.point).d)) << k;
+            }
           }
           float pdf;
-          const vec3 wi = v.sample_direction(vec2(at(LambertLanes::udx, k), at(LambertLanes::udy, k)), pdf);
-          ASSERT_TRUE(same(at(LambertLanes::pdf, k), pdf)) << k;
-          ASSERT_TRUE(same(at(LambertLanes::wx, k), wi.x) && same(at(LambertLanes::wy, k), wi.y) &&
-                      same(at(LambertLanes::wz, k), wi.z))
-              << k;
+          const vec3 wi =
+              v.sample_direction(vec2(lanes[LambertLanes::udx][k], lanes[LambertLanes::udy][k]), pdf);
+          ASSERT_EQ(std::bit_cast<uint32_t>(lanes[LambertLanes::pdf][k]), std::bit_cast<uint32_t>(pdf)) << k;
+          ASSERT_TRUE(same(lanes.get(LambertLanes::wx, k), wi)) << k;
         }
       }
     }
   }
-  // Both outcomes occur in every run.
+  // Both outcomes occur in every run with lights.
   EXPECT_GT(with_sample, int(isas.size()) * 4 * 40);
   EXPECT_GT(without, int(isas.size()) * 4 * 40);
 }
