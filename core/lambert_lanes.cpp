@@ -50,7 +50,7 @@ template <LightSampling kMode, bool kChoose>
   static_assert(sizeof(LightTriangle) == 17 * sizeof(float) && std::is_standard_layout_v<LightTriangle>);
   const float* records = reinterpret_cast<const float*>(lights.records.data());
   const auto record = [&](uint32_t index) {
-    const int i = int(index) * 17;
+    const int i = int(index) * 17;  // (126 M emitters would be 8.5 GB of records)
     const auto v = [&](int at) { return vec3(records[i + at], records[i + at + 1], records[i + at + 2]); };
     return LightTriangle{v(0), v(3), v(6), v(9), v(12), records[i + 15], records[i + 16]};
   };

@@ -1,14 +1,15 @@
 // The batch loop's lane kernel for all-Lambertian scenes (internal to
-// core/): a step's light samples and BSDF samples computed for all of its
-// shaded paths at once, in SIMD lanes, by the very functions the scalar loop
-// calls one path at a time (sample_light_point, LambertVertex::eval and
-// sample_direction, light_contribution): the same float operations per
+// core/): a step's vertices, light samples, shadow rays and BSDF samples
+// computed for all of its shaded paths at once, in SIMD lanes, by the very
+// functions the scalar loop calls one path at a time (offset_ray_origin,
+// sample_light_point, LambertVertex::eval and sample_direction,
+// light_contribution, shadow_ray_direction): the same float operations per
 // lane, so the same bits. Per path, a chain of sqrt and divisions waited on
 // itself; across paths they run side by side.
 #pragma once
 
-#include "settings.h"
 #include "lights.h"
+#include "settings.h"
 
 #include <cstdint>
 #include <memory>

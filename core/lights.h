@@ -67,7 +67,7 @@ struct LightPoint {
   const vec3 to_light = p - ref;
   const float dist2 = glm::dot(to_light, to_light);
   LightPoint q{p, vec3(0.0f), std::sqrt(dist2), 0.0f};
-  q.wi = to_light / q.dist;
+  q.wi = to_light / q.dist;  // computed into q: a local copied in kept q in memory
   const float cos_light = -glm::dot(l.n, q.wi);
   // Area density becomes solid-angle density by the Jacobian r^2 / cos_light.
   const float pdf = l.pdf_area * dist2 / cos_light;
