@@ -42,8 +42,6 @@ class LambertLanes {
   }
   uint32_t* light() { return light_.get(); }        // out: the light record chosen
   int32_t* light_ok() { return light_ok_.get(); }   // out: the sample reaches a lobe and has a density
-  const uint32_t* light() const { return light_.get(); }
-  const int32_t* light_ok() const { return light_ok_.get(); }
 
  private:
   size_t capacity_;

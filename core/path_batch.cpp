@@ -166,22 +166,23 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
       b.shadow_beta[n_shadow] = b.state[i].beta;
       b.shadow_path[n_shadow++] = i;
     };
-    if constexpr (kLambert) {
-      if (lambert_lanes) next_live = lambert_step(ctx, lim, b, live, bounce, samplers, queue_shadow);
-    }
-    for (size_t k = 0; k < live && !lambert_lanes; ++k) {
-      const uint32_t i = b.path[k];
-      if (!b.hits[k]) {
-        shade_escape(ctx, lim, b.state[i], b.rays[k], bounce, b.radiance[i]);
-        continue;
-      }
-      const auto on_shadow = [&](const auto& make_ray, const vec3& origin, const vec3& contribution) {
-        queue_shadow(i, make_ray, origin, contribution);
-      };
-      if (shade_hit<Vertex>(ctx, lim, b.state[i], b.rays[k], *b.hits[k], bounce, samplers[i], b.radiance[i],
-                            on_shadow)) {
-        b.rays[next_live] = b.rays[k];
-        b.path[next_live++] = i;
+    if (lambert_lanes) {
+      if constexpr (kLambert) next_live = lambert_step(ctx, lim, b, live, bounce, samplers, queue_shadow);
+    } else {
+      for (size_t k = 0; k < live; ++k) {
+        const uint32_t i = b.path[k];
+        if (!b.hits[k]) {
+          shade_escape(ctx, lim, b.state[i], b.rays[k], bounce, b.radiance[i]);
+          continue;
+        }
+        const auto on_shadow = [&](const auto& make_ray, const vec3& origin, const vec3& contribution) {
+          queue_shadow(i, make_ray, origin, contribution);
+        };
+        if (shade_hit<Vertex>(ctx, lim, b.state[i], b.rays[k], *b.hits[k], bounce, samplers[i], b.radiance[i],
+                              on_shadow)) {
+          b.rays[next_live] = b.rays[k];
+          b.path[next_live++] = i;
+        }
       }
     }
 
