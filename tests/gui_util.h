@@ -51,11 +51,16 @@ inline bool have_xvfb() { return std::system("command -v xvfb-run >/dev/null 2>&
 // Mesa/X11 driver, which is unloaded before the leak check runs, so no
 // suppression can name them (frames show as "<unknown module>"). Every other
 // test keeps leak checking, and GuiSoak bounds the viewer's resident memory.
+// The X authority file lives in dir (-f): with its own temporary folder,
+// xvfb-run now and then failed to remove it after the viewer had exited
+// (status 5, "problem while cleaning up temporary directory", seen with
+// tests running two at a time) and left its Xvfb server running.
 inline CommandResult run_viewer(const TempDir& dir, const std::string& script, int width, int height,
                                 const std::string& args = "") {
   const std::string path = dir.write("script.txt", script);
+  const std::string auth = (dir.path() / "Xauthority").string();
   return run_command("ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
-                     "xvfb-run -a -s \"-screen 0 1280x800x24\" " + pathview_exe() + " view --width " +
+                     "xvfb-run -a -f " + auth + " -s \"-screen 0 1280x800x24\" " + pathview_exe() + " view --width " +
                      std::to_string(width) + " --height " + std::to_string(height) + " " + args + " --script " + path);
 }
 
