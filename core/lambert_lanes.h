@@ -30,10 +30,10 @@ class LambertLanes {
     kFields
   };
   explicit LambertLanes(size_t capacity)
-      : capacity_(capacity), data_(std::make_unique<float[]>(capacity * kFields)),
+      : stride_(field_stride(capacity)), data_(std::make_unique<float[]>(stride_ * kFields)),
         light_(std::make_unique<uint32_t[]>(capacity)), light_ok_(std::make_unique<int32_t[]>(capacity)) {}
-  float* operator[](Field f) { return data_.get() + f * capacity_; }
-  const float* operator[](Field f) const { return data_.get() + f * capacity_; }
+  float* operator[](Field f) { return data_.get() + f * stride_; }
+  const float* operator[](Field f) const { return data_.get() + f * stride_; }
   vec3 get(Field x, size_t k) const { return vec3((*this)[x][k], (*this)[Field(x + 1)][k], (*this)[Field(x + 2)][k]); }
   void set(Field x, size_t k, const vec3& v) {
     (*this)[x][k] = v.x;
@@ -44,7 +44,14 @@ class LambertLanes {
   int32_t* light_ok() { return light_ok_.get(); }   // out: the sample reaches a lobe and has a density
 
  private:
-  size_t capacity_;
+  // Floats from one field to the next: the capacity rounded up to a 64-byte
+  // line, plus one line. With a stride of a power of two (256 floats, 1 KB,
+  // for a 16 x 16 tile; 4 KB for 32 x 32) a slot's fields share their low
+  // address bits: they fall in the same few sets of the L1 cache and their
+  // stores alias one another's loads (4K aliasing). An odd number of lines
+  // spreads them over the sets.
+  static size_t field_stride(size_t capacity) { return (capacity + 15) / 16 * 16 + 16; }
+  size_t stride_;
   std::unique_ptr<float[]> data_;
   std::unique_ptr<uint32_t[]> light_;
   std::unique_ptr<int32_t[]> light_ok_;

@@ -5,6 +5,7 @@
 #include "lambert_lanes.h"
 #include "path_vertex.h"
 
+#include <algorithm>
 #include <memory>
 #include <numeric>
 
@@ -200,17 +201,32 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   for (size_t i = 0; i < n; ++i) out[i].radiance = b.radiance[i].radiance;
 }
 
+// The most paths stepped together outside the Lambert lanes. Their state
+// per path is larger, and a 32 x 32 tile's 1024 paths at once measured
+// 0.96-0.98x the paths/s of 256 on four bundled scenes (compare_builds.sh, 5
+// pairs), where the lanes gain 1.035x from the whole tile (core/renderer.h).
+inline constexpr size_t kGeneralBatchPaths = 256;
+
 template <class Sampler>
 void trace_paths_with(const IntegratorContext& ctx, std::span<const Ray> rays,
                       std::span<const std::optional<RayHit>> hits, std::span<Sampler> samplers,
                       PathLengthTally* tallies, std::span<PathSample> out, BatchCalls calls) {
   const bool simple = uses_lambert_vertex(ctx.scene);
-  if (tallies) {
-    if (simple) trace_paths_impl<LambertVertex, true>(ctx, rays, hits, samplers, tallies, out, calls);
-    else trace_paths_impl<GeneralVertex, true>(ctx, rays, hits, samplers, tallies, out, calls);
-  } else {
-    if (simple) trace_paths_impl<LambertVertex, false>(ctx, rays, hits, samplers, nullptr, out, calls);
-    else trace_paths_impl<GeneralVertex, false>(ctx, rays, hits, samplers, nullptr, out, calls);
+  const size_t n = rays.size(), batch = simple && !ctx.environment ? n : kGeneralBatchPaths;
+  for (size_t first = 0; first < n; first += batch) {
+    const size_t m = std::min(batch, n - first);
+    const auto r = rays.subspan(first, m);
+    const auto h = hits.subspan(first, m);
+    const auto sa = samplers.subspan(first, m);
+    const auto o = out.subspan(first, m);
+    PathLengthTally* t = tallies ? tallies + first : nullptr;
+    if (tallies) {
+      if (simple) trace_paths_impl<LambertVertex, true>(ctx, r, h, sa, t, o, calls);
+      else trace_paths_impl<GeneralVertex, true>(ctx, r, h, sa, t, o, calls);
+    } else {
+      if (simple) trace_paths_impl<LambertVertex, false>(ctx, r, h, sa, nullptr, o, calls);
+      else trace_paths_impl<GeneralVertex, false>(ctx, r, h, sa, nullptr, o, calls);
+    }
   }
 }
 

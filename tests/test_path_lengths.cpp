@@ -159,7 +159,7 @@ TEST(PathLengths, TableChangesNoImageAndIsDeterministic) {
   for (const LightSampling mode : kAllLightSampling) {
     SCOPED_TRACE(to_string(mode));
     RenderSettings s = term_settings(mode, 0, -1, 8, 3);
-    s.width = 40;  // tiles of 16: partial tiles at the edges
+    s.width = 40;  // tiles of 32: partial tiles at the edges
     const RenderResult plain = render(cornell(), s, cornell_camera());
     const TableRender two = render_with_table(s);
     s.threads = 1;
