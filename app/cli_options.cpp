@@ -137,6 +137,13 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
       ->check(CLI::IsMember({"auto", "on", "off"}))
       ->type_name("auto|on|off");
   cmd.add_option_function<std::string>(
+         "--quads",
+         [&o](const std::string& v) { o.embree.quads = v == "auto" ? std::nullopt : std::optional<bool>(v == "on"); },
+         "Embree quads made of pairs of triangles that share an edge (a quad face's two halves): auto = when at "
+         "least half the triangles pair up, on = always, off = triangles; never with cut-outs [auto]")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->type_name("auto|on|off");
+  cmd.add_option_function<std::string>(
          "--bvh-quality",
          [&o](const std::string& v) { o.embree.quality = parse_bvh_quality(v); },
          "Embree's BVH build: high traces fastest, medium builds about 4x faster and traces about 5% slower "
@@ -256,6 +263,7 @@ std::vector<std::string> scene_arguments(const RenderSettings& s, const CameraSp
   if (sky && s.turbidity != d.turbidity) add("--turbidity", format_number(s.turbidity));
   if (embree.robust) add("--robust-traversal", *embree.robust ? "on" : "off");
   if (embree.quality) add("--bvh-quality", to_string(*embree.quality));
+  if (embree.quads) add("--quads", *embree.quads ? "on" : "off");
   if (s.threads != d.threads) add("--threads", std::to_string(s.threads));
   add("--seed", std::to_string(s.seed));
   return a;

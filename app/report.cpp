@@ -17,6 +17,7 @@ RenderReport make_report(const Renderer& r, const std::string& scene, const std:
   rep.stats = r.stats();
   rep.light_sampling_active = r.light_sampling();
   rep.robust_traversal = r.scene().embree->robust();
+  rep.quads = r.scene().embree->quads();
   rep.bvh_quality = r.scene().embree->quality();
   rep.estimated_relative_error = estimate_relative_error(r.film());
   if (r.collects_path_length_stats()) rep.path_lengths = r.path_length_stats();
@@ -117,6 +118,7 @@ nlohmann::json to_json(const RenderReport& r) {
                       {"camera", to_json(r.camera)},
                       {"light_sampling_active", to_string(r.light_sampling_active)},
                       {"robust_traversal", r.robust_traversal},
+                      {"quads", r.quads},
                       {"bvh_quality", to_string(r.bvh_quality)},
                       {"spp", st.passes},
                       {"seconds", st.seconds},

@@ -19,6 +19,7 @@ struct RenderReport {
   RenderStats stats;
   LightSampling light_sampling_active = LightSampling::mis;  // bsdf when the scene has no emitter
   bool robust_traversal = false;  // Embree's robust mode, as decided for this scene
+  bool quads = false;             // whether Embree holds quads (EmbreeOptions::quads)
   BvhQuality bvh_quality = BvhQuality::high;
   double estimated_relative_error = -1.0;  // from the half-buffers; < 0 if unknown
   std::optional<PathLengthStats> path_lengths;  // when the renderer counted them

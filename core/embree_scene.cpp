@@ -47,6 +47,59 @@ void cut_out_filter(const RTCFilterFunctionNArguments* args) {
 
 }  // namespace
 
+namespace {
+// Whether triangles i and i + 1 make a quad; if so, the quad and its halves.
+bool pair_at(const std::vector<uvec3>& triangles, size_t i, std::array<uint32_t, 4>& quad, QuadTriangles& halves) {
+  const auto distinct = [](const uvec3& t) { return t.x != t.y && t.y != t.z && t.z != t.x; };
+  if (i + 1 >= triangles.size() || !distinct(triangles[i]) || !distinct(triangles[i + 1])) return false;
+  const uvec3 t0 = triangles[i], t1 = triangles[i + 1];
+  // t0 as (o0, p, q), o0 its vertex that t1 lacks; t1 must then be
+  // (o1, q, p): the edge p-q shared, walked the other way.
+  for (int r0 = 0; r0 < 3; ++r0) {
+    const uint32_t o0 = t0[r0], p = t0[(r0 + 1) % 3], q = t0[(r0 + 2) % 3];
+    if (o0 == t1.x || o0 == t1.y || o0 == t1.z) continue;
+    for (int r1 = 0; r1 < 3; ++r1) {
+      if (t1[(r1 + 1) % 3] != q || t1[(r1 + 2) % 3] != p) continue;
+      quad = {o0, p, t1[r1], q};
+      halves = {uint32_t(i), {uint8_t(r0), uint8_t(r1)}, true};
+      return true;
+    }
+  }
+  return false;
+}
+}  // namespace
+
+size_t count_triangle_pairs(const std::vector<uvec3>& triangles) {
+  size_t pairs = 0;
+  std::array<uint32_t, 4> quad;
+  QuadTriangles halves;
+  for (size_t i = 0; i < triangles.size(); ++i)
+    if (pair_at(triangles, i, quad, halves)) ++pairs, ++i;
+  return pairs;
+}
+
+QuadMesh pair_triangles(const std::vector<uvec3>& triangles) {
+  QuadMesh m;
+  // As many quads as pairs when every triangle is in one (the case the
+  // scene takes quads for); the vectors grow if fewer are.
+  m.quads.reserve(triangles.size() / 2 + 1);
+  m.triangles.reserve(triangles.size() / 2 + 1);
+  std::array<uint32_t, 4> quad;
+  QuadTriangles halves;
+  for (size_t i = 0; i < triangles.size(); ++i) {
+    if (pair_at(triangles, i, quad, halves)) {
+      m.quads.push_back(quad);
+      m.triangles.push_back(halves);
+      ++i;
+    } else {
+      const uvec3 t = triangles[i];
+      m.quads.push_back({t.x, t.y, t.z, t.z});
+      m.triangles.push_back({uint32_t(i), {0, 0}, false});
+    }
+  }
+  return m;
+}
+
 void set_flush_denormals() {
   _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
@@ -95,7 +148,12 @@ EmbreeScene::EmbreeScene(const Scene& scene, EmbreeOptions options, LoadProgress
                                                                    : RTC_BUILD_QUALITY_HIGH;
   rtcSetSceneBuildQuality(scene_, quality);
 
-  RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+  // Quads where at least half the triangles are in pairs (EmbreeOptions::quads),
+  // counted first so that a mesh of lone triangles allocates nothing.
+  if (!scene.features.cut_outs &&
+      (options.quads ? *options.quads : 4 * count_triangle_pairs(scene.triangles) >= scene.triangles.size()))
+    quads_ = pair_triangles(scene.triangles);
+  RTCGeometry geom = rtcNewGeometry(device_, quads() ? RTC_GEOMETRY_TYPE_QUAD : RTC_GEOMETRY_TYPE_TRIANGLE);
   // Embree reads the scene's own arrays rather than copies (about 18 of the
   // ~126 bytes a triangle costs). Vertices are read with 16-byte loads, so the
   // vertex array needs 4 readable bytes past its end: make_scene reserves one
@@ -110,8 +168,12 @@ EmbreeScene::EmbreeScene(const Scene& scene, EmbreeOptions options, LoadProgress
   } else {
     ok = false;
   }
-  rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, scene.triangles.data(), 0,
-                             sizeof(uvec3), scene.triangles.size());
+  if (quads())
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT4, quads_.quads.data(), 0,
+                               sizeof(quads_.quads[0]), quads_.quads.size());
+  else
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, scene.triangles.data(), 0,
+                               sizeof(uvec3), scene.triangles.size());
   if (!ok || !error_.empty()) {
     rtcReleaseGeometry(geom);
     const std::string why = error_;
@@ -119,7 +181,8 @@ EmbreeScene::EmbreeScene(const Scene& scene, EmbreeOptions options, LoadProgress
     rtcReleaseDevice(device_);
     throw SceneError("cannot set up Embree buffers (" + why + ")");
   }
-  // Only a scene with cut-outs pays for the filter.
+  // Only a scene with cut-outs pays for the filter (its prim is a triangle:
+  // such a scene keeps triangles).
   if (scene.features.cut_outs) {
     rtcSetGeometryUserData(geom, const_cast<Scene*>(&scene));
     rtcSetGeometryIntersectFilterFunction(geom, cut_out_filter);
@@ -196,8 +259,9 @@ void set_packet_rays(RayW& r, int* valid, const Ray* rays, int count) {
   }
 }
 
-template <int W, class RayHitW, class Intersect>
-void intersect_packets(const Ray* rays, size_t count, std::optional<RayHit>* hits, Intersect&& intersect) {
+template <int W, class RayHitW, class Intersect, class HitOf>
+void intersect_packets(const Ray* rays, size_t count, std::optional<RayHit>* hits, Intersect&& intersect,
+                       const HitOf& hit_of) {
   alignas(64) RayHitW rh;
   alignas(64) int valid[W];
   set_packet_constants<W>(rh.ray);
@@ -211,7 +275,7 @@ void intersect_packets(const Ray* rays, size_t count, std::optional<RayHit>* hit
     intersect(valid, rh);
     for (int k = 0; k < n; ++k) {
       if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) hits[first + size_t(k)].reset();
-      else hits[first + size_t(k)] = RayHit{rh.ray.tfar[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k]};
+      else hits[first + size_t(k)] = hit_of(rh.ray.tfar[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k]);
     }
   }
 }
@@ -240,7 +304,7 @@ std::optional<RayHit> EmbreeScene::intersect(const Ray& ray) const {
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &ctx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-  return RayHit{rh.ray.tfar, rh.hit.primID, rh.hit.u, rh.hit.v};
+  return hit_of(rh.ray.tfar, rh.hit.primID, rh.hit.u, rh.hit.v);
 }
 
 bool EmbreeScene::occluded(const Ray& ray) const {
@@ -268,17 +332,18 @@ void EmbreeScene::intersect_batch(const Ray* rays, size_t count, std::optional<R
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  const auto hit_of = [this](float t, uint32_t prim, float u, float v) { return this->hit_of(t, prim, u, v); };
   switch (call) {
     case RayBatchCall::single:
       for (size_t k = 0; k < count; ++k) hits[k] = intersect(rays[k]);
       return;
     case RayBatchCall::packet8:
-      intersect_packets<8, RTCRayHit8>(rays, count, hits,
-                                       [&](int* valid, RTCRayHit8& rh) { rtcIntersect8(valid, scene_, &ctx, &rh); });
+      intersect_packets<8, RTCRayHit8>(
+          rays, count, hits, [&](int* valid, RTCRayHit8& rh) { rtcIntersect8(valid, scene_, &ctx, &rh); }, hit_of);
       return;
     case RayBatchCall::packet16:
       intersect_packets<16, RTCRayHit16>(
-          rays, count, hits, [&](int* valid, RTCRayHit16& rh) { rtcIntersect16(valid, scene_, &ctx, &rh); });
+          rays, count, hits, [&](int* valid, RTCRayHit16& rh) { rtcIntersect16(valid, scene_, &ctx, &rh); }, hit_of);
       return;
     case RayBatchCall::stream_incoherent:
     case RayBatchCall::stream_coherent: break;
@@ -296,7 +361,7 @@ void EmbreeScene::intersect_batch(const Ray* rays, size_t count, std::optional<R
     rtcIntersect1M(scene_, &ctx, rh, unsigned(n), sizeof(RTCRayHit));
     for (size_t k = 0; k < n; ++k) {
       if (rh[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) hits[first + k].reset();
-      else hits[first + k] = RayHit{rh[k].ray.tfar, rh[k].hit.primID, rh[k].hit.u, rh[k].hit.v};
+      else hits[first + k] = hit_of(rh[k].ray.tfar, rh[k].hit.primID, rh[k].hit.u, rh[k].hit.v);
     }
   }
 }

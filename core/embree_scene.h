@@ -6,9 +6,12 @@
 #include "ray.h"
 #include "scene.h"
 
+#include <array>
+#include <bit>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 typedef struct RTCDeviceTy* RTCDevice;
 typedef struct RTCSceneTy* RTCScene;
@@ -46,7 +49,60 @@ struct EmbreeOptions {
   // about 5% slower. Unset: high; the viewer picks medium for large scenes,
   // where the build holds up the first image.
   std::optional<BvhQuality> quality;
+  // Embree quads made of the loader's triangles (pair_triangles): Embree
+  // then traverses about half the primitives and tests a quad's two halves
+  // together; each hit is reported on the triangle it lies in, with that
+  // triangle's barycentrics. Cornell box: 1.048x paths/s; Cornell box +
+  // a 1e6-triangle UV sphere: 1.052x; a UV sphere's BVH built in
+  // 0.54-0.63x the time. Unset: quads when at least half the triangles are
+  // in pairs; true: quads however few pair up. Never in a scene with
+  // cut-outs (the filter looks up the hit's triangle).
+  std::optional<bool> quads;
 };
+
+// Quads from a triangle list: two consecutive triangles that share an edge,
+// in the same winding, become one quad (the loader's triangulation of a quad
+// face gives such pairs); any other triangle becomes a quad whose last
+// vertex repeats its third, which Embree intersects as that triangle alone.
+// Embree splits a quad (v0, v1, v2, v3) into the halves (v0, v1, v3) and
+// (v2, v3, v1), the pair's shared edge v1-v3, and reports a hit's u, v over
+// the whole quad (u along v0 -> v1, v along v0 -> v3).
+struct QuadTriangles {
+  uint32_t first;  // the triangle of the half (v0, v1, v3); first + 1 is (v2, v3, v1) when paired
+  // Where each half's vertices start in its triangle: half h's vertex
+  // (v0, v1, v3 or v2, v3, v1)[m] is vertex (rotation[h] + m) mod 3 of its triangle.
+  uint8_t rotation[2];
+  bool paired;
+};
+struct QuadMesh {
+  std::vector<std::array<uint32_t, 4>> quads;  // Embree's index buffer (RTC_FORMAT_UINT4)
+  std::vector<QuadTriangles> triangles;        // per quad
+};
+QuadMesh pair_triangles(const std::vector<uvec3>& triangles);
+// The quads of pair_triangles(triangles) made of two triangles, counted
+// without building them.
+size_t count_triangle_pairs(const std::vector<uvec3>& triangles);
+
+// A hit on quad q at Embree's (u, v), as the hit on its triangle. Both
+// halves' weights are computed and one is selected by a bit mask: which half
+// a ray hits is a coin toss, and as a branch (GCC keeps one for a float
+// select) it was mispredicted half the time (Cornell box: the batch loop's
+// intersect_batch 9% of the render's samples with the branch, 6% without;
+// paths/s against triangles 1.014 -> 1.048).
+inline RayHit triangle_hit(const QuadTriangles& q, float t, float u, float v) {
+  const bool second = q.paired && u + v > 1.0f;
+  const uint32_t m = 0u - uint32_t(second);
+  const auto pick = [m](float if_second, float if_first) {
+    return std::bit_cast<float>((std::bit_cast<uint32_t>(if_second) & m) | (std::bit_cast<uint32_t>(if_first) & ~m));
+  };
+  // The half's barycentric weights of its vertices (v0, v1, v3) or (v2, v3, v1).
+  const float w[3] = {pick(u + v - 1.0f, 1.0f - u - v), pick(1.0f - u, u), pick(1.0f - v, v)};
+  // The triangle's vertex j is the half's vertex (j - r) mod 3: its
+  // barycentrics (of vertices 1 and 2) are (w1, w2), (w0, w1) or (w2, w0).
+  constexpr uint8_t kU[3] = {1, 0, 2}, kV[3] = {2, 1, 0};
+  const uint8_t r = q.rotation[second];
+  return RayHit{t, q.first + uint32_t(second), w[kU[r]], w[kV[r]]};
+}
 
 // The build quality for a scene opened interactively, where the build holds
 // up the first image: medium above kFastBuildTriangles (about 0.3 s of build
@@ -102,11 +158,17 @@ class EmbreeScene {
   // Whether Embree runs in robust mode (EmbreeOptions).
   bool robust() const { return robust_; }
   BvhQuality quality() const { return quality_; }
+  // Whether Embree holds quads (EmbreeOptions::quads).
+  bool quads() const { return !quads_.triangles.empty(); }
 
  private:
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
   std::string error_;  // last message from Embree's error callback
+  QuadMesh quads_;     // empty unless Embree holds quads
+  RayHit hit_of(float t, uint32_t prim, float u, float v) const {
+    return quads_.triangles.empty() ? RayHit{t, prim, u, v} : triangle_hit(quads_.triangles[prim], t, u, v);
+  }
   bool robust_ = true;
   int native_packet_width_ = 8;
   BvhQuality quality_ = BvhQuality::high;

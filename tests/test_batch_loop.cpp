@@ -27,12 +27,19 @@ struct LoadedAsset {
   std::shared_ptr<const PreparedScene> scene;
   CameraSpec camera;
 };
+// Embree holds triangles here: the loops are compared bit for bit, and
+// Embree's single-ray and packet kernels give the same bits for triangles
+// but not for quads (they split a quad's second half in different vertex
+// orders). Quads are tested against triangles in test_stability.cpp.
+constexpr EmbreeOptions kTriangles{.robust = {}, .quality = {}, .quads = false};
 const LoadedAsset& loaded(const std::string& name) {
   static std::map<std::string, LoadedAsset> cache;
   auto it = cache.find(name);
   if (it == cache.end()) {
     const std::string path = asset(name);
-    it = cache.emplace(name, LoadedAsset{prepare_scene(load_obj(path)), load_camera_json(camera_sidecar_path(path))})
+    it = cache
+             .emplace(name, LoadedAsset{prepare_scene(load_obj(path), kTriangles),
+                                        load_camera_json(camera_sidecar_path(path))})
              .first;
   }
   return it->second;
@@ -187,7 +194,7 @@ TEST(BatchLoop, LargeScenePrefetchingMatchesScalar) {
   test::append_icosphere(positions, triangles, mats, vec3(278.0f, 150.0f, 280.0f), 150.0f, 6, mats.front());
   Scene scene = make_scene(std::move(positions), std::move(triangles), std::move(mats), base.materials, "big");
   ASSERT_GE(scene.triangles.size(), kPrefetchTriangles);
-  const LoadedAsset big{prepare_scene(std::move(scene)), box.camera};
+  const LoadedAsset big{prepare_scene(std::move(scene), kTriangles), box.camera};
   for (SamplerKind sampler : {SamplerKind::independent, SamplerKind::sobol}) {
     RenderSettings s = small_settings();
     s.sampler = sampler;
@@ -257,7 +264,7 @@ TEST(BatchLoop, NonFiniteSamplesAreCountedAlike) {
   test::append_quad(p, t, m, {-0.5f, 0.06f, -0.5f}, {0.5f, 0.06f, -0.5f}, {0.5f, 0.06f, 0.5f}, {-0.5f, 0.06f, 0.5f},
                     1);  // emitter, facing down
   const auto scene =
-      prepare_scene(make_scene(p, t, m, {make_lambert(vec3(0.5f)), make_lambert(vec3(0.5f), vec3(3e37f))}));
+      prepare_scene(make_scene(p, t, m, {make_lambert(vec3(0.5f)), make_lambert(vec3(0.5f), vec3(3e37f))}), kTriangles);
   const CameraSpec camera{{0.0f, 0.03f, 2.0f}, {0.0f, 0.02f, 0.0f}, {0.0f, 1.0f, 0.0f}, 20.0f};
   RenderSettings s = small_settings();
   s.light_sampling = LightSampling::nee;

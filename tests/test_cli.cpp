@@ -226,17 +226,23 @@ TEST(Cli, SobolSamplerIsChosenByName) {
 }
 
 // --path-loop scalar and batch (the default) are named in the JSON and
-// render the same image, byte for byte.
+// render the same image, byte for byte, with Embree holding triangles
+// (--quads off; its single-ray and packet quad kernels round differently).
+// The Cornell box's faces are quads: Embree holds quads by default.
 TEST(Cli, BatchPathLoopRendersTheSameImage) {
   TempDir dir;
   const auto p = [&](const char* n) { return (dir.path() / n).string(); };
   const std::string args = " render " + cornell() + " --width 24 --height 20 --spp 2 --seed 5 --json";
-  const auto a = run_command(exe() + args + " --out " + p("a.pfm"));
-  const auto b = run_command(exe() + args + " --path-loop scalar --out " + p("b.pfm"));
+  const auto a = run_command(exe() + args + " --quads off --out " + p("a.pfm"));
+  const auto b = run_command(exe() + args + " --quads off --path-loop scalar --out " + p("b.pfm"));
+  const auto c = run_command(exe() + args + " --out " + p("c.pfm"));
   ASSERT_EQ(a.status, 0) << a.err;
   ASSERT_EQ(b.status, 0) << b.err;
+  ASSERT_EQ(c.status, 0) << c.err;
   EXPECT_EQ(nlohmann::json::parse(a.out).at("settings").at("path_loop").get<std::string>(), "batch");
   EXPECT_EQ(nlohmann::json::parse(b.out).at("settings").at("path_loop").get<std::string>(), "scalar");
+  EXPECT_FALSE(nlohmann::json::parse(a.out).at("quads").get<bool>());
+  EXPECT_TRUE(nlohmann::json::parse(c.out).at("quads").get<bool>());
   EXPECT_EQ(read_image(p("a.pfm")).pixels, read_image(p("b.pfm")).pixels);
 }
 

@@ -88,6 +88,7 @@ TEST(Cutouts, CameraRaysSeeThroughAndOpaqueScenesInstallNoFilter) {
   m.coverage = 0.4f;
   const auto scene = prepare_scene(make_scene(p, t, {0, 0}, {m}));
   EXPECT_TRUE(scene->scene.features.cut_outs);
+  EXPECT_FALSE(scene->embree->quads());  // a quad face, kept as triangles for the filter
   RenderSettings s = small_settings(16, 256, 2);  // in every build: fewer cannot resolve 2%
   s.environment = vec3(1.0f, 2.0f, 3.0f);
   const CameraSpec cam{vec3(0, 0, 2), vec3(0), vec3(0, 1, 0), 40.0f};

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 
 #include <cstring>
@@ -152,6 +153,22 @@ TEST(Stability, SpawnedRaysNeverRehitTheirTriangle) {
 
 // The offset's rounding step must be std::nextafter's exact result, for every
 // sign of value and direction, zeros, tiny and huge values.
+// A closed cube of six quad faces (two triangles each), [-1, 1]^3; each face
+// faces inwards or out: sides do not matter where it is used.
+Scene cube_scene() {
+  std::vector<vec3> p;
+  std::vector<uvec3> t;
+  std::vector<uint32_t> m;
+  const float a = -1.0f, b = 1.0f;
+  append_quad(p, t, m, {a, a, a}, {b, a, a}, {b, b, a}, {a, b, a}, 0);
+  append_quad(p, t, m, {a, a, b}, {a, b, b}, {b, b, b}, {b, a, b}, 0);
+  append_quad(p, t, m, {a, a, a}, {a, b, a}, {a, b, b}, {a, a, b}, 0);
+  append_quad(p, t, m, {b, a, a}, {b, a, b}, {b, b, b}, {b, b, a}, 0);
+  append_quad(p, t, m, {a, a, a}, {a, a, b}, {b, a, b}, {b, a, a}, 0);
+  append_quad(p, t, m, {a, b, a}, {b, b, a}, {b, b, b}, {a, b, b}, 0);
+  return make_scene(p, t, m, {make_lambert(vec3(0.5f))});
+}
+
 // Embree runs without its robust (watertight) mode: rays aimed exactly at a
 // shared edge may slip through, random rays may not. From random points
 // inside closed meshes of 80 to 20480 triangles (and a 12-triangle cube,
@@ -167,24 +184,13 @@ TEST(Stability, RandomRaysNeverSlipThroughClosedMeshes) {
     append_icosphere(p, t, m, vec3(0.3f, -0.2f, 0.1f), 1.0f, subdiv, 0);
     meshes.push_back(make_scene(p, t, m, {make_lambert(vec3(0.5f))}));
   }
-  {
-    std::vector<vec3> p;
-    std::vector<uvec3> t;
-    std::vector<uint32_t> m;
-    const float a = -1.0f, b = 1.0f;  // a cube, each face facing inwards or out: sides do not matter here
-    append_quad(p, t, m, {a, a, a}, {b, a, a}, {b, b, a}, {a, b, a}, 0);
-    append_quad(p, t, m, {a, a, b}, {a, b, b}, {b, b, b}, {b, a, b}, 0);
-    append_quad(p, t, m, {a, a, a}, {a, b, a}, {a, b, b}, {a, a, b}, 0);
-    append_quad(p, t, m, {b, a, a}, {b, a, b}, {b, b, b}, {b, b, a}, 0);
-    append_quad(p, t, m, {a, a, a}, {a, a, b}, {b, a, b}, {b, a, a}, 0);
-    append_quad(p, t, m, {a, b, a}, {b, b, a}, {b, b, b}, {a, b, b}, 0);
-    meshes.push_back(make_scene(p, t, m, {make_lambert(vec3(0.5f))}));
-  }
+  meshes.push_back(cube_scene());
   const int n = samples(500000, 4);
   for (size_t k = 0; k < meshes.size(); ++k) {
     const Scene& s = meshes[k];
     EXPECT_FALSE(needs_robust_traversal(s));
-    const EmbreeScene fast(s, EmbreeOptions{.robust = false, .quality = {}}), robust(s, EmbreeOptions{.robust = true, .quality = {}});
+    const EmbreeScene fast(s, EmbreeOptions{.robust = false, .quality = {}, .quads = {}}),
+        robust(s, EmbreeOptions{.robust = true, .quality = {}, .quads = {}});
     const vec3 c = s.bounds.center();
     Rng rng(0, k, 77);
     int escaped = 0;
@@ -209,6 +215,122 @@ TEST(Stability, RandomRaysNeverSlipThroughClosedMeshes) {
       EXPECT_GT(fast_misses, robust_misses) << "mesh " << k;
     }
     EXPECT_EQ(robust_misses, 0) << "mesh " << k;
+  }
+}
+
+// ---- quads (EmbreeOptions::quads) ------------------------------------------------
+
+// A quad face's two triangles pair up whatever their rotation; a lone
+// triangle, a pair wound against each other and a pair without a shared
+// edge do not. Each quad's halves are its triangles: the point Embree's
+// quad parametrisation gives at (u, v) is the point triangle_hit's
+// barycentrics give on the triangle it names.
+TEST(Quads, PairTrianglesThatShareAnEdge) {
+  const std::vector<vec3> p = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0.3f}, {0, 1, 0}, {5, 5, 5}, {6, 5, 5}};
+  std::vector<uvec3> t = {{0, 1, 2}, {0, 2, 3},   // a quad face as the loader splits it
+                          {1, 2, 0}, {2, 3, 0},   // the same, rotated
+                          {2, 3, 1}, {3, 0, 1},   // split along the other diagonal
+                          {0, 1, 2}, {0, 3, 2},   // wound against each other
+                          {0, 1, 2}, {3, 4, 5},   // no shared edge
+                          {0, 1, 3}};             // alone at the end
+  const QuadMesh m = pair_triangles(t);
+  ASSERT_EQ(m.quads.size(), 3u + 2u + 2u + 1u);
+  EXPECT_EQ(count_triangle_pairs(t), 3u);
+  EXPECT_EQ(std::count_if(m.triangles.begin(), m.triangles.end(), [](const QuadTriangles& q) { return q.paired; }),
+            3);
+  for (size_t q = 0; q < m.quads.size(); ++q) {
+    const auto& v = m.quads[q];
+    const QuadTriangles& qt = m.triangles[q];
+    EXPECT_EQ(qt.paired, q < 3) << q;
+    if (!qt.paired) {
+      EXPECT_EQ(v[3], v[2]) << q;  // a triangle alone: its last vertex repeated
+    }
+    for (float u : {0.1f, 0.45f, 0.7f, 0.95f})
+      for (float w : {0.05f, 0.3f, 0.6f, 0.9f}) {
+        if (!qt.paired && u + w > 1.0f) continue;  // only the first half exists
+        // Embree's halves (v0, v1, v3) and (v2, v3, v1), u' = 1 - u, v' = 1 - v on the second.
+        const vec3 expected = u + w <= 1.0f ? (1.0f - u - w) * p[v[0]] + u * p[v[1]] + w * p[v[3]]
+                                            : (u + w - 1.0f) * p[v[2]] + (1.0f - u) * p[v[3]] + (1.0f - w) * p[v[1]];
+        const RayHit h = triangle_hit(qt, 1.0f, u, w);
+        ASSERT_LT(h.prim, t.size());
+        EXPECT_EQ(h.prim, qt.first + (qt.paired && u + w > 1.0f ? 1u : 0u));
+        const uvec3 tri = t[h.prim];
+        const vec3 got = (1.0f - h.u - h.v) * p[tri.x] + h.u * p[tri.y] + h.v * p[tri.z];
+        EXPECT_LT(glm::length(got - expected), 1e-5f) << "quad " << q << " at (" << u << ", " << w << ")";
+        EXPECT_GE(h.u, 0.0f);
+        EXPECT_GE(h.v, 0.0f);
+        EXPECT_LE(h.u + h.v, 1.0f + 1e-6f);
+      }
+  }
+}
+
+// Embree with quads finds what it finds with triangles: for rays from random
+// points inside the Cornell box and a closed cube of quads, in random
+// directions (some leave the box by its open side), the same hits and
+// misses, at the same point to within the hits' error bounds, each on the
+// same triangle unless it lies on the shared edge of a quad's two halves
+// (faces of two triangles each here: triangles 2j and 2j + 1), by single
+// rays and by packets alike.
+TEST(Quads, HitWhatTrianglesHit) {
+  std::vector<Scene> scenes;
+  scenes.push_back(cornell_scene());
+  scenes.push_back(cube_scene());
+  const int n = samples(20000, 4);
+  for (size_t k = 0; k < scenes.size(); ++k) {
+    const Scene& s = scenes[k];
+    const EmbreeScene quads(s), triangles(s, EmbreeOptions{.robust = {}, .quality = {}, .quads = false});
+    ASSERT_TRUE(quads.quads()) << k;
+    ASSERT_FALSE(triangles.quads()) << k;
+    const vec3 c = s.bounds.center(), e = s.bounds.diagonal();
+    Rng rng(0, k, 91);
+    std::vector<Ray> rays;
+    for (int i = 0; i < n; ++i) {
+      const vec3 o = c + 0.8f * e * vec3(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f);
+      const vec3 d = glm::normalize(vec3(rng.next_float() - 0.5f, rng.next_float() - 0.5f, rng.next_float() - 0.5f));
+      rays.push_back(Ray{o, d, kInf});
+    }
+    std::vector<std::optional<RayHit>> packets(rays.size());
+    quads.intersect_batch(rays.data(), rays.size(), packets.data(), RayBatchCall::packet16);
+    int hits = 0, other_half = 0;
+    for (size_t i = 0; i < rays.size(); ++i) {
+      const std::optional<RayHit> want = triangles.intersect(rays[i]);
+      for (const std::optional<RayHit>& got : {quads.intersect(rays[i]), packets[i]}) {
+        ASSERT_EQ(bool(got), bool(want)) << "scene " << k << " ray " << i;
+        if (!want) continue;
+        ++hits;
+        const SurfacePoint a = surface_point(s, *want), b = surface_point(s, *got);
+        const float bound = 4.0f * (a.p_error + b.p_error) + 1e-6f * glm::length(e);
+        EXPECT_LT(glm::length(a.p - b.p), bound) << "scene " << k << " ray " << i;
+        EXPECT_NEAR(got->t, want->t, 1e-5f * (1.0f + want->t)) << "scene " << k << " ray " << i;
+        if (got->prim != want->prim) {
+          ++other_half;
+          // Only across a quad's shared edge: the two triangles of one quad.
+          EXPECT_EQ(std::min(got->prim, want->prim) / 2, std::max(got->prim, want->prim) / 2) << k;
+        }
+      }
+    }
+    EXPECT_GT(hits, n) << k;  // most rays hit (both calls counted)
+    EXPECT_LT(other_half, hits / 1000 + 1) << k;
+  }
+  // auto: quads when at least half the triangles are in pairs. One quad
+  // face and `lone` separate triangles: 2 of 4 in pairs, then 2 of 5.
+  for (int lone : {2, 3}) {
+    std::vector<vec3> p;
+    std::vector<uvec3> t;
+    std::vector<uint32_t> m;
+    append_quad(p, t, m, {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, 0);
+    for (int j = 0; j < lone; ++j) {
+      const uint32_t b = uint32_t(p.size());
+      const vec3 o(2.0f * float(j + 1), 0.0f, 0.0f);
+      p.insert(p.end(), {o, o + vec3(1, 0, 0), o + vec3(0, 1, 0)});
+      t.push_back({b, b + 1, b + 2});
+      m.push_back(0);
+    }
+    const Scene few = make_scene(p, t, m, {make_lambert(vec3(0.5f))});
+    EXPECT_EQ(count_triangle_pairs(few.triangles), 1u);
+    EXPECT_EQ(EmbreeScene(few).quads(), lone == 2) << lone;
+    EXPECT_TRUE(EmbreeScene(few, EmbreeOptions{.robust = {}, .quality = {}, .quads = true}).quads());
+    EXPECT_FALSE(EmbreeScene(few, EmbreeOptions{.robust = {}, .quality = {}, .quads = false}).quads());
   }
 }
 
