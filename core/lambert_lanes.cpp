@@ -129,13 +129,6 @@ void lambert_v1(const LightSet* lights, LightSampling mode, float pdf_scale, siz
 
 }  // namespace
 
-LaneIsa best_lane_isa() {
-  static const LaneIsa best = __builtin_cpu_supports("x86-64-v4")   ? LaneIsa::x86_64_v4
-                              : __builtin_cpu_supports("x86-64-v3") ? LaneIsa::x86_64_v3
-                                                                    : LaneIsa::x86_64;
-  return best;
-}
-
 void shade_lambert_lanes(const LightSet* lights, LightSampling mode, float pdf_scale, size_t count,
                          LambertLanes& lanes, LaneIsa isa) {
   switch (isa) {

@@ -8,6 +8,7 @@
 // itself; across paths they run side by side.
 #pragma once
 
+#include "lane_isa.h"
 #include "lights.h"
 #include "settings.h"
 
@@ -56,11 +57,6 @@ class LambertLanes {
   std::unique_ptr<uint32_t[]> light_;
   std::unique_ptr<int32_t[]> light_ok_;
 };
-
-// The instruction sets the kernel is built for (GCC's x86-64 levels:
-// SSE2; AVX2 and FMA; AVX-512), and the best this machine runs.
-enum class LaneIsa { x86_64, x86_64_v3, x86_64_v4 };
-LaneIsa best_lane_isa();
 
 // Slots [0, count): the vertex (the normal on wo's side, the offset
 // origin), then, with lights (null: no light sample), the light sample (the

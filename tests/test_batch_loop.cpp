@@ -356,10 +356,7 @@ TEST(BatchLoop, LaneKernelsMatchTheScalarFunctionsInEveryInstructionSet) {
   }
   const auto same = [](const vec3& a, const vec3& b) { return std::memcmp(&a, &b, sizeof(vec3)) == 0; };
 
-  using path::LaneIsa;
-  std::vector<LaneIsa> isas = {LaneIsa::x86_64};
-  if (path::best_lane_isa() >= LaneIsa::x86_64_v3) isas.push_back(LaneIsa::x86_64_v3);
-  if (path::best_lane_isa() >= LaneIsa::x86_64_v4) isas.push_back(LaneIsa::x86_64_v4);
+  const std::vector<LaneIsa> isas = runnable_lane_isas();
   int with_sample = 0, without = 0;
   for (LaneIsa isa : isas) {
     for (const LightSet* lights : {&several, static_cast<const LightSet*>(&one), static_cast<const LightSet*>(nullptr)}) {
