@@ -12,6 +12,7 @@ add_library(pathview_core STATIC
   image_io.cpp image_io.h
   integrator.cpp integrator.h
   lambert_lanes.cpp lambert_lanes.h
+  lane_isa.h
   path_batch.cpp path_vertex.h
   environment.cpp environment.h
   lights.cpp lights.h
@@ -25,6 +26,7 @@ add_library(pathview_core STATIC
   rng.h
   sampler.h
   sampling.cpp sampling.h
+  sobol_lanes.cpp sobol_lanes.h
   scene.cpp scene.h
   settings.cpp settings.h
   shard.cpp shard.h

@@ -4,6 +4,7 @@
 #include "integrator.h"
 #include "lambert_lanes.h"
 #include "path_vertex.h"
+#include "sobol_lanes.h"
 
 #include <algorithm>
 #include <memory>
@@ -139,6 +140,7 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
     b.slot_light.resize(n);
   }
   for (PathSample& o : out) o = PathSample{};
+  for (Sampler& s : samplers) s.leave_pairs_to_batch();
 
   const bool prefetch = ctx.scene.triangles.size() >= kPrefetchTriangles;
   size_t live = n;
@@ -157,6 +159,9 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
       for (size_t k = 0; k < live; ++k)
         if (b.hits[k]) prefetch_vertices(ctx.scene, b.hits[k]->prim);
     }
+
+    // The numbers of this step's vertices, for every live path together.
+    make_pairs(samplers.data(), b.path.data(), live, sample_layout::light_point(bounce), b.isa);
 
     // Shade every hit: emission, a light sample (its shadow ray queued), the
     // next ray; the paths that go on move to the front, in order.

@@ -2,6 +2,7 @@
 
 #include "filter.h"
 #include "integrator.h"
+#include "sobol_lanes.h"
 #include "tsan_annotations.h"
 
 #include <tbb/enumerable_thread_specific.h>
@@ -9,6 +10,7 @@
 #include <tbb/info.h>
 #include <tbb/task_arena.h>
 
+#include <array>
 #include <chrono>
 
 namespace pv {
@@ -110,8 +112,10 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     film_.add_sample(x, y, sample_index, ps.radiance, fs.weight);
   };
   // Seeded by pixel and sample index: independent of thread and tile.
-  auto camera_sample = [&]<class Sampler>(int x, int y, Sampler& sampler, FilterSample& fs, Ray& ray) {
+  auto start_sampler = [&]<class Sampler>(int x, int y, Sampler& sampler) {
     sampler = Sampler(uint64_t(y) * uint64_t(settings_.width) + uint64_t(x), sample_index, settings_.seed);
+  };
+  auto camera_ray = [&]<class Sampler>(int x, int y, Sampler& sampler, FilterSample& fs, Ray& ray) {
     fs = sample_filter(settings_.filter, sampler.get_2d(sample_layout::filter()));
     sampler.prepare(sample_layout::light_point(0));  // the first vertex's numbers, ahead
     const vec2 film = vec2(float(x), float(y)) + 0.5f + fs.offset;
@@ -130,7 +134,10 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     for (int y = y0; y < y1; ++y) {
       for (int xp = x0; xp < x1; xp += kCameraPacketSize) {
         const int count = std::min(kCameraPacketSize, x1 - xp);
-        for (int k = 0; k < count; ++k) camera_sample(xp + k, y, samplers[k], filter_samples[k], rays[k]);
+        for (int k = 0; k < count; ++k) {
+          start_sampler(xp + k, y, samplers[k]);
+          camera_ray(xp + k, y, samplers[k], filter_samples[k], rays[k]);
+        }
         scene_->embree->intersect_batch(rays, size_t(count), hits, RayBatchCall::packet8, /*coherent=*/true);
         for (int k = 0; k < count; ++k)
           add_sample(xp + k, y, trace_path(ctx, rays[k], hits[k], samplers[k], lengths ? &tally : nullptr),
@@ -140,7 +147,9 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
   };
   // The batch loop: the whole tile's camera rays (coherent, in the
   // extension rays' packets: a tile row per 16-wide packet), then all its
-  // paths together; samples are added in pixel order.
+  // paths together; samples are added in pixel order. The samplers' first
+  // pair is made for the whole tile at once (make_pairs; the vertices' are
+  // made by the loop, step by step).
   auto render_batch = [&]<class Sampler>(Sampler* /*type*/) {
     constexpr int kTilePixels = kTileSize * kTileSize;
     const int w = x1 - x0, count = w * (y1 - y0);
@@ -149,9 +158,18 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     Ray rays[kTilePixels];
     std::optional<RayHit> hits[kTilePixels];
     PathSample out[kTilePixels];
-    for (int p = 0; p < count; ++p)
-      camera_sample(x0 + p % w, y0 + p / w, samplers[p], filter_samples[p], rays[p]);
+    static constexpr auto kPixels = [] {
+      std::array<uint32_t, kTilePixels> a{};
+      for (size_t p = 0; p < a.size(); ++p) a[p] = uint32_t(p);
+      return a;
+    }();
     const size_t n = size_t(count);
+    for (int p = 0; p < count; ++p) {
+      start_sampler(x0 + p % w, y0 + p / w, samplers[p]);
+      samplers[p].leave_pairs_to_batch();
+    }
+    make_pairs(samplers, kPixels.data(), n, sample_layout::filter(), best_lane_isa());
+    for (int p = 0; p < count; ++p) camera_ray(x0 + p % w, y0 + p / w, samplers[p], filter_samples[p], rays[p]);
     scene_->embree->intersect_batch(rays, n, hits, batch_calls_.extension, true);
     std::vector<PathLengthTally> tallies(lengths ? size_t(count) : 0, PathLengthTally{lengths});
     trace_paths(ctx, {rays, n}, {hits, n}, std::span<Sampler>(samplers, n), lengths ? tallies.data() : nullptr,

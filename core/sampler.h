@@ -14,6 +14,7 @@
 #include <array>
 #include <cstdint>
 #include <cstring>
+#include <immintrin.h>
 
 namespace pv {
 
@@ -66,6 +67,20 @@ template <class V>
   x *= (seed >> 16) | 1u;
   x ^= x * 0x05526c56u;
   x ^= x * 0x53a22864u;
+}
+
+// The same in two instructions where the machine has GFNI (Zen 4, Ice
+// Lake and later): the bits of each byte reversed by an affine map over
+// GF(2) (its matrix the anti-diagonal), then the bytes of each 32-bit lane.
+// Only for callers built for x86-64-v4 and GFNI, into which it is inlined
+// (gnu::flatten; it cannot be inlined into the default-target functions
+// between them).
+[[gnu::target("arch=x86-64-v4,gfni")]] inline void reverse_bits_gfni(U32x8& x) {
+  using U8x32 = uint8_t __attribute__((vector_size(32)));
+  const __m256i r = _mm256_gf2p8affine_epi64_epi8(__m256i(x), _mm256_set1_epi64x(0x8040201008040201LL), 0);
+  const U8x32 b = U8x32(r);
+  x = U32x8(__builtin_shufflevector(b, b, 3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12, 19, 18, 17, 16, 23, 22,
+                                    21, 20, 27, 26, 25, 24, 31, 30, 29, 28));
 }
 
 constexpr uint32_t reverse_bits(uint32_t x) {
@@ -181,6 +196,7 @@ class IndependentSampler {
   float get_1d(SampleDimension /*d*/) { return rng.next_float(); }
   vec2 get_2d(SampleDimension /*d*/) { return rng.next_2d(); }
   void prepare(SampleDimension /*d*/) {}  // nothing to make ahead
+  void leave_pairs_to_batch() {}            // (SobolSampler's)
 
   Rng rng;
 };
@@ -240,9 +256,12 @@ class SobolSampler {
   // ahead (below), 7353 with the scramble seeds hashed in lanes too (the
   // independent sampler: 6446).
   uint32_t bits(uint32_t group, uint32_t dim) {
-    prepare({group, dim});
+    const uint32_t pair = pair_of({group, dim});
+    if (pair != pair_) make_pair(pair);
     return point_[(((group + 1u) & 1u) << 2) | dim];
   }
+  // The pair that holds d's group.
+  static constexpr uint32_t pair_of(SampleDimension d) { return (d.group + 1u) >> 1; }
   // Makes d's pair now, ahead of its use: a pair is a chain of dependent
   // multiplies, which stalls the path that waits for it but overlaps other
   // work when made early. (Its latency is inferred from timing, not counted:
@@ -253,24 +272,35 @@ class SobolSampler {
   // after each intersection, made no pair in vain and cut 2-4% of the
   // instructions, but took 1.02x the time: its chains had nothing to hide
   // behind.)
+  //
+  // The batch loop instead makes each step's pair for all its live paths at
+  // once (make_sobol_pairs), the paths in lanes, and turns the hint off:
+  // that pass, with fewer instructions a pair, pays where the scalar one
+  // did not (core/sobol_lanes.cpp).
   void prepare(SampleDimension d) {
-    const uint32_t pair = (d.group + 1u) >> 1;
-    if (pair != pair_) make_pair(pair);
+    if (ahead_ && pair_of(d) != pair_) make_pair(pair_of(d));
   }
+  void leave_pairs_to_batch() { ahead_ = false; }
+  uint32_t held_pair() const { return pair_; }
 
- private:
-  [[gnu::target_clones("avx2", "default")]] void make_pair(uint32_t pair) {
+  // For make_sobol_pairs, which makes the groups' seeds and shuffled
+  // indices for many paths at once: what they are made of, and the rest of
+  // the pair from them. Per group: nested_uniform_scramble(sobol(shuffled)),
+  // shuffled = nested_uniform_scramble(index) with the reversals that
+  // cancel left out: here its reversed form, laine_karras_permutation(
+  // reversed_index(), seed).
+  uint64_t pixel_seed() const { return pixel_seed_; }
+  uint32_t reversed_index() const { return reversed_index_; }
+  // (kGfni: reversed by reverse_bits_gfni, for callers built for it.)
+  template <bool kGfni = false>
+  void make_pair_from(uint32_t pair, const uint32_t shuffled[2], const uint32_t seeds[2]) {
     pair_ = pair;
-    // Groups 2 pair - 1 and 2 pair (for pair 0, "group -1" is made and never read).
-    const uint32_t seeds[2] = {sobol_group_seed(pixel_seed_, 2 * pair - 1), sobol_group_seed(pixel_seed_, 2 * pair)};
-    // Per group: nested_uniform_scramble(sobol(nested_uniform_scramble(index))),
-    // with the reversals that cancel left out.
     // The two groups' points are joined in registers: stored as two halves
     // and read back as one 32-byte vector, they stalled (a load cannot take
     // its bytes from two stores; 17% of make_pair's time).
     U32x4 half[2];
     for (size_t g = 0; g < 2; ++g) {
-      const Sobol4 p = sobol_4d_reversed(laine_karras_permutation(reversed_index_, seeds[g]));
+      const Sobol4 p = sobol_4d_reversed(shuffled[g]);
       std::memcpy(&half[g], p.data(), sizeof p);
     }
     // Each dimension's scramble seed: its group's seed combined with its salt.
@@ -281,14 +311,25 @@ class SobolSampler {
     hash_combine_lanes(seed, salt);
     U32x8 x = __builtin_shufflevector(half[0], half[1], 0, 1, 2, 3, 4, 5, 6, 7);
     laine_karras_permutation_lanes(x, seed);
-    reverse_bits_lanes(x);
+    if constexpr (kGfni) reverse_bits_gfni(x);
+    else reverse_bits_lanes(x);
     std::memcpy(point_.data(), &x, sizeof x);
+  }
+
+ private:
+  [[gnu::target_clones("avx2", "default")]] void make_pair(uint32_t pair) {
+    // Groups 2 pair - 1 and 2 pair (for pair 0, "group -1" is made and never read).
+    const uint32_t seeds[2] = {sobol_group_seed(pixel_seed_, 2 * pair - 1), sobol_group_seed(pixel_seed_, 2 * pair)};
+    const uint32_t shuffled[2] = {laine_karras_permutation(reversed_index_, seeds[0]),
+                                  laine_karras_permutation(reversed_index_, seeds[1])};
+    make_pair_from(pair, shuffled, seeds);
   }
 
   uint64_t pixel_seed_ = 0;
   uint32_t reversed_index_ = 0;       // reverse_bits(the half-buffer's sample index)
   uint32_t pair_ = ~0u;               // the pair of groups whose points are below
   std::array<uint32_t, 8> point_{};  // their coordinates, scrambled: group 2p - 1's four, then 2p's
+  bool ahead_ = true;                 // prepare() makes pairs (the per-path loops)
 };
 
 }  // namespace pv

@@ -7,6 +7,7 @@
 #include "camera.h"
 #include "error_estimate.h"
 #include "sampler.h"
+#include "sobol_lanes.h"
 
 #include <gtest/gtest.h>
 
@@ -45,6 +46,44 @@ TEST(Sampler, ByteTablesGiveTheSobolPoint) {
   }
 }
 
+// The batch loop's pairs, made in lanes across paths for each instruction
+// set this machine runs (with GFNI's bit reversal where it has it), are
+// make_pair's bits: for a subset of the paths in any order, for every pair
+// from the filter's on, and whatever pair each sampler held before.
+TEST(Sampler, SobolPairsInLanesGiveTheScalarDefinitionsBits) {
+  constexpr size_t kPaths = 300;  // several chunks of the kernel, the last one partial
+  std::vector<uint32_t> paths;
+  for (uint32_t i = 0; i < kPaths; ++i)
+    if (i % 3 != 1) paths.push_back((i * 7919u) % kPaths);  // a subset, shuffled
+  int checked = 0;
+  for (LaneIsa isa : runnable_lane_isas())
+    for (uint64_t seed : {0ull, 5ull})
+      for (uint32_t pair : {0u, 1u, 2u, 7u, 31u}) {
+        SCOPED_TRACE(testing::Message() << "isa " << int(isa) << " seed " << seed << " pair " << pair);
+        std::vector<SobolSampler> samplers;
+        for (uint32_t i = 0; i < kPaths; ++i) {
+          samplers.emplace_back(uint64_t(i) * 977u, i * 37u + uint32_t(seed), seed);
+          samplers.back().leave_pairs_to_batch();
+          if (i % 2) samplers.back().bits(2 * (pair + 1), 0);  // another pair held before
+        }
+        make_sobol_pairs(samplers.data(), paths.data(), paths.size(), pair, isa);
+        for (const uint32_t i : paths) {
+          const uint32_t sample = i * 37u + uint32_t(seed);
+          const uint64_t pixel_seed = sobol_pixel_seed(uint64_t(i) * 977u, sample, seed);
+          SobolSampler& s = samplers[i];
+          ASSERT_EQ(s.held_pair(), pair) << "path " << i;  // so bits() reads what the lanes made
+          for (uint32_t group = (pair == 0 ? 0 : 2 * pair - 1); group <= 2 * pair; ++group)
+            for (uint32_t dim = 0; dim < 4; ++dim) {
+              ASSERT_EQ(s.bits(group, dim), owen_sobol_bits(pixel_seed, sample >> 1, group, dim))
+                  << "path " << i << " group " << group << " dim " << dim;
+              ++checked;
+            }
+        }
+      }
+  const int groups = 1 + 2 * 4;  // pair 0 has one group that is read
+  EXPECT_EQ(checked, int(runnable_lane_isas().size()) * 2 * groups * 4 * int(paths.size()));
+}
+
 // The sampler makes two groups' coordinates together in SIMD lanes: they
 // are the bits of the scalar definition, for any order of requests.
 TEST(Sampler, SobolSamplerGivesTheScalarDefinitionsBits) {
@@ -54,6 +93,8 @@ TEST(Sampler, SobolSamplerGivesTheScalarDefinitionsBits) {
       for (uint32_t sample = 0; sample < 300; sample += 7) {
         const uint64_t pixel_seed = sobol_pixel_seed(pixel, sample, seed);
         SobolSampler s(pixel, sample, seed);
+        if (sample % 2) s.leave_pairs_to_batch();  // pairs made as asked for, without the hint
+        s.prepare(sample_layout::light_point(int(sample % 5)));
         // Groups out of order and back again, dimensions in any order.
         for (uint32_t group : {0u, 1u, 2u, 9u, 2u, 40u, 0u})
           for (uint32_t dim : {3u, 0u, 2u, 1u, 0u}) {
