@@ -41,4 +41,4 @@ target_link_libraries(pathview_core
 target_compile_options(pathview_core PRIVATE -fno-math-errno)
 # The lane kernel's AVX clones compute what the scalar loop computes, bit for
 # bit: no fused multiply-adds, and both sides of a branch may be computed.
-set_source_files_properties(lambert_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-trapping-math")
+set_source_files_properties(lambert_lanes.cpp camera.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-trapping-math")

@@ -48,10 +48,42 @@ Camera::Camera(const CameraSpec& spec, int width, int height)
   half_w_ = half_h_ * float(width) / float(height);
 }
 
-vec3 Camera::direction(float x, float y) const {
+// (Built with -ffp-contract=off, like the Lambert lanes, so that the AVX
+// builds of directions round as the scalar one does.)
+[[gnu::always_inline]] inline vec3 Camera::direction_at(float x, float y) const {
   const float sx = (2.0f * x * inv_width_ - 1.0f) * half_w_;
   const float sy = (1.0f - 2.0f * y * inv_height_) * half_h_;
   return glm::normalize(forward_ + sx * right_ + sy * up_);
+}
+
+vec3 Camera::direction(float x, float y) const { return direction_at(x, y); }
+
+[[gnu::always_inline]] inline void Camera::directions_lanes(const float* x, const float* y, size_t n, float* dx,
+                                                            float* dy, float* dz) const {
+#pragma GCC ivdep
+  for (size_t k = 0; k < n; ++k) {
+    const vec3 d = direction_at(x[k], y[k]);
+    dx[k] = d.x;
+    dy[k] = d.y;
+    dz[k] = d.z;
+  }
+}
+[[gnu::target("arch=x86-64-v4")]] void Camera::directions_v4(const float* x, const float* y, size_t n, float* dx,
+                                                             float* dy, float* dz) const {
+  directions_lanes(x, y, n, dx, dy, dz);
+}
+[[gnu::target("arch=x86-64-v3")]] void Camera::directions_v3(const float* x, const float* y, size_t n, float* dx,
+                                                             float* dy, float* dz) const {
+  directions_lanes(x, y, n, dx, dy, dz);
+}
+
+void Camera::directions(const float* x, const float* y, size_t n, float* dx, float* dy, float* dz,
+                        LaneIsa isa) const {
+  switch (isa) {
+    case LaneIsa::x86_64_v4: return directions_v4(x, y, n, dx, dy, dz);
+    case LaneIsa::x86_64_v3: return directions_v3(x, y, n, dx, dy, dz);
+    case LaneIsa::x86_64: return directions_lanes(x, y, n, dx, dy, dz);
+  }
 }
 
 }  // namespace pv

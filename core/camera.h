@@ -2,6 +2,8 @@
 // turns film positions into rays.
 #pragma once
 
+#include "lane_isa.h"
+
 #include "math.h"
 
 #include <optional>
@@ -31,9 +33,16 @@ class Camera {
   // Unit direction through film point (x, y) in pixels, (0,0) the top-left
   // corner of the image, y growing downwards.
   vec3 direction(float x, float y) const;
+  // direction(x[k], y[k]) for k < n, bit for bit, in SIMD lanes (the
+  // batch loop's camera rays): into dx, dy, dz.
+  void directions(const float* x, const float* y, size_t n, float* dx, float* dy, float* dz, LaneIsa isa) const;
   const vec3& origin() const { return origin_; }
 
  private:
+  vec3 direction_at(float x, float y) const;  // direction's body, inlined into each build of directions
+  void directions_v4(const float* x, const float* y, size_t n, float* dx, float* dy, float* dz) const;
+  void directions_v3(const float* x, const float* y, size_t n, float* dx, float* dy, float* dz) const;
+  void directions_lanes(const float* x, const float* y, size_t n, float* dx, float* dy, float* dz) const;
   vec3 origin_, right_, up_, forward_;
   float inv_width_, inv_height_;
   float half_w_, half_h_;  // tan of half the field of view, per axis

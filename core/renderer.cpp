@@ -149,7 +149,9 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
   // extension rays' packets: a tile row per 16-wide packet), then all its
   // paths together; samples are added in pixel order. The samplers' first
   // pair is made for the whole tile at once (make_pairs; the vertices' are
-  // made by the loop, step by step).
+  // made by the loop, step by step), and so are the rays' directions, in
+  // SIMD lanes (Camera::directions: independent numbers 1.05 -> 1.03 s on
+  // the issue workload, 7 alternating runs).
   auto render_batch = [&]<class Sampler>(Sampler* /*type*/) {
     constexpr int kTilePixels = kTileSize * kTileSize;
     const int w = x1 - x0, count = w * (y1 - y0);
@@ -169,7 +171,16 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
       samplers[p].leave_pairs_to_batch();
     }
     make_pairs(samplers, kPixels.data(), n, sample_layout::filter(), best_lane_isa());
-    for (int p = 0; p < count; ++p) camera_ray(x0 + p % w, y0 + p / w, samplers[p], filter_samples[p], rays[p]);
+    // camera_ray's steps, the directions in lanes for the whole tile.
+    float film_x[kTilePixels], film_y[kTilePixels], dx[kTilePixels], dy[kTilePixels], dz[kTilePixels];
+    for (int p = 0; p < count; ++p) {
+      FilterSample& fs = filter_samples[p];
+      fs = sample_filter(settings_.filter, samplers[p].get_2d(sample_layout::filter()));
+      film_x[p] = float(x0 + p % w) + 0.5f + fs.offset.x;
+      film_y[p] = float(y0 + p / w) + 0.5f + fs.offset.y;
+    }
+    camera_.directions(film_x, film_y, n, dx, dy, dz, best_lane_isa());
+    for (int p = 0; p < count; ++p) rays[p] = Ray{camera_.origin(), vec3(dx[p], dy[p], dz[p]), kInf};
     scene_->embree->intersect_batch(rays, n, hits, batch_calls_.extension, true);
     std::vector<PathLengthTally> tallies(lengths ? size_t(count) : 0, PathLengthTally{lengths});
     trace_paths(ctx, {rays, n}, {hits, n}, std::span<Sampler>(samplers, n), lengths ? tallies.data() : nullptr,

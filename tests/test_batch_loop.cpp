@@ -1,10 +1,12 @@
 // The batch (wavefront) path loop against the scalar one: the same image bit
 // for bit, the same counters, the same path-length table and the same rays,
 // on the bundled scenes with every sampler, estimator and bounce setting.
+#include "camera.h"
 #include "lambert_lanes.h"
 #include "load_obj.h"
 #include "path_vertex.h"
 #include "renderer.h"
+#include "rng.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -402,6 +404,44 @@ TEST(BatchLoop, LaneKernelsMatchTheScalarFunctionsInEveryInstructionSet) {
   // Both outcomes occur in every run with lights.
   EXPECT_GT(with_sample, int(isas.size()) * 4 * 40);
   EXPECT_GT(without, int(isas.size()) * 4 * 40);
+}
+
+}  // namespace
+}  // namespace pv
+
+namespace pv {
+namespace {
+
+// The batch loop's camera rays: Camera::directions in lanes, for every
+// instruction set this machine runs, gives Camera::direction's bits.
+TEST(BatchLoop, CameraDirectionsInLanesAreTheScalarOnes) {
+  Rng rng(7, 0, 1);
+  constexpr size_t n = 1029;  // past a multiple of 16: the kernel's tail too
+  std::vector<float> x(n), y(n), dx(n), dy(n), dz(n);
+  int checked = 0;
+  for (const CameraSpec& spec : {CameraSpec{{278, 273, -800}, {278, 273, 0}, {0, 1, 0}, 39.3f},
+                                 CameraSpec{{1e4f, -3, 0.25f}, {0, 0, 0}, {0.1f, 1, 0}, 2.0f},
+                                 CameraSpec{{0, 0, 0}, {1, 0, 0}, {0, 0, 1}, 170.0f}})
+    for (const auto& [width, height] : {std::pair{256, 256}, std::pair{37, 1080}}) {
+      const Camera camera(spec, width, height);
+      for (size_t k = 0; k < n; ++k) {
+        x[k] = rng.next_float() * float(width);
+        y[k] = rng.next_float() * float(height);
+      }
+      x[0] = y[0] = 0.0f;  // the image's corners
+      x[1] = float(width), y[1] = float(height);
+      for (LaneIsa isa : runnable_lane_isas()) {
+        camera.directions(x.data(), y.data(), n, dx.data(), dy.data(), dz.data(), isa);
+        for (size_t k = 0; k < n; ++k) {
+          const vec3 d = camera.direction(x[k], y[k]);
+          ASSERT_EQ(std::bit_cast<uint32_t>(dx[k]), std::bit_cast<uint32_t>(d.x)) << int(isa) << " " << k;
+          ASSERT_EQ(std::bit_cast<uint32_t>(dy[k]), std::bit_cast<uint32_t>(d.y)) << int(isa) << " " << k;
+          ASSERT_EQ(std::bit_cast<uint32_t>(dz[k]), std::bit_cast<uint32_t>(d.z)) << int(isa) << " " << k;
+          ++checked;
+        }
+      }
+    }
+  EXPECT_EQ(checked, 3 * 2 * int(runnable_lane_isas().size()) * int(n));
 }
 
 }  // namespace
