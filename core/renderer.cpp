@@ -115,10 +115,14 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
   auto start_sampler = [&]<class Sampler>(int x, int y, Sampler& sampler) {
     sampler = Sampler(uint64_t(y) * uint64_t(settings_.width) + uint64_t(x), sample_index, settings_.seed);
   };
-  auto camera_ray = [&]<class Sampler>(int x, int y, Sampler& sampler, FilterSample& fs, Ray& ray) {
+  // The film point of pixel (x, y)'s sample, its filter weight in fs.
+  auto film_point = [&]<class Sampler>(int x, int y, Sampler& sampler, FilterSample& fs) {
     fs = sample_filter(settings_.filter, sampler.get_2d(sample_layout::filter()));
+    return vec2(float(x), float(y)) + 0.5f + fs.offset;
+  };
+  auto camera_ray = [&]<class Sampler>(int x, int y, Sampler& sampler, FilterSample& fs, Ray& ray) {
+    const vec2 film = film_point(x, y, sampler, fs);
     sampler.prepare(sample_layout::light_point(0));  // the first vertex's numbers, ahead
-    const vec2 film = vec2(float(x), float(y)) + 0.5f + fs.offset;
     ray = Ray{camera_.origin(), camera_.direction(film.x, film.y), kInf};
   };
 
@@ -174,10 +178,9 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     // camera_ray's steps, the directions in lanes for the whole tile.
     float film_x[kTilePixels], film_y[kTilePixels], dx[kTilePixels], dy[kTilePixels], dz[kTilePixels];
     for (int p = 0; p < count; ++p) {
-      FilterSample& fs = filter_samples[p];
-      fs = sample_filter(settings_.filter, samplers[p].get_2d(sample_layout::filter()));
-      film_x[p] = float(x0 + p % w) + 0.5f + fs.offset.x;
-      film_y[p] = float(y0 + p / w) + 0.5f + fs.offset.y;
+      const vec2 film = film_point(x0 + p % w, y0 + p / w, samplers[p], filter_samples[p]);
+      film_x[p] = film.x;
+      film_y[p] = film.y;
     }
     camera_.directions(film_x, film_y, n, dx, dy, dz, best_lane_isa());
     for (int p = 0; p < count; ++p) rays[p] = Ray{camera_.origin(), vec3(dx[p], dy[p], dz[p]), kInf};
