@@ -42,3 +42,6 @@ target_compile_options(pathview_core PRIVATE -fno-math-errno)
 # The lane kernel's AVX clones compute what the scalar loop computes, bit for
 # bit: no fused multiply-adds, and both sides of a branch may be computed.
 set_source_files_properties(lambert_lanes.cpp camera.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-trapping-math")
+# quad_hits' lanes compute both sides of its selects (additions only: no
+# contraction to forbid).
+set_source_files_properties(embree_scene.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

@@ -12,6 +12,7 @@
 
 #include <bit>
 #include <cstring>
+#include <type_traits>
 #include <string>
 
 namespace pv {
@@ -98,6 +99,63 @@ QuadMesh pair_triangles(const std::vector<uvec3>& triangles) {
     }
   }
   return m;
+}
+
+namespace {
+
+// triangle_hit in SIMD lanes, each step a select, so GCC makes the loop
+// vector code (the quads' records gathered). Misses read quad 0.
+static_assert(sizeof(QuadTriangles) == 8 && std::is_standard_layout_v<QuadTriangles>);
+[[gnu::always_inline]] inline void quad_hits_lanes(const QuadTriangles* quads, const unsigned* geom,
+                                                   const unsigned* prim, const float* t, const float* u_in,
+                                                   const float* v_in, size_t n, const HitArrays& hits) {
+  // A record as two words, `first` and its other bytes (may_alias: read
+  // through another type, as memcpy would, but in a form GCC gathers).
+  typedef uint32_t __attribute__((__may_alias__)) Word;
+  const auto* words = reinterpret_cast<const Word*>(quads);
+#pragma GCC ivdep
+  for (size_t k = 0; k < n; ++k) {
+    const uint32_t hit_mask = 0u - uint32_t(geom[k] != RTC_INVALID_GEOMETRY_ID);
+    const uint32_t q = prim[k] & hit_mask;
+    // info: rotation[0], rotation[1], paired, 0 (little-endian)
+    const uint32_t first_triangle = words[2 * size_t(q)], info = words[2 * size_t(q) + 1];
+    const float u = u_in[k], v = v_in[k];
+    const bool second = ((info & 0xff0000u) != 0) & (u + v > 1.0f);
+    const uint32_t r = second ? (info >> 8) & 0xffu : info & 0xffu;
+    const float w0 = second ? u + v - 1.0f : 1.0f - u - v;
+    const float w1 = second ? 1.0f - u : u;
+    const float w2 = second ? 1.0f - v : v;
+    // triangle_hit's kU, kV: (w1, w2), (w0, w1) or (w2, w0) by rotation
+    hits.u[k] = r == 0 ? w1 : r == 1 ? w0 : w2;
+    hits.v[k] = r == 0 ? w2 : r == 1 ? w1 : w0;
+    hits.t[k] = t[k];
+    hits.prim[k] = (first_triangle + uint32_t(second)) | ~hit_mask;  // kMissed for a miss
+  }
+}
+[[gnu::target("arch=x86-64-v4")]] void quad_hits_v4(const QuadTriangles* q, const unsigned* g, const unsigned* p,
+                                                    const float* t, const float* u, const float* v, size_t n,
+                                                    const HitArrays& h) {
+  quad_hits_lanes(q, g, p, t, u, v, n, h);
+}
+[[gnu::target("arch=x86-64-v3")]] void quad_hits_v3(const QuadTriangles* q, const unsigned* g, const unsigned* p,
+                                                    const float* t, const float* u, const float* v, size_t n,
+                                                    const HitArrays& h) {
+  quad_hits_lanes(q, g, p, t, u, v, n, h);
+}
+void quad_hits_v1(const QuadTriangles* q, const unsigned* g, const unsigned* p, const float* t, const float* u,
+                  const float* v, size_t n, const HitArrays& h) {
+  quad_hits_lanes(q, g, p, t, u, v, n, h);
+}
+
+}  // namespace
+
+void quad_hits(const QuadTriangles* quads, const unsigned* geom, const unsigned* prim, const float* t, const float* u,
+               const float* v, size_t n, const HitArrays& hits, LaneIsa isa) {
+  switch (isa) {
+    case LaneIsa::x86_64_v4: return quad_hits_v4(quads, geom, prim, t, u, v, n, hits);
+    case LaneIsa::x86_64_v3: return quad_hits_v3(quads, geom, prim, t, u, v, n, hits);
+    case LaneIsa::x86_64: return quad_hits_v1(quads, geom, prim, t, u, v, n, hits);
+  }
 }
 
 void set_flush_denormals() {
@@ -259,9 +317,9 @@ void set_packet_rays(RayW& r, int* valid, const Ray* rays, int count) {
   }
 }
 
-template <int W, class RayHitW, class Intersect, class HitOf>
-void intersect_packets(const Ray* rays, size_t count, std::optional<RayHit>* hits, Intersect&& intersect,
-                       const HitOf& hit_of) {
+template <int W, class RayHitW, class Intersect, class PacketHits>
+void intersect_packets(const Ray* rays, size_t count, const HitArrays& hits, Intersect&& intersect,
+                       const PacketHits& hit_of) {
   alignas(64) RayHitW rh;
   alignas(64) int valid[W];
   set_packet_constants<W>(rh.ray);
@@ -273,10 +331,7 @@ void intersect_packets(const Ray* rays, size_t count, std::optional<RayHit>* hit
       rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
     }
     intersect(valid, rh);
-    for (int k = 0; k < n; ++k) {
-      if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) hits[first + size_t(k)].reset();
-      else hits[first + size_t(k)] = hit_of(rh.ray.tfar[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k]);
-    }
+    hit_of(rh.hit, rh.ray.tfar, n, hits + first);
   }
 }
 
@@ -327,23 +382,53 @@ constexpr EnumName<RayBatchCall> kRayBatchCallNames[] = {{RayBatchCall::single, 
 const char* to_string(RayBatchCall c) { return name_in(kRayBatchCallNames, c); }
 std::optional<RayBatchCall> parse_ray_batch_call(const std::string& s) { return value_named(kRayBatchCallNames, s); }
 
+template <class HitW>
+void EmbreeScene::packet_hits(const HitW& hit, const float* tfar, int n, const HitArrays& hits) const {
+  if (quads())
+    return quad_hits(quads_.triangles.data(), hit.geomID, hit.primID, tfar, hit.u, hit.v, size_t(n), hits,
+                     best_lane_isa());
+  for (int k = 0; k < n; ++k) {
+    hits.prim[k] = hit.geomID[k] == RTC_INVALID_GEOMETRY_ID ? kMissed : hit.primID[k];
+    hits.t[k] = tfar[k];
+    hits.u[k] = hit.u[k];
+    hits.v[k] = hit.v[k];
+  }
+}
+
 void EmbreeScene::intersect_batch(const Ray* rays, size_t count, std::optional<RayHit>* hits, RayBatchCall call,
+                                  bool coherent) const {
+  constexpr size_t kChunk = 64;
+  float t[kChunk], u[kChunk], v[kChunk];
+  uint32_t prim[kChunk];
+  const HitArrays arrays{t, prim, u, v};
+  for (size_t first = 0; first < count; first += kChunk) {
+    const size_t n = std::min(kChunk, count - first);
+    intersect_batch(rays + first, n, arrays, call, coherent);
+    for (size_t k = 0; k < n; ++k) hits[first + k] = arrays.get(k);
+  }
+}
+
+void EmbreeScene::intersect_batch(const Ray* rays, size_t count, const HitArrays& hits, RayBatchCall call,
                                   bool coherent) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  const auto hit_of = [this](float t, uint32_t prim, float u, float v) { return this->hit_of(t, prim, u, v); };
+  const auto packet_hits = [this](const auto& hit, const float* t, int n, const HitArrays& out) {
+    this->packet_hits(hit, t, n, out);
+  };
   switch (call) {
     case RayBatchCall::single:
-      for (size_t k = 0; k < count; ++k) hits[k] = intersect(rays[k]);
+      for (size_t k = 0; k < count; ++k) hits.set(k, intersect(rays[k]));
       return;
     case RayBatchCall::packet8:
       intersect_packets<8, RTCRayHit8>(
-          rays, count, hits, [&](int* valid, RTCRayHit8& rh) { rtcIntersect8(valid, scene_, &ctx, &rh); }, hit_of);
+          rays, count, hits, [&](int* valid, RTCRayHit8& rh) { rtcIntersect8(valid, scene_, &ctx, &rh); },
+          packet_hits);
       return;
     case RayBatchCall::packet16:
       intersect_packets<16, RTCRayHit16>(
-          rays, count, hits, [&](int* valid, RTCRayHit16& rh) { rtcIntersect16(valid, scene_, &ctx, &rh); }, hit_of);
+          rays, count, hits, [&](int* valid, RTCRayHit16& rh) { rtcIntersect16(valid, scene_, &ctx, &rh); },
+          packet_hits);
       return;
     case RayBatchCall::stream_incoherent:
     case RayBatchCall::stream_coherent: break;
@@ -360,8 +445,8 @@ void EmbreeScene::intersect_batch(const Ray* rays, size_t count, std::optional<R
     }
     rtcIntersect1M(scene_, &ctx, rh, unsigned(n), sizeof(RTCRayHit));
     for (size_t k = 0; k < n; ++k) {
-      if (rh[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) hits[first + k].reset();
-      else hits[first + k] = hit_of(rh[k].ray.tfar, rh[k].hit.primID, rh[k].hit.u, rh[k].hit.v);
+      if (rh[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) hits.set(first + k, std::nullopt);
+      else hits.set(first + k, hit_of(rh[k].ray.tfar, rh[k].hit.primID, rh[k].hit.u, rh[k].hit.v));
     }
   }
 }

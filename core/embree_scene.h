@@ -2,6 +2,7 @@
 // two queries the integrator needs.
 #pragma once
 
+#include "lane_isa.h"
 #include "load_progress.h"
 #include "ray.h"
 #include "scene.h"
@@ -22,6 +23,26 @@ struct RayHit {
   float t;
   uint32_t prim;
   float u, v;  // Embree barycentrics: p = (1-u-v) p0 + u p1 + v p2
+};
+
+// Hits in structure-of-arrays form, as the batch loop keeps them: hit k is
+// (t[k], prim[k], u[k], v[k]), and a miss has prim[k] == kMissed.
+inline constexpr uint32_t kMissed = ~0u;
+struct HitArrays {
+  float* t;
+  uint32_t* prim;
+  float* u;
+  float* v;
+  bool hit(size_t k) const { return prim[k] != kMissed; }
+  RayHit operator[](size_t k) const { return {t[k], prim[k], u[k], v[k]}; }
+  std::optional<RayHit> get(size_t k) const { return hit(k) ? std::optional((*this)[k]) : std::nullopt; }
+  void set(size_t k, const std::optional<RayHit>& h) const {
+    prim[k] = h ? h->prim : kMissed;
+    t[k] = h ? h->t : 0.0f;
+    u[k] = h ? h->u : 0.0f;
+    v[k] = h ? h->v : 0.0f;
+  }
+  HitArrays operator+(size_t first) const { return {t + first, prim + first, u + first, v + first}; }
 };
 
 // How a batch of rays goes to Embree (EmbreeScene::intersect_batch and
@@ -73,6 +94,7 @@ struct QuadTriangles {
   // (v0, v1, v3 or v2, v3, v1)[m] is vertex (rotation[h] + m) mod 3 of its triangle.
   uint8_t rotation[2];
   bool paired;
+  uint8_t unused = 0;  // no padding: the packets' lanes read bytes 4-7 as one word
 };
 struct QuadMesh {
   std::vector<std::array<uint32_t, 4>> quads;  // Embree's index buffer (RTC_FORMAT_UINT4)
@@ -103,6 +125,14 @@ inline RayHit triangle_hit(const QuadTriangles& q, float t, float u, float v) {
   const uint8_t r = q.rotation[second];
   return RayHit{t, q.first + uint32_t(second), w[kU[r]], w[kV[r]]};
 }
+
+// triangle_hit for n hits as Embree returns a packet's (lanes of geometry
+// ID, quad, distance, u, v; a miss has RTC_INVALID_GEOMETRY_ID) into
+// hits[0..n): in SIMD lanes for `isa` (additions and selects
+// only, so the same bits). The batch loop's packets of 16 on the Cornell
+// box: triangle_hit, one hit at a time, took 2.4% of the render's samples.
+void quad_hits(const QuadTriangles* quads, const unsigned* geom, const unsigned* prim, const float* t, const float* u,
+               const float* v, size_t n, const HitArrays& hits, LaneIsa isa);
 
 // The build quality for a scene opened interactively, where the build holds
 // up the first image: medium above kFastBuildTriangles (about 0.3 s of build
@@ -151,6 +181,10 @@ class EmbreeScene {
   // tells Embree the rays are coherent (camera rays of adjacent pixels).
   void intersect_batch(const Ray* rays, size_t count, std::optional<RayHit>* hits, RayBatchCall call,
                        bool coherent = false) const;
+  // The same into arrays (the batch loop's form, which packets fill without
+  // a copy per hit).
+  void intersect_batch(const Ray* rays, size_t count, const HitArrays& hits, RayBatchCall call,
+                       bool coherent = false) const;
   void occluded_batch(const Ray* rays, size_t count, bool* blocked, RayBatchCall call) const;
   // Rays per packet Embree traverses natively on this CPU: 16 with AVX-512
   // (RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED), else 8.
@@ -169,6 +203,10 @@ class EmbreeScene {
   RayHit hit_of(float t, uint32_t prim, float u, float v) const {
     return quads_.triangles.empty() ? RayHit{t, prim, u, v} : triangle_hit(quads_.triangles[prim], t, u, v);
   }
+  // A packet's hits (Embree's lanes) as hits[0..n): triangle hits
+  // (quad_hits) when Embree holds quads.
+  template <class HitW>
+  void packet_hits(const HitW& hit, const float* tfar, int n, const HitArrays& hits) const;
   bool robust_ = true;
   int native_packet_width_ = 8;
   BvhQuality quality_ = BvhQuality::high;

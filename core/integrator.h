@@ -191,10 +191,11 @@ inline BatchCalls default_batch_calls(const EmbreeScene& embree) {
   const RayBatchCall packets = embree.native_packet_width() >= 16 ? RayBatchCall::packet16 : RayBatchCall::packet8;
   return {packets, packets};
 }
-void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, std::span<const std::optional<RayHit>> hits,
+// hits: rays[i]'s is hits[i] (HitArrays).
+void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, const HitArrays& hits,
                  std::span<IndependentSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
                  BatchCalls calls = {});
-void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, std::span<const std::optional<RayHit>> hits,
+void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, const HitArrays& hits,
                  std::span<SobolSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
                  BatchCalls calls = {});
 

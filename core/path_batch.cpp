@@ -22,7 +22,10 @@ struct PathBatch {
   std::vector<PathState> state;
   std::vector<PathRadiance<kTally>> radiance;
   std::vector<Ray> rays;
-  std::vector<std::optional<RayHit>> hits;
+  // This step's hits, of the live rays in order (HitArrays).
+  std::vector<float> hit_t, hit_u, hit_v;
+  std::vector<uint32_t> hit_prim;
+  HitArrays hits{};
   std::vector<uint32_t> path;
   // This step's light samples waiting for their shadow rays.
   std::vector<Ray> shadow_rays;
@@ -54,11 +57,11 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
   size_t n = 0;
   for (size_t k = 0; k < live; ++k) {
     const uint32_t i = b.path[k];
-    if (!b.hits[k]) {
+    if (!b.hits.hit(k)) {
       shade_escape(ctx, lim, b.state[i], b.rays[k], bounce, b.radiance[i]);
       continue;
     }
-    const RayHit& hit = *b.hits[k];
+    const RayHit hit = b.hits[k];
     const SurfacePoint sp = surface_point(ctx.scene, hit);
     const Material& m = ctx.scene.material_of(hit.prim);
     const vec3 wo_world = -b.rays[k].d;
@@ -114,8 +117,8 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
 
 template <class Vertex, bool kTally, class Sampler>
 void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_rays,
-                      std::span<const std::optional<RayHit>> camera_hits, std::span<Sampler> samplers,
-                      PathLengthTally* tallies, std::span<PathSample> out, BatchCalls calls) {
+                      const HitArrays& camera_hits, std::span<Sampler> samplers, PathLengthTally* tallies,
+                      std::span<PathSample> out, BatchCalls calls) {
   const PathLimits lim(ctx);
   const size_t n = camera_rays.size();
   PathBatch<kTally> b;
@@ -124,7 +127,13 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   if constexpr (kTally)
     for (size_t i = 0; i < n; ++i) b.radiance[i].tally = tallies + i;
   b.rays.assign(camera_rays.begin(), camera_rays.end());
-  b.hits.assign(camera_hits.begin(), camera_hits.end());
+  for (auto* a : {&b.hit_t, &b.hit_u, &b.hit_v}) a->resize(n);
+  b.hit_prim.resize(n);
+  b.hits = HitArrays{b.hit_t.data(), b.hit_prim.data(), b.hit_u.data(), b.hit_v.data()};
+  std::copy_n(camera_hits.t, n, b.hit_t.begin());
+  std::copy_n(camera_hits.prim, n, b.hit_prim.begin());
+  std::copy_n(camera_hits.u, n, b.hit_u.begin());
+  std::copy_n(camera_hits.v, n, b.hit_v.begin());
   b.path.resize(n);
   std::iota(b.path.begin(), b.path.end(), 0u);
   b.shadow_rays.resize(n);
@@ -152,12 +161,12 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
       ++out[i].extension_rays;
       if (ctx.record) ctx.record->push_back({b.rays[k], false});
     }
-    if (bounce > 0) ctx.embree.intersect_batch(b.rays.data(), live, b.hits.data(), calls.extension);
+    if (bounce > 0) ctx.embree.intersect_batch(b.rays.data(), live, b.hits, calls.extension);
     if (prefetch) {
       for (size_t k = 0; k < live; ++k)
-        if (b.hits[k]) prefetch_triangle(ctx.scene, b.hits[k]->prim);
+        if (b.hits.hit(k)) prefetch_triangle(ctx.scene, b.hits.prim[k]);
       for (size_t k = 0; k < live; ++k)
-        if (b.hits[k]) prefetch_vertices(ctx.scene, b.hits[k]->prim);
+        if (b.hits.hit(k)) prefetch_vertices(ctx.scene, b.hits.prim[k]);
     }
 
     // The numbers of this step's vertices, for every live path together.
@@ -177,14 +186,14 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
     } else {
       for (size_t k = 0; k < live; ++k) {
         const uint32_t i = b.path[k];
-        if (!b.hits[k]) {
+        if (!b.hits.hit(k)) {
           shade_escape(ctx, lim, b.state[i], b.rays[k], bounce, b.radiance[i]);
           continue;
         }
         const auto on_shadow = [&](const auto& make_ray, const vec3& origin, const vec3& contribution) {
           queue_shadow(i, make_ray, origin, contribution);
         };
-        if (shade_hit<Vertex>(ctx, lim, b.state[i], b.rays[k], *b.hits[k], bounce, samplers[i], b.radiance[i],
+        if (shade_hit<Vertex>(ctx, lim, b.state[i], b.rays[k], b.hits[k], bounce, samplers[i], b.radiance[i],
                               on_shadow)) {
           b.rays[next_live] = b.rays[k];
           b.path[next_live++] = i;
@@ -213,15 +222,15 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
 inline constexpr size_t kGeneralBatchPaths = 256;
 
 template <class Sampler>
-void trace_paths_with(const IntegratorContext& ctx, std::span<const Ray> rays,
-                      std::span<const std::optional<RayHit>> hits, std::span<Sampler> samplers,
+void trace_paths_with(const IntegratorContext& ctx, std::span<const Ray> rays, const HitArrays& hits,
+                      std::span<Sampler> samplers,
                       PathLengthTally* tallies, std::span<PathSample> out, BatchCalls calls) {
   const bool simple = uses_lambert_vertex(ctx.scene);
   const size_t n = rays.size(), batch = simple && !ctx.environment ? n : kGeneralBatchPaths;
   for (size_t first = 0; first < n; first += batch) {
     const size_t m = std::min(batch, n - first);
     const auto r = rays.subspan(first, m);
-    const auto h = hits.subspan(first, m);
+    const HitArrays h = hits + first;
     const auto sa = samplers.subspan(first, m);
     const auto o = out.subspan(first, m);
     PathLengthTally* t = tallies ? tallies + first : nullptr;
@@ -237,13 +246,13 @@ void trace_paths_with(const IntegratorContext& ctx, std::span<const Ray> rays,
 
 }  // namespace
 
-void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, std::span<const std::optional<RayHit>> hits,
+void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, const HitArrays& hits,
                  std::span<IndependentSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
                  BatchCalls calls) {
   trace_paths_with(ctx, rays, hits, samplers, tallies, out, calls);
 }
 
-void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, std::span<const std::optional<RayHit>> hits,
+void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, const HitArrays& hits,
                  std::span<SobolSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
                  BatchCalls calls) {
   trace_paths_with(ctx, rays, hits, samplers, tallies, out, calls);

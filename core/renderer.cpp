@@ -162,7 +162,9 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     Sampler samplers[kTilePixels];
     FilterSample filter_samples[kTilePixels];
     Ray rays[kTilePixels];
-    std::optional<RayHit> hits[kTilePixels];
+    float hit_t[kTilePixels], hit_u[kTilePixels], hit_v[kTilePixels];
+    uint32_t hit_prim[kTilePixels];
+    const HitArrays hits{hit_t, hit_prim, hit_u, hit_v};
     PathSample out[kTilePixels];
     static constexpr auto kPixels = [] {
       std::array<uint32_t, kTilePixels> a{};
@@ -186,7 +188,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     for (int p = 0; p < count; ++p) rays[p] = Ray{camera_.origin(), vec3(dx[p], dy[p], dz[p]), kInf};
     scene_->embree->intersect_batch(rays, n, hits, batch_calls_.extension, true);
     std::vector<PathLengthTally> tallies(lengths ? size_t(count) : 0, PathLengthTally{lengths});
-    trace_paths(ctx, {rays, n}, {hits, n}, std::span<Sampler>(samplers, n), lengths ? tallies.data() : nullptr,
+    trace_paths(ctx, {rays, n}, hits, std::span<Sampler>(samplers, n), lengths ? tallies.data() : nullptr,
                 {out, n}, batch_calls_);
     for (int p = 0; p < count; ++p)
       add_sample(x0 + p % w, y0 + p / w, out[p], filter_samples[p], lengths ? &tallies[size_t(p)] : nullptr);

@@ -5,9 +5,11 @@
 #include "accuracy_util.h"
 #include "filter.h"
 #include "integrator.h"
+#include "lane_isa.h"
 #include "rng.h"
 #include "test_util.h"
 
+#include <embree3/rtcore.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -262,6 +264,55 @@ TEST(Quads, PairTrianglesThatShareAnEdge) {
         EXPECT_LE(h.u + h.v, 1.0f + 1e-6f);
       }
   }
+}
+
+// quad_hits, in the lanes of every instruction set this machine runs, gives
+// triangle_hit's bits for every hit and kMissed for every miss: quads paired
+// and alone, every rotation of either half, (u, v) in both halves and on
+// the diagonal u + v = 1, counts that are not a multiple of any vector width.
+TEST(Quads, QuadHitsInLanesAreTriangleHitsBits) {
+  std::vector<QuadTriangles> quads;
+  for (uint8_t r0 = 0; r0 < 3; ++r0)
+    for (uint8_t r1 = 0; r1 < 3; ++r1)
+      for (bool paired : {false, true}) quads.push_back({uint32_t(2 * quads.size() + 5), {r0, r1}, paired});
+  Rng rng(0, 0, 17);
+  const size_t n = 1000 + 13;
+  std::vector<unsigned> geom(n), prim(n);
+  std::vector<float> t(n), u(n), v(n);
+  for (size_t k = 0; k < n; ++k) {
+    geom[k] = k % 7 == 3 ? RTC_INVALID_GEOMETRY_ID : 0u;
+    prim[k] = uint32_t(rng.next_float() * float(quads.size())) % uint32_t(quads.size());
+    t[k] = 1.0f + 100.0f * rng.next_float();
+    u[k] = rng.next_float();
+    v[k] = k % 5 == 0 ? 1.0f - u[k] : rng.next_float();  // some on the diagonal
+    if (!quads[prim[k]].paired && u[k] + v[k] > 1.0f) {  // a lone triangle is only the first half
+      u[k] = 1.0f - u[k];
+      v[k] = 1.0f - v[k];
+    }
+  }
+  int seconds = 0;
+  for (LaneIsa isa : runnable_lane_isas()) {
+    for (size_t count : {n, size_t(5), size_t(16), size_t(17)}) {
+      std::vector<float> ht(count, -1.0f), hu(count, -1.0f), hv(count, -1.0f);
+      std::vector<uint32_t> hp(count, 12345u);
+      const HitArrays got{ht.data(), hp.data(), hu.data(), hv.data()};
+      quad_hits(quads.data(), geom.data(), prim.data(), t.data(), u.data(), v.data(), count, got, isa);
+      for (size_t k = 0; k < count; ++k) {
+        if (geom[k] == RTC_INVALID_GEOMETRY_ID) {
+          EXPECT_FALSE(got.hit(k)) << "isa " << int(isa) << " hit " << k;
+          continue;
+        }
+        const RayHit want = triangle_hit(quads[prim[k]], t[k], u[k], v[k]);
+        ASSERT_TRUE(got.hit(k)) << "isa " << int(isa) << " hit " << k;
+        seconds += want.prim != quads[prim[k]].first;
+        EXPECT_EQ(got.prim[k], want.prim) << "isa " << int(isa) << " hit " << k;
+        EXPECT_EQ(std::bit_cast<uint32_t>(got.t[k]), std::bit_cast<uint32_t>(want.t)) << k;
+        EXPECT_EQ(std::bit_cast<uint32_t>(got.u[k]), std::bit_cast<uint32_t>(want.u)) << "isa " << int(isa) << " " << k;
+        EXPECT_EQ(std::bit_cast<uint32_t>(got.v[k]), std::bit_cast<uint32_t>(want.v)) << "isa " << int(isa) << " " << k;
+      }
+    }
+  }
+  EXPECT_GT(seconds, 100);  // the second halves were reached
 }
 
 // Embree with quads finds what it finds with triangles: for rays from random
