@@ -50,9 +50,11 @@ struct PathSample {
 // = the number of reflections (the lecture's L_k: L_0 = L_e seen directly,
 // L_k = T^k L_e). Lengths 0..31 have a bin each, bin 32 takes every longer
 // one. A path is alive at length k when its ray after k reflections is
-// traced; there it ends by escaping the scene, by absorption (a black
-// surface, or no BSDF sample), at the bounce cap (max_bounces), or by
-// roulette (played after its BSDF sample), else it is alive at k + 1:
+// traced (or would be: with nee, the ray to the bounce cap that can add
+// nothing is not, PathLimits); there it ends by escaping the scene, by
+// absorption (a black surface, or no BSDF sample), at the bounce cap
+// (max_bounces; an untraced last ray counts here), or by roulette (played
+// after its BSDF sample), else it is alive at k + 1:
 // alive[k + 1] = alive[k] - escaped[k] - absorbed[k] - capped[k] - roulette[k],
 // and bin 32 counts each longer path once, in alive[32] and where it ends.
 inline constexpr int kPathLengthBins = 33;

@@ -212,6 +212,44 @@ TEST(PathLengths, TableSumsMatchTheFilmAndCountsAreConsistent) {
   }
 }
 
+// With light sampling alone (nee), the ray that leaves the last vertex for
+// the bounce cap could find only light that the light samples count, so it
+// is not traced: no extension ray of that length, and every path alive there
+// ends at the cap. MIS weighs what such a ray finds, and a constant
+// environment of some colour is added where it escapes: there it is traced
+// (some escape through the box's open side at the cap). Both path loops.
+TEST(PathLengths, NeeTracesNoRayToTheCapThatCanAddNothing) {
+  struct Case {
+    LightSampling mode;
+    vec3 environment;
+    bool traced;
+  };
+  for (const PathLoop loop : {PathLoop::batch, PathLoop::scalar})
+    for (const Case c : {Case{LightSampling::nee, vec3(0.0f), false}, Case{LightSampling::mis, vec3(0.0f), true},
+                         Case{LightSampling::nee, vec3(0.2f), true}}) {
+      SCOPED_TRACE(std::string(to_string(c.mode)) + (c.environment.x > 0.0f ? " environment " : " ") +
+                   to_string(loop));
+      RenderSettings s;
+      s.width = 24;
+      s.height = 20;
+      s.spp = 4;
+      s.max_bounces = 3;
+      s.rr_alpha = 0.0f;
+      s.light_sampling = c.mode;
+      s.environment = c.environment;
+      s.path_loop = loop;
+      const TableRender r = render_with_table(s);
+      const PathLengthStats& t = r.lengths;
+      const uint64_t below_cap = t.alive[0] + t.alive[1] + t.alive[2];
+      EXPECT_GT(t.alive[3], 500u);
+      EXPECT_EQ(t.alive[4], 0u);
+      EXPECT_EQ(r.stats.extension_rays, c.traced ? below_cap + t.alive[3] : below_cap);
+      EXPECT_EQ(t.capped[3] + t.escaped[3], t.alive[3]);
+      if (c.traced) EXPECT_GT(t.escaped[3], 0u);
+      else EXPECT_EQ(t.escaped[3], 0u);
+    }
+}
+
 // A bounce range K..N: no light from outside it, and the paths alive at N
 // all end there at the cap.
 TEST(PathLengths, TableOfARangeHoldsOnlyItsLengths) {
