@@ -12,8 +12,8 @@
 
 #include <bit>
 #include <cstring>
-#include <type_traits>
 #include <string>
+#include <type_traits>
 
 namespace pv {
 namespace {
@@ -319,7 +319,7 @@ void set_packet_rays(RayW& r, int* valid, const Ray* rays, int count) {
 
 template <int W, class RayHitW, class Intersect, class PacketHits>
 void intersect_packets(const Ray* rays, size_t count, const HitArrays& hits, Intersect&& intersect,
-                       const PacketHits& hit_of) {
+                       const PacketHits& packet_hits) {
   alignas(64) RayHitW rh;
   alignas(64) int valid[W];
   set_packet_constants<W>(rh.ray);
@@ -331,7 +331,7 @@ void intersect_packets(const Ray* rays, size_t count, const HitArrays& hits, Int
       rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
     }
     intersect(valid, rh);
-    hit_of(rh.hit, rh.ray.tfar, n, hits + first);
+    packet_hits(rh.hit, rh.ray.tfar, n, hits + first);
   }
 }
 

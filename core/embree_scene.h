@@ -128,9 +128,9 @@ inline RayHit triangle_hit(const QuadTriangles& q, float t, float u, float v) {
 
 // triangle_hit for n hits as Embree returns a packet's (lanes of geometry
 // ID, quad, distance, u, v; a miss has RTC_INVALID_GEOMETRY_ID) into
-// hits[0..n): in SIMD lanes for `isa` (additions and selects
-// only, so the same bits). The batch loop's packets of 16 on the Cornell
-// box: triangle_hit, one hit at a time, took 2.4% of the render's samples.
+// hits[0..n), in SIMD lanes for `isa`: additions and selects only, so the
+// same bits. On the Cornell box triangle_hit, one hit at a time into an
+// std::optional<RayHit>, took 2.4% of the render's samples; this 1.2%.
 void quad_hits(const QuadTriangles* quads, const unsigned* geom, const unsigned* prim, const float* t, const float* u,
                const float* v, size_t n, const HitArrays& hits, LaneIsa isa);
 

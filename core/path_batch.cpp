@@ -223,8 +223,8 @@ inline constexpr size_t kGeneralBatchPaths = 256;
 
 template <class Sampler>
 void trace_paths_with(const IntegratorContext& ctx, std::span<const Ray> rays, const HitArrays& hits,
-                      std::span<Sampler> samplers,
-                      PathLengthTally* tallies, std::span<PathSample> out, BatchCalls calls) {
+                      std::span<Sampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
+                      BatchCalls calls) {
   const bool simple = uses_lambert_vertex(ctx.scene);
   const size_t n = rays.size(), batch = simple && !ctx.environment ? n : kGeneralBatchPaths;
   for (size_t first = 0; first < n; first += batch) {
