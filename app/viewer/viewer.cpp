@@ -151,6 +151,7 @@ class Viewer {
   bool script_waiting_load_ = false;
   bool script_load_nowait_ = false;  // a script's `open FILE nowait` is loading
   bool script_waiting_capture_ = false;
+  int script_resize_frames_ = -1;  // frames a script's `resize` has waited, -1: none waiting
   int script_failures_ = 0;
   bool script_set_pending_ = false;  // a script's `set` not yet applied by apply_params
   glm::ivec3 accepted_footprint_{0, 0, 0};  // (width, height, sides) rendered at
@@ -185,6 +186,7 @@ class Viewer {
   std::string last_error_;
   float ui_fps_ = 0.0f;
   int viewport_w_ = 1, viewport_h_ = 1;
+  int window_w_ = 0, window_h_ = 0;  // this frame's window size, in screen units
   uint64_t frames_drawn_ = 0;
   uint64_t nonfinite_earlier_ = 0;  // non-finite samples of the jobs before shown_'s
 };
@@ -620,8 +622,23 @@ bool Viewer::run_command(const ScriptCommand& c) {
   } else if (c.name == "pause" || c.name == "resume") {
     params_.paused = c.name == "pause";
   } else if (c.name == "resize") {
-    const float panel = params_.show_panel ? kPanelWidth : 0.0f;
-    glfwSetWindowSize(window_, int(count(0)) + int(panel), int(count(1)));
+    // The window system resizes in its own time, under load some frames
+    // later: wait until this frame's window has the size, so the commands
+    // after it see the render restarted at it (else a `wait-spp` could be
+    // met by the old size's render, and a screenshot catch that).
+    const int w = int(count(0)) + (params_.show_panel ? int(kPanelWidth) : 0), h = int(count(1));
+    constexpr int kResizeWaitFrames = 600;
+    if (script_resize_frames_ < 0) {
+      glfwSetWindowSize(window_, w, h);
+      script_resize_frames_ = 0;
+    }
+    const bool resized = window_w_ == w && window_h_ == h;
+    if (!resized && ++script_resize_frames_ < kResizeWaitFrames) return false;
+    if (!resized)
+      script_failed(where + "resize: the window is still " + std::to_string(window_w_) + " x " +
+                    std::to_string(window_h_) + " after " + std::to_string(kResizeWaitFrames) + " frames, not " +
+                    std::to_string(w) + " x " + std::to_string(h));
+    script_resize_frames_ = -1;
   } else if (c.name == "screenshot") {
     // Wait for the first finished pass, issue it once, then wait until every
     // queued screenshot is written.
@@ -774,6 +791,8 @@ int Viewer::run() {
     int fb_w = 0, fb_h = 0, win_w = 0, win_h = 0;
     glfwGetFramebufferSize(window_, &fb_w, &fb_h);
     glfwGetWindowSize(window_, &win_w, &win_h);
+    window_w_ = win_w;
+    window_h_ = win_h;
     if (fb_w <= 0 || fb_h <= 0 || win_w <= 0 || win_h <= 0) {  // minimised
       glfwWaitEventsTimeout(0.1);
       continue;
