@@ -22,9 +22,8 @@ struct PathBatch {
   std::vector<PathState> state;
   std::vector<PathRadiance<kTally>> radiance;
   std::vector<Ray> rays;
-  // This step's hits, of the live rays in order (HitArrays).
-  std::vector<float> hit_t, hit_u, hit_v;
-  std::vector<uint32_t> hit_prim;
+  // This step's hits, of the live rays in order: the caller's arrays of the
+  // camera rays' hits, reused.
   HitArrays hits{};
   std::vector<uint32_t> path;
   // This step's light samples waiting for their shadow rays.
@@ -127,13 +126,7 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   if constexpr (kTally)
     for (size_t i = 0; i < n; ++i) b.radiance[i].tally = tallies + i;
   b.rays.assign(camera_rays.begin(), camera_rays.end());
-  for (auto* a : {&b.hit_t, &b.hit_u, &b.hit_v}) a->resize(n);
-  b.hit_prim.resize(n);
-  b.hits = HitArrays{b.hit_t.data(), b.hit_prim.data(), b.hit_u.data(), b.hit_v.data()};
-  std::copy_n(camera_hits.t, n, b.hit_t.begin());
-  std::copy_n(camera_hits.prim, n, b.hit_prim.begin());
-  std::copy_n(camera_hits.u, n, b.hit_u.begin());
-  std::copy_n(camera_hits.v, n, b.hit_v.begin());
+  b.hits = camera_hits;
   b.path.resize(n);
   std::iota(b.path.begin(), b.path.end(), 0u);
   b.shadow_rays.resize(n);
