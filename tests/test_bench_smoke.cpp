@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -463,6 +464,19 @@ TEST(BenchSmoke, SizesPartLoadsTheFileWithMaterialsToo) {
       EXPECT_TRUE(std::isfinite(build) && build > 0.0) << prefix << " build " << build;
       EXPECT_GE(std::stoull(row.at(prefix + "chunks")), 1u) << prefix;
     }
+    // The integrator against Embree alone on the same rays: with one round,
+    // the ratio is the two rates' quotient (to the CSV's 9 digits).
+    const double rays = std::stod(row.at("rays_per_second")), embree = std::stod(row.at("embree_rays_per_second"));
+    const double ratio = std::stod(row.at("ratio_to_embree"));
+    EXPECT_TRUE(std::isfinite(embree) && embree > 0.0) << embree;
+    EXPECT_TRUE(std::isfinite(ratio) && ratio > 0.0) << ratio;
+    EXPECT_NEAR(ratio, rays / embree, 1e-6 * ratio);
+    char ratio_cell[32];
+    std::snprintf(ratio_cell, sizeof ratio_cell, " | %.3f |\n", ratio);
+    const size_t size_row = summary.find("\n| " + row.at("triangles") + " | ");
+    ASSERT_NE(size_row, std::string::npos) << summary;
+    const std::string line = summary.substr(size_row + 1, summary.find('\n', size_row + 1) - size_row);
+    EXPECT_NE(line.find(ratio_cell), std::string::npos) << ratio_cell << " not at the end of " << line;
     const std::string usemtl_cells = " | usemtl | " + std::to_string(bench::kUsemtlMaterials) + " | ";
     for (const std::string& file : {std::string(" | v, f | 1 | "), usemtl_cells})
       EXPECT_NE(summary.find("\n| " + row.at("triangles") + file), std::string::npos) << file << "\n" << summary;

@@ -141,7 +141,7 @@ void write_scene_sizes_csv(const std::string& path, const std::vector<SceneSizeR
   o << "triangles,generate_seconds,build_seconds,memory_bytes,paths_per_second,rays_per_second,ns_per_ray_thread";
   for (const char* prefix : {"obj_", "usemtl_obj_"})
     for (const char* column : obj_columns) o << "," << prefix << column;
-  o << "\n";
+  o << ",embree_rays_per_second,ratio_to_embree\n";  // (added last: the columns before keep their places)
   for (const SceneSizeRow& r : rows) {
     o << r.triangles << "," << r.generate_seconds << "," << r.build_seconds << "," << r.memory_bytes << ","
       << r.paths_per_second << "," << r.rays_per_second << "," << r.ns_per_ray_thread;
@@ -150,7 +150,7 @@ void write_scene_sizes_csv(const std::string& path, const std::vector<SceneSizeR
         << f->load.materials << "," << f->load.make_scene << "," << f->build_seconds << "," << f->load_peak_bytes
         << "," << f->peak_bytes << "," << f->resident_bytes << "," << f->triangles << "," << f->materials << ","
         << f->material_changes;
-    o << "\n";
+    o << "," << r.embree_rays_per_second << "," << r.ratio_to_embree << "\n";
   }
   write_text(path, o.str());
 }
@@ -329,13 +329,16 @@ void write_summary(const std::string& path, const BenchResults& r) {
       << "The scene plus a UV sphere of about N triangles in the middle (generated in memory; \"generate\" is making "
          "and validating the mesh, \"build\" is Embree's BVH and the light set). Memory: resident memory the scene "
          "added. ns/ray = threads / (rays/s): one ray's cost on one thread; it should grow about like log(N). "
-         "Paths/s medians of interleaved rounds.\n\n"
-      << "| triangles | generate s | build s | memory MiB | paths/s | rays/s | ns/ray/thread |\n"
-      << "|---:|---:|---:|---:|---:|---:|---:|\n";
+         "Embree alone: the same rays cast again one at a time (as in the throughput part), and the integrator's "
+         "rays/s against it. Medians of interleaved rounds.\n\n"
+      << "| triangles | generate s | build s | memory MiB | paths/s | rays/s | ns/ray/thread | Embree alone rays/s | "
+         "integrator / Embree |\n"
+      << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const SceneSizeRow& s : r.scene_sizes)
       o << "| " << s.triangles << " | " << fmt("%.3g", s.generate_seconds) << " | " << fmt("%.3g", s.build_seconds)
         << " | " << fmt("%.1f", s.memory_bytes / (1024.0 * 1024.0)) << " | " << mega(s.paths_per_second) << " M | "
-        << mega(s.rays_per_second) << " M | " << fmt("%.0f", s.ns_per_ray_thread) << " |\n";
+        << mega(s.rays_per_second) << " M | " << fmt("%.0f", s.ns_per_ray_thread) << " | "
+        << mega(s.embree_rays_per_second) << " M | " << fmt("%.3f", s.ratio_to_embree) << " |\n";
     o << "\n";
     if (r.scene_sizes.front().obj.bytes > 0.0) {
       o << "The same triangles written as OBJ files and opened with load_obj + prepare_scene, as `render` opens a "

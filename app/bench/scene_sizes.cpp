@@ -3,6 +3,7 @@
 #include "file_util.h"
 #include "measure.h"
 #include "progress.h"
+#include "throughput.h"
 
 #include <tbb/info.h>
 
@@ -162,8 +163,8 @@ ObjLoadRow measure_obj_load(const Scene& scene, uint64_t usemtl_every) {
 std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const Scene& base) {
   struct Entry {
     SceneSizeRow row;
-    std::unique_ptr<Renderer> renderer;
-    std::vector<double> paths_s, rays_s;
+    std::unique_ptr<Renderer> renderer, recording;
+    std::vector<double> paths_s, rays_s, embree_s, ratio;
   };
   std::vector<Entry> entries;
   ProgressBar progress("scene sizes", long(req.triangles.size()) * (1 + req.rounds), "steps");
@@ -177,6 +178,9 @@ std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const
       e.row.obj = measure_obj_load(written, 0);
       e.row.obj_usemtl = measure_obj_load(written, kUsemtlEvery);
     }
+    // The OBJ loads' freed heap handed back first, else the scene reuses it
+    // and its memory reads near zero (session 14's run: 0.1 MiB at 1e6).
+    malloc_trim(0);
     const uint64_t before = resident_bytes();
     const Stopwatch generate;
     Scene scene = make_sphere_scene(base, n);
@@ -188,16 +192,31 @@ std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const
     e.row.memory_bytes = double(resident_bytes()) - double(before);
     e.renderer = std::make_unique<Renderer>(prepared, req.settings, req.camera);
     e.renderer->render_pass();  // warm up
+    // Its twin that records the rays for Embree alone (measure_throughput's
+    // way), warmed up here too, so that its record is allocated before the
+    // next size's memory is measured.
+    e.recording = std::make_unique<Renderer>(prepared, req.settings, req.camera);
+    e.recording->set_ray_recording(true);
+    e.recording->render_pass();
+    replay_recorded_rays(*e.recording);
     entries.push_back(std::move(e));
     progress.update(++step);
   }
 
-  // Interleave the renders over the sizes, round by round.
+  // Interleave the renders over the sizes, round by round. Each size's
+  // measured pass follows a pass of its own, not counted: it would otherwise
+  // start in caches that the size before it filled, while the replay after it
+  // finds them warm (1e6 triangles at 256 x 256: integrator / Embree 0.84
+  // after the smaller sizes, 0.94-0.96 alone).
   for (int round = 0; round < req.rounds; ++round) {
     for (Entry& e : entries) {
+      e.renderer->render_pass();
       const RenderStats st = e.renderer->render_pass();
       e.paths_s.push_back(per_second(double(st.paths), st.seconds));
       e.rays_s.push_back(per_second(double(st.extension_rays + st.shadow_rays), st.seconds));
+      const RenderStats rec = e.recording->render_pass();
+      e.embree_s.push_back(per_second(double(rec.extension_rays + rec.shadow_rays), replay_recorded_rays(*e.recording)));
+      e.ratio.push_back(e.rays_s.back() / e.embree_s.back());
       progress.update(++step);
     }
   }
@@ -209,6 +228,8 @@ std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const
     e.row.paths_per_second = median(e.paths_s);
     e.row.rays_per_second = median(e.rays_s);
     e.row.ns_per_ray_thread = e.row.rays_per_second > 0.0 ? 1e9 * threads / e.row.rays_per_second : 0.0;
+    e.row.embree_rays_per_second = median(e.embree_s);
+    e.row.ratio_to_embree = median(e.ratio);
     rows.push_back(e.row);
   }
   return rows;

@@ -1,6 +1,7 @@
 // Cost against scene size: the scene with a finely tessellated sphere added,
-// from 1e3 to 1e7 triangles; generation, Embree build, memory and paths/s, and
-// opening the same triangles as OBJ files without and with materials.
+// from 1e3 to 1e7 triangles; generation, Embree build, memory, paths/s and
+// the integrator against Embree alone, and opening the same triangles as OBJ
+// files without and with materials.
 #pragma once
 
 #include "load_obj.h"
@@ -65,6 +66,11 @@ struct SceneSizeRow {
   double paths_per_second = 0.0;
   double rays_per_second = 0.0;
   double ns_per_ray_thread = 0.0;  // threads / rays per second: the cost of one ray on one thread
+  // The same rays cast again through Embree alone, one at a time (as the
+  // throughput part does), and the integrator's rays/s against that: how the
+  // shading's share of a ray changes as its tracing grows dearer.
+  double embree_rays_per_second = 0.0;
+  double ratio_to_embree = 0.0;  // median over rounds of integrator / Embree rays/s
   ObjLoadRow obj;         // the same triangles as v and f lines, no materials
   ObjLoadRow obj_usemtl;  // and with mtllib and usemtl lines (kUsemtlEvery)
 };
