@@ -26,22 +26,26 @@ double replay_recorded_rays(const Renderer& renderer, bool batched) {
         local += rr.shadow ? embree.occluded(rr.ray) : embree.intersect(rr.ray).has_value();
     } else {
       // The batch loop records a step's extension rays, then its shadow
-      // rays: each run of one kind is one call, as it was cast.
+      // rays: each run of one kind is one call, as it was cast, into hit
+      // arrays as the loop's are (through std::optional, one copy a hit
+      // more, this replay read about 5% slower).
       std::vector<Ray> run;
-      std::vector<std::optional<RayHit>> found;
-      std::unique_ptr<bool[]> blocked;
+      std::vector<float> ht, hu, hv;
+      std::vector<uint32_t> hp;
+      const auto blocked = std::make_unique<bool[]>(rays.size());  // once, not per call
       for (size_t first = 0; first < rays.size();) {
         size_t end = first;
         run.clear();
         while (end < rays.size() && rays[end].shadow == rays[first].shadow) run.push_back(rays[end++].ray);
         if (rays[first].shadow) {
-          blocked = std::make_unique<bool[]>(run.size());
           embree.occluded_batch(run.data(), run.size(), blocked.get(), calls.shadow);
           for (size_t k = 0; k < run.size(); ++k) local += blocked[k];
         } else {
-          found.resize(run.size());
-          embree.intersect_batch(run.data(), run.size(), found.data(), calls.extension);
-          for (const auto& h : found) local += h.has_value();
+          for (auto* a : {&ht, &hu, &hv}) a->resize(run.size());
+          hp.resize(run.size());
+          const HitArrays found{ht.data(), hp.data(), hu.data(), hv.data()};
+          embree.intersect_batch(run.data(), run.size(), found, calls.extension);
+          for (size_t k = 0; k < run.size(); ++k) local += found.hit(k);
         }
         first = end;
       }
