@@ -4,6 +4,7 @@
 #include "bench/configs.h"
 #include "bench/convergence.h"
 #include "bench/scene_sizes.h"
+#include "bench/throughput.h"
 #include "image_io.h"
 #include "load_obj.h"
 #include "ray.h"
@@ -175,6 +176,29 @@ TEST(BenchSmoke, RecordingRaysKeepsTheImageBitIdentical) {
     EXPECT_EQ(shadow, st.shadow_rays);
   }
   EXPECT_EQ(plain.film().weighted_sums(), recording.film().weighted_sums());
+}
+
+// The packet replay casts the record's runs from arrays of their own, split
+// before its clock starts: it must cast exactly the rays the single-ray
+// replay casts, so both find the same hits and blocked shadow rays.
+TEST(BenchSmoke, BothReplaysCastTheSameRays) {
+  RenderSettings s;
+  s.width = 40;
+  s.height = 36;  // partly filled tiles and packets too
+  const auto scene = prepare_scene(load_obj(kCornell));
+  Renderer recording(scene, s, *scene->scene.camera);
+  recording.set_ray_recording(true);
+  for (int pass = 0; pass < 2; ++pass) {
+    const RenderStats st = recording.render_pass();
+    const bench::ReplayResult single = bench::replay_recorded_rays(recording);
+    const bench::ReplayResult packets = bench::replay_recorded_rays(recording, true);
+    EXPECT_EQ(packets.hits, single.hits);
+    // In the open box most rays hit something, and some escape.
+    EXPECT_GT(single.hits, st.extension_rays / 2);
+    EXPECT_LT(single.hits, st.extension_rays + st.shadow_rays);
+    EXPECT_GT(single.seconds, 0.0);
+    EXPECT_GT(packets.seconds, 0.0);
+  }
 }
 
 TEST(BenchSmoke, ConfigsMergeAliasesAndErrorsVanishOnTheReference) {

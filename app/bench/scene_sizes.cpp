@@ -215,7 +215,7 @@ std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const
       e.paths_s.push_back(per_second(double(st.paths), st.seconds));
       e.rays_s.push_back(per_second(double(st.extension_rays + st.shadow_rays), st.seconds));
       const RenderStats rec = e.recording->render_pass();
-      const double replay_seconds = replay_recorded_rays(*e.recording);
+      const double replay_seconds = replay_recorded_rays(*e.recording).seconds;
       e.embree_s.push_back(per_second(double(rec.extension_rays + rec.shadow_rays), replay_seconds));
       e.ratio.push_back(e.rays_s.back() / e.embree_s.back());
       progress.update(++step);

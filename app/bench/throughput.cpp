@@ -5,6 +5,7 @@
 
 #include <tbb/info.h>
 
+#include <algorithm>
 #include <atomic>
 #include <memory>
 #include <optional>
@@ -12,47 +13,81 @@
 
 namespace pv::bench {
 
-double replay_recorded_rays(const Renderer& renderer, bool batched) {
+namespace {
+
+// A tile's recorded rays as the batch loop cast them: each run of one kind
+// (a step's extension rays, then its shadow rays) in one array, so the
+// packet replay casts them in place, as the loop does.
+struct RecordedRuns {
+  struct Run {
+    bool shadow;
+    size_t first, count;
+  };
+  std::vector<Ray> rays;
+  std::vector<Run> runs;
+};
+
+RecordedRuns split_into_runs(const RayRecord& record) {
+  RecordedRuns r;
+  r.rays.reserve(record.size());
+  for (size_t first = 0; first < record.size();) {
+    size_t end = first;
+    while (end < record.size() && record[end].shadow == record[first].shadow) r.rays.push_back(record[end++].ray);
+    r.runs.push_back({record[first].shadow, first, end - first});
+    first = end;
+  }
+  return r;
+}
+
+}  // namespace
+
+ReplayResult replay_recorded_rays(const Renderer& renderer, bool batched) {
   const auto& record = renderer.recorded_rays();
   const EmbreeScene& embree = *renderer.scene().embree;
   const BatchCalls calls = renderer.batch_calls();
-  std::atomic<uint64_t> hits{0};  // keeps the results observable
+  // The packet replay's rays split into runs before the clock starts: only
+  // Embree's calls and the hits' arrays are timed (the copy out of the
+  // records, 32 bytes a ray, was timed before session 16).
+  std::vector<RecordedRuns> runs;
+  if (batched) {
+    runs.resize(record.size());
+    for_each_tile(renderer.arena(), int(record.size()),
+                  [&](int tile) { runs[size_t(tile)] = split_into_runs(record[size_t(tile)]); });
+  }
+  std::atomic<uint64_t> hits{0};
   const Stopwatch watch;
   for_each_tile(renderer.arena(), int(record.size()), [&](int tile) {
     uint64_t local = 0;
-    const RayRecord& rays = record[size_t(tile)];
     if (!batched) {
-      for (const RecordedRay& rr : rays)
+      for (const RecordedRay& rr : record[size_t(tile)])
         local += rr.shadow ? embree.occluded(rr.ray) : embree.intersect(rr.ray).has_value();
     } else {
-      // The batch loop records a step's extension rays, then its shadow
-      // rays: each run of one kind is one call, as it was cast, into hit
-      // arrays as the loop's are (through std::optional, one copy a hit
-      // more, this replay read about 5% slower).
-      std::vector<Ray> run;
-      std::vector<float> ht, hu, hv;
-      std::vector<uint32_t> hp;
-      const auto blocked = std::make_unique<bool[]>(rays.size());  // once, not per call
-      for (size_t first = 0; first < rays.size();) {
-        size_t end = first;
-        run.clear();
-        while (end < rays.size() && rays[end].shadow == rays[first].shadow) run.push_back(rays[end++].ray);
-        if (rays[first].shadow) {
-          embree.occluded_batch(run.data(), run.size(), blocked.get(), calls.shadow);
-          for (size_t k = 0; k < run.size(); ++k) local += blocked[k];
+      // Each run is one call, as it was cast, into hit arrays as the loop's
+      // are (through std::optional, one copy a hit more, this replay read
+      // about 5% slower).
+      const RecordedRuns& r = runs[size_t(tile)];
+      // The hits and blocked flags allocated once a tile, not per call.
+      size_t most = 0;
+      for (const RecordedRuns::Run& run : r.runs) most = std::max(most, run.count);
+      const auto ht = std::make_unique_for_overwrite<float[]>(most), hu = std::make_unique_for_overwrite<float[]>(most),
+                 hv = std::make_unique_for_overwrite<float[]>(most);
+      const auto hp = std::make_unique_for_overwrite<uint32_t[]>(most);
+      const auto blocked = std::make_unique_for_overwrite<bool[]>(most);
+      const HitArrays found{ht.get(), hp.get(), hu.get(), hv.get()};
+      for (const RecordedRuns::Run& run : r.runs) {
+        const Ray* rays = r.rays.data() + run.first;
+        if (run.shadow) {
+          embree.occluded_batch(rays, run.count, blocked.get(), calls.shadow);
+          for (size_t k = 0; k < run.count; ++k) local += blocked[k];
         } else {
-          for (auto* a : {&ht, &hu, &hv}) a->resize(run.size());
-          hp.resize(run.size());
-          const HitArrays found{ht.data(), hp.data(), hu.data(), hv.data()};
-          embree.intersect_batch(run.data(), run.size(), found, calls.extension);
-          for (size_t k = 0; k < run.size(); ++k) local += found.hit(k);
+          embree.intersect_batch(rays, run.count, found, calls.extension);
+          for (size_t k = 0; k < run.count; ++k) local += found.hit(k);
         }
-        first = end;
       }
     }
     hits.fetch_add(local, std::memory_order_relaxed);
   });
-  return watch.seconds();
+  return {watch.seconds(), hits.load()};
 }
 
 ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_ptr<const PreparedScene> scene) {
@@ -83,9 +118,9 @@ ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_pt
     // The limit: one pass's rays, recorded, then cast through Embree alone.
     const RenderStats rec = recording.render_pass();
     const double replay_rays = double(rec.extension_rays + rec.shadow_rays);
-    embree_s.push_back(per_second(replay_rays, replay_recorded_rays(recording)));
+    embree_s.push_back(per_second(replay_rays, replay_recorded_rays(recording).seconds));
     ratio.push_back(rays_s.back() / embree_s.back());
-    batched_s.push_back(per_second(replay_rays, replay_recorded_rays(recording, true)));
+    batched_s.push_back(per_second(replay_rays, replay_recorded_rays(recording, true).seconds));
     batched_ratio.push_back(rays_s.back() / batched_s.back());
 
     // One thread.

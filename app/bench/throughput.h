@@ -37,7 +37,11 @@ ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_pt
 // Casts every recorded ray again, tile by tile on the renderer's own threads,
 // through EmbreeScene::intersect / occluded alone, or (batched) each run of
 // consecutive rays of one kind in one intersect_batch / occluded_batch call
-// as the renderer's batch loop makes them. Returns the wall seconds.
-double replay_recorded_rays(const Renderer& renderer, bool batched = false);
+// as the renderer's batch loop makes them.
+struct ReplayResult {
+  double seconds = 0.0;  // wall time of the casts alone
+  uint64_t hits = 0;     // extension rays that hit plus shadow rays blocked
+};
+ReplayResult replay_recorded_rays(const Renderer& renderer, bool batched = false);
 
 }  // namespace pv::bench
