@@ -362,6 +362,17 @@ std::optional<RayHit> EmbreeScene::intersect(const Ray& ray) const {
   return hit_of(rh.ray.tfar, rh.hit.primID, rh.hit.u, rh.hit.v);
 }
 
+bool EmbreeScene::intersect_only(const Ray& ray) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  set_ray(rh.ray, ray);
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene_, &ctx, &rh);
+  return rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+}
+
 bool EmbreeScene::occluded(const Ray& ray) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);

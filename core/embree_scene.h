@@ -176,6 +176,10 @@ class EmbreeScene {
   std::optional<RayHit> intersect(const Ray& ray) const;
   // Whether anything blocks the ray in (0, ray.tmax), via rtcOccluded1.
   bool occluded(const Ray& ray) const;
+  // Whether the ray hits anything, via rtcIntersect1 alone: the closest
+  // hit is found but no RayHit is made of it (no quad's triangle chosen).
+  // The bench's limit, Embree by itself.
+  bool intersect_only(const Ray& ray) const;
   // The same for `count` rays at once, by `call`: hits[k] is intersect(rays[k]),
   // blocked[k] is occluded(rays[k]), whichever call traced them. `coherent`
   // tells Embree the rays are coherent (camera rays of adjacent pixels).

@@ -345,6 +345,9 @@ TEST(Quads, HitWhatTrianglesHit) {
     int hits = 0, other_half = 0;
     for (size_t i = 0; i < rays.size(); ++i) {
       const std::optional<RayHit> want = triangles.intersect(rays[i]);
+      // The bench's Embree-alone call agrees on whether there is a hit.
+      ASSERT_EQ(quads.intersect_only(rays[i]), bool(want)) << "scene " << k << " ray " << i;
+      ASSERT_EQ(triangles.intersect_only(rays[i]), bool(want)) << "scene " << k << " ray " << i;
       for (const std::optional<RayHit>& got : {quads.intersect(rays[i]), packets[i]}) {
         ASSERT_EQ(bool(got), bool(want)) << "scene " << k << " ray " << i;
         if (!want) continue;

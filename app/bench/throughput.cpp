@@ -60,7 +60,7 @@ ReplayResult replay_recorded_rays(const Renderer& renderer, bool batched) {
     uint64_t local = 0;
     if (!batched) {
       for (const RecordedRay& rr : record[size_t(tile)])
-        local += rr.shadow ? embree.occluded(rr.ray) : embree.intersect(rr.ray).has_value();
+        local += rr.shadow ? embree.occluded(rr.ray) : embree.intersect_only(rr.ray);
     } else {
       // Each run is one call, as it was cast, into hit arrays as the loop's
       // are (through std::optional, one copy a hit more, this replay read

@@ -34,10 +34,12 @@ struct ThroughputResult {
 
 ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_ptr<const PreparedScene> scene);
 
-// Casts every recorded ray again, tile by tile on the renderer's own threads,
-// through EmbreeScene::intersect / occluded alone, or (batched) each run of
-// consecutive rays of one kind in one intersect_batch / occluded_batch call
-// as the renderer's batch loop makes them.
+// Casts every recorded ray again, tile by tile on the renderer's own threads:
+// through Embree alone, one rtcIntersect1 / rtcOccluded1 a ray
+// (EmbreeScene::intersect_only / occluded: no hit is made of the result),
+// or (batched) each run of consecutive rays of one kind in one
+// intersect_batch / occluded_batch call as the renderer's batch loop makes
+// them, hits included.
 struct ReplayResult {
   double seconds = 0.0;  // wall time of the casts alone
   uint64_t hits = 0;     // extension rays that hit plus shadow rays blocked
