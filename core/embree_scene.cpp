@@ -350,27 +350,30 @@ void occluded_packets(const Ray* rays, size_t count, bool* blocked, Occluded&& o
 
 }  // namespace
 
-std::optional<RayHit> EmbreeScene::intersect(const Ray& ray) const {
+namespace {
+
+// One rtcIntersect1 of a ray, Embree's hit as it gives it.
+RTCRayHit intersect1(RTCScene scene, const Ray& ray) {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRayHit rh;
   set_ray(rh.ray, ray);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scene_, &ctx, &rh);
+  rtcIntersect1(scene, &ctx, &rh);
+  return rh;
+}
+
+}  // namespace
+
+std::optional<RayHit> EmbreeScene::intersect(const Ray& ray) const {
+  const RTCRayHit rh = intersect1(scene_, ray);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   return hit_of(rh.ray.tfar, rh.hit.primID, rh.hit.u, rh.hit.v);
 }
 
 bool EmbreeScene::intersect_only(const Ray& ray) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh;
-  set_ray(rh.ray, ray);
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scene_, &ctx, &rh);
-  return rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+  return intersect1(scene_, ray).hit.geomID != RTC_INVALID_GEOMETRY_ID;
 }
 
 bool EmbreeScene::occluded(const Ray& ray) const {
