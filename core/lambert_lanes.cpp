@@ -42,9 +42,13 @@ namespace {
 
 // The light sample, for one mode, a constant in the loop: GCC would not
 // vectorise a select on a loop-invariant flag.
-template <LightSampling kMode, bool kChoose>
+// kRecords: 1 (no choice), 2 (one quad's two triangles: each lane's record
+// is a select between two loop constants, not a gather, which GCC makes of
+// scalar loads for AMD CPUs) or 0 (any number, gathered).
+template <LightSampling kMode, int kRecords>
 [[gnu::always_inline]] inline void light_lanes(const LightSet& lights, float pdf_scale, size_t count,
                                                LambertLanes& lanes) {
+  constexpr bool kChoose = kRecords != 1;
   // The records read as floats by int index: GCC gathers a lane's fields
   // only so (not through glm's vector unions, nor by pointer arithmetic).
   static_assert(sizeof(LightTriangle) == 17 * sizeof(float) && std::is_standard_layout_v<LightTriangle>);
@@ -53,6 +57,16 @@ template <LightSampling kMode, bool kChoose>
     const int i = int(index) * 17;  // (126 M emitters would be 8.5 GB of records)
     const auto v = [&](int at) { return vec3(records[i + at], records[i + at + 1], records[i + at + 2]); };
     return LightTriangle{v(0), v(3), v(6), v(9), v(12), records[i + 15], records[i + 16]};
+  };
+  const LightTriangle r0 = lights.records[0], r1 = lights.records[kRecords == 2 ? 1 : 0];
+  const auto pick = [&](uint32_t index) {
+    const bool second = index != 0;
+    const auto sel = [second](const vec3& a, const vec3& b) {
+      return vec3(second ? b.x : a.x, second ? b.y : a.y, second ? b.z : a.z);
+    };
+    return LightTriangle{sel(r0.p0, r1.p0), sel(r0.p1, r1.p1), sel(r0.p2, r1.p2), sel(r0.n, r1.n),
+                         sel(r0.radiance, r1.radiance), second ? r1.pdf_area : r0.pdf_area,
+                         second ? r1.p_error : r0.p_error};
   };
   uint32_t* light = lanes.light();
   const float* us = lanes[LambertLanes::us];
@@ -68,7 +82,7 @@ template <LightSampling kMode, bool kChoose>
   for (size_t k = 0; k < count; ++k) {
     // choose_light, with the single emitter's case outside the loop
     light[k] = kChoose ? uint32_t(lights.selection.sample_index(us[k])) : 0u;
-    const LightTriangle l = record(light[k]);
+    const LightTriangle l = kRecords == 2 ? pick(light[k]) : record(light[k]);
     const LightPoint q = sample_light_point(l, vec3(px[k], py[k], pz[k]), vec2(ulx[k], uly[k]));
     const VertexEval e = LambertVertex(vec3(kdx[k], kdy[k], kdz[k]), vec3(nx[k], ny[k], nz[k])).eval(q.wi);
     const vec3 c = light_contribution(kMode, e, l.radiance, q.pdf * pdf_scale);
@@ -100,13 +114,15 @@ template <LightSampling kMode, bool kChoose>
                                                  size_t count, LambertLanes& lanes) {
   vertex_lanes(count, lanes);
   if (lights) {
-    const bool choose = lights->records.size() > 1;
+    const size_t n = lights->records.size();
     if (mode == LightSampling::mis) {
-      if (choose) light_lanes<LightSampling::mis, true>(*lights, pdf_scale, count, lanes);
-      else light_lanes<LightSampling::mis, false>(*lights, pdf_scale, count, lanes);
+      if (n == 1) light_lanes<LightSampling::mis, 1>(*lights, pdf_scale, count, lanes);
+      else if (n == 2) light_lanes<LightSampling::mis, 2>(*lights, pdf_scale, count, lanes);
+      else light_lanes<LightSampling::mis, 0>(*lights, pdf_scale, count, lanes);
     } else {
-      if (choose) light_lanes<LightSampling::nee, true>(*lights, pdf_scale, count, lanes);
-      else light_lanes<LightSampling::nee, false>(*lights, pdf_scale, count, lanes);
+      if (n == 1) light_lanes<LightSampling::nee, 1>(*lights, pdf_scale, count, lanes);
+      else if (n == 2) light_lanes<LightSampling::nee, 2>(*lights, pdf_scale, count, lanes);
+      else light_lanes<LightSampling::nee, 0>(*lights, pdf_scale, count, lanes);
     }
   }
   direction_lanes(count, lanes);

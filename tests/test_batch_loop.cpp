@@ -313,7 +313,8 @@ TEST(BatchLoop, RecordsTheSameRays) {
 
 // The lane kernel of the batch loop's Lambert step (lambert_lanes.h), in
 // every instruction set this machine runs, against the scalar functions the
-// scalar loop calls, slot by slot and bit for bit: one emitter and several,
+// scalar loop calls, slot by slot and bit for bit: one emitter, two (the
+// select between two records) and three (the gathered records),
 // nee, mis and none, numbers at the ends of [0, 1) (the disk's centre,
 // u_select's last bucket), points behind the emitter and in its plane (no
 // light sample), and wo at grazing angles, exactly in the surface and on
@@ -327,6 +328,20 @@ TEST(BatchLoop, LaneKernelsMatchTheScalarFunctionsInEveryInstructionSet) {
   one.triangles = {several.triangles[0]};
   const float w = 1.0f;
   one.selection = AliasTable(std::span<const float>(&w, 1));
+  // Three emitters, the general case of the kernel's record lookup (two,
+  // the box's one quad, select between two records).
+  LightSet three;
+  three.records = {several.records[0], several.records[1], several.records[0]};
+  three.records[2].p0 += vec3(-40.0f, 0.0f, 10.0f);
+  three.triangles = {several.triangles[0], several.triangles[1], several.triangles[0]};
+  const float weights[] = {1.0f, 2.0f, 1.5f};
+  three.selection = AliasTable(std::span<const float>(weights, 3));
+  ASSERT_EQ(several.records.size(), 2u);
+  // The box's two records differ in their corners only; these in every field.
+  LightSet two = several;
+  two.records[1].radiance *= vec3(0.5f, 0.75f, 1.25f);
+  two.records[1].pdf_area *= 1.5f;
+  two.records[1].p_error *= 3.0f;
 
   constexpr size_t n = 203;  // not a multiple of any vector width
   Rng rng(11, 3, 5);
@@ -361,7 +376,9 @@ TEST(BatchLoop, LaneKernelsMatchTheScalarFunctionsInEveryInstructionSet) {
   const std::vector<LaneIsa> isas = runnable_lane_isas();
   int with_sample = 0, without = 0;
   for (LaneIsa isa : isas) {
-    for (const LightSet* lights : {&several, static_cast<const LightSet*>(&one), static_cast<const LightSet*>(nullptr)}) {
+    for (const LightSet* lights : {&several, static_cast<const LightSet*>(&two), static_cast<const LightSet*>(&one),
+                                   static_cast<const LightSet*>(&three),
+                                   static_cast<const LightSet*>(nullptr)}) {
       for (LightSampling mode : {LightSampling::nee, LightSampling::mis}) {
         SCOPED_TRACE(testing::Message() << "isa " << int(isa) << ", lights "
                                         << (lights ? lights->records.size() : 0) << ", " << to_string(mode));
@@ -402,8 +419,8 @@ TEST(BatchLoop, LaneKernelsMatchTheScalarFunctionsInEveryInstructionSet) {
     }
   }
   // Both outcomes occur in every run with lights.
-  EXPECT_GT(with_sample, int(isas.size()) * 4 * 40);
-  EXPECT_GT(without, int(isas.size()) * 4 * 40);
+  EXPECT_GT(with_sample, int(isas.size()) * 8 * 40);
+  EXPECT_GT(without, int(isas.size()) * 8 * 40);
 }
 
 }  // namespace
