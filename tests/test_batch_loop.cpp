@@ -342,6 +342,8 @@ TEST(BatchLoop, LaneKernelsMatchTheScalarFunctionsInEveryInstructionSet) {
   two.records[1].radiance *= vec3(0.5f, 0.75f, 1.25f);
   two.records[1].pdf_area *= 1.5f;
   two.records[1].p_error *= 3.0f;
+  const float two_weights[] = {1.0f, 3.0f};  // unequal: the alias table's buckets differ too
+  two.selection = AliasTable(std::span<const float>(two_weights, 2));
 
   constexpr size_t n = 203;  // not a multiple of any vector width
   Rng rng(11, 3, 5);
