@@ -42,9 +42,10 @@ namespace {
 
 // The light sample, for one mode, a constant in the loop: GCC would not
 // vectorise a select on a loop-invariant flag.
-// kRecords: 1 (no choice), 2 (one quad's two triangles: each lane's record
-// is a select between two loop constants, not a gather, which GCC makes of
-// scalar loads for AMD CPUs) or 0 (any number, gathered).
+// kRecords: 1 (no choice, as before the choice was a template argument),
+// 2 (one quad's two triangles: each lane's record is a select between two
+// loop constants, not a gather, which GCC makes of scalar loads for AMD
+// CPUs) or 0 (three or more, gathered).
 template <LightSampling kMode, int kRecords>
 [[gnu::always_inline]] inline void light_lanes(const LightSet& lights, float pdf_scale, size_t count,
                                                LambertLanes& lanes) {
@@ -58,7 +59,11 @@ template <LightSampling kMode, int kRecords>
     const auto v = [&](int at) { return vec3(records[i + at], records[i + at + 1], records[i + at + 2]); };
     return LightTriangle{v(0), v(3), v(6), v(9), v(12), records[i + 15], records[i + 16]};
   };
-  const LightTriangle r0 = lights.records[0], r1 = lights.records[kRecords == 2 ? 1 : 0];
+  LightTriangle r0{}, r1{};
+  if constexpr (kRecords == 2) {
+    r0 = lights.records[0];
+    r1 = lights.records[1];
+  }
   const auto pick = [&](uint32_t index) {
     const bool second = index != 0;
     const auto sel = [second](const vec3& a, const vec3& b) {
@@ -116,13 +121,13 @@ template <LightSampling kMode, int kRecords>
   if (lights) {
     const size_t n = lights->records.size();
     if (mode == LightSampling::mis) {
-      if (n == 1) light_lanes<LightSampling::mis, 1>(*lights, pdf_scale, count, lanes);
-      else if (n == 2) light_lanes<LightSampling::mis, 2>(*lights, pdf_scale, count, lanes);
-      else light_lanes<LightSampling::mis, 0>(*lights, pdf_scale, count, lanes);
+      if (n == 2) light_lanes<LightSampling::mis, 2>(*lights, pdf_scale, count, lanes);
+      else if (n > 2) light_lanes<LightSampling::mis, 0>(*lights, pdf_scale, count, lanes);
+      else light_lanes<LightSampling::mis, 1>(*lights, pdf_scale, count, lanes);
     } else {
-      if (n == 1) light_lanes<LightSampling::nee, 1>(*lights, pdf_scale, count, lanes);
-      else if (n == 2) light_lanes<LightSampling::nee, 2>(*lights, pdf_scale, count, lanes);
-      else light_lanes<LightSampling::nee, 0>(*lights, pdf_scale, count, lanes);
+      if (n == 2) light_lanes<LightSampling::nee, 2>(*lights, pdf_scale, count, lanes);
+      else if (n > 2) light_lanes<LightSampling::nee, 0>(*lights, pdf_scale, count, lanes);
+      else light_lanes<LightSampling::nee, 1>(*lights, pdf_scale, count, lanes);
     }
   }
   direction_lanes(count, lanes);
