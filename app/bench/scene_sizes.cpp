@@ -197,8 +197,7 @@ std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const
     // next size's memory is measured.
     e.recording = std::make_unique<Renderer>(prepared, req.settings, req.camera);
     e.recording->set_ray_recording(true);
-    e.recording->render_pass();
-    replay_recorded_rays(*e.recording);
+    measure_embree_alone(*e.recording, false);
     entries.push_back(std::move(e));
     progress.update(++step);
   }
@@ -214,9 +213,7 @@ std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const
       const RenderStats st = e.renderer->render_pass();
       e.paths_s.push_back(per_second(double(st.paths), st.seconds));
       e.rays_s.push_back(per_second(double(st.extension_rays + st.shadow_rays), st.seconds));
-      const RenderStats rec = e.recording->render_pass();
-      const double replay_seconds = replay_recorded_rays(*e.recording).seconds;
-      e.embree_s.push_back(per_second(double(rec.extension_rays + rec.shadow_rays), replay_seconds));
+      e.embree_s.push_back(measure_embree_alone(*e.recording, false).single);
       e.ratio.push_back(e.rays_s.back() / e.embree_s.back());
       progress.update(++step);
     }

@@ -90,6 +90,15 @@ ReplayResult replay_recorded_rays(const Renderer& renderer, bool batched) {
   return {watch.seconds(), hits.load()};
 }
 
+EmbreeAloneRates measure_embree_alone(Renderer& recording, bool batched_too) {
+  const RenderStats rec = recording.render_pass();
+  const double rays = double(rec.extension_rays + rec.shadow_rays);
+  EmbreeAloneRates r;
+  r.single = per_second(rays, replay_recorded_rays(recording).seconds);
+  if (batched_too) r.batched = per_second(rays, replay_recorded_rays(recording, true).seconds);
+  return r;
+}
+
 ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_ptr<const PreparedScene> scene) {
   RenderSettings all = req.settings, one = req.settings;
   one.threads = 1;
@@ -99,8 +108,7 @@ ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_pt
   // Warm up caches, the thread pools and the record's allocations.
   full.render_pass();
   single.render_pass();
-  recording.render_pass();
-  replay_recorded_rays(recording);
+  measure_embree_alone(recording, false);
 
   std::vector<double> paths_s, ext_s, shadow_s, rays_s, embree_s, ratio, batched_s, batched_ratio, single_s, scaling,
       rays_per_path;
@@ -116,11 +124,10 @@ ThroughputResult measure_throughput(const ThroughputRequest& req, std::shared_pt
     rays_per_path.push_back(rays / double(a.paths));
 
     // The limit: one pass's rays, recorded, then cast through Embree alone.
-    const RenderStats rec = recording.render_pass();
-    const double replay_rays = double(rec.extension_rays + rec.shadow_rays);
-    embree_s.push_back(per_second(replay_rays, replay_recorded_rays(recording).seconds));
+    const EmbreeAloneRates alone = measure_embree_alone(recording, true);
+    embree_s.push_back(alone.single);
     ratio.push_back(rays_s.back() / embree_s.back());
-    batched_s.push_back(per_second(replay_rays, replay_recorded_rays(recording, true).seconds));
+    batched_s.push_back(alone.batched);
     batched_ratio.push_back(rays_s.back() / batched_s.back());
 
     // One thread.

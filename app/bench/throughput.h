@@ -46,4 +46,14 @@ struct ReplayResult {
 };
 ReplayResult replay_recorded_rays(const Renderer& renderer, bool batched = false);
 
+// One pass of `recording` (a renderer with set_ray_recording on), its rays
+// then cast again through Embree alone: rays per second one at a time and,
+// if `batched_too`, in the batch loop's calls (else 0). The throughput and
+// sizes parts' measure of the limit.
+struct EmbreeAloneRates {
+  double single = 0.0;
+  double batched = 0.0;
+};
+EmbreeAloneRates measure_embree_alone(Renderer& recording, bool batched_too);
+
 }  // namespace pv::bench
