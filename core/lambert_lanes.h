@@ -31,8 +31,11 @@ class LambertLanes {
     kFields
   };
   explicit LambertLanes(size_t capacity)
-      : stride_(field_stride(capacity)), data_(std::make_unique<float[]>(stride_ * kFields)),
-        light_(std::make_unique<uint32_t[]>(capacity)), light_ok_(std::make_unique<int32_t[]>(capacity)) {}
+      : capacity_(capacity), stride_(field_stride(capacity)),
+        data_(std::make_unique_for_overwrite<float[]>(stride_ * kFields)),
+        light_(std::make_unique_for_overwrite<uint32_t[]>(capacity)),
+        light_ok_(std::make_unique_for_overwrite<int32_t[]>(capacity)) {}
+  size_t capacity() const { return capacity_; }
   float* operator[](Field f) { return data_.get() + f * stride_; }
   const float* operator[](Field f) const { return data_.get() + f * stride_; }
   vec3 get(Field x, size_t k) const { return vec3((*this)[x][k], (*this)[Field(x + 1)][k], (*this)[Field(x + 2)][k]); }
@@ -52,7 +55,7 @@ class LambertLanes {
   // stores alias one another's loads (4K aliasing). An odd number of lines
   // spreads them over the sets.
   static size_t field_stride(size_t capacity) { return (capacity + 15) / 16 * 16 + 16; }
-  size_t stride_;
+  size_t capacity_, stride_;
   std::unique_ptr<float[]> data_;
   std::unique_ptr<uint32_t[]> light_;
   std::unique_ptr<int32_t[]> light_ok_;

@@ -32,6 +32,7 @@ struct PathBatch {
   std::vector<vec3> shadow_beta;  // the throughput at the light sample's vertex
   std::vector<uint32_t> shadow_path;
   std::unique_ptr<bool[]> blocked;
+  size_t blocked_capacity = 0;
   // The Lambert step's slots (lambert_lanes.h), one per shaded path.
   std::optional<LambertLanes> lanes;
   std::vector<uint32_t> slot_k;     // the path's index among the live ones
@@ -120,9 +121,11 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
                       std::span<PathSample> out, BatchCalls calls) {
   const PathLimits lim(ctx);
   const size_t n = camera_rays.size();
-  PathBatch<kTally> b;
-  b.state.resize(n);
-  b.radiance.resize(n);
+  // Each thread's batch, kept from tile to tile: its arrays are allocated
+  // once, and only what a path reads before writing is reset.
+  static thread_local PathBatch<kTally> b;
+  b.state.assign(n, PathState{});
+  b.radiance.assign(n, PathRadiance<kTally>{});
   if constexpr (kTally)
     for (size_t i = 0; i < n; ++i) b.radiance[i].tally = tallies + i;
   b.rays.assign(camera_rays.begin(), camera_rays.end());
@@ -133,11 +136,14 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   b.shadow_contribution.resize(n);
   b.shadow_beta.resize(n);
   b.shadow_path.resize(n);
-  b.blocked = std::make_unique<bool[]>(n);
+  if (b.blocked_capacity < n) {
+    b.blocked = std::make_unique_for_overwrite<bool[]>(n);
+    b.blocked_capacity = n;
+  }
   constexpr bool kLambert = std::is_same_v<Vertex, LambertVertex>;
   const bool lambert_lanes = kLambert && !ctx.environment;
   if (lambert_lanes) {
-    b.lanes.emplace(n);
+    if (!b.lanes || b.lanes->capacity() < n) b.lanes.emplace(n);
     b.slot_k.resize(n);
     b.slot_light.resize(n);
   }
