@@ -96,13 +96,16 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
     PathState& st = b.state[i];
     const vec3 origin = lanes.get(L::ox, q);
     if (light && b.slot_light[q]) {
-      if (lanes.light_ok()[q]) {
-        const vec3 d = lanes.get(L::sx, q);
-        queue_shadow(
-            i, [&](const vec3& o) { return Ray{o, d, 1.0f}; }, origin, lanes.get(L::cx, q));  // spawn_ray_to's
-      } else {
-        b.radiance[i].add(bounce + 1, st.beta * vec3(0.0f));
-      }
+      // Whether the light sample has a shadow ray is as hard to predict as
+      // the roulette: the ray is written either way and kept by the count.
+      // Without one the sample adds beta * 0, which changes the estimate
+      // only when beta is not finite (the estimate starts at +0 and gains
+      // no negative terms, so adding a zero leaves its bits as they are).
+      const bool ok = lanes.light_ok()[q] != 0;
+      const vec3 d = lanes.get(L::sx, q);
+      queue_shadow(
+          i, [&](const vec3& o) { return Ray{o, d, 1.0f}; }, origin, lanes.get(L::cx, q), ok);  // spawn_ray_to's
+      if (!(ok | is_finite(st.beta))) b.radiance[i].add(bounce + 1, st.beta * vec3(0.0f));
     }
     const float pdf = lanes[L::pdf][q];
     if (!(pdf > 0.0f)) {
@@ -110,7 +113,9 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
       continue;
     }
     const VertexSample bs{lanes.get(L::wx, q), lanes.get(L::kdx, q), pdf, false, false};
-    if (leave(lim, st, b.rays[next_live], bs, origin, bounce, samplers[i], b.radiance[i])) b.path[next_live++] = i;
+    const bool goes_on = leave(lim, st, b.rays[next_live], bs, origin, bounce, samplers[i], b.radiance[i]);
+    b.path[next_live] = i;
+    next_live += goes_on;
   }
   return next_live;
 }
@@ -174,11 +179,14 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
     // Shade every hit: emission, a light sample (its shadow ray queued), the
     // next ray; the paths that go on move to the front, in order.
     size_t n_shadow = 0, next_live = 0;
-    const auto queue_shadow = [&](uint32_t i, const auto& make_ray, const vec3& origin, const vec3& contribution) {
+    // (keep false: written in the next one's place, as if not queued)
+    const auto queue_shadow = [&](uint32_t i, const auto& make_ray, const vec3& origin, const vec3& contribution,
+                                  bool keep = true) {
       ::new (&b.shadow_rays[n_shadow]) Ray(make_ray(origin));  // made in place, not copied
       b.shadow_contribution[n_shadow] = contribution;
       b.shadow_beta[n_shadow] = b.state[i].beta;
-      b.shadow_path[n_shadow++] = i;
+      b.shadow_path[n_shadow] = i;
+      n_shadow += keep;
     };
     if (lambert_lanes) {
       if constexpr (kLambert) next_live = lambert_step(ctx, lim, b, live, bounce, samplers, queue_shadow);

@@ -360,18 +360,22 @@ template <class Vertex, bool kTally>
 // play Russian roulette after the first rr_start bounces (stop with
 // probability alpha, divide survivors by 1 - alpha so the estimate stays
 // unbiased), and make `ray` its next ray, from `origin` (offset to the side
-// bs.wi leaves on). Returns whether it goes on.
+// bs.wi leaves on). Returns whether it goes on. The roulette's outcome is
+// a coin toss no branch predictor can learn, so nothing branches on it
+// here: `ray` and the throughput are written either way (a stopped path's
+// are not read again), and the batch loop keeps the path by adding the
+// result to its count.
 template <bool kTally, class Sampler>
 [[gnu::always_inline]] inline bool leave(const PathLimits& lim, PathState& st, Ray& ray, const VertexSample& bs,
                                          const vec3& origin, int bounce, Sampler& sampler, PathRadiance<kTally>& out) {
   st.beta *= bs.weight;
   st.prev_pdf = bs.pdf;
   st.prev_delta = bs.delta;
+  bool goes_on = true;
   if (lim.rr_alpha > 0.0f && bounce >= lim.rr_start) {
-    if (sampler.get_1d(sample_layout::roulette(bounce)) < lim.rr_alpha) {
-      out.ended(&PathLengthStats::roulette, bounce);
-      return false;
-    }
+    goes_on = !(sampler.get_1d(sample_layout::roulette(bounce)) < lim.rr_alpha);
+    if constexpr (kTally)
+      if (!goes_on) out.ended(&PathLengthStats::roulette, bounce);
     st.beta /= 1.0f - lim.rr_alpha;
   }
   // The ray to the bounce cap that can add nothing (PathLimits) is not
@@ -379,13 +383,16 @@ template <bool kTally, class Sampler>
   // length as if it had hit a surface (it may have escaped). Cornell box,
   // nee, 7 bounces: 6.6% of the extension rays.
   if (lim.last_ray_adds_nothing && !bs.delta && bounce + 1 >= lim.max_bounces) {
-    out.alive(bounce + 1);
-    out.ended(&PathLengthStats::capped, bounce + 1);
+    if constexpr (kTally)
+      if (goes_on) {
+        out.alive(bounce + 1);
+        out.ended(&PathLengthStats::capped, bounce + 1);
+      }
     return false;
   }
   ray = Ray{origin, bs.wi, kInf};
   sampler.prepare(sample_layout::light_point(bounce + 1));  // the next vertex's numbers, ahead
-  return true;
+  return goes_on;
 }
 
 // The path at the hit of `ray` after `bounce` reflections: arrive (emission),
