@@ -362,9 +362,13 @@ template <class Vertex, bool kTally>
 // unbiased), and make `ray` its next ray, from `origin` (offset to the side
 // bs.wi leaves on). Returns whether it goes on. The roulette's outcome is
 // a coin toss no branch predictor can learn, so nothing branches on it
-// here: `ray` and the throughput are written either way (a stopped path's
-// are not read again), and the batch loop keeps the path by adding the
-// result to its count.
+// here: the throughput and (unless the path ends at the untraced last ray)
+// `ray` are written whatever the result (a stopped path's are not read
+// again), and the batch loop keeps the path by adding the result to its
+// count. The per-path loop's Sobol sampler then makes a stopped path's
+// next numbers ahead in vain: skipping that (prepare told the outcome)
+// measured 1.000 on the scalar loop and 0.987-0.997 on the batch loop
+// (compare_builds.sh, cornell-box), so it is not skipped.
 template <bool kTally, class Sampler>
 [[gnu::always_inline]] inline bool leave(const PathLimits& lim, PathState& st, Ray& ray, const VertexSample& bs,
                                          const vec3& origin, int bounce, Sampler& sampler, PathRadiance<kTally>& out) {
