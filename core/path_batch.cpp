@@ -1,6 +1,7 @@
 // The batch (wavefront) path loop: a tile's paths stepped together, one
 // bounce per step, with the steps of path_vertex.h and one Embree call
 // (packets or a stream, BatchCalls) for each kind of ray of a whole step.
+#include "hit_lanes.h"
 #include "integrator.h"
 #include "lambert_lanes.h"
 #include "path_vertex.h"
@@ -35,8 +36,10 @@ struct PathBatch {
   size_t blocked_capacity = 0;
   // The Lambert step's slots (lambert_lanes.h), one per shaded path.
   std::optional<LambertLanes> lanes;
-  std::vector<uint32_t> slot_k;     // the path's index among the live ones
-  std::vector<uint8_t> slot_light;  // the light sample is taken
+  std::vector<uint32_t> slot_k;  // the path's index among the live ones
+  // The hit lanes' lists (hit_lanes.h): escaped rays, emitters seen.
+  std::vector<uint32_t> escaped, emitting;
+  bool hit_lanes = false;  // hit_lanes runs (hit_lanes_available)
   LaneIsa isa = best_lane_isa();
 };
 
@@ -49,12 +52,40 @@ struct PathBatch {
 // functions, so the image is shade_hit's bit for bit. Returns the live
 // paths after it.
 template <bool kTally, class Sampler, class QueueShadow>
+size_t finish_lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBatch<kTally>& b, size_t n,
+                           int bounce, std::span<Sampler> samplers, QueueShadow&& queue_shadow, bool take_light);
+
+template <bool kTally, class Sampler, class QueueShadow>
 size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBatch<kTally>& b, size_t live, int bounce,
                     std::span<Sampler> samplers, QueueShadow&& queue_shadow) {
   using L = LambertLanes;
   L& lanes = *b.lanes;
   const bool light = lim.mode != LightSampling::bsdf;
+  // The light sample is taken for paths of length min_bounces and more.
+  const bool take_light = light && bounce + 1 >= lim.min_bounces;
   size_t n = 0;
+  if constexpr (!kTally && std::is_same_v<Sampler, SobolSampler>) {
+    // The same pass in AVX-512 lanes, where it runs (not at the bounce
+    // cap, where every hit ends); the few paths it lists, one at a time.
+    if (b.hit_lanes && bounce < lim.max_bounces) {
+      const HitLanesStep step{ctx.scene, b.rays.data(), b.hits, b.path.data(), live, samplers.data(), bounce, light,
+                              bounce >= lim.min_bounces};
+      size_t n_escaped = 0, n_emitting = 0;
+      n = hit_lanes(step, lanes, b.slot_k.data(), b.escaped.data(), n_escaped, b.emitting.data(), n_emitting);
+      for (size_t e = 0; e < n_escaped; ++e) {
+        const uint32_t k = b.escaped[e], i = b.path[k];
+        shade_escape(ctx, lim, b.state[i], b.rays[k], bounce, b.radiance[i]);
+      }
+      for (size_t e = 0; e < n_emitting; ++e) {
+        const uint32_t k = b.emitting[e], i = b.path[k];
+        const RayHit hit = b.hits[k];
+        const SurfacePoint sp = surface_point(ctx.scene, hit);
+        add_emission(ctx, lim, b.state[i], hit, ctx.scene.material_of(hit.prim), glm::dot(sp.ng, -b.rays[k].d),
+                     bounce, b.radiance[i]);
+      }
+      return finish_lambert_step(ctx, lim, b, n, bounce, samplers, queue_shadow, take_light);
+    }
+  }
   for (size_t k = 0; k < live; ++k) {
     const uint32_t i = b.path[k];
     if (!b.hits.hit(k)) {
@@ -77,7 +108,6 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
     if (light) {
       const float u_select = sampler.get_1d(sample_layout::light_choice(bounce));
       const vec2 u_point = sampler.get_2d(sample_layout::light_point(bounce));
-      b.slot_light[n] = bounce + 1 >= lim.min_bounces;
       lanes[L::us][n] = u_select;
       lanes[L::ulx][n] = u_point.x;
       lanes[L::uly][n] = u_point.y;
@@ -87,7 +117,17 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
     lanes[L::udy][n] = u_direction.y;
     ++n;
   }
+  return finish_lambert_step(ctx, lim, b, n, bounce, samplers, queue_shadow, take_light);
+}
 
+// The rest of lambert_step, for its n shaded paths: the lanes, then per path
+// the shadow ray or its zero, and leave.
+template <bool kTally, class Sampler, class QueueShadow>
+size_t finish_lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBatch<kTally>& b, size_t n,
+                           int bounce, std::span<Sampler> samplers, QueueShadow&& queue_shadow, bool take_light) {
+  using L = LambertLanes;
+  L& lanes = *b.lanes;
+  const bool light = lim.mode != LightSampling::bsdf;
   shade_lambert_lanes(light ? &ctx.lights : nullptr, lim.mode, 1.0f - ctx.p_environment, n, lanes, b.isa);
 
   size_t next_live = 0;
@@ -95,7 +135,7 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
     const uint32_t k = b.slot_k[q], i = b.path[k];
     PathState& st = b.state[i];
     const vec3 origin = lanes.get(L::ox, q);
-    if (light && b.slot_light[q]) {
+    if (take_light) {
       // Whether the light sample has a shadow ray is as hard to predict as
       // the roulette: the ray is written either way and kept by the count.
       // Without one the sample adds beta * 0, which changes the estimate
@@ -150,7 +190,11 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   if (lambert_lanes) {
     if (!b.lanes || b.lanes->capacity() < n) b.lanes.emplace(n);
     b.slot_k.resize(n);
-    b.slot_light.resize(n);
+    if constexpr (!kTally && std::is_same_v<Sampler, SobolSampler>) {
+      b.hit_lanes = hit_lanes_available(ctx.scene, n);
+      b.escaped.resize(n);
+      b.emitting.resize(n);
+    }
   }
   for (PathSample& o : out) o = PathSample{};
   for (Sampler& s : samplers) s.leave_pairs_to_batch();

@@ -334,10 +334,11 @@ template <bool kTally>
 // weights it against the light sample's density of the same point. Returns
 // whether the path goes on to sample this vertex (not at the bounce cap, not
 // on a black surface).
-template <class Vertex, bool kTally>
-[[gnu::always_inline]] inline bool arrive(const IntegratorContext& ctx, const PathLimits& lim, const PathState& st,
-                                          const RayHit& hit, const Material& m, float cos_o, int bounce,
-                                          PathRadiance<kTally>& out) {
+// (Its emission, alone: the batch loop's hit lanes list the hits that need it.)
+template <bool kTally>
+[[gnu::always_inline]] inline void add_emission(const IntegratorContext& ctx, const PathLimits& lim,
+                                                const PathState& st, const RayHit& hit, const Material& m,
+                                                float cos_o, int bounce, PathRadiance<kTally>& out) {
   if (cos_o > 0.0f && m.emissive() && bounce >= lim.min_bounces) {
     if (st.prev_delta || lim.mode == LightSampling::bsdf)
       out.add(bounce, st.beta * m.ke);
@@ -345,6 +346,12 @@ template <class Vertex, bool kTally>
       out.add(bounce, st.beta * m.ke * power_heuristic(st.prev_pdf, (1.0f - ctx.p_environment) *
                                                                       pdf_light_hit(ctx.lights, m.ke, hit.t, cos_o)));
   }
+}
+template <class Vertex, bool kTally>
+[[gnu::always_inline]] inline bool arrive(const IntegratorContext& ctx, const PathLimits& lim, const PathState& st,
+                                          const RayHit& hit, const Material& m, float cos_o, int bounce,
+                                          PathRadiance<kTally>& out) {
+  add_emission(ctx, lim, st, hit, m, cos_o, bounce, out);
   if (bounce >= lim.max_bounces) {
     out.ended(&PathLengthStats::capped, bounce);
     return false;

@@ -258,8 +258,12 @@ class SobolSampler {
   uint32_t bits(uint32_t group, uint32_t dim) {
     const uint32_t pair = pair_of({group, dim});
     if (pair != pair_) make_pair(pair);
-    return point_[(((group + 1u) & 1u) << 2) | dim];
+    return point_[point_index({group, dim})];
   }
+  // Where d's coordinate sits among the held pair's eight (held_points).
+  static constexpr uint32_t point_index(SampleDimension d) { return (((d.group + 1u) & 1u) << 2) | d.dim; }
+  // The held pair's coordinates, for the batch loop's lanes (core/hit_lanes.h).
+  const std::array<uint32_t, 8>& held_points() const { return point_; }
   // The pair that holds d's group.
   static constexpr uint32_t pair_of(SampleDimension d) { return (d.group + 1u) >> 1; }
   // Makes d's pair now, ahead of its use: a pair is a chain of dependent

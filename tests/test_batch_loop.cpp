@@ -208,6 +208,53 @@ TEST(BatchLoop, LargeScenePrefetchingMatchesScalar) {
   }
 }
 
+// The hit lanes (core/hit_lanes.h) look a material up in registers for up
+// to 16 materials and gather it from the materials beyond: the Cornell box
+// with each triangle's own material (32, some black, the light's two
+// emitting with and without kd), and with its four plus a black one, is
+// the scalar loop's image with either lookup.
+TEST(BatchLoop, HitLanesMaterialLookupsMatchScalar) {
+  const LoadedAsset& box = loaded("cornell-box");
+  const Scene& base = box.scene->scene;
+  for (const bool many : {false, true}) {
+    std::vector<Material> materials = base.materials;
+    std::vector<uint32_t> ids = base.material_ids;
+    if (many) {
+      materials.clear();
+      for (size_t t = 0; t < ids.size(); ++t) {
+        Material m = base.materials[ids[t]];
+        m.kd *= 0.4f + 0.3f * float(t % 3);
+        if (t % 7 == 2 && !m.emissive()) m.kd = vec3(0.0f);
+        materials.push_back(m);
+        ids[t] = uint32_t(t);
+      }
+      size_t emitting_black = 0;
+      for (Material& m : materials)
+        if (m.emissive() && emitting_black++ == 0) m.kd = vec3(0.0f);
+      ASSERT_GT(materials.size(), 16u);
+      ASSERT_EQ(emitting_black, 2u);
+    } else {
+      materials.push_back(make_lambert(vec3(0.0f)));  // black, on the back wall
+      for (size_t t = 0; t < ids.size(); ++t)
+        if (base.materials[ids[t]].name == "white" && base.normals[t].z < -0.5f) ids[t] = uint32_t(materials.size() - 1);
+    }
+    Scene scene = make_scene(base.positions, base.triangles, ids, materials, "box");
+    ASSERT_TRUE(path::uses_lambert_vertex(scene));
+    ASSERT_EQ(scene.materials.size() > 16, many);
+    const LoadedAsset variant{prepare_scene(std::move(scene), kTriangles), box.camera};
+    for (LightSampling l : {LightSampling::nee, LightSampling::mis, LightSampling::bsdf}) {
+      RenderSettings s = small_settings();
+      s.sampler = SamplerKind::sobol;
+      s.light_sampling = l;
+      const Render scalar = render(variant, s, PathLoop::scalar, 2);
+      const Render batch = render(variant, s, PathLoop::batch, 2);
+      EXPECT_GT(total_luminance(scalar.pixels), 0.0);
+      EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << many << " " << to_string(l);
+      expect_same_stats(scalar.stats, batch.stats);
+    }
+  }
+}
+
 // Tiles are units of work: one thread or two, the same image.
 TEST(BatchLoop, SameImageForAnyThreadCount) {
   for (const char* scene : {"cornell-box", "textured-garden"}) {

@@ -1,0 +1,202 @@
+// Compiled with -ffp-contract=off (core/CMakeLists.txt): GCC's intrinsics
+// are vector expressions it would otherwise fuse into multiply-adds, which
+// the scalar pass, built for baseline x86-64, rounds twice.
+#include "hit_lanes.h"
+
+#include "lane_isa.h"
+
+#include <immintrin.h>
+
+#include <bit>
+#include <limits>
+
+namespace pv::path {
+
+namespace {
+
+// The lanes of v selected by `which`, moved to the front and stored at dst
+// (compressed in a register, then a masked store: AMD's compressing store
+// to memory is microcoded).
+[[gnu::target("arch=x86-64-v4"), gnu::always_inline]] inline void put(float* dst, __mmask16 which, int count,
+                                                                   __m512 v) {
+  _mm512_mask_storeu_ps(dst, __mmask16((1u << count) - 1u), _mm512_maskz_compress_ps(which, v));
+}
+[[gnu::target("arch=x86-64-v4"), gnu::always_inline]] inline void put(uint32_t* dst, __mmask16 which, int count,
+                                                                   __m512i v) {
+  _mm512_mask_storeu_epi32(dst, __mmask16((1u << count) - 1u), _mm512_maskz_compress_epi32(which, v));
+}
+
+// Gathers under a mask (0 in the lanes outside it): 32-bit words by word
+// index, or floats by byte offset.
+#define PV_V4 gnu::target("arch=x86-64-v4"), gnu::always_inline
+[[PV_V4]] inline __m512i gather_words(__mmask16 m, __m512i index, const uint32_t* base) {
+  return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m, index, base, 4);
+}
+[[PV_V4]] inline __m512 gather_floats(__mmask16 m, __m512i index, const float* base) {
+  return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, index, base, 4);
+}
+[[PV_V4]] inline __m512 gather_at(__mmask16 m, __m512i byte_offset, const char* base, int plus) {
+  return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, _mm512_add_epi32(byte_offset, _mm512_set1_epi32(plus)),
+                                  base, 1);
+}
+[[PV_V4]] inline __m512i gather_words_at(__mmask16 m, __m512i byte_offset, const char* base, int plus) {
+  return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m,
+                                     _mm512_add_epi32(byte_offset, _mm512_set1_epi32(plus)), base, 1);
+}
+// u32_to_unit_float in lanes: the top 24 bits (exact as a float) times 2^-24.
+[[PV_V4]] inline __m512 unit_floats(__m512i bits) {
+  return _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_srli_epi32(bits, 8)), _mm512_set1_ps(0x1p-24f));
+}
+#undef PV_V4
+
+[[gnu::target("arch=x86-64-v4")]] size_t hit_lanes_v4(const HitLanesStep& step, LambertLanes& lanes,
+                                                      uint32_t* slot_k, uint32_t* escaped, size_t& n_escaped,
+                                                      uint32_t* emitting, size_t& n_emitting) {
+  using L = LambertLanes;
+  const Scene& s = step.scene;
+  n_escaped = n_emitting = 0;
+  if (step.live == 0) return 0;
+  // What is gathered, as bases and byte offsets.
+  const float* positions = &s.positions.data()->x;
+  const uint32_t* triangles = &s.triangles.data()->x;
+  const float* normals = &s.normals.data()->x;
+  const float* error_bounds = s.error_bounds.data();
+  const uint32_t* material_ids = s.material_ids.data();
+  const char* materials = reinterpret_cast<const char*>(s.materials.data());
+  const int kd_at = int(reinterpret_cast<const char*>(&s.materials.data()->kd) - materials);
+  const int ke_at = int(reinterpret_cast<const char*>(&s.materials.data()->ke) - materials);
+  const char* samplers = reinterpret_cast<const char*>(step.samplers);
+  const int points_at = int(reinterpret_cast<const char*>(step.samplers->held_points().data()) - samplers);
+  const char* rays = reinterpret_cast<const char*>(step.rays);
+  const int d_at = int(reinterpret_cast<const char*>(&step.rays->d) - rays);
+  static_assert(sizeof(Ray) == 7 * sizeof(float));
+  // Up to 16 materials: their kd and whether they emit (1 or 0) in registers.
+  const bool few = s.materials.size() <= 16;
+  alignas(64) float table[4][16] = {};
+  if (few)
+    for (size_t m = 0; m < s.materials.size(); ++m) {
+      for (int axis = 0; axis < 3; ++axis) table[axis][m] = s.materials[m].kd[axis];
+      table[3][m] = s.materials[m].emissive() ? 1.0f : 0.0f;
+    }
+  const __m512 table_kd[3] = {_mm512_load_ps(table[0]), _mm512_load_ps(table[1]), _mm512_load_ps(table[2])};
+  const __m512 table_emits = _mm512_load_ps(table[3]);
+
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512i one_i = _mm512_set1_epi32(1);
+  const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f), sign = _mm512_set1_ps(-0.0f);
+  const int b = step.bounce;
+  const uint32_t light_base = SobolSampler::point_index(sample_layout::light_point(b));
+  const uint32_t choice_at = SobolSampler::point_index(sample_layout::light_choice(b));
+  const uint32_t direction_at = SobolSampler::point_index(sample_layout::bsdf_direction(b));
+
+  size_t n = 0;
+  for (size_t k0 = 0; k0 < step.live; k0 += 16) {
+    const size_t rest = step.live - k0;
+    const __mmask16 in = rest >= 16 ? __mmask16(0xffff) : __mmask16((1u << rest) - 1u);
+    const __m512i k = _mm512_add_epi32(_mm512_set1_epi32(int(k0)), lane);
+    const __m512i prim = _mm512_maskz_loadu_epi32(in, step.hits.prim + k0);
+    const __mmask16 hit = _mm512_mask_cmpneq_epu32_mask(in, prim, _mm512_set1_epi32(int(kMissed)));
+    if (const __mmask16 miss = in & __mmask16(~hit)) {
+      const int c = std::popcount(unsigned(miss));
+      put(escaped + n_escaped, miss, c, k);
+      n_escaped += size_t(c);
+    }
+    if (!hit) continue;
+
+    // surface_point: the barycentric blend of the corners, in its order.
+    const __m512i p3 = _mm512_add_epi32(_mm512_add_epi32(prim, prim), prim);
+    const __m512i p3y = _mm512_add_epi32(p3, one_i), p3z = _mm512_add_epi32(p3y, one_i);
+    const __m512 u = _mm512_maskz_loadu_ps(in, step.hits.u + k0), v = _mm512_maskz_loadu_ps(in, step.hits.v + k0);
+    const __m512 w = _mm512_sub_ps(_mm512_sub_ps(one, u), v);
+    __m512 p[3];
+    {
+      __m512i corner[3] = {gather_words(hit, p3, triangles), gather_words(hit, p3y, triangles), gather_words(hit, p3z, triangles)};
+      for (__m512i& c : corner) c = _mm512_add_epi32(_mm512_add_epi32(c, c), c);
+      for (int axis = 0; axis < 3; ++axis) {
+        const __m512i a = _mm512_set1_epi32(axis);
+        const __m512 q0 = gather_floats(hit, _mm512_add_epi32(corner[0], a), positions);
+        const __m512 q1 = gather_floats(hit, _mm512_add_epi32(corner[1], a), positions);
+        const __m512 q2 = gather_floats(hit, _mm512_add_epi32(corner[2], a), positions);
+        p[axis] = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(w, q0), _mm512_mul_ps(u, q1)), _mm512_mul_ps(v, q2));
+      }
+    }
+    const __m512 g[3] = {gather_floats(hit, p3, normals), gather_floats(hit, p3y, normals), gather_floats(hit, p3z, normals)};
+    const __m512 err = gather_floats(hit, prim, error_bounds);
+    const __m512i material = gather_words(hit, prim, material_ids);
+    // kd, and whether the material emits: looked up in registers for a few
+    // materials, else gathered from the materials (ke only where it counts).
+    const __m512i mat = few ? material : _mm512_mullo_epi32(material, _mm512_set1_epi32(int(sizeof(Material))));
+    __m512 kd[3];
+    for (int axis = 0; axis < 3; ++axis)
+      kd[axis] = few ? _mm512_permutexvar_ps(material, table_kd[axis]) : gather_at(hit, mat, materials, kd_at + 4 * axis);
+    // wo = -ray.d, and cos_o = dot(ng, wo) as glm sums it.
+    const __m512i ray = _mm512_add_epi32(_mm512_mullo_epi32(k, _mm512_set1_epi32(int(sizeof(Ray)))),
+                                         _mm512_set1_epi32(d_at));
+    __m512 wo[3];
+    for (int axis = 0; axis < 3; ++axis)
+      wo[axis] = _mm512_xor_ps(gather_at(hit, ray, rays, 4 * axis), sign);
+
+    if (step.emission_counts) {
+      // arrive's test: seen from its front, an emitter (Material::emissive).
+      const __m512 cos_o =
+          _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(g[0], wo[0]), _mm512_mul_ps(g[1], wo[1])), _mm512_mul_ps(g[2], wo[2]));
+      const __mmask16 front = _mm512_mask_cmp_ps_mask(hit, cos_o, zero, _CMP_GT_OQ);
+      if (front) {
+        const __mmask16 emits =
+            few ? _mm512_mask_cmp_ps_mask(front, _mm512_permutexvar_ps(material, table_emits), zero, _CMP_GT_OQ)
+                : _mm512_mask_cmp_ps_mask(front, gather_at(front, mat, materials, ke_at + 0), zero, _CMP_GT_OQ) |
+                      _mm512_mask_cmp_ps_mask(front, gather_at(front, mat, materials, ke_at + 4), zero, _CMP_GT_OQ) |
+                      _mm512_mask_cmp_ps_mask(front, gather_at(front, mat, materials, ke_at + 8), zero, _CMP_GT_OQ);
+        if (emits) {
+          const int c = std::popcount(unsigned(emits));
+          put(emitting + n_emitting, emits, c, k);
+          n_emitting += size_t(c);
+        }
+      }
+    }
+    // LambertVertex::black: kd == 0.
+    const __mmask16 black = _mm512_mask_cmp_ps_mask(hit, kd[0], zero, _CMP_EQ_OQ) &
+                            _mm512_mask_cmp_ps_mask(hit, kd[1], zero, _CMP_EQ_OQ) &
+                            _mm512_mask_cmp_ps_mask(hit, kd[2], zero, _CMP_EQ_OQ);
+    const __mmask16 shade = hit & __mmask16(~black);
+    if (!shade) continue;
+    const int c = std::popcount(unsigned(shade));
+    put(slot_k + n, shade, c, k);
+    for (int axis = 0; axis < 3; ++axis) {
+      put(lanes[L::Field(L::px + axis)] + n, shade, c, p[axis]);
+      put(lanes[L::Field(L::gx + axis)] + n, shade, c, g[axis]);
+      put(lanes[L::Field(L::wox + axis)] + n, shade, c, wo[axis]);
+      put(lanes[L::Field(L::kdx + axis)] + n, shade, c, kd[axis]);
+    }
+    put(lanes[L::err] + n, shade, c, err);
+    // The numbers, from each path's sampler as get_1d / get_2d read them.
+    const __m512i path = _mm512_maskz_loadu_epi32(shade, step.path + k0);
+    const __m512i points = _mm512_add_epi32(_mm512_mullo_epi32(path, _mm512_set1_epi32(int(sizeof(SobolSampler)))),
+                                            _mm512_set1_epi32(points_at));
+    if (step.light) {
+      put(lanes[L::us] + n, shade, c, unit_floats(gather_words_at(shade, points, samplers, int(4 * choice_at))));
+      put(lanes[L::ulx] + n, shade, c, unit_floats(gather_words_at(shade, points, samplers, int(4 * light_base))));
+      put(lanes[L::uly] + n, shade, c, unit_floats(gather_words_at(shade, points, samplers, int(4 * (light_base + 1)))));
+    }
+    put(lanes[L::udx] + n, shade, c, unit_floats(gather_words_at(shade, points, samplers, int(4 * direction_at))));
+    put(lanes[L::udy] + n, shade, c, unit_floats(gather_words_at(shade, points, samplers, int(4 * (direction_at + 1)))));
+    n += size_t(c);
+  }
+  return n;
+}
+
+}  // namespace
+
+bool hit_lanes_available(const Scene& scene, size_t batch_paths) {
+  constexpr uint64_t kMax = uint64_t(std::numeric_limits<int32_t>::max());
+  return best_lane_isa() == LaneIsa::x86_64_v4 && uint64_t(scene.positions.size()) * 3 < kMax &&
+         uint64_t(scene.triangles.size()) * 3 < kMax && uint64_t(scene.materials.size()) * sizeof(Material) < kMax &&
+         uint64_t(batch_paths) * sizeof(SobolSampler) < kMax && uint64_t(batch_paths) * sizeof(Ray) < kMax;
+}
+
+size_t hit_lanes(const HitLanesStep& step, LambertLanes& lanes, uint32_t* slot_k, uint32_t* escaped,
+                 size_t& n_escaped, uint32_t* emitting, size_t& n_emitting) {
+  return hit_lanes_v4(step, lanes, slot_k, escaped, n_escaped, emitting, n_emitting);
+}
+
+}  // namespace pv::path
