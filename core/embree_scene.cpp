@@ -317,8 +317,28 @@ void set_packet_rays(RayW& r, int* valid, const Ray* rays, int count) {
   }
 }
 
-template <int W, class RayHitW, class Intersect, class PacketHits>
-void intersect_packets(const Ray* rays, size_t count, const HitArrays& hits, Intersect&& intersect,
+// (From arrays: a copy per field; lanes past count hold the first ray.)
+template <int W, class RayW>
+void set_packet_rays(RayW& r, int* valid, const RayArrays& rays, int count) {
+  float* const to[6] = {r.org_x, r.org_y, r.org_z, r.dir_x, r.dir_y, r.dir_z};
+  const float* const from[6] = {rays.o[0], rays.o[1], rays.o[2], rays.d[0], rays.d[1], rays.d[2]};
+  for (int f = 0; f < 6; ++f) {
+    std::memcpy(to[f], from[f], size_t(count) * sizeof(float));
+    for (int k = count; k < W; ++k) to[f][k] = from[f][0];
+  }
+  for (int k = 0; k < W; ++k) {
+    valid[k] = k < count ? -1 : 0;
+    r.tfar[k] = rays.tmax;
+  }
+}
+RayArrays operator+(const RayArrays& rays, size_t first) {
+  return {{rays.o[0] + first, rays.o[1] + first, rays.o[2] + first},
+          {rays.d[0] + first, rays.d[1] + first, rays.d[2] + first},
+          rays.tmax};
+}
+
+template <int W, class RayHitW, class Rays, class Intersect, class PacketHits>
+void intersect_packets(const Rays& rays, size_t count, const HitArrays& hits, Intersect&& intersect,
                        const PacketHits& packet_hits) {
   alignas(64) RayHitW rh;
   alignas(64) int valid[W];
@@ -335,8 +355,8 @@ void intersect_packets(const Ray* rays, size_t count, const HitArrays& hits, Int
   }
 }
 
-template <int W, class RayW, class Occluded>
-void occluded_packets(const Ray* rays, size_t count, bool* blocked, Occluded&& occluded) {
+template <int W, class RayW, class Rays, class Occluded>
+void occluded_packets(const Rays& rays, size_t count, bool* blocked, Occluded&& occluded) {
   alignas(64) RayW r;
   alignas(64) int valid[W];
   set_packet_constants<W>(r);
@@ -491,6 +511,47 @@ void EmbreeScene::occluded_batch(const Ray* rays, size_t count, bool* blocked, R
     for (size_t k = 0; k < n; ++k) set_ray(r[k], rays[first + k]);
     rtcOccluded1M(scene_, &ctx, r, unsigned(n), sizeof(RTCRay));
     for (size_t k = 0; k < n; ++k) blocked[first + k] = r[k].tfar < 0.0f;
+  }
+}
+
+// The array forms: packets straight from the arrays; the other calls
+// through Ray structs, a chunk at a time.
+void EmbreeScene::intersect_batch(const RayArrays& rays, size_t count, const HitArrays& hits,
+                                  RayBatchCall call) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  const auto packet_hits = [this](const auto& hit, const float* t, int n, const HitArrays& out) {
+    this->packet_hits(hit, t, n, out);
+  };
+  if (call == RayBatchCall::packet16)
+    return intersect_packets<16, RTCRayHit16>(
+        rays, count, hits, [&](int* valid, RTCRayHit16& rh) { rtcIntersect16(valid, scene_, &ctx, &rh); },
+        packet_hits);
+  if (call == RayBatchCall::packet8)
+    return intersect_packets<8, RTCRayHit8>(
+        rays, count, hits, [&](int* valid, RTCRayHit8& rh) { rtcIntersect8(valid, scene_, &ctx, &rh); },
+        packet_hits);
+  Ray chunk[kStreamChunk];
+  for (size_t first = 0; first < count; first += kStreamChunk) {
+    const size_t n = std::min(count - first, kStreamChunk);
+    for (size_t k = 0; k < n; ++k) chunk[k] = rays[first + k];
+    intersect_batch(chunk, n, hits + first, call);
+  }
+}
+void EmbreeScene::occluded_batch(const RayArrays& rays, size_t count, bool* blocked, RayBatchCall call) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  if (call == RayBatchCall::packet16)
+    return occluded_packets<16, RTCRay16>(rays, count, blocked,
+                                          [&](int* valid, RTCRay16& r) { rtcOccluded16(valid, scene_, &ctx, &r); });
+  if (call == RayBatchCall::packet8)
+    return occluded_packets<8, RTCRay8>(rays, count, blocked,
+                                        [&](int* valid, RTCRay8& r) { rtcOccluded8(valid, scene_, &ctx, &r); });
+  Ray chunk[kStreamChunk];
+  for (size_t first = 0; first < count; first += kStreamChunk) {
+    const size_t n = std::min(count - first, kStreamChunk);
+    for (size_t k = 0; k < n; ++k) chunk[k] = rays[first + k];
+    occluded_batch(chunk, n, blocked + first, call);
   }
 }
 

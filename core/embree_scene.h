@@ -45,6 +45,15 @@ struct HitArrays {
   HitArrays operator+(size_t first) const { return {t + first, prim + first, u + first, v + first}; }
 };
 
+// Rays in structure-of-arrays form (the batch loop's lanes): ray k leaves
+// (o[0][k], o[1][k], o[2][k]) along (d[0][k], d[1][k], d[2][k]), up to tmax.
+struct RayArrays {
+  const float* o[3];
+  const float* d[3];
+  float tmax;
+  Ray operator[](size_t k) const { return {vec3(o[0][k], o[1][k], o[2][k]), vec3(d[0][k], d[1][k], d[2][k]), tmax}; }
+};
+
 // How a batch of rays goes to Embree (EmbreeScene::intersect_batch and
 // occluded_batch): one rtcIntersect1 / rtcOccluded1 per ray; a stream
 // (rtcIntersect1M / rtcOccluded1M) marked incoherent or coherent; or packets
@@ -190,6 +199,9 @@ class EmbreeScene {
   void intersect_batch(const Ray* rays, size_t count, const HitArrays& hits, RayBatchCall call,
                        bool coherent = false) const;
   void occluded_batch(const Ray* rays, size_t count, bool* blocked, RayBatchCall call) const;
+  // The same from arrays: packets are filled by a copy per field.
+  void intersect_batch(const RayArrays& rays, size_t count, const HitArrays& hits, RayBatchCall call) const;
+  void occluded_batch(const RayArrays& rays, size_t count, bool* blocked, RayBatchCall call) const;
   // Rays per packet Embree traverses natively on this CPU: 16 with AVX-512
   // (RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED), else 8.
   int native_packet_width() const { return native_packet_width_; }

@@ -67,9 +67,6 @@ namespace {
   const int ke_at = int(reinterpret_cast<const char*>(&s.materials.data()->ke) - materials);
   const char* samplers = reinterpret_cast<const char*>(step.samplers);
   const int points_at = int(reinterpret_cast<const char*>(step.samplers->held_points().data()) - samplers);
-  const char* rays = reinterpret_cast<const char*>(step.rays);
-  const int d_at = int(reinterpret_cast<const char*>(&step.rays->d) - rays);
-  static_assert(sizeof(Ray) == 7 * sizeof(float));
   // Up to 16 materials: their kd and whether they emit (1 or 0) in registers.
   const bool few = s.materials.size() <= 16;
   alignas(64) float table[4][16] = {};
@@ -130,11 +127,9 @@ namespace {
     for (int axis = 0; axis < 3; ++axis)
       kd[axis] = few ? _mm512_permutexvar_ps(material, table_kd[axis]) : gather_at(hit, mat, materials, kd_at + 4 * axis);
     // wo = -ray.d, and cos_o = dot(ng, wo) as glm sums it.
-    const __m512i ray = _mm512_add_epi32(_mm512_mullo_epi32(k, _mm512_set1_epi32(int(sizeof(Ray)))),
-                                         _mm512_set1_epi32(d_at));
     __m512 wo[3];
     for (int axis = 0; axis < 3; ++axis)
-      wo[axis] = _mm512_xor_ps(gather_at(hit, ray, rays, 4 * axis), sign);
+      wo[axis] = _mm512_xor_ps(_mm512_maskz_loadu_ps(hit, step.paths[PathLanes::dx + axis] + k0), sign);
 
     if (step.emission_counts) {
       // arrive's test: seen from its front, an emitter (Material::emissive).
@@ -185,18 +180,106 @@ namespace {
   return n;
 }
 
+[[gnu::target("arch=x86-64-v4")]] size_t leave_lanes_v4(const LeaveLanesStep& step, PathLanes& paths,
+                                                        uint32_t* path, ShadowLanes& shadow, size_t& n_shadow,
+                                                        ZeroLight* zero, size_t& n_zero) {
+  using L = LambertLanes;
+  using P = PathLanes;
+  using S = ShadowLanes;
+  const LambertLanes& lanes = step.lanes;
+  n_shadow = n_zero = 0;
+  const char* samplers = reinterpret_cast<const char*>(step.samplers);
+  const int roulette_at = step.n == 0 ? 0
+                                      : int(reinterpret_cast<const char*>(step.samplers->held_points().data()) -
+                                            samplers) +
+                                            4 * int(SobolSampler::point_index(sample_layout::roulette(step.bounce)));
+  const __m512 zero_f = _mm512_setzero_ps(), alpha = _mm512_set1_ps(step.rr_alpha);
+  const __m512 keep = _mm512_set1_ps(1.0f - step.rr_alpha);  // leave's divisor
+  size_t next = 0;
+  for (size_t q0 = 0; q0 < step.n; q0 += 16) {
+    const size_t rest = step.n - q0;
+    const __mmask16 in = rest >= 16 ? __mmask16(0xffff) : __mmask16((1u << rest) - 1u);
+    // Every load of the chunk comes before its stores: they go to slots
+    // below q0 + 16, and the later chunks' paths sit at k >= their slot.
+    const __m512i k = _mm512_maskz_loadu_epi32(in, step.slot_k + q0);
+    const __m512i i = gather_words(in, k, path);
+    __m512 beta[3], origin[3];
+    for (int axis = 0; axis < 3; ++axis) {
+      beta[axis] = gather_floats(in, k, paths[P::bx + axis]);
+      origin[axis] = _mm512_maskz_loadu_ps(in, lanes[L::ox + axis] + q0);
+    }
+    if (step.take_light) {
+      const __mmask16 ok = _mm512_mask_cmpneq_epi32_mask(in, _mm512_maskz_loadu_epi32(in, lanes.light_ok() + q0),
+                                                         _mm512_setzero_si512());
+      if (ok) {
+        const int c = std::popcount(unsigned(ok));
+        for (int axis = 0; axis < 3; ++axis) {
+          put(shadow[S::ox + axis] + n_shadow, ok, c, origin[axis]);
+          put(shadow[S::dx + axis] + n_shadow, ok, c, _mm512_maskz_loadu_ps(ok, lanes[L::sx + axis] + q0));
+          put(shadow[S::cx + axis] + n_shadow, ok, c, _mm512_maskz_loadu_ps(ok, lanes[L::cx + axis] + q0));
+          put(shadow[S::bx + axis] + n_shadow, ok, c, beta[axis]);
+        }
+        put(shadow.path() + n_shadow, ok, c, i);
+        n_shadow += size_t(c);
+      }
+      // is_finite: x - x is 0 for finite x, NaN for infinities and NaN.
+      __mmask16 finite = in;
+      for (int axis = 0; axis < 3; ++axis)
+        finite &= _mm512_cmp_ps_mask(_mm512_sub_ps(beta[axis], beta[axis]), zero_f, _CMP_EQ_OQ);
+      if (const __mmask16 odd = in & __mmask16(~ok) & __mmask16(~finite)) {
+        alignas(64) uint32_t odd_path[16];
+        alignas(64) float odd_beta[3][16];
+        _mm512_store_epi32(odd_path, i);
+        for (int axis = 0; axis < 3; ++axis) _mm512_store_ps(odd_beta[axis], beta[axis]);
+        for (unsigned bits = odd; bits; bits &= bits - 1) {
+          const int j = std::countr_zero(bits);
+          zero[n_zero++] = {odd_path[j], vec3(odd_beta[0][j], odd_beta[1][j], odd_beta[2][j])};
+        }
+      }
+    }
+    if (!step.next_rays) continue;
+    // leave: a direction with a density goes on, unless the roulette stops it.
+    const __m512 pdf = _mm512_maskz_loadu_ps(in, lanes[L::pdf] + q0);
+    __mmask16 go = _mm512_mask_cmp_ps_mask(in, pdf, zero_f, _CMP_GT_OQ);
+    for (int axis = 0; axis < 3; ++axis)
+      beta[axis] = _mm512_mul_ps(beta[axis], _mm512_maskz_loadu_ps(in, lanes[L::kdx + axis] + q0));
+    if (step.rr_alpha > 0.0f) {
+      const __m512i points = _mm512_mullo_epi32(i, _mm512_set1_epi32(int(sizeof(SobolSampler))));
+      const __m512 u = unit_floats(gather_words_at(go, points, samplers, roulette_at));
+      go = _mm512_mask_cmp_ps_mask(go, u, alpha, _CMP_NLT_UQ);  // !(u < alpha)
+      for (int axis = 0; axis < 3; ++axis) beta[axis] = _mm512_div_ps(beta[axis], keep);
+    }
+    if (!go) continue;
+    const int c = std::popcount(unsigned(go));
+    for (int axis = 0; axis < 3; ++axis) {
+      put(paths[P::ox + axis] + next, go, c, origin[axis]);
+      put(paths[P::dx + axis] + next, go, c, _mm512_maskz_loadu_ps(go, lanes[L::wx + axis] + q0));
+      put(paths[P::bx + axis] + next, go, c, beta[axis]);
+    }
+    put(paths[P::prev_pdf] + next, go, c, pdf);
+    put(path + next, go, c, i);
+    next += size_t(c);
+  }
+  return next;
+}
+
 }  // namespace
 
 bool hit_lanes_available(const Scene& scene, size_t batch_paths) {
   constexpr uint64_t kMax = uint64_t(std::numeric_limits<int32_t>::max());
   return best_lane_isa() == LaneIsa::x86_64_v4 && uint64_t(scene.positions.size()) * 3 < kMax &&
          uint64_t(scene.triangles.size()) * 3 < kMax && uint64_t(scene.materials.size()) * sizeof(Material) < kMax &&
-         uint64_t(batch_paths) * sizeof(SobolSampler) < kMax && uint64_t(batch_paths) * sizeof(Ray) < kMax;
+         uint64_t(batch_paths) * sizeof(SobolSampler) < kMax;
 }
 
 size_t hit_lanes(const HitLanesStep& step, LambertLanes& lanes, uint32_t* slot_k, uint32_t* escaped,
                  size_t& n_escaped, uint32_t* emitting, size_t& n_emitting) {
   return hit_lanes_v4(step, lanes, slot_k, escaped, n_escaped, emitting, n_emitting);
+}
+
+size_t leave_lanes(const LeaveLanesStep& step, PathLanes& paths, uint32_t* path, ShadowLanes& shadow,
+                   size_t& n_shadow, ZeroLight* zero, size_t& n_zero) {
+  return leave_lanes_v4(step, paths, path, shadow, n_shadow, zero, n_zero);
 }
 
 }  // namespace pv::path

@@ -17,8 +17,37 @@
 
 namespace pv::path {
 
-// Structure of arrays, one slot per shaded path of a step.
-class LambertLanes {
+// Float fields in structure-of-arrays form, one slot per path: field f of
+// slot k at (*this)[f][k].
+class LaneArrays {
+ public:
+  LaneArrays(size_t fields, size_t capacity)
+      : capacity_(capacity), stride_(field_stride(capacity)),
+        data_(std::make_unique_for_overwrite<float[]>(stride_ * fields)) {}
+  size_t capacity() const { return capacity_; }
+  float* operator[](size_t f) { return data_.get() + f * stride_; }
+  const float* operator[](size_t f) const { return data_.get() + f * stride_; }
+  vec3 get(size_t x, size_t k) const { return vec3((*this)[x][k], (*this)[x + 1][k], (*this)[x + 2][k]); }
+  void set(size_t x, size_t k, const vec3& v) {
+    (*this)[x][k] = v.x;
+    (*this)[x + 1][k] = v.y;
+    (*this)[x + 2][k] = v.z;
+  }
+
+ private:
+  // Floats from one field to the next: the capacity rounded up to a 64-byte
+  // line, plus one line. With a stride of a power of two (256 floats, 1 KB,
+  // for a 16 x 16 tile; 4 KB for 32 x 32) a slot's fields share their low
+  // address bits: they fall in the same few sets of the L1 cache and their
+  // stores alias one another's loads (4K aliasing). An odd number of lines
+  // spreads them over the sets.
+  static size_t field_stride(size_t capacity) { return (capacity + 15) / 16 * 16 + 16; }
+  size_t capacity_, stride_;
+  std::unique_ptr<float[]> data_;
+};
+
+// The Lambert step's slots, one per shaded path of a step.
+class LambertLanes : public LaneArrays {
  public:
   enum Field : size_t {
     // in: the hit point, its geometric normal and error bound, wo (world),
@@ -31,32 +60,13 @@ class LambertLanes {
     kFields
   };
   explicit LambertLanes(size_t capacity)
-      : capacity_(capacity), stride_(field_stride(capacity)),
-        data_(std::make_unique_for_overwrite<float[]>(stride_ * kFields)),
-        light_(std::make_unique_for_overwrite<uint32_t[]>(capacity)),
+      : LaneArrays(kFields, capacity), light_(std::make_unique_for_overwrite<uint32_t[]>(capacity)),
         light_ok_(std::make_unique_for_overwrite<int32_t[]>(capacity)) {}
-  size_t capacity() const { return capacity_; }
-  float* operator[](Field f) { return data_.get() + f * stride_; }
-  const float* operator[](Field f) const { return data_.get() + f * stride_; }
-  vec3 get(Field x, size_t k) const { return vec3((*this)[x][k], (*this)[Field(x + 1)][k], (*this)[Field(x + 2)][k]); }
-  void set(Field x, size_t k, const vec3& v) {
-    (*this)[x][k] = v.x;
-    (*this)[Field(x + 1)][k] = v.y;
-    (*this)[Field(x + 2)][k] = v.z;
-  }
   uint32_t* light() { return light_.get(); }        // out: the light record chosen
   int32_t* light_ok() { return light_ok_.get(); }   // out: the sample reaches a lobe and has a density
+  const int32_t* light_ok() const { return light_ok_.get(); }
 
  private:
-  // Floats from one field to the next: the capacity rounded up to a 64-byte
-  // line, plus one line. With a stride of a power of two (256 floats, 1 KB,
-  // for a 16 x 16 tile; 4 KB for 32 x 32) a slot's fields share their low
-  // address bits: they fall in the same few sets of the L1 cache and their
-  // stores alias one another's loads (4K aliasing). An odd number of lines
-  // spreads them over the sets.
-  static size_t field_stride(size_t capacity) { return (capacity + 15) / 16 * 16 + 16; }
-  size_t capacity_, stride_;
-  std::unique_ptr<float[]> data_;
   std::unique_ptr<uint32_t[]> light_;
   std::unique_ptr<int32_t[]> light_ok_;
 };

@@ -37,9 +37,6 @@ struct PathBatch {
   // The Lambert step's slots (lambert_lanes.h), one per shaded path.
   std::optional<LambertLanes> lanes;
   std::vector<uint32_t> slot_k;  // the path's index among the live ones
-  // The hit lanes' lists (hit_lanes.h): escaped rays, emitters seen.
-  std::vector<uint32_t> escaped, emitting;
-  bool hit_lanes = false;  // hit_lanes runs (hit_lanes_available)
   LaneIsa isa = best_lane_isa();
 };
 
@@ -52,10 +49,6 @@ struct PathBatch {
 // functions, so the image is shade_hit's bit for bit. Returns the live
 // paths after it.
 template <bool kTally, class Sampler, class QueueShadow>
-size_t finish_lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBatch<kTally>& b, size_t n,
-                           int bounce, std::span<Sampler> samplers, QueueShadow&& queue_shadow, bool take_light);
-
-template <bool kTally, class Sampler, class QueueShadow>
 size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBatch<kTally>& b, size_t live, int bounce,
                     std::span<Sampler> samplers, QueueShadow&& queue_shadow) {
   using L = LambertLanes;
@@ -64,28 +57,6 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
   // The light sample is taken for paths of length min_bounces and more.
   const bool take_light = light && bounce + 1 >= lim.min_bounces;
   size_t n = 0;
-  if constexpr (!kTally && std::is_same_v<Sampler, SobolSampler>) {
-    // The same pass in AVX-512 lanes, where it runs (not at the bounce
-    // cap, where every hit ends); the few paths it lists, one at a time.
-    if (b.hit_lanes && bounce < lim.max_bounces) {
-      const HitLanesStep step{ctx.scene, b.rays.data(), b.hits, b.path.data(), live, samplers.data(), bounce, light,
-                              bounce >= lim.min_bounces};
-      size_t n_escaped = 0, n_emitting = 0;
-      n = hit_lanes(step, lanes, b.slot_k.data(), b.escaped.data(), n_escaped, b.emitting.data(), n_emitting);
-      for (size_t e = 0; e < n_escaped; ++e) {
-        const uint32_t k = b.escaped[e], i = b.path[k];
-        shade_escape(ctx, lim, b.state[i], b.rays[k], bounce, b.radiance[i]);
-      }
-      for (size_t e = 0; e < n_emitting; ++e) {
-        const uint32_t k = b.emitting[e], i = b.path[k];
-        const RayHit hit = b.hits[k];
-        const SurfacePoint sp = surface_point(ctx.scene, hit);
-        add_emission(ctx, lim, b.state[i], hit, ctx.scene.material_of(hit.prim), glm::dot(sp.ng, -b.rays[k].d),
-                     bounce, b.radiance[i]);
-      }
-      return finish_lambert_step(ctx, lim, b, n, bounce, samplers, queue_shadow, take_light);
-    }
-  }
   for (size_t k = 0; k < live; ++k) {
     const uint32_t i = b.path[k];
     if (!b.hits.hit(k)) {
@@ -117,17 +88,7 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
     lanes[L::udy][n] = u_direction.y;
     ++n;
   }
-  return finish_lambert_step(ctx, lim, b, n, bounce, samplers, queue_shadow, take_light);
-}
 
-// The rest of lambert_step, for its n shaded paths: the lanes, then per path
-// the shadow ray or its zero, and leave.
-template <bool kTally, class Sampler, class QueueShadow>
-size_t finish_lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBatch<kTally>& b, size_t n,
-                           int bounce, std::span<Sampler> samplers, QueueShadow&& queue_shadow, bool take_light) {
-  using L = LambertLanes;
-  L& lanes = *b.lanes;
-  const bool light = lim.mode != LightSampling::bsdf;
   shade_lambert_lanes(light ? &ctx.lights : nullptr, lim.mode, 1.0f - ctx.p_environment, n, lanes, b.isa);
 
   size_t next_live = 0;
@@ -190,11 +151,6 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   if (lambert_lanes) {
     if (!b.lanes || b.lanes->capacity() < n) b.lanes.emplace(n);
     b.slot_k.resize(n);
-    if constexpr (!kTally && std::is_same_v<Sampler, SobolSampler>) {
-      b.hit_lanes = hit_lanes_available(ctx.scene, n);
-      b.escaped.resize(n);
-      b.emitting.resize(n);
-    }
   }
   for (PathSample& o : out) o = PathSample{};
   for (Sampler& s : samplers) s.leave_pairs_to_batch();
@@ -266,6 +222,118 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   for (size_t i = 0; i < n; ++i) out[i].radiance = b.radiance[i].radiance;
 }
 
+// The Lambert step's batch loop in AVX-512 lanes (hit_lanes.h), for the
+// Sobol sampler without the path-length tally: the paths' rays and state in
+// arrays in live order, compressed as paths end; per path the same numbers
+// and float operations, and the same order of its contributions, as
+// lambert_step, so the same image bit for bit.
+struct LaneBatch {
+  std::optional<PathLanes> paths;
+  std::optional<ShadowLanes> shadow;
+  std::optional<LambertLanes> lanes;
+  std::vector<PathRadiance<false>> radiance;
+  std::vector<uint32_t> path, slot_k, escaped, emitting;
+  std::vector<ZeroLight> zero;
+  HitArrays hits{};
+  std::unique_ptr<bool[]> blocked;
+  size_t capacity = 0;
+};
+
+void trace_paths_lanes(const IntegratorContext& ctx, std::span<const Ray> camera_rays, const HitArrays& camera_hits,
+                       std::span<SobolSampler> samplers, std::span<PathSample> out, BatchCalls calls) {
+  using P = PathLanes;
+  const PathLimits lim(ctx);
+  const size_t n = camera_rays.size();
+  static thread_local LaneBatch b;  // kept from tile to tile, as PathBatch
+  if (b.capacity < n) {
+    b.paths.emplace(n);
+    b.shadow.emplace(n);
+    b.lanes.emplace(n);
+    b.path.resize(n);
+    b.slot_k.resize(n);
+    b.escaped.resize(n);
+    b.emitting.resize(n);
+    b.zero.resize(n);
+    b.blocked = std::make_unique_for_overwrite<bool[]>(n);
+    b.capacity = n;
+  }
+  PathLanes& paths = *b.paths;
+  ShadowLanes& shadow = *b.shadow;
+  for (size_t k = 0; k < n; ++k) {
+    paths.set(P::ox, k, camera_rays[k].o);
+    paths.set(P::dx, k, camera_rays[k].d);
+    paths.set(P::bx, k, PathState{}.beta);
+    paths[P::prev_pdf][k] = PathState{}.prev_pdf;
+  }
+  b.radiance.assign(n, PathRadiance<false>{});
+  std::iota(b.path.begin(), b.path.begin() + ptrdiff_t(n), 0u);
+  b.hits = camera_hits;
+  for (PathSample& o : out) o = PathSample{};
+  for (SobolSampler& s : samplers) s.leave_pairs_to_batch();
+
+  const bool light = lim.mode != LightSampling::bsdf;
+  const bool prefetch = ctx.scene.triangles.size() >= kPrefetchTriangles;
+  const LaneIsa isa = best_lane_isa();
+  size_t live = n;
+  for (int bounce = 0; live > 0; ++bounce) {
+    for (size_t k = 0; k < live; ++k) {
+      ++out[b.path[k]].extension_rays;
+      if (ctx.record) ctx.record->push_back({paths.rays()[k], false});
+    }
+    if (bounce > 0) ctx.embree.intersect_batch(paths.rays(), live, b.hits, calls.extension);
+    if (prefetch) {
+      for (size_t k = 0; k < live; ++k)
+        if (b.hits.hit(k)) prefetch_triangle(ctx.scene, b.hits.prim[k]);
+      for (size_t k = 0; k < live; ++k)
+        if (b.hits.hit(k)) prefetch_vertices(ctx.scene, b.hits.prim[k]);
+    }
+    make_pairs(samplers.data(), b.path.data(), live, sample_layout::light_point(bounce), isa);
+
+    // The hits (those past the bounce cap only for their emission and escapes).
+    const HitLanesStep step{ctx.scene, paths, b.hits, b.path.data(), live, samplers.data(), bounce, light,
+                            bounce >= lim.min_bounces};
+    size_t n_escaped = 0, n_emitting = 0;
+    const size_t shaded =
+        hit_lanes(step, *b.lanes, b.slot_k.data(), b.escaped.data(), n_escaped, b.emitting.data(), n_emitting);
+    for (size_t e = 0; e < n_escaped; ++e) {
+      const uint32_t k = b.escaped[e];
+      shade_escape(ctx, lim, paths.state(k, bounce), paths.rays()[k], bounce, b.radiance[b.path[k]]);
+    }
+    for (size_t e = 0; e < n_emitting; ++e) {
+      const uint32_t k = b.emitting[e];
+      const RayHit hit = b.hits[k];
+      const float cos_o = glm::dot(surface_point(ctx.scene, hit).ng, -paths.get(P::dx, k));
+      add_emission(ctx, lim, paths.state(k, bounce), hit, ctx.scene.material_of(hit.prim), cos_o, bounce,
+                   b.radiance[b.path[k]]);
+    }
+    if (bounce >= lim.max_bounces) break;  // every hit ends at the cap
+
+    shade_lambert_lanes(light ? &ctx.lights : nullptr, lim.mode, 1.0f - ctx.p_environment, shaded, *b.lanes, isa);
+    const LeaveLanesStep leaving{*b.lanes,
+                                 b.slot_k.data(),
+                                 shaded,
+                                 samplers.data(),
+                                 bounce,
+                                 light && bounce + 1 >= lim.min_bounces,
+                                 lim.rr_alpha > 0.0f && bounce >= lim.rr_start ? lim.rr_alpha : 0.0f,
+                                 !(lim.last_ray_adds_nothing && bounce + 1 >= lim.max_bounces)};
+    size_t n_shadow = 0, n_zero = 0;
+    const size_t next_live = leave_lanes(leaving, paths, b.path.data(), shadow, n_shadow, b.zero.data(), n_zero);
+    for (size_t z = 0; z < n_zero; ++z) b.radiance[b.zero[z].path].add(bounce + 1, b.zero[z].beta * vec3(0.0f));
+
+    ctx.embree.occluded_batch(shadow.rays(), n_shadow, b.blocked.get(), calls.shadow);
+    for (size_t q = 0; q < n_shadow; ++q) {
+      const uint32_t i = shadow.path()[q];
+      ++out[i].shadow_rays;
+      if (ctx.record) ctx.record->push_back({shadow.rays()[q], true});
+      b.radiance[i].add_light_sample(bounce, shadow.get(ShadowLanes::bx, q), shadow.get(ShadowLanes::cx, q),
+                                     b.blocked[q]);
+    }
+    live = next_live;
+  }
+  for (size_t i = 0; i < n; ++i) out[i].radiance = b.radiance[i].radiance;
+}
+
 // The most paths stepped together outside the Lambert lanes. Their state
 // per path is larger, and a 32 x 32 tile's 1024 paths at once measured
 // 0.96-0.98x the paths/s of 256 on four bundled scenes (compare_builds.sh, 5
@@ -285,6 +353,12 @@ void trace_paths_with(const IntegratorContext& ctx, std::span<const Ray> rays, c
     const auto sa = samplers.subspan(first, m);
     const auto o = out.subspan(first, m);
     PathLengthTally* t = tallies ? tallies + first : nullptr;
+    if constexpr (std::is_same_v<Sampler, SobolSampler>) {
+      if (simple && !ctx.environment && !tallies && hit_lanes_available(ctx.scene, m)) {
+        trace_paths_lanes(ctx, r, h, sa, o, calls);
+        continue;
+      }
+    }
     if (tallies) {
       if (simple) trace_paths_impl<LambertVertex, true>(ctx, r, h, sa, t, o, calls);
       else trace_paths_impl<GeneralVertex, true>(ctx, r, h, sa, t, o, calls);

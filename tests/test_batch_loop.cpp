@@ -2,11 +2,13 @@
 // for bit, the same counters, the same path-length table and the same rays,
 // on the bundled scenes with every sampler, estimator and bounce setting.
 #include "camera.h"
+#include "hit_lanes.h"
 #include "lambert_lanes.h"
 #include "load_obj.h"
 #include "path_vertex.h"
 #include "renderer.h"
 #include "rng.h"
+#include "sobol_lanes.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -255,6 +257,105 @@ TEST(BatchLoop, HitLanesMaterialLookupsMatchScalar) {
   }
 }
 
+// leave_lanes against leave's arithmetic one slot at a time, with what the
+// renders above cannot reach: throughputs that are not finite (whose light
+// samples without a shadow ray are listed), directions without a density,
+// slots that skip paths, and a tail shorter than the lanes.
+TEST(BatchLoop, LeaveLanesMatchLeaveSlotBySlot) {
+  using namespace pv::path;
+  if (best_lane_isa() != LaneIsa::x86_64_v4) GTEST_SKIP() << "leave_lanes runs on AVX-512 machines only";
+  constexpr size_t live = 150, n = 117;  // slots of some of the live paths
+  Rng rng(5, 1, 9);
+  std::vector<SobolSampler> samplers;
+  for (uint32_t p = 0; p < live; ++p) samplers.emplace_back(p, 3, 11);
+  std::vector<uint32_t> live_path(live), slot_k(n);
+  for (uint32_t k = 0; k < live; ++k) live_path[k] = (k * 37u) % uint32_t(live);  // a permutation
+  for (size_t q = 0, k = 0; q < n; ++q, ++k) {
+    if (rng.next_float() < 0.2f) ++k;  // skip some
+    slot_k[q] = uint32_t(std::min(k, live - 1 - (n - 1 - q)));
+  }
+  const int bounce = 4;
+  make_sobol_pairs(samplers.data(), live_path.data(), live, SobolSampler::pair_of(sample_layout::light_point(bounce)));
+  const auto random_vec = [&] { return vec3(rng.next_float(), rng.next_float(), rng.next_float()); };
+  LambertLanes lanes(n);
+  PathLanes paths(live);
+  for (size_t f = 0; f < PathLanes::kFields; ++f) std::fill_n(paths[f], live, 0.0f);
+  for (size_t k = 0; k < live; ++k) {
+    vec3 beta = random_vec();
+    if (k % 11 == 3) beta.y = std::numeric_limits<float>::infinity();
+    if (k % 13 == 5) beta.z = std::numeric_limits<float>::quiet_NaN();
+    paths.set(PathLanes::bx, k, beta);
+  }
+  for (size_t q = 0; q < n; ++q) {
+    lanes.set(LambertLanes::ox, q, random_vec());
+    lanes.set(LambertLanes::sx, q, random_vec());
+    lanes.set(LambertLanes::cx, q, random_vec());
+    lanes.set(LambertLanes::wx, q, random_vec());
+    lanes.set(LambertLanes::kdx, q, random_vec());
+    lanes[LambertLanes::pdf][q] = q % 9 == 4 ? 0.0f : rng.next_float() + 0.1f;
+    lanes.light_ok()[q] = rng.next_float() < 0.7f ? 1 : 0;
+  }
+  const auto bits = [](const vec3& v) { return std::array{std::bit_cast<uint32_t>(v.x), std::bit_cast<uint32_t>(v.y), std::bit_cast<uint32_t>(v.z)}; };
+  for (const float alpha : {0.0f, 0.3f}) {
+    for (const bool next_rays : {true, false}) {
+      SCOPED_TRACE(testing::Message() << "alpha " << alpha << " next rays " << next_rays);
+      PathLanes out(live);  // leave_lanes compacts in place: a fresh copy each time
+      for (size_t f = 0; f < PathLanes::kFields; ++f) std::copy_n(paths[f], live, out[f]);
+      std::vector<uint32_t> out_path = live_path;
+      ShadowLanes shadow(n);
+      std::vector<ZeroLight> zero(n);
+      size_t n_shadow = 0, n_zero = 0;
+      const LeaveLanesStep step{lanes, slot_k.data(), n, samplers.data(), bounce, true, alpha, next_rays};
+      const size_t next = leave_lanes(step, out, out_path.data(), shadow, n_shadow, zero.data(), n_zero);
+      size_t want_shadow = 0, want_zero = 0, want_next = 0;
+      for (size_t q = 0; q < n; ++q) {
+        const uint32_t k = slot_k[q], i = live_path[k];
+        const vec3 beta = paths.get(PathLanes::bx, k);
+        if (lanes.light_ok()[q]) {
+          ASSERT_LT(want_shadow, n_shadow);
+          EXPECT_EQ(shadow.path()[want_shadow], i);
+          EXPECT_EQ(bits(shadow.get(ShadowLanes::ox, want_shadow)), bits(lanes.get(LambertLanes::ox, q)));
+          EXPECT_EQ(bits(shadow.get(ShadowLanes::dx, want_shadow)), bits(lanes.get(LambertLanes::sx, q)));
+          EXPECT_EQ(bits(shadow.get(ShadowLanes::cx, want_shadow)), bits(lanes.get(LambertLanes::cx, q)));
+          EXPECT_EQ(bits(shadow.get(ShadowLanes::bx, want_shadow)), bits(beta));
+          ++want_shadow;
+        } else if (!is_finite(beta)) {
+          ASSERT_LT(want_zero, n_zero);
+          EXPECT_EQ(zero[want_zero].path, i);
+          EXPECT_EQ(bits(zero[want_zero].beta), bits(beta));
+          ++want_zero;
+        }
+        const float pdf = lanes[LambertLanes::pdf][q];
+        if (!next_rays || !(pdf > 0.0f)) continue;
+        vec3 b = beta * lanes.get(LambertLanes::kdx, q);  // leave's arithmetic
+        bool goes_on = true;
+        if (alpha > 0.0f) {
+          goes_on = !(samplers[i].get_1d(sample_layout::roulette(bounce)) < alpha);
+          b /= 1.0f - alpha;
+        }
+        if (!goes_on) continue;
+        ASSERT_LT(want_next, next);
+        EXPECT_EQ(out_path[want_next], i);
+        EXPECT_EQ(bits(out.get(PathLanes::bx, want_next)), bits(b));
+        EXPECT_EQ(bits(out.get(PathLanes::ox, want_next)), bits(lanes.get(LambertLanes::ox, q)));
+        EXPECT_EQ(bits(out.get(PathLanes::dx, want_next)), bits(lanes.get(LambertLanes::wx, q)));
+        EXPECT_EQ(std::bit_cast<uint32_t>(out[PathLanes::prev_pdf][want_next]), std::bit_cast<uint32_t>(pdf));
+        ++want_next;
+      }
+      EXPECT_EQ(n_shadow, want_shadow);
+      EXPECT_EQ(n_zero, want_zero);
+      EXPECT_EQ(next, want_next);
+      EXPECT_GT(want_zero, 0u);
+      if (next_rays) {
+        EXPECT_GT(want_next, n / 3);
+        if (alpha > 0.0f) {
+          EXPECT_LT(want_next, n);
+        }
+      }
+    }
+  }
+}
+
 // Tiles are units of work: one thread or two, the same image.
 TEST(BatchLoop, SameImageForAnyThreadCount) {
   for (const char* scene : {"cornell-box", "textured-garden"}) {
@@ -272,15 +373,19 @@ TEST(BatchLoop, SameImageForAnyThreadCount) {
   }
 }
 
-// Every way of handing rays to Embree finds the same hits.
+// Every way of handing rays to Embree finds the same hits: from Ray structs
+// (veach-mis) and from the Lambert step's ray arrays (the Cornell box, Sobol).
 TEST(BatchLoop, EveryEmbreeCallGivesTheSameImage) {
-  RenderSettings s = small_settings();
-  const Render scalar = render("veach-mis", s, PathLoop::scalar, 1);
-  for (RayBatchCall call : {RayBatchCall::single, RayBatchCall::stream_incoherent, RayBatchCall::stream_coherent,
-                            RayBatchCall::packet8, RayBatchCall::packet16}) {
-    const Render batch = render("veach-mis", s, PathLoop::batch, 1, false, false, BatchCalls{call, call});
-    EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << to_string(call);
-    expect_same_stats(scalar.stats, batch.stats);
+  for (const char* scene : {"veach-mis", "cornell-box"}) {
+    RenderSettings s = small_settings();
+    s.sampler = SamplerKind::sobol;
+    const Render scalar = render(scene, s, PathLoop::scalar, 1);
+    for (RayBatchCall call : {RayBatchCall::single, RayBatchCall::stream_incoherent, RayBatchCall::stream_coherent,
+                              RayBatchCall::packet8, RayBatchCall::packet16}) {
+      const Render batch = render(scene, s, PathLoop::batch, 1, false, false, BatchCalls{call, call});
+      EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << scene << " " << to_string(call);
+      expect_same_stats(scalar.stats, batch.stats);
+    }
   }
 }
 
