@@ -323,8 +323,11 @@ void set_packet_rays(RayW& r, int* valid, const RayArrays& rays, int count) {
   float* const to[6] = {r.org_x, r.org_y, r.org_z, r.dir_x, r.dir_y, r.dir_z};
   const float* const from[6] = {rays.o[0], rays.o[1], rays.o[2], rays.d[0], rays.d[1], rays.d[2]};
   for (int f = 0; f < 6; ++f) {
-    std::memcpy(to[f], from[f], size_t(count) * sizeof(float));
-    for (int k = count; k < W; ++k) to[f][k] = from[f][0];
+    if (count == W) {
+      std::memcpy(to[f], from[f], W * sizeof(float));  // (a fixed size: inlined, not a call)
+    } else {
+      for (int k = 0; k < W; ++k) to[f][k] = from[f][k < count ? k : 0];
+    }
   }
   for (int k = 0; k < W; ++k) {
     valid[k] = k < count ? -1 : 0;

@@ -50,8 +50,8 @@ namespace {
 #undef PV_V4
 
 [[gnu::target("arch=x86-64-v4")]] size_t hit_lanes_v4(const HitLanesStep& step, LambertLanes& lanes,
-                                                      uint32_t* slot_k, uint32_t* escaped, size_t& n_escaped,
-                                                      uint32_t* emitting, size_t& n_emitting) {
+                                                      uint32_t* slot_k, uint32_t* slot_path, uint32_t* escaped,
+                                                      size_t& n_escaped, uint32_t* emitting, size_t& n_emitting) {
   using L = LambertLanes;
   const Scene& s = step.scene;
   n_escaped = n_emitting = 0;
@@ -164,20 +164,33 @@ namespace {
       put(lanes[L::Field(L::kdx + axis)] + n, shade, c, kd[axis]);
     }
     put(lanes[L::err] + n, shade, c, err);
-    // The numbers, from each path's sampler as get_1d / get_2d read them.
-    const __m512i path = _mm512_maskz_loadu_epi32(shade, step.path + k0);
-    const __m512i points = _mm512_add_epi32(_mm512_mullo_epi32(path, _mm512_set1_epi32(int(sizeof(SobolSampler)))),
-                                            _mm512_set1_epi32(points_at));
-    if (step.light) {
-      put(lanes[L::us] + n, shade, c, unit_floats(gather_words_at(shade, points, samplers, int(4 * choice_at))));
-      put(lanes[L::ulx] + n, shade, c, unit_floats(gather_words_at(shade, points, samplers, int(4 * light_base))));
-      put(lanes[L::uly] + n, shade, c, unit_floats(gather_words_at(shade, points, samplers, int(4 * (light_base + 1)))));
-    }
-    put(lanes[L::udx] + n, shade, c, unit_floats(gather_words_at(shade, points, samplers, int(4 * direction_at))));
-    put(lanes[L::udy] + n, shade, c, unit_floats(gather_words_at(shade, points, samplers, int(4 * (direction_at + 1)))));
+    put(slot_path + n, shade, c, _mm512_maskz_loadu_epi32(shade, step.path + k0));
     n += size_t(c);
   }
   return n;
+}
+
+[[gnu::target("arch=x86-64-v4")]] void number_lanes_v4(const SobolSampler* samplers, const uint32_t* slot_path,
+                                                       size_t n, int bounce, bool light, LambertLanes& lanes) {
+  using L = LambertLanes;
+  if (n == 0) return;
+  const char* base = reinterpret_cast<const char*>(samplers);
+  const int points_at = int(reinterpret_cast<const char*>(samplers->held_points().data()) - base);
+  const int choice_at = points_at + 4 * int(SobolSampler::point_index(sample_layout::light_choice(bounce)));
+  const int light_at = points_at + 4 * int(SobolSampler::point_index(sample_layout::light_point(bounce)));
+  const int direction_at = points_at + 4 * int(SobolSampler::point_index(sample_layout::bsdf_direction(bounce)));
+  for (size_t q0 = 0; q0 < n; q0 += 16) {
+    const size_t rest = n - q0;
+    const __mmask16 in = rest >= 16 ? __mmask16(0xffff) : __mmask16((1u << rest) - 1u);
+    const __m512i at = _mm512_mullo_epi32(_mm512_maskz_loadu_epi32(in, slot_path + q0),
+                                          _mm512_set1_epi32(int(sizeof(SobolSampler))));
+    // (Field, byte offset) of each number wanted; the light's only with light.
+    const std::pair<L::Field, int> wanted[5] = {{L::udx, direction_at}, {L::udy, direction_at + 4},
+                                                {L::us, choice_at}, {L::ulx, light_at}, {L::uly, light_at + 4}};
+    for (int w = 0; w < (light ? 5 : 2); ++w)
+      _mm512_mask_storeu_ps(lanes[wanted[w].first] + q0, in,
+                            unit_floats(gather_words_at(in, at, base, wanted[w].second)));
+  }
 }
 
 [[gnu::target("arch=x86-64-v4")]] size_t leave_lanes_v4(const LeaveLanesStep& step, PathLanes& paths,
@@ -272,9 +285,13 @@ bool hit_lanes_available(const Scene& scene, size_t batch_paths) {
          uint64_t(batch_paths) * sizeof(SobolSampler) < kMax;
 }
 
-size_t hit_lanes(const HitLanesStep& step, LambertLanes& lanes, uint32_t* slot_k, uint32_t* escaped,
-                 size_t& n_escaped, uint32_t* emitting, size_t& n_emitting) {
-  return hit_lanes_v4(step, lanes, slot_k, escaped, n_escaped, emitting, n_emitting);
+size_t hit_lanes(const HitLanesStep& step, LambertLanes& lanes, uint32_t* slot_k, uint32_t* slot_path,
+                 uint32_t* escaped, size_t& n_escaped, uint32_t* emitting, size_t& n_emitting) {
+  return hit_lanes_v4(step, lanes, slot_k, slot_path, escaped, n_escaped, emitting, n_emitting);
+}
+void number_lanes(const SobolSampler* samplers, const uint32_t* slot_path, size_t n, int bounce, bool light,
+                  LambertLanes& lanes) {
+  number_lanes_v4(samplers, slot_path, n, bounce, light, lanes);
 }
 
 size_t leave_lanes(const LeaveLanesStep& step, PathLanes& paths, uint32_t* path, ShadowLanes& shadow,

@@ -71,8 +71,12 @@ bool hit_lanes_available(const Scene& scene, size_t batch_paths);
 // emitter's front with emission_counts to emitting[], both in k order (an
 // emitter hit that is not black also gets a slot). Returns the slot count;
 // n_escaped and n_emitting are set.
-size_t hit_lanes(const HitLanesStep& step, LambertLanes& lanes, uint32_t* slot_k, uint32_t* escaped,
-                 size_t& n_escaped, uint32_t* emitting, size_t& n_emitting);
+size_t hit_lanes(const HitLanesStep& step, LambertLanes& lanes, uint32_t* slot_k, uint32_t* slot_path,
+                 uint32_t* escaped, size_t& n_escaped, uint32_t* emitting, size_t& n_emitting);
+// The slots' numbers: us, ul (with light) and ud, from samplers[slot_path[q]]
+// holding the step's pair (make_sobol_pairs).
+void number_lanes(const SobolSampler* samplers, const uint32_t* slot_path, size_t n, int bounce, bool light,
+                  LambertLanes& lanes);
 
 struct LeaveLanesStep {
   const LambertLanes& lanes;  // after shade_lambert_lanes

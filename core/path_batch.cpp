@@ -232,7 +232,7 @@ struct LaneBatch {
   std::optional<ShadowLanes> shadow;
   std::optional<LambertLanes> lanes;
   std::vector<PathRadiance<false>> radiance;
-  std::vector<uint32_t> path, slot_k, escaped, emitting;
+  std::vector<uint32_t> path, slot_k, slot_path, escaped, emitting;
   std::vector<ZeroLight> zero;
   HitArrays hits{};
   std::unique_ptr<bool[]> blocked;
@@ -251,6 +251,7 @@ void trace_paths_lanes(const IntegratorContext& ctx, std::span<const Ray> camera
     b.lanes.emplace(n);
     b.path.resize(n);
     b.slot_k.resize(n);
+    b.slot_path.resize(n);
     b.escaped.resize(n);
     b.emitting.resize(n);
     b.zero.resize(n);
@@ -287,14 +288,12 @@ void trace_paths_lanes(const IntegratorContext& ctx, std::span<const Ray> camera
       for (size_t k = 0; k < live; ++k)
         if (b.hits.hit(k)) prefetch_vertices(ctx.scene, b.hits.prim[k]);
     }
-    make_pairs(samplers.data(), b.path.data(), live, sample_layout::light_point(bounce), isa);
-
     // The hits (those past the bounce cap only for their emission and escapes).
     const HitLanesStep step{ctx.scene, paths, b.hits, b.path.data(), live, samplers.data(), bounce, light,
                             bounce >= lim.min_bounces};
     size_t n_escaped = 0, n_emitting = 0;
     const size_t shaded =
-        hit_lanes(step, *b.lanes, b.slot_k.data(), b.escaped.data(), n_escaped, b.emitting.data(), n_emitting);
+        hit_lanes(step, *b.lanes, b.slot_k.data(), b.slot_path.data(), b.escaped.data(), n_escaped, b.emitting.data(), n_emitting);
     for (size_t e = 0; e < n_escaped; ++e) {
       const uint32_t k = b.escaped[e];
       shade_escape(ctx, lim, paths.state(k, bounce), paths.rays()[k], bounce, b.radiance[b.path[k]]);
@@ -307,6 +306,8 @@ void trace_paths_lanes(const IntegratorContext& ctx, std::span<const Ray> camera
                    b.radiance[b.path[k]]);
     }
     if (bounce >= lim.max_bounces) break;  // every hit ends at the cap
+    make_pairs(samplers.data(), b.slot_path.data(), shaded, sample_layout::light_point(bounce), isa);
+    number_lanes(samplers.data(), b.slot_path.data(), shaded, bounce, light, *b.lanes);
 
     shade_lambert_lanes(light ? &ctx.lights : nullptr, lim.mode, 1.0f - ctx.p_environment, shaded, *b.lanes, isa);
     const LeaveLanesStep leaving{*b.lanes,
