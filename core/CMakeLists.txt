@@ -8,7 +8,7 @@ add_library(pathview_core STATIC
   enum_names.h
   film.cpp film.h
   film_io.cpp film_io.h
-  hit_lanes.cpp hit_lanes.h
+  path_lanes.cpp path_lanes.h
   filter.cpp filter.h
   image_io.cpp image_io.h
   integrator.cpp integrator.h
@@ -45,6 +45,6 @@ target_compile_options(pathview_core PRIVATE -fno-math-errno)
 set_source_files_properties(lambert_lanes.cpp camera.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-trapping-math")
 # quad_hits' lanes compute both sides of its selects (additions only: no
 # contraction to forbid).
-# hit_lanes: intrinsics are vector expressions GCC would fuse the same way.
-set_source_files_properties(hit_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# path_lanes: intrinsics are vector expressions GCC would fuse the same way.
+set_source_files_properties(path_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 set_source_files_properties(embree_scene.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

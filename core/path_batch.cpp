@@ -1,7 +1,7 @@
 // The batch (wavefront) path loop: a tile's paths stepped together, one
 // bounce per step, with the steps of path_vertex.h and one Embree call
 // (packets or a stream, BatchCalls) for each kind of ray of a whole step.
-#include "hit_lanes.h"
+#include "path_lanes.h"
 #include "integrator.h"
 #include "lambert_lanes.h"
 #include "path_vertex.h"
@@ -222,7 +222,7 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   for (size_t i = 0; i < n; ++i) out[i].radiance = b.radiance[i].radiance;
 }
 
-// The Lambert step's batch loop in AVX-512 lanes (hit_lanes.h), for the
+// The Lambert step's batch loop in AVX-512 lanes (path_lanes.h), for the
 // Sobol sampler without the path-length tally: the paths' rays and state in
 // arrays in live order, compressed as paths end; per path the same numbers
 // and float operations, and the same order of its contributions, as
@@ -289,8 +289,7 @@ void trace_paths_lanes(const IntegratorContext& ctx, std::span<const Ray> camera
         if (b.hits.hit(k)) prefetch_vertices(ctx.scene, b.hits.prim[k]);
     }
     // The hits (those past the bounce cap only for their emission and escapes).
-    const HitLanesStep step{ctx.scene, paths, b.hits, b.path.data(), live, samplers.data(), bounce, light,
-                            bounce >= lim.min_bounces};
+    const HitLanesStep step{ctx.scene, paths, b.hits, b.path.data(), live, bounce >= lim.min_bounces};
     size_t n_escaped = 0, n_emitting = 0;
     const size_t shaded =
         hit_lanes(step, *b.lanes, b.slot_k.data(), b.slot_path.data(), b.escaped.data(), n_escaped, b.emitting.data(), n_emitting);
@@ -355,7 +354,7 @@ void trace_paths_with(const IntegratorContext& ctx, std::span<const Ray> rays, c
     const auto o = out.subspan(first, m);
     PathLengthTally* t = tallies ? tallies + first : nullptr;
     if constexpr (std::is_same_v<Sampler, SobolSampler>) {
-      if (simple && !ctx.environment && !tallies && hit_lanes_available(ctx.scene, m)) {
+      if (simple && !ctx.environment && !tallies && path_lanes_available(ctx.scene, m)) {
         trace_paths_lanes(ctx, r, h, sa, o, calls);
         continue;
       }

@@ -262,7 +262,7 @@ class SobolSampler {
   }
   // Where d's coordinate sits among the held pair's eight (held_points).
   static constexpr uint32_t point_index(SampleDimension d) { return (((d.group + 1u) & 1u) << 2) | d.dim; }
-  // The held pair's coordinates, for the batch loop's lanes (core/hit_lanes.h).
+  // The held pair's coordinates, for the batch loop's lanes (core/path_lanes.h).
   const std::array<uint32_t, 8>& held_points() const { return point_; }
   // The pair that holds d's group.
   static constexpr uint32_t pair_of(SampleDimension d) { return (d.group + 1u) >> 1; }

@@ -2,7 +2,7 @@
 // for bit, the same counters, the same path-length table and the same rays,
 // on the bundled scenes with every sampler, estimator and bounce setting.
 #include "camera.h"
-#include "hit_lanes.h"
+#include "path_lanes.h"
 #include "lambert_lanes.h"
 #include "load_obj.h"
 #include "path_vertex.h"
@@ -210,7 +210,7 @@ TEST(BatchLoop, LargeScenePrefetchingMatchesScalar) {
   }
 }
 
-// The hit lanes (core/hit_lanes.h) look a material up in registers for up
+// The hit lanes (core/path_lanes.h) look a material up in registers for up
 // to 16 materials and gather it from the materials beyond: the Cornell box
 // with each triangle's own material (32, some black, the light's two
 // emitting with and without kd), and with its four plus a black one, is

@@ -1,9 +1,9 @@
 // The batch loop's Lambert step in AVX-512 lanes (internal to core/), 16
 // paths at a time, on either side of the Lambert lanes' kernel
 // (lambert_lanes.h), with the paths' rays and state in structure-of-arrays
-// form in live order: hit_lanes gathers each hit's surface point, material
-// and numbers and compresses the shaded ones into the kernel's slots;
-// leave_lanes compresses the light samples' shadow rays into their queue
+// form in live order: hit_lanes gathers each hit's surface point and
+// material and compresses the shaded ones into the kernel's slots;
+// number_lanes reads their Sobol numbers; leave_lanes compresses the light samples' shadow rays into their queue
 // and the paths that go on, with their next rays and state, to the front.
 // Per path it is lambert_step's scalar passes (path_batch.cpp), bit for
 // bit: the same surface_point, wo, numbers, throughput and roulette. What a
@@ -53,21 +53,18 @@ struct HitLanesStep {
   const Scene& scene;
   const PathLanes& paths;  // the live paths' rays, k < live
   HitArrays hits;          // their hits
-  const uint32_t* path;    // their paths' indices into samplers
+  const uint32_t* path;    // their paths' indices
   size_t live;
-  const SobolSampler* samplers;  // each holding the step's pair (make_sobol_pairs)
-  int bounce;
-  bool light;         // the light sample's numbers are wanted
   bool emission_counts;  // bounce >= min_bounces: an emitter seen from its front adds
 };
 
-// Whether hit_lanes can run: an AVX-512 machine, and every index it gathers
+// Whether these passes can run: an AVX-512 machine, and every index they gather
 // by fits in 32 bits.
-bool hit_lanes_available(const Scene& scene, size_t batch_paths);
+bool path_lanes_available(const Scene& scene, size_t batch_paths);
 
 // The shaded hits (those that hit a surface that is not black) get slots in
-// k order: slot_k and the lanes' p, g, err, wo, kd, and the numbers us, ul,
-// ud (us, ul only with light). Escaped rays go to escaped[], hits on an
+// k order: slot_k, slot_path (the path's index) and the lanes' p, g, err,
+// wo, kd (the numbers are number_lanes'). Escaped rays go to escaped[], hits on an
 // emitter's front with emission_counts to emitting[], both in k order (an
 // emitter hit that is not black also gets a slot). Returns the slot count;
 // n_escaped and n_emitting are set.

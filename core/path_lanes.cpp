@@ -1,7 +1,7 @@
 // Compiled with -ffp-contract=off (core/CMakeLists.txt): GCC's intrinsics
 // are vector expressions it would otherwise fuse into multiply-adds, which
 // the scalar pass, built for baseline x86-64, rounds twice.
-#include "hit_lanes.h"
+#include "path_lanes.h"
 
 #include "lane_isa.h"
 
@@ -14,21 +14,25 @@ namespace pv::path {
 
 namespace {
 
-// The lanes of v selected by `which`, moved to the front and stored at dst
-// (compressed in a register, then a masked store: AMD's compressing store
-// to memory is microcoded).
-[[gnu::target("arch=x86-64-v4"), gnu::always_inline]] inline void put(float* dst, __mmask16 which, int count,
-                                                                   __m512 v) {
-  _mm512_mask_storeu_ps(dst, __mmask16((1u << count) - 1u), _mm512_maskz_compress_ps(which, v));
+#define PV_V4 gnu::target("arch=x86-64-v4"), gnu::always_inline
+
+// The first min(count, 16) lanes.
+inline __mmask16 first_lanes(size_t count) {
+  return count >= 16 ? __mmask16(0xffff) : __mmask16((1u << count) - 1u);
 }
-[[gnu::target("arch=x86-64-v4"), gnu::always_inline]] inline void put(uint32_t* dst, __mmask16 which, int count,
-                                                                   __m512i v) {
-  _mm512_mask_storeu_epi32(dst, __mmask16((1u << count) - 1u), _mm512_maskz_compress_epi32(which, v));
+
+// The lanes of v selected by `which` (count of them), moved to the front and
+// stored at dst (compressed in a register, then a masked store: AMD's
+// compressing store to memory is microcoded).
+[[PV_V4]] inline void put(float* dst, __mmask16 which, int count, __m512 v) {
+  _mm512_mask_storeu_ps(dst, first_lanes(size_t(count)), _mm512_maskz_compress_ps(which, v));
+}
+[[PV_V4]] inline void put(uint32_t* dst, __mmask16 which, int count, __m512i v) {
+  _mm512_mask_storeu_epi32(dst, first_lanes(size_t(count)), _mm512_maskz_compress_epi32(which, v));
 }
 
 // Gathers under a mask (0 in the lanes outside it): 32-bit words by word
 // index, or floats by byte offset.
-#define PV_V4 gnu::target("arch=x86-64-v4"), gnu::always_inline
 [[PV_V4]] inline __m512i gather_words(__mmask16 m, __m512i index, const uint32_t* base) {
   return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m, index, base, 4);
 }
@@ -65,8 +69,6 @@ namespace {
   const char* materials = reinterpret_cast<const char*>(s.materials.data());
   const int kd_at = int(reinterpret_cast<const char*>(&s.materials.data()->kd) - materials);
   const int ke_at = int(reinterpret_cast<const char*>(&s.materials.data()->ke) - materials);
-  const char* samplers = reinterpret_cast<const char*>(step.samplers);
-  const int points_at = int(reinterpret_cast<const char*>(step.samplers->held_points().data()) - samplers);
   // Up to 16 materials: their kd and whether they emit (1 or 0) in registers.
   const bool few = s.materials.size() <= 16;
   alignas(64) float table[4][16] = {};
@@ -81,15 +83,10 @@ namespace {
   const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const __m512i one_i = _mm512_set1_epi32(1);
   const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f), sign = _mm512_set1_ps(-0.0f);
-  const int b = step.bounce;
-  const uint32_t light_base = SobolSampler::point_index(sample_layout::light_point(b));
-  const uint32_t choice_at = SobolSampler::point_index(sample_layout::light_choice(b));
-  const uint32_t direction_at = SobolSampler::point_index(sample_layout::bsdf_direction(b));
 
   size_t n = 0;
   for (size_t k0 = 0; k0 < step.live; k0 += 16) {
-    const size_t rest = step.live - k0;
-    const __mmask16 in = rest >= 16 ? __mmask16(0xffff) : __mmask16((1u << rest) - 1u);
+    const __mmask16 in = first_lanes(step.live - k0);
     const __m512i k = _mm512_add_epi32(_mm512_set1_epi32(int(k0)), lane);
     const __m512i prim = _mm512_maskz_loadu_epi32(in, step.hits.prim + k0);
     const __mmask16 hit = _mm512_mask_cmpneq_epu32_mask(in, prim, _mm512_set1_epi32(int(kMissed)));
@@ -180,8 +177,7 @@ namespace {
   const int light_at = points_at + 4 * int(SobolSampler::point_index(sample_layout::light_point(bounce)));
   const int direction_at = points_at + 4 * int(SobolSampler::point_index(sample_layout::bsdf_direction(bounce)));
   for (size_t q0 = 0; q0 < n; q0 += 16) {
-    const size_t rest = n - q0;
-    const __mmask16 in = rest >= 16 ? __mmask16(0xffff) : __mmask16((1u << rest) - 1u);
+    const __mmask16 in = first_lanes(n - q0);
     const __m512i at = _mm512_mullo_epi32(_mm512_maskz_loadu_epi32(in, slot_path + q0),
                                           _mm512_set1_epi32(int(sizeof(SobolSampler))));
     // (Field, byte offset) of each number wanted; the light's only with light.
@@ -210,8 +206,7 @@ namespace {
   const __m512 keep = _mm512_set1_ps(1.0f - step.rr_alpha);  // leave's divisor
   size_t next = 0;
   for (size_t q0 = 0; q0 < step.n; q0 += 16) {
-    const size_t rest = step.n - q0;
-    const __mmask16 in = rest >= 16 ? __mmask16(0xffff) : __mmask16((1u << rest) - 1u);
+    const __mmask16 in = first_lanes(step.n - q0);
     // Every load of the chunk comes before its stores: they go to slots
     // below q0 + 16, and the later chunks' paths sit at k >= their slot.
     const __m512i k = _mm512_maskz_loadu_epi32(in, step.slot_k + q0);
@@ -278,7 +273,7 @@ namespace {
 
 }  // namespace
 
-bool hit_lanes_available(const Scene& scene, size_t batch_paths) {
+bool path_lanes_available(const Scene& scene, size_t batch_paths) {
   constexpr uint64_t kMax = uint64_t(std::numeric_limits<int32_t>::max());
   return best_lane_isa() == LaneIsa::x86_64_v4 && uint64_t(scene.positions.size()) * 3 < kMax &&
          uint64_t(scene.triangles.size()) * 3 < kMax && uint64_t(scene.materials.size()) * sizeof(Material) < kMax &&
