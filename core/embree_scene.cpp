@@ -334,11 +334,6 @@ void set_packet_rays(RayW& r, int* valid, const RayArrays& rays, int count) {
     r.tfar[k] = rays.tmax;
   }
 }
-RayArrays operator+(const RayArrays& rays, size_t first) {
-  return {{rays.o[0] + first, rays.o[1] + first, rays.o[2] + first},
-          {rays.d[0] + first, rays.d[1] + first, rays.d[2] + first},
-          rays.tmax};
-}
 
 template <int W, class RayHitW, class Rays, class Intersect, class PacketHits>
 void intersect_packets(const Rays& rays, size_t count, const HitArrays& hits, Intersect&& intersect,
@@ -519,10 +514,11 @@ void EmbreeScene::occluded_batch(const Ray* rays, size_t count, bool* blocked, R
 
 // The array forms: packets straight from the arrays; the other calls
 // through Ray structs, a chunk at a time.
-void EmbreeScene::intersect_batch(const RayArrays& rays, size_t count, const HitArrays& hits,
-                                  RayBatchCall call) const {
+void EmbreeScene::intersect_batch(const RayArrays& rays, size_t count, const HitArrays& hits, RayBatchCall call,
+                                  bool coherent) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
+  if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   const auto packet_hits = [this](const auto& hit, const float* t, int n, const HitArrays& out) {
     this->packet_hits(hit, t, n, out);
   };
@@ -538,7 +534,7 @@ void EmbreeScene::intersect_batch(const RayArrays& rays, size_t count, const Hit
   for (size_t first = 0; first < count; first += kStreamChunk) {
     const size_t n = std::min(count - first, kStreamChunk);
     for (size_t k = 0; k < n; ++k) chunk[k] = rays[first + k];
-    intersect_batch(chunk, n, hits + first, call);
+    intersect_batch(chunk, n, hits + first, call, coherent);
   }
 }
 void EmbreeScene::occluded_batch(const RayArrays& rays, size_t count, bool* blocked, RayBatchCall call) const {

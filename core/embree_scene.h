@@ -52,6 +52,9 @@ struct RayArrays {
   const float* d[3];
   float tmax;
   Ray operator[](size_t k) const { return {vec3(o[0][k], o[1][k], o[2][k]), vec3(d[0][k], d[1][k], d[2][k]), tmax}; }
+  RayArrays operator+(size_t first) const {
+    return {{o[0] + first, o[1] + first, o[2] + first}, {d[0] + first, d[1] + first, d[2] + first}, tmax};
+  }
 };
 
 // How a batch of rays goes to Embree (EmbreeScene::intersect_batch and
@@ -200,7 +203,8 @@ class EmbreeScene {
                        bool coherent = false) const;
   void occluded_batch(const Ray* rays, size_t count, bool* blocked, RayBatchCall call) const;
   // The same from arrays: packets are filled by a copy per field.
-  void intersect_batch(const RayArrays& rays, size_t count, const HitArrays& hits, RayBatchCall call) const;
+  void intersect_batch(const RayArrays& rays, size_t count, const HitArrays& hits, RayBatchCall call,
+                       bool coherent = false) const;
   void occluded_batch(const RayArrays& rays, size_t count, bool* blocked, RayBatchCall call) const;
   // Rays per packet Embree traverses natively on this CPU: 16 with AVX-512
   // (RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED), else 8.

@@ -193,12 +193,13 @@ inline BatchCalls default_batch_calls(const EmbreeScene& embree) {
   const RayBatchCall packets = embree.native_packet_width() >= 16 ? RayBatchCall::packet16 : RayBatchCall::packet8;
   return {packets, packets};
 }
-// hits: rays[i]'s is hits[i] (HitArrays); the loop keeps each step's hits
-// in those arrays, so they are overwritten.
-void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, const HitArrays& hits,
+// rays: the camera rays, count of them, in arrays (the Lambert step's lanes
+// keep its paths' rays so); hits: rays[i]'s is hits[i] (HitArrays); the loop
+// keeps each step's hits in those arrays, so they are overwritten.
+void trace_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t count, const HitArrays& hits,
                  std::span<IndependentSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
                  BatchCalls calls = {});
-void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, const HitArrays& hits,
+void trace_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t count, const HitArrays& hits,
                  std::span<SobolSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
                  BatchCalls calls = {});
 

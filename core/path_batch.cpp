@@ -122,11 +122,10 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
 }
 
 template <class Vertex, bool kTally, class Sampler>
-void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_rays,
+void trace_paths_impl(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n,
                       const HitArrays& camera_hits, std::span<Sampler> samplers, PathLengthTally* tallies,
                       std::span<PathSample> out, BatchCalls calls) {
   const PathLimits lim(ctx);
-  const size_t n = camera_rays.size();
   // Each thread's batch, kept from tile to tile: its arrays are allocated
   // once, and only what a path reads before writing is reset.
   static thread_local PathBatch<kTally> b;
@@ -134,7 +133,8 @@ void trace_paths_impl(const IntegratorContext& ctx, std::span<const Ray> camera_
   b.radiance.assign(n, PathRadiance<kTally>{});
   if constexpr (kTally)
     for (size_t i = 0; i < n; ++i) b.radiance[i].tally = tallies + i;
-  b.rays.assign(camera_rays.begin(), camera_rays.end());
+  b.rays.resize(n);
+  for (size_t k = 0; k < n; ++k) b.rays[k] = camera_rays[k];
   b.hits = camera_hits;
   b.path.resize(n);
   std::iota(b.path.begin(), b.path.end(), 0u);
@@ -239,11 +239,10 @@ struct LaneBatch {
   size_t capacity = 0;
 };
 
-void trace_paths_lanes(const IntegratorContext& ctx, std::span<const Ray> camera_rays, const HitArrays& camera_hits,
+void trace_paths_lanes(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n, const HitArrays& camera_hits,
                        std::span<SobolSampler> samplers, std::span<PathSample> out, BatchCalls calls) {
   using P = PathLanes;
   const PathLimits lim(ctx);
-  const size_t n = camera_rays.size();
   static thread_local LaneBatch b;  // kept from tile to tile, as PathBatch
   if (b.capacity < n) {
     b.paths.emplace(n);
@@ -260,12 +259,12 @@ void trace_paths_lanes(const IntegratorContext& ctx, std::span<const Ray> camera
   }
   PathLanes& paths = *b.paths;
   ShadowLanes& shadow = *b.shadow;
-  for (size_t k = 0; k < n; ++k) {
-    paths.set(P::ox, k, camera_rays[k].o);
-    paths.set(P::dx, k, camera_rays[k].d);
-    paths.set(P::bx, k, PathState{}.beta);
-    paths[P::prev_pdf][k] = PathState{}.prev_pdf;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::copy_n(camera_rays.o[axis], n, paths[P::ox + size_t(axis)]);
+    std::copy_n(camera_rays.d[axis], n, paths[P::dx + size_t(axis)]);
+    std::fill_n(paths[P::bx + size_t(axis)], n, PathState{}.beta[axis]);
   }
+  std::fill_n(paths[P::prev_pdf], n, PathState{}.prev_pdf);
   b.radiance.assign(n, PathRadiance<false>{});
   std::iota(b.path.begin(), b.path.begin() + ptrdiff_t(n), 0u);
   b.hits = camera_hits;
@@ -341,46 +340,46 @@ void trace_paths_lanes(const IntegratorContext& ctx, std::span<const Ray> camera
 inline constexpr size_t kGeneralBatchPaths = 256;
 
 template <class Sampler>
-void trace_paths_with(const IntegratorContext& ctx, std::span<const Ray> rays, const HitArrays& hits,
+void trace_paths_with(const IntegratorContext& ctx, const RayArrays& rays, size_t n, const HitArrays& hits,
                       std::span<Sampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
                       BatchCalls calls) {
   const bool simple = uses_lambert_vertex(ctx.scene);
-  const size_t n = rays.size(), batch = simple && !ctx.environment ? n : kGeneralBatchPaths;
+  const size_t batch = simple && !ctx.environment ? n : kGeneralBatchPaths;
   for (size_t first = 0; first < n; first += batch) {
     const size_t m = std::min(batch, n - first);
-    const auto r = rays.subspan(first, m);
+    const RayArrays r = rays + first;
     const HitArrays h = hits + first;
     const auto sa = samplers.subspan(first, m);
     const auto o = out.subspan(first, m);
     PathLengthTally* t = tallies ? tallies + first : nullptr;
     if constexpr (std::is_same_v<Sampler, SobolSampler>) {
       if (simple && !ctx.environment && !tallies && path_lanes_available(ctx.scene, m)) {
-        trace_paths_lanes(ctx, r, h, sa, o, calls);
+        trace_paths_lanes(ctx, r, m, h, sa, o, calls);
         continue;
       }
     }
     if (tallies) {
-      if (simple) trace_paths_impl<LambertVertex, true>(ctx, r, h, sa, t, o, calls);
-      else trace_paths_impl<GeneralVertex, true>(ctx, r, h, sa, t, o, calls);
+      if (simple) trace_paths_impl<LambertVertex, true>(ctx, r, m, h, sa, t, o, calls);
+      else trace_paths_impl<GeneralVertex, true>(ctx, r, m, h, sa, t, o, calls);
     } else {
-      if (simple) trace_paths_impl<LambertVertex, false>(ctx, r, h, sa, nullptr, o, calls);
-      else trace_paths_impl<GeneralVertex, false>(ctx, r, h, sa, nullptr, o, calls);
+      if (simple) trace_paths_impl<LambertVertex, false>(ctx, r, m, h, sa, nullptr, o, calls);
+      else trace_paths_impl<GeneralVertex, false>(ctx, r, m, h, sa, nullptr, o, calls);
     }
   }
 }
 
 }  // namespace
 
-void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, const HitArrays& hits,
+void trace_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t count, const HitArrays& hits,
                  std::span<IndependentSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
                  BatchCalls calls) {
-  trace_paths_with(ctx, rays, hits, samplers, tallies, out, calls);
+  trace_paths_with(ctx, rays, count, hits, samplers, tallies, out, calls);
 }
 
-void trace_paths(const IntegratorContext& ctx, std::span<const Ray> rays, const HitArrays& hits,
+void trace_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t count, const HitArrays& hits,
                  std::span<SobolSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
                  BatchCalls calls) {
-  trace_paths_with(ctx, rays, hits, samplers, tallies, out, calls);
+  trace_paths_with(ctx, rays, count, hits, samplers, tallies, out, calls);
 }
 
 }  // namespace pv

@@ -161,7 +161,6 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     const int w = x1 - x0, count = w * (y1 - y0);
     Sampler samplers[kTilePixels];
     FilterSample filter_samples[kTilePixels];
-    Ray rays[kTilePixels];
     float hit_t[kTilePixels], hit_u[kTilePixels], hit_v[kTilePixels];
     uint32_t hit_prim[kTilePixels];
     const HitArrays hits{hit_t, hit_prim, hit_u, hit_v};
@@ -185,10 +184,14 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
       film_y[p] = film.y;
     }
     camera_.directions(film_x, film_y, n, dx, dy, dz, best_lane_isa());
-    for (int p = 0; p < count; ++p) rays[p] = Ray{camera_.origin(), vec3(dx[p], dy[p], dz[p]), kInf};
+    float ox[kTilePixels], oy[kTilePixels], oz[kTilePixels];
+    std::fill_n(ox, n, camera_.origin().x);
+    std::fill_n(oy, n, camera_.origin().y);
+    std::fill_n(oz, n, camera_.origin().z);
+    const RayArrays rays{{ox, oy, oz}, {dx, dy, dz}, kInf};
     scene_->embree->intersect_batch(rays, n, hits, batch_calls_.extension, true);
     std::vector<PathLengthTally> tallies(lengths ? size_t(count) : 0, PathLengthTally{lengths});
-    trace_paths(ctx, {rays, n}, hits, std::span<Sampler>(samplers, n), lengths ? tallies.data() : nullptr,
+    trace_paths(ctx, rays, n, hits, std::span<Sampler>(samplers, n), lengths ? tallies.data() : nullptr,
                 {out, n}, batch_calls_);
     for (int p = 0; p < count; ++p)
       add_sample(x0 + p % w, y0 + p / w, out[p], filter_samples[p], lengths ? &tallies[size_t(p)] : nullptr);
