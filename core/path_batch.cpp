@@ -121,8 +121,11 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
   return next_live;
 }
 
+// (noinline: once the lane path's loop sat beside it, GCC inlined it into
+// trace_paths, and cornell-caustics, which runs it, measured 0.973 against
+// the build before; kept apart, 1.004. compare_builds.sh, 7 pairs.)
 template <class Vertex, bool kTally, class Sampler>
-void trace_paths_impl(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n,
+[[gnu::noinline]] void trace_paths_impl(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n,
                       const HitArrays& camera_hits, std::span<Sampler> samplers, PathLengthTally* tallies,
                       std::span<PathSample> out, BatchCalls calls) {
   const PathLimits lim(ctx);
