@@ -1,9 +1,9 @@
 // The batch (wavefront) path loop: a tile's paths stepped together, one
 // bounce per step, with the steps of path_vertex.h and one Embree call
 // (packets or a stream, BatchCalls) for each kind of ray of a whole step.
-#include "path_lanes.h"
 #include "integrator.h"
 #include "lambert_lanes.h"
+#include "path_lanes.h"
 #include "path_vertex.h"
 #include "sobol_lanes.h"
 

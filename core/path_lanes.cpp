@@ -61,14 +61,17 @@ inline __mmask16 first_lanes(size_t count) {
   n_escaped = n_emitting = 0;
   if (step.live == 0) return 0;
   // What is gathered, as bases and byte offsets.
-  const float* positions = &s.positions.data()->x;
-  const uint32_t* triangles = &s.triangles.data()->x;
-  const float* normals = &s.normals.data()->x;
+  // (vec3 and uvec3 are three packed 32-bit values, as Embree reads them too.)
+  static_assert(sizeof(vec3) == 3 * sizeof(float) && sizeof(uvec3) == 3 * sizeof(uint32_t));
+  const float* positions = reinterpret_cast<const float*>(s.positions.data());
+  const uint32_t* triangles = reinterpret_cast<const uint32_t*>(s.triangles.data());
+  const float* normals = reinterpret_cast<const float*>(s.normals.data());
   const float* error_bounds = s.error_bounds.data();
   const uint32_t* material_ids = s.material_ids.data();
   const char* materials = reinterpret_cast<const char*>(s.materials.data());
-  const int kd_at = int(reinterpret_cast<const char*>(&s.materials.data()->kd) - materials);
-  const int ke_at = int(reinterpret_cast<const char*>(&s.materials.data()->ke) - materials);
+  const Material probe;  // where kd and ke sit in a Material
+  const int kd_at = int(reinterpret_cast<const char*>(&probe.kd) - reinterpret_cast<const char*>(&probe));
+  const int ke_at = int(reinterpret_cast<const char*>(&probe.ke) - reinterpret_cast<const char*>(&probe));
   // Up to 16 materials: their kd and whether they emit (1 or 0) in registers.
   const bool few = s.materials.size() <= 16;
   alignas(64) float table[4][16] = {};
