@@ -8,13 +8,13 @@ add_library(pathview_core STATIC
   enum_names.h
   film.cpp film.h
   film_io.cpp film_io.h
-  path_lanes.cpp path_lanes.h
   filter.cpp filter.h
   image_io.cpp image_io.h
   integrator.cpp integrator.h
   lambert_lanes.cpp lambert_lanes.h
   lane_isa.h
   path_batch.cpp path_vertex.h
+  path_lanes.cpp path_lanes.h
   environment.cpp environment.h
   lights.cpp lights.h
   material.cpp material.h
@@ -43,8 +43,8 @@ target_compile_options(pathview_core PRIVATE -fno-math-errno)
 # The lane kernel's AVX clones compute what the scalar loop computes, bit for
 # bit: no fused multiply-adds, and both sides of a branch may be computed.
 set_source_files_properties(lambert_lanes.cpp camera.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-trapping-math")
-# quad_hits' lanes compute both sides of its selects (additions only: no
-# contraction to forbid).
 # path_lanes: intrinsics are vector expressions GCC would fuse the same way.
 set_source_files_properties(path_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# quad_hits' lanes compute both sides of its selects (additions only: no
+# contraction to forbid).
 set_source_files_properties(embree_scene.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

@@ -440,31 +440,55 @@ void EmbreeScene::intersect_batch(const Ray* rays, size_t count, std::optional<R
   }
 }
 
-void EmbreeScene::intersect_batch(const Ray* rays, size_t count, const HitArrays& hits, RayBatchCall call,
-                                  bool coherent) const {
+template <class Rays>
+bool EmbreeScene::intersect_in_packets(const Rays& rays, size_t count, const HitArrays& hits, RayBatchCall call,
+                                       bool coherent) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   const auto packet_hits = [this](const auto& hit, const float* t, int n, const HitArrays& out) {
     this->packet_hits(hit, t, n, out);
   };
-  switch (call) {
-    case RayBatchCall::single:
-      for (size_t k = 0; k < count; ++k) hits.set(k, intersect(rays[k]));
-      return;
-    case RayBatchCall::packet8:
-      intersect_packets<8, RTCRayHit8>(
-          rays, count, hits, [&](int* valid, RTCRayHit8& rh) { rtcIntersect8(valid, scene_, &ctx, &rh); },
-          packet_hits);
-      return;
-    case RayBatchCall::packet16:
-      intersect_packets<16, RTCRayHit16>(
-          rays, count, hits, [&](int* valid, RTCRayHit16& rh) { rtcIntersect16(valid, scene_, &ctx, &rh); },
-          packet_hits);
-      return;
-    case RayBatchCall::stream_incoherent:
-    case RayBatchCall::stream_coherent: break;
+  if (call == RayBatchCall::packet8) {
+    intersect_packets<8, RTCRayHit8>(
+        rays, count, hits, [&](int* valid, RTCRayHit8& rh) { rtcIntersect8(valid, scene_, &ctx, &rh); }, packet_hits);
+    return true;
   }
+  if (call == RayBatchCall::packet16) {
+    intersect_packets<16, RTCRayHit16>(
+        rays, count, hits, [&](int* valid, RTCRayHit16& rh) { rtcIntersect16(valid, scene_, &ctx, &rh); },
+        packet_hits);
+    return true;
+  }
+  return false;
+}
+
+template <class Rays>
+bool EmbreeScene::occluded_in_packets(const Rays& rays, size_t count, bool* blocked, RayBatchCall call) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  if (call == RayBatchCall::packet8) {
+    occluded_packets<8, RTCRay8>(rays, count, blocked,
+                                 [&](int* valid, RTCRay8& r) { rtcOccluded8(valid, scene_, &ctx, &r); });
+    return true;
+  }
+  if (call == RayBatchCall::packet16) {
+    occluded_packets<16, RTCRay16>(rays, count, blocked,
+                                   [&](int* valid, RTCRay16& r) { rtcOccluded16(valid, scene_, &ctx, &r); });
+    return true;
+  }
+  return false;
+}
+
+void EmbreeScene::intersect_batch(const Ray* rays, size_t count, const HitArrays& hits, RayBatchCall call,
+                                  bool coherent) const {
+  if (intersect_in_packets(rays, count, hits, call, coherent)) return;
+  if (call == RayBatchCall::single) {
+    for (size_t k = 0; k < count; ++k) hits.set(k, intersect(rays[k]));
+    return;
+  }
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
   ctx.flags = call == RayBatchCall::stream_coherent || coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
                                                                  : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   RTCRayHit rh[kStreamChunk];
@@ -484,23 +508,13 @@ void EmbreeScene::intersect_batch(const Ray* rays, size_t count, const HitArrays
 }
 
 void EmbreeScene::occluded_batch(const Ray* rays, size_t count, bool* blocked, RayBatchCall call) const {
+  if (occluded_in_packets(rays, count, blocked, call)) return;
+  if (call == RayBatchCall::single) {
+    for (size_t k = 0; k < count; ++k) blocked[k] = occluded(rays[k]);
+    return;
+  }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  switch (call) {
-    case RayBatchCall::single:
-      for (size_t k = 0; k < count; ++k) blocked[k] = occluded(rays[k]);
-      return;
-    case RayBatchCall::packet8:
-      occluded_packets<8, RTCRay8>(rays, count, blocked,
-                                   [&](int* valid, RTCRay8& r) { rtcOccluded8(valid, scene_, &ctx, &r); });
-      return;
-    case RayBatchCall::packet16:
-      occluded_packets<16, RTCRay16>(rays, count, blocked,
-                                     [&](int* valid, RTCRay16& r) { rtcOccluded16(valid, scene_, &ctx, &r); });
-      return;
-    case RayBatchCall::stream_incoherent:
-    case RayBatchCall::stream_coherent: break;
-  }
   ctx.flags = call == RayBatchCall::stream_coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
                                                     : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   RTCRay r[kStreamChunk];
@@ -516,20 +530,7 @@ void EmbreeScene::occluded_batch(const Ray* rays, size_t count, bool* blocked, R
 // through Ray structs, a chunk at a time.
 void EmbreeScene::intersect_batch(const RayArrays& rays, size_t count, const HitArrays& hits, RayBatchCall call,
                                   bool coherent) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  if (coherent) ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  const auto packet_hits = [this](const auto& hit, const float* t, int n, const HitArrays& out) {
-    this->packet_hits(hit, t, n, out);
-  };
-  if (call == RayBatchCall::packet16)
-    return intersect_packets<16, RTCRayHit16>(
-        rays, count, hits, [&](int* valid, RTCRayHit16& rh) { rtcIntersect16(valid, scene_, &ctx, &rh); },
-        packet_hits);
-  if (call == RayBatchCall::packet8)
-    return intersect_packets<8, RTCRayHit8>(
-        rays, count, hits, [&](int* valid, RTCRayHit8& rh) { rtcIntersect8(valid, scene_, &ctx, &rh); },
-        packet_hits);
+  if (intersect_in_packets(rays, count, hits, call, coherent)) return;
   Ray chunk[kStreamChunk];
   for (size_t first = 0; first < count; first += kStreamChunk) {
     const size_t n = std::min(count - first, kStreamChunk);
@@ -538,14 +539,7 @@ void EmbreeScene::intersect_batch(const RayArrays& rays, size_t count, const Hit
   }
 }
 void EmbreeScene::occluded_batch(const RayArrays& rays, size_t count, bool* blocked, RayBatchCall call) const {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  if (call == RayBatchCall::packet16)
-    return occluded_packets<16, RTCRay16>(rays, count, blocked,
-                                          [&](int* valid, RTCRay16& r) { rtcOccluded16(valid, scene_, &ctx, &r); });
-  if (call == RayBatchCall::packet8)
-    return occluded_packets<8, RTCRay8>(rays, count, blocked,
-                                        [&](int* valid, RTCRay8& r) { rtcOccluded8(valid, scene_, &ctx, &r); });
+  if (occluded_in_packets(rays, count, blocked, call)) return;
   Ray chunk[kStreamChunk];
   for (size_t first = 0; first < count; first += kStreamChunk) {
     const size_t n = std::min(count - first, kStreamChunk);

@@ -227,6 +227,13 @@ class EmbreeScene {
   // (quad_hits) when Embree holds quads.
   template <class HitW>
   void packet_hits(const HitW& hit, const float* tfar, int n, const HitArrays& hits) const;
+  // The packet calls of intersect_batch / occluded_batch, for rays as Ray
+  // structs or as RayArrays; false when `call` is not a packet call.
+  template <class Rays>
+  bool intersect_in_packets(const Rays& rays, size_t count, const HitArrays& hits, RayBatchCall call,
+                            bool coherent) const;
+  template <class Rays>
+  bool occluded_in_packets(const Rays& rays, size_t count, bool* blocked, RayBatchCall call) const;
   bool robust_ = true;
   int native_packet_width_ = 8;
   BvhQuality quality_ = BvhQuality::high;

@@ -48,8 +48,12 @@ inline __mmask16 first_lanes(size_t count) {
                                      _mm512_add_epi32(byte_offset, _mm512_set1_epi32(plus)), base, 1);
 }
 // u32_to_unit_float in lanes: the top 24 bits (exact as a float) times 2^-24.
+// (Here and in hit_lanes the zero-masked forms of all lanes: GCC 12's
+// unmasked ones start from an undefined vector it then warns of as
+// uninitialised.)
 [[PV_V4]] inline __m512 unit_floats(__m512i bits) {
-  return _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_srli_epi32(bits, 8)), _mm512_set1_ps(0x1p-24f));
+  const __mmask16 all = 0xffff;
+  return _mm512_mul_ps(_mm512_maskz_cvtepi32_ps(all, _mm512_maskz_srli_epi32(all, bits, 8)), _mm512_set1_ps(0x1p-24f));
 }
 #undef PV_V4
 
@@ -125,7 +129,7 @@ inline __mmask16 first_lanes(size_t count) {
     const __m512i mat = few ? material : _mm512_mullo_epi32(material, _mm512_set1_epi32(int(sizeof(Material))));
     __m512 kd[3];
     for (int axis = 0; axis < 3; ++axis)
-      kd[axis] = few ? _mm512_permutexvar_ps(material, table_kd[axis]) : gather_at(hit, mat, materials, kd_at + 4 * axis);
+      kd[axis] = few ? _mm512_maskz_permutexvar_ps(__mmask16(0xffff), material, table_kd[axis]) : gather_at(hit, mat, materials, kd_at + 4 * axis);
     // wo = -ray.d, and cos_o = dot(ng, wo) as glm sums it.
     __m512 wo[3];
     for (int axis = 0; axis < 3; ++axis)
@@ -138,7 +142,7 @@ inline __mmask16 first_lanes(size_t count) {
       const __mmask16 front = _mm512_mask_cmp_ps_mask(hit, cos_o, zero, _CMP_GT_OQ);
       if (front) {
         const __mmask16 emits =
-            few ? _mm512_mask_cmp_ps_mask(front, _mm512_permutexvar_ps(material, table_emits), zero, _CMP_GT_OQ)
+            few ? _mm512_mask_cmp_ps_mask(front, _mm512_maskz_permutexvar_ps(__mmask16(0xffff), material, table_emits), zero, _CMP_GT_OQ)
                 : _mm512_mask_cmp_ps_mask(front, gather_at(front, mat, materials, ke_at + 0), zero, _CMP_GT_OQ) |
                       _mm512_mask_cmp_ps_mask(front, gather_at(front, mat, materials, ke_at + 4), zero, _CMP_GT_OQ) |
                       _mm512_mask_cmp_ps_mask(front, gather_at(front, mat, materials, ke_at + 8), zero, _CMP_GT_OQ);
@@ -175,7 +179,7 @@ inline __mmask16 first_lanes(size_t count) {
   using L = LambertLanes;
   if (n == 0) return;
   const char* base = reinterpret_cast<const char*>(samplers);
-  const int points_at = int(reinterpret_cast<const char*>(samplers->held_points().data()) - base);
+  const int points_at = int(SobolSampler::held_points_offset());
   const int choice_at = points_at + 4 * int(SobolSampler::point_index(sample_layout::light_choice(bounce)));
   const int light_at = points_at + 4 * int(SobolSampler::point_index(sample_layout::light_point(bounce)));
   const int direction_at = points_at + 4 * int(SobolSampler::point_index(sample_layout::bsdf_direction(bounce)));
@@ -201,10 +205,8 @@ inline __mmask16 first_lanes(size_t count) {
   const LambertLanes& lanes = step.lanes;
   n_shadow = n_zero = 0;
   const char* samplers = reinterpret_cast<const char*>(step.samplers);
-  const int roulette_at = step.n == 0 ? 0
-                                      : int(reinterpret_cast<const char*>(step.samplers->held_points().data()) -
-                                            samplers) +
-                                            4 * int(SobolSampler::point_index(sample_layout::roulette(step.bounce)));
+  const int roulette_at = int(SobolSampler::held_points_offset()) +
+                          4 * int(SobolSampler::point_index(sample_layout::roulette(step.bounce)));
   const __m512 zero_f = _mm512_setzero_ps(), alpha = _mm512_set1_ps(step.rr_alpha);
   const __m512 keep = _mm512_set1_ps(1.0f - step.rr_alpha);  // leave's divisor
   size_t next = 0;

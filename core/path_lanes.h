@@ -3,8 +3,9 @@
 // (lambert_lanes.h), with the paths' rays and state in structure-of-arrays
 // form in live order: hit_lanes gathers each hit's surface point and
 // material and compresses the shaded ones into the kernel's slots;
-// number_lanes reads their Sobol numbers; leave_lanes compresses the light samples' shadow rays into their queue
-// and the paths that go on, with their next rays and state, to the front.
+// number_lanes reads their Sobol numbers; leave_lanes compresses the light
+// samples' shadow rays into their queue and the paths that go on, with their
+// next rays and state, to the front.
 // Per path it is lambert_step's scalar passes (path_batch.cpp), bit for
 // bit: the same surface_point, wo, numbers, throughput and roulette. What a
 // few paths need one at a time (an escaped ray, an emitter whose emission

@@ -12,6 +12,7 @@
 #include "rng.h"
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <immintrin.h>
@@ -260,10 +261,11 @@ class SobolSampler {
     if (pair != pair_) make_pair(pair);
     return point_[point_index({group, dim})];
   }
-  // Where d's coordinate sits among the held pair's eight (held_points).
+  // Where d's coordinate sits among the held pair's eight (held_points_offset).
   static constexpr uint32_t point_index(SampleDimension d) { return (((d.group + 1u) & 1u) << 2) | d.dim; }
-  // The held pair's coordinates, for the batch loop's lanes (core/path_lanes.h).
-  const std::array<uint32_t, 8>& held_points() const { return point_; }
+  // Where the held pair's eight coordinates sit in a SobolSampler, in
+  // bytes: the batch loop's lanes gather them (core/path_lanes.h).
+  static size_t held_points_offset() { return offsetof(SobolSampler, point_); }
   // The pair that holds d's group.
   static constexpr uint32_t pair_of(SampleDimension d) { return (d.group + 1u) >> 1; }
   // Makes d's pair now, ahead of its use: a pair is a chain of dependent
