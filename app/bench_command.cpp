@@ -7,8 +7,8 @@
 #include "bench/reference.h"
 #include "bench/scene_sizes.h"
 #include "bench/throughput.h"
-#include "environment.h"
-#include "load_obj.h"
+#include "lights/environment.h"
+#include "load/load_obj.h"
 
 #include <tbb/info.h>
 

@@ -2,10 +2,10 @@
 // `bench` share, defined once.
 #pragma once
 
-#include "camera.h"
-#include "embree_scene.h"
-#include "scene.h"
-#include "settings.h"
+#include "scene/camera.h"
+#include "scene/embree_scene.h"
+#include "scene/scene.h"
+#include "render/settings.h"
 
 #include <CLI/CLI.hpp>
 

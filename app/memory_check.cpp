@@ -1,6 +1,6 @@
 #include "memory_check.h"
 
-#include "film.h"
+#include "film/film.h"
 
 #include <cstdio>
 #include <cstdlib>

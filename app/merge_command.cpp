@@ -1,11 +1,11 @@
 #include "merge_command.h"
 
-#include "error_estimate.h"
-#include "film_io.h"
-#include "image_io.h"
+#include "film/error_estimate.h"
+#include "film/film_io.h"
+#include "film/image_io.h"
 #include "render_command.h"
 #include "report.h"
-#include "shard.h"
+#include "render/shard.h"
 
 #include <nlohmann/json.hpp>
 

@@ -1,6 +1,6 @@
 #include "partial_film.h"
 
-#include "film_io.h"
+#include "film/film_io.h"
 
 #include <cstdio>
 #include <filesystem>

@@ -1,11 +1,11 @@
 // What a shard's partial film says about the render it belongs to (the
-// pathview.metadata JSON of core/film_io.h), and the scene content hash that
+// pathview.metadata JSON of core/film/film_io.h), and the scene content hash that
 // tells the merge that every shard saw the same scene files.
 #pragma once
 
 #include "report.h"
-#include "scene.h"
-#include "shard.h"
+#include "scene/scene.h"
+#include "render/shard.h"
 
 #include <nlohmann/json.hpp>
 

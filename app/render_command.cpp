@@ -1,13 +1,13 @@
 #include "render_command.h"
 
-#include "error_estimate.h"
-#include "film_io.h"
-#include "image_io.h"
-#include "load_obj.h"
+#include "film/error_estimate.h"
+#include "film/film_io.h"
+#include "film/image_io.h"
+#include "load/load_obj.h"
 #include "memory_check.h"
 #include "partial_film.h"
 #include "progress.h"
-#include "renderer.h"
+#include "render/renderer.h"
 #include "report.h"
 
 #include <cerrno>

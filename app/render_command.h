@@ -2,7 +2,7 @@
 #pragma once
 
 #include "cli_options.h"
-#include "shard.h"
+#include "render/shard.h"
 
 #include <optional>
 #include <string>

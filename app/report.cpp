@@ -1,6 +1,6 @@
 #include "report.h"
 
-#include "error_estimate.h"
+#include "film/error_estimate.h"
 #include "progress.h"
 
 #include <cmath>

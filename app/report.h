@@ -2,7 +2,7 @@
 // screenshot sidecar): settings, camera, work counters, rates, error estimate.
 #pragma once
 
-#include "renderer.h"
+#include "render/renderer.h"
 
 #include <nlohmann/json.hpp>
 

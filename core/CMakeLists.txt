@@ -1,38 +1,46 @@
-# pathview_core: everything from scene file to image file. No window code.
+# pathview_core: everything from scene file to image file, one folder a stage
+# (docs/architecture.md). No window code. Includes name the folder:
+# #include "materials/bsdf.h".
 add_library(pathview_core STATIC
-  bsdf.h
-  bump.cpp bump.h
-  camera.cpp camera.h
-  error_estimate.cpp error_estimate.h
-  embree_scene.cpp embree_scene.h
-  enum_names.h
-  film.cpp film.h
-  film_io.cpp film_io.h
-  filter.cpp filter.h
-  image_io.cpp image_io.h
-  integrator.cpp integrator.h
-  lambert_lanes.cpp lambert_lanes.h
-  lane_isa.h
-  path_batch.cpp path_vertex.h
-  path_lanes.cpp path_lanes.h
-  environment.cpp environment.h
-  lights.cpp lights.h
-  material.cpp material.h
-  microfacet.h
-  load_obj.cpp load_obj.h
-  load_progress.cpp load_progress.h
-  math.h
-  ray.h
-  renderer.cpp renderer.h
-  rng.h
-  sampler.h
-  sampling.cpp sampling.h
-  sobol_lanes.cpp sobol_lanes.h
-  scene.cpp scene.h
-  settings.cpp settings.h
-  shard.cpp shard.h
-  texture.cpp texture.h
-  tonemap.cpp tonemap.h
+  # base: vectors, rays and the one place that offsets them, CPU dispatch
+  base/enum_names.h base/lane_isa.h base/math.h base/ray.h base/tsan_annotations.h
+  # load: scene files to a Scene
+  load/load_obj.cpp load/load_obj.h
+  load/load_progress.cpp load/load_progress.h
+  # scene: triangles, materials by index, textures, the camera, Embree's BVH
+  scene/bump.cpp scene/bump.h
+  scene/camera.cpp scene/camera.h
+  scene/embree_scene.cpp scene/embree_scene.h
+  scene/scene.cpp scene/scene.h
+  scene/texture.cpp scene/texture.h
+  # materials: BSDF parameters and their eval / sample / pdf
+  materials/bsdf.h
+  materials/material.cpp materials/material.h
+  materials/microfacet.h
+  # lights: emissive triangles, the environment map and the sky
+  lights/environment.cpp lights/environment.h
+  lights/lights.cpp lights/lights.h
+  # sampling: warps with their pdfs, random and Sobol numbers
+  sampling/rng.h
+  sampling/sampler.h
+  sampling/sampling.cpp sampling/sampling.h
+  sampling/sobol_lanes.cpp sampling/sobol_lanes.h
+  # integrator: the path loops (scalar, batch, lanes)
+  integrator/integrator.cpp integrator/integrator.h
+  integrator/lambert_lanes.cpp integrator/lambert_lanes.h
+  integrator/path_batch.cpp integrator/path_vertex.h
+  integrator/path_lanes.cpp integrator/path_lanes.h
+  # film: the accumulation buffer, pixel filters, error estimate, tonemap, image files
+  film/error_estimate.cpp film/error_estimate.h
+  film/film.cpp film/film.h
+  film/film_io.cpp film/film_io.h
+  film/filter.cpp film/filter.h
+  film/image_io.cpp film/image_io.h
+  film/tonemap.cpp film/tonemap.h
+  # render: settings, the progressive renderer over tiles, shards
+  render/renderer.cpp render/renderer.h
+  render/settings.cpp render/settings.h
+  render/shard.cpp render/shard.h
 )
 target_include_directories(pathview_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pathview_core
@@ -42,9 +50,10 @@ target_link_libraries(pathview_core
 target_compile_options(pathview_core PRIVATE -fno-math-errno)
 # The lane kernel's AVX clones compute what the scalar loop computes, bit for
 # bit: no fused multiply-adds, and both sides of a branch may be computed.
-set_source_files_properties(lambert_lanes.cpp camera.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-trapping-math")
+set_source_files_properties(integrator/lambert_lanes.cpp scene/camera.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-trapping-math")
 # path_lanes: intrinsics are vector expressions GCC would fuse the same way.
-set_source_files_properties(path_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(integrator/path_lanes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # quad_hits' lanes compute both sides of its selects (additions only: no
 # contraction to forbid).
-set_source_files_properties(embree_scene.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+set_source_files_properties(scene/embree_scene.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

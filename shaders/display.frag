@@ -1,5 +1,5 @@
 #version 330 core
-// Accumulation buffer -> display. Mirrors core/tonemap.cpp (exposure, tonemap,
+// Accumulation buffer -> display. Mirrors core/film/tonemap.cpp (exposure, tonemap,
 // sRGB) and app/viewer/view_image.cpp (heatmaps, split view) line for line, so
 // a screenshot computed on the CPU matches what is shown.
 uniform sampler2D sums[2];          // (sum w L, sum w) per side (0: left / only, 1: right)

@@ -1,7 +1,7 @@
 #include "accuracy_util.h"
 
-#include "camera.h"
-#include "load_obj.h"
+#include "scene/camera.h"
+#include "load/load_obj.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

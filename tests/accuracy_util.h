@@ -2,8 +2,8 @@
 // goodness of fit, k-sigma comparisons, per-pixel Z-tests, small renders).
 #pragma once
 
-#include "renderer.h"
-#include "scene.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
 
 #include <functional>
 #include <memory>

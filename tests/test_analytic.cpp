@@ -13,7 +13,7 @@
 // Noiseless configurations (zero variance) are held to float rounding:
 // 2e-5 relative (about 170 float ulps, over at most a few dozen bounces).
 #include "accuracy_util.h"
-#include "camera.h"
+#include "scene/camera.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

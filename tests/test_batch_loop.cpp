@@ -1,14 +1,14 @@
 // The batch (wavefront) path loop against the scalar one: the same image bit
 // for bit, the same counters, the same path-length table and the same rays,
 // on the bundled scenes with every sampler, estimator and bounce setting.
-#include "camera.h"
-#include "path_lanes.h"
-#include "lambert_lanes.h"
-#include "load_obj.h"
-#include "path_vertex.h"
-#include "renderer.h"
-#include "rng.h"
-#include "sobol_lanes.h"
+#include "scene/camera.h"
+#include "integrator/path_lanes.h"
+#include "integrator/lambert_lanes.h"
+#include "load/load_obj.h"
+#include "integrator/path_vertex.h"
+#include "render/renderer.h"
+#include "sampling/rng.h"
+#include "sampling/sobol_lanes.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -210,7 +210,7 @@ TEST(BatchLoop, LargeScenePrefetchingMatchesScalar) {
   }
 }
 
-// The hit lanes (core/path_lanes.h) look a material up in registers for up
+// The hit lanes (core/integrator/path_lanes.h) look a material up in registers for up
 // to 16 materials and gather it from the materials beyond: the Cornell box
 // with each triangle's own material (32, some black, the light's two
 // emitting with and without kd), and with its four plus a black one, is

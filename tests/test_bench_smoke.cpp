@@ -5,10 +5,10 @@
 #include "bench/convergence.h"
 #include "bench/scene_sizes.h"
 #include "bench/throughput.h"
-#include "image_io.h"
-#include "load_obj.h"
-#include "ray.h"
-#include "renderer.h"
+#include "film/image_io.h"
+#include "load/load_obj.h"
+#include "base/ray.h"
+#include "render/renderer.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

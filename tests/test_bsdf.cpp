@@ -16,8 +16,8 @@
 // whose cells shrink with the lobe's width, so even alpha 0.05 spreads over
 // hundreds of cells.
 #include "accuracy_util.h"
-#include "bsdf.h"
-#include "rng.h"
+#include "materials/bsdf.h"
+#include "sampling/rng.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

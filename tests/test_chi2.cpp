@@ -5,12 +5,12 @@
 // kChi2Tests tests; cells expecting fewer than 5 samples are pooled. Plus the
 // deterministic layer: pdfs integrate to one, inverses map back.
 #include "accuracy_util.h"
-#include "bsdf.h"
-#include "filter.h"
-#include "integrator.h"
-#include "lights.h"
-#include "rng.h"
-#include "sampling.h"
+#include "materials/bsdf.h"
+#include "film/filter.h"
+#include "integrator/integrator.h"
+#include "lights/lights.h"
+#include "sampling/rng.h"
+#include "sampling/sampling.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

@@ -1,10 +1,10 @@
 // The command line as a user meets it: help, bad options (exit 2), outputs in
 // every format, --json, and file formats read back.
 #include "cli_options.h"
-#include "embree_scene.h"
-#include "image_io.h"
-#include "settings.h"
-#include "tonemap.h"
+#include "scene/embree_scene.h"
+#include "film/image_io.h"
+#include "render/settings.h"
+#include "film/tonemap.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

@@ -2,7 +2,7 @@
 // least one triangle, or fails with a one-line SceneError naming the file;
 // through the command line, exit status 0 or 2 and never a crash or a hang.
 // Each file's expected outcome is listed, so a new file must be classified.
-#include "load_obj.h"
+#include "load/load_obj.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

@@ -4,7 +4,7 @@
 // (mis); a fully transparent face is invisible to every ray kind; camera
 // rays see through in the same proportion.
 #include "accuracy_util.h"
-#include "load_obj.h"
+#include "load/load_obj.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

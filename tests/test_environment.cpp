@@ -5,9 +5,9 @@
 // rotation by 360 degrees changes nothing and by 90 degrees equals the map
 // shifted by a quarter.
 #include "accuracy_util.h"
-#include "environment.h"
-#include "image_io.h"
-#include "rng.h"
+#include "lights/environment.h"
+#include "film/image_io.h"
+#include "sampling/rng.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

@@ -15,10 +15,10 @@
 // pixel, is still caught; and a negative control (one image scaled by 1.1)
 // must be rejected per pixel, to show the Z-test has the power to see it.
 #include "accuracy_util.h"
-#include "camera.h"
-#include "filter.h"
-#include "integrator.h"
-#include "rng.h"
+#include "scene/camera.h"
+#include "film/filter.h"
+#include "integrator/integrator.h"
+#include "sampling/rng.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

@@ -5,7 +5,7 @@
 // leaves almost no frames between changes. Under TSan a race makes the viewer
 // exit with status 66 and prints the report, so `status == 0` is the check.
 #include "gui_util.h"
-#include "load_obj.h"
+#include "load/load_obj.h"
 #include "orbit_camera.h"
 #include "render_session.h"
 #include "test_util.h"

@@ -2,9 +2,9 @@
 // the screenshots' pixels and the dumped state are checked. Small images and
 // few samples keep each run to a few seconds.
 #include "gui_util.h"
-#include "image_io.h"
+#include "film/image_io.h"
 #include "test_util.h"
-#include "tonemap.h"
+#include "film/tonemap.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Scene loading: the bundled Cornell box, and each kind of bad input giving a
 // clear SceneError that names the file (and line where there is one).
-#include "load_obj.h"
+#include "load/load_obj.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

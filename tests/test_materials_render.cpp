@@ -32,8 +32,8 @@
 // errors; every test asserts it could see a 2% bias in the mean (4% with
 // PATHVIEW_TEST_QUICK, which halves the samples).
 #include "accuracy_util.h"
-#include "bsdf.h"
-#include "rng.h"
+#include "materials/bsdf.h"
+#include "sampling/rng.h"
 #include "test_util.h"
 
 #include <glm/gtc/matrix_transform.hpp>

@@ -3,7 +3,7 @@
 // for the Cornell box), and on Veach's MIS scene mis has a lower error than
 // both at equal spp: the textbook result, measured.
 #include "accuracy_util.h"
-#include "load_obj.h"
+#include "load/load_obj.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

@@ -4,8 +4,8 @@
 // warning naming FILE.mtl:LINE and the material. Then every edge case renders
 // finite and without energy gain in a white furnace.
 #include "accuracy_util.h"
-#include "load_obj.h"
-#include "microfacet.h"
+#include "load/load_obj.h"
+#include "materials/microfacet.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

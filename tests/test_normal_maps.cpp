@@ -4,9 +4,9 @@
 // no black pixels and no leaks even for hostile maps; a half-metal
 // half-plastic texture renders each half as its constant material does.
 #include "accuracy_util.h"
-#include "bump.h"
-#include "integrator.h"
-#include "load_obj.h"
+#include "scene/bump.h"
+#include "integrator/integrator.h"
+#include "load/load_obj.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

@@ -3,9 +3,9 @@
 // need it. Tolerances are k standard errors with k = 5: for a normally
 // distributed statistic a false failure has probability below 1e-6, while a
 // real bias of a few standard errors still fails. Seeds are fixed.
-#include "lights.h"
-#include "load_obj.h"
-#include "renderer.h"
+#include "lights/lights.h"
+#include "load/load_obj.h"
+#include "render/renderer.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

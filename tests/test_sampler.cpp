@@ -4,10 +4,10 @@
 // independent draw), power-of-two prefixes that are nets (one point in each
 // elementary interval), decorrelated groups, and different scrambles per pixel.
 #include "accuracy_util.h"
-#include "camera.h"
-#include "error_estimate.h"
-#include "sampler.h"
-#include "sobol_lanes.h"
+#include "scene/camera.h"
+#include "film/error_estimate.h"
+#include "sampling/sampler.h"
+#include "sampling/sobol_lanes.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Deterministic checks of the warping helpers (the chi-square tests in
 // test_chi2.cpp check their distributions).
-#include "sampling.h"
+#include "sampling/sampling.h"
 
 #include <gtest/gtest.h>
 

@@ -4,8 +4,8 @@
 // black facets and no light leaks; the loader reads vn/vt per corner and
 // shades a face flat when its normals are unusable.
 #include "accuracy_util.h"
-#include "integrator.h"
-#include "load_obj.h"
+#include "integrator/integrator.h"
+#include "load/load_obj.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

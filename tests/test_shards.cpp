@@ -2,12 +2,12 @@
 // the merge of all shards is the single render to a stated bound (film_io.h),
 // any order of the parts gives the same bits, parts of other renders are
 // refused by name, and GNU parallel and the Slurm script drive it.
-#include "error_estimate.h"
-#include "film_io.h"
-#include "image_io.h"
-#include "load_obj.h"
-#include "renderer.h"
-#include "shard.h"
+#include "film/error_estimate.h"
+#include "film/film_io.h"
+#include "film/image_io.h"
+#include "load/load_obj.h"
+#include "render/renderer.h"
+#include "render/shard.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
@@ -30,7 +30,7 @@ using test::TempDir;
 std::string cornell() { return std::string(PATHVIEW_ASSETS_DIR) + "/cornell-box/cornell-box.obj"; }
 std::string exe() { return test::pathview_exe(); }
 
-// The stated bounds (core/film_io.h): a merged Kahan sum against the single
+// The stated bounds (core/film/film_io.h): a merged Kahan sum against the single
 // render's, and a pixel mean (two such sums added, then divided).
 constexpr double kSumBound = 0x1p-21;
 constexpr double kPixelBound = 0x1p-19;

@@ -3,10 +3,10 @@
 // re-hit their own surface; no sample is ever NaN/Inf; long accumulation keeps
 // its mean.
 #include "accuracy_util.h"
-#include "filter.h"
-#include "integrator.h"
-#include "lane_isa.h"
-#include "rng.h"
+#include "film/filter.h"
+#include "integrator/integrator.h"
+#include "base/lane_isa.h"
+#include "sampling/rng.h"
 #include "test_util.h"
 
 #include <embree3/rtcore.h>

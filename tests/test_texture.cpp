@@ -2,7 +2,7 @@
 // between them, the sRGB decode, repeat and clamp wrapping, and the MTL
 // texture statement (options before the name, quotes, backslashes).
 #include "test_util.h"
-#include "texture.h"
+#include "scene/texture.h"
 
 #include <gtest/gtest.h>
 

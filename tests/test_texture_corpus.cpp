@@ -5,8 +5,8 @@
 // file, line 3 and the path; the material keeps its constant Kd where the map
 // cannot be used; the render is finite; the command line exits 0.
 #include "accuracy_util.h"
-#include "camera.h"
-#include "load_obj.h"
+#include "scene/camera.h"
+#include "load/load_obj.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

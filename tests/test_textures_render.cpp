@@ -3,8 +3,8 @@
 // them (options, backslashes, quotes, letter case) load, and broken ones are
 // one warning each with the material keeping its constant colour.
 #include "accuracy_util.h"
-#include "camera.h"
-#include "load_obj.h"
+#include "scene/camera.h"
+#include "load/load_obj.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>

@@ -2,8 +2,8 @@
 #pragma once
 
 #include "file_util.h"
-#include "renderer.h"
-#include "scene.h"
+#include "render/renderer.h"
+#include "scene/scene.h"
 
 #include <filesystem>
 #include <string>

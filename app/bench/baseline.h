@@ -6,9 +6,9 @@
 // (same spp, same seed) against the bench's reference.
 #pragma once
 
-#include "embree_scene.h"
-#include "image_io.h"
-#include "renderer.h"
+#include "scene/embree_scene.h"
+#include "film/image_io.h"
+#include "render/renderer.h"
 
 #include <cstdint>
 #include <optional>

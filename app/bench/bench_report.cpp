@@ -1,6 +1,6 @@
 #include "bench_report.h"
 
-#include "image_io.h"
+#include "film/image_io.h"
 #include "measure.h"
 
 #include <algorithm>

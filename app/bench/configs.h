@@ -5,7 +5,7 @@
 // (mis@sobol); presets expand to lists of names.
 #pragma once
 
-#include "settings.h"
+#include "render/settings.h"
 
 #include <optional>
 #include <string>

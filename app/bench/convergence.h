@@ -4,8 +4,8 @@
 #pragma once
 
 #include "configs.h"
-#include "image_io.h"
-#include "renderer.h"
+#include "film/image_io.h"
+#include "render/renderer.h"
 
 #include <memory>
 #include <string>

@@ -3,8 +3,8 @@
 // output folder together with what it was rendered with.
 #pragma once
 
-#include "image_io.h"
-#include "renderer.h"
+#include "film/image_io.h"
+#include "render/renderer.h"
 
 #include <memory>
 #include <string>

@@ -4,8 +4,8 @@
 // files without and with materials.
 #pragma once
 
-#include "load_obj.h"
-#include "renderer.h"
+#include "load/load_obj.h"
+#include "render/renderer.h"
 
 #include <cstdint>
 #include <filesystem>

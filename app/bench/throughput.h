@@ -3,7 +3,7 @@
 // three are measured in interleaved rounds; medians are reported.
 #pragma once
 
-#include "renderer.h"
+#include "render/renderer.h"
 
 #include <memory>
 

@@ -2,7 +2,7 @@
 // script motion to the new CameraSpec. The target is the orbit centre.
 #pragma once
 
-#include "camera.h"
+#include "scene/camera.h"
 
 namespace pv {
 

@@ -4,7 +4,7 @@
 // (alive, stopped by roulette, escaped, absorbed, at the bounce cap).
 #pragma once
 
-#include "integrator.h"
+#include "integrator/integrator.h"
 
 namespace pv {
 

@@ -1,6 +1,6 @@
 #include "render_session.h"
 
-#include "error_estimate.h"
+#include "film/error_estimate.h"
 
 #include <algorithm>
 #include <chrono>

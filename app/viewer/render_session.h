@@ -5,7 +5,7 @@
 // snapshot. All shared state is behind one mutex plus the atomic stop flag.
 #pragma once
 
-#include "renderer.h"
+#include "render/renderer.h"
 #include "view_params.h"
 
 #include <atomic>

@@ -3,7 +3,7 @@
 // screen) and the linear image behind it (for the EXR).
 #pragma once
 
-#include "image_io.h"
+#include "film/image_io.h"
 #include "render_session.h"
 #include "view_params.h"
 

@@ -3,9 +3,9 @@
 // rendered and restarts the render session when it differs (yocto-gl style).
 #pragma once
 
-#include "camera.h"
-#include "settings.h"
-#include "tonemap.h"
+#include "scene/camera.h"
+#include "render/settings.h"
+#include "film/tonemap.h"
 
 namespace pv {
 

@@ -4,7 +4,7 @@
 #include "bundled_scenes.h"
 #include "display.h"
 #include "key_actions.h"
-#include "load_obj.h"
+#include "load/load_obj.h"
 #include "memory_check.h"
 #include "orbit_camera.h"
 #include "render_session.h"

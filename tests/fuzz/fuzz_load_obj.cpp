@@ -6,8 +6,8 @@
 // part is given `mtllib fuzz.mtl`, so the MTL pre-scan and tinyobjloader's MTL
 // parser see fuzzed text as well. Without it, MTL files named by the OBJ are
 // looked up in the corpus folder, so seeds that name one work.
-#include "load_obj.h"
-#include "renderer.h"
+#include "load/load_obj.h"
+#include "render/renderer.h"
 
 #include <cstdint>
 #include <cstdio>

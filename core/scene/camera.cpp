@@ -1,0 +1,89 @@
+#include "scene/camera.h"
+
+#include <cmath>
+#include <optional>
+#include <string>
+
+namespace pv {
+
+std::optional<std::string> validate(const CameraSpec& c) {
+  if (!is_finite(c.eye) || !is_finite(c.target) || !is_finite(c.up) || !std::isfinite(c.fov_y_deg))
+    return "camera has a non-finite value";
+  if (!(c.fov_y_deg > 0.0f && c.fov_y_deg < 180.0f))
+    return "fov must be between 0 and 180 degrees, got " + std::to_string(c.fov_y_deg);
+  const vec3 d = c.target - c.eye;
+  if (!(glm::length(d) > 0.0f)) return "camera eye and target coincide";
+  if (!(glm::length(c.up) > 0.0f)) return "camera up vector is zero";
+  // sin of the angle between up and the view direction; below this the frame is unstable
+  constexpr float kMinSinUpView = 1.0f / 1024.0f;
+  if (!(glm::length(glm::cross(glm::normalize(d), glm::normalize(c.up))) > kMinSinUpView))
+    return "camera up vector is parallel to the viewing direction";
+  return std::nullopt;
+}
+
+CameraSpec frame_bounds(const Bounds3& b, float fov_y_deg, float aspect) {
+  CameraSpec c;
+  c.fov_y_deg = fov_y_deg;
+  const vec3 center = b.empty() ? vec3(0.0f) : b.center();
+  const vec3 extent = b.empty() ? vec3(1.0f) : 0.5f * b.diagonal();
+  const float tan_y = std::tan(glm::radians(fov_y_deg) * 0.5f);
+  const float tan_x = tan_y * aspect;
+  // Distance from the front face (z = hi.z) that fits the x and y half-extents.
+  const float fit = glm::max(extent.x / tan_x, extent.y / tan_y);
+  const float dist = glm::max(fit, 1.0f) + extent.z;  // a point-like box still gets a usable distance
+  c.target = center;
+  c.eye = center + vec3(0.0f, 0.0f, dist * 1.05f);
+  c.up = vec3(0.0f, 1.0f, 0.0f);
+  return c;
+}
+
+Camera::Camera(const CameraSpec& spec, int width, int height)
+    : origin_(spec.eye),
+      inv_width_(1.0f / float(width)),
+      inv_height_(1.0f / float(height)) {
+  forward_ = glm::normalize(spec.target - spec.eye);
+  right_ = glm::normalize(glm::cross(forward_, spec.up));
+  up_ = glm::cross(right_, forward_);
+  half_h_ = std::tan(glm::radians(spec.fov_y_deg) * 0.5f);
+  half_w_ = half_h_ * float(width) / float(height);
+}
+
+// (Built with -ffp-contract=off, like the Lambert lanes, so that the AVX
+// builds of directions round as the scalar one does.)
+[[gnu::always_inline]] inline vec3 Camera::direction_at(float x, float y) const {
+  const float sx = (2.0f * x * inv_width_ - 1.0f) * half_w_;
+  const float sy = (1.0f - 2.0f * y * inv_height_) * half_h_;
+  return glm::normalize(forward_ + sx * right_ + sy * up_);
+}
+
+vec3 Camera::direction(float x, float y) const { return direction_at(x, y); }
+
+[[gnu::always_inline]] inline void Camera::directions_lanes(const float* x, const float* y, size_t n, float* dx,
+                                                            float* dy, float* dz) const {
+#pragma GCC ivdep
+  for (size_t k = 0; k < n; ++k) {
+    const vec3 d = direction_at(x[k], y[k]);
+    dx[k] = d.x;
+    dy[k] = d.y;
+    dz[k] = d.z;
+  }
+}
+[[gnu::target("arch=x86-64-v4")]] void Camera::directions_v4(const float* x, const float* y, size_t n, float* dx,
+                                                             float* dy, float* dz) const {
+  directions_lanes(x, y, n, dx, dy, dz);
+}
+[[gnu::target("arch=x86-64-v3")]] void Camera::directions_v3(const float* x, const float* y, size_t n, float* dx,
+                                                             float* dy, float* dz) const {
+  directions_lanes(x, y, n, dx, dy, dz);
+}
+
+void Camera::directions(const float* x, const float* y, size_t n, float* dx, float* dy, float* dz,
+                        LaneIsa isa) const {
+  switch (isa) {
+    case LaneIsa::x86_64_v4: return directions_v4(x, y, n, dx, dy, dz);
+    case LaneIsa::x86_64_v3: return directions_v3(x, y, n, dx, dy, dz);
+    case LaneIsa::x86_64: return directions_lanes(x, y, n, dx, dy, dz);
+  }
+}
+
+}  // namespace pv

@@ -1,0 +1,51 @@
+// Pinhole camera: a spec (what users and files say) and the derived frame that
+// turns film positions into rays.
+#pragma once
+
+#include "base/lane_isa.h"
+
+#include "base/math.h"
+
+#include <optional>
+#include <string>
+
+namespace pv {
+
+struct CameraSpec {
+  vec3 eye{0.0f, 0.0f, 1.0f};
+  vec3 target{0.0f};
+  vec3 up{0.0f, 1.0f, 0.0f};
+  float fov_y_deg = 40.0f;  // vertical field of view
+};
+
+// Empty when the spec is degenerate (eye == target, up parallel to the view
+// direction, fov outside (0, 180), non-finite numbers); else nothing.
+std::optional<std::string> validate(const CameraSpec& c);
+
+// Frames a bounding box: looks along -z at its centre from far enough that the
+// whole box fits in both the vertical and horizontal field of view.
+CameraSpec frame_bounds(const Bounds3& b, float fov_y_deg, float aspect);
+
+class Camera {
+ public:
+  Camera(const CameraSpec& spec, int width, int height);
+
+  // Unit direction through film point (x, y) in pixels, (0,0) the top-left
+  // corner of the image, y growing downwards.
+  vec3 direction(float x, float y) const;
+  // direction(x[k], y[k]) for k < n, bit for bit, in SIMD lanes (the
+  // batch loop's camera rays): into dx, dy, dz.
+  void directions(const float* x, const float* y, size_t n, float* dx, float* dy, float* dz, LaneIsa isa) const;
+  const vec3& origin() const { return origin_; }
+
+ private:
+  vec3 direction_at(float x, float y) const;  // direction's body, inlined into each build of directions
+  void directions_v4(const float* x, const float* y, size_t n, float* dx, float* dy, float* dz) const;
+  void directions_v3(const float* x, const float* y, size_t n, float* dx, float* dy, float* dz) const;
+  void directions_lanes(const float* x, const float* y, size_t n, float* dx, float* dy, float* dz) const;
+  vec3 origin_, right_, up_, forward_;
+  float inv_width_, inv_height_;
+  float half_w_, half_h_;  // tan of half the field of view, per axis
+};
+
+}  // namespace pv
