@@ -19,6 +19,18 @@ add_test(NAME Install.RunsFromAnotherFolder
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(Install.RunsFromAnotherFolder PROPERTIES TIMEOUT 300)
 
+# The documents: no tracked line tells how the project was made or names a
+# developer's machine; every example command of README.md and docs/*.md runs.
+add_test(NAME Tree.DescribesItself
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tree_describes_itself.sh ${PROJECT_SOURCE_DIR})
+# The examples run in the Release suite, not again under the sanitizers.
+if(PATHVIEW_BUILD_VIEWER AND PATHVIEW_SANITIZE STREQUAL "")
+  add_test(NAME Docs.ExamplesRun
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs_examples.sh $<TARGET_FILE:pathview> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/docs-examples)
+  set_tests_properties(Docs.ExamplesRun PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gui/CMakeLists.txt AND PATHVIEW_BUILD_VIEWER)
   add_subdirectory(gui)
 endif()
