@@ -53,9 +53,9 @@ CLI::Option* add_vec3(CLI::App& cmd, const std::string& name, std::optional<vec3
 
 }  // namespace
 
-// The MTL mapping (material_from_mtl; README "Materials"), for --help.
+// The MTL mapping (material_from_mtl; docs/rendering.md), for --help.
 const char* const kMtlMappingHelp = R"(
-Materials from MTL (first matching row; README "Materials" has the details):
+Materials from MTL (first matching row; docs/rendering.md has the details):
   Pr / Pm present           metallic-roughness: Pm = 1 conductor (Kd), else plastic
                             (base Kd (1 - Pm), coat mix(0.04, Kd, Pm)), GGX alpha = Pr^2
   illum 4/6/7/9, or d < 1 / Tf < 1 with Ni > 1

@@ -31,7 +31,7 @@ void add_view_command(CLI::App& app, ViewCommand& cmd) {
   sub->get_option("--spp")->each([&cmd](const std::string&) { cmd.stop_at_spp = true; });
   sub->add_option("--script", cmd.script,
                   "Run a command script against the live window (wait-frames N, orbit DX DY, set light-sampling bsdf, key N, "
-                  "screenshot PATH, quit, ...; see the README)")
+                  "screenshot PATH, quit, ...; see docs/viewer.md)")
       ->type_name("FILE");
 }
 

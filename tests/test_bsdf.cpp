@@ -650,7 +650,7 @@ TEST(BsdfEnergy, SampledAlbedoMatchesQuadratureGlass) {
 }
 
 // Single-scattering GGX loses the light that would scatter between
-// microfacets; the numbers go into the README. A conductor of reflectance 1
+// microfacets; the test prints the table. A conductor of reflectance 1
 // (F = 1) keeps E[G2 / G1] of the energy; rough glass R + T likewise.
 TEST(BsdfEnergy, SingleScatteringGgxLoss) {
   std::ostringstream table;

@@ -513,7 +513,7 @@ TEST(GuiViewer, BadSceneShowsTheErrorAndKeepsTheCurrentScene) {
 }
 
 // `screenshot` as the very first command waits for the first finished pass
-// and saves the image (it used to say "nothing to save yet" and go on).
+// and saves the image, rather than saying there is nothing to save and going on.
 TEST(GuiViewer, ScreenshotBeforeTheFirstPassWaitsForIt) {
   REQUIRE_XVFB();
   test::TempDir dir;

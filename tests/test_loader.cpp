@@ -249,8 +249,8 @@ TEST(Loader, MtlSingleNumberColourIsGrey) {
   EXPECT_EQ(warnings_about(s, mtl), expected);
 }
 
-// `mtllib` naming a folder (or nothing, which names the search folder) used to
-// reach the reader as a file to open; reading a folder throws an I/O
+// `mtllib` naming a folder (or nothing, which names the search folder) must
+// not reach the reader as a file to open: reading a folder throws an I/O
 // exception. It is a material file that is not found: a warning, grey default.
 TEST(Loader, MtllibNamingAFolderIsNotFound) {
   TempDir dir;

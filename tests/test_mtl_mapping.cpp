@@ -1,5 +1,5 @@
-// The MTL mapping (material_from_mtl, the table in the README's Materials
-// section): each row yields the right kind and parameters through load_obj on
+// The MTL mapping (material_from_mtl, the table in docs/rendering.md,
+// "MTL mapping"): each row yields the right kind and parameters through load_obj on
 // a small OBJ + MTL in a temporary folder, and each unsupported combination a
 // warning naming FILE.mtl:LINE and the material. Then every edge case renders
 // finite and without energy gain in a white furnace.

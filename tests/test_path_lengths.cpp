@@ -1,6 +1,6 @@
 // The bounce range (min_bounces..max_bounces) and the energy-by-path-length
-// table. Path length k = the number of reflections (the lecture's L_k, the
-// term T^k L_e): an emitter or the environment reached after k reflections,
+// table. Path length k = the number of reflections (the Neumann series' L_k,
+// the term T^k L_e): an emitter or the environment reached after k reflections,
 // or a light sample at the vertex reached after k - 1 of them.
 #include "accuracy_util.h"
 #include "test_util.h"

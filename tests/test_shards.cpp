@@ -327,7 +327,7 @@ TEST(ShardsCli, GnuParallelShardsMergeIntoTheSingleRender) {
   const std::string d = dir.path().string();
   const auto single = run_command(exe() + render_args(8) + " --out " + d + "/single.exr");
   ASSERT_EQ(single.status, 0) << single.err;
-  // The README's one-liner.
+  // The one-liner of docs/distributed.md.
   const auto shards = run_command("parallel --will-cite --halt now,fail=1 " + exe() + render_args(8) +
                                   " --threads 1 --shard {}/4 --out " + d + "/part-{}.exr ::: 0 1 2 3");
   ASSERT_EQ(shards.status, 0) << shards.err;
@@ -336,7 +336,7 @@ TEST(ShardsCli, GnuParallelShardsMergeIntoTheSingleRender) {
   EXPECT_LE(max_image_difference(read_exr(d + "/final.exr").pixels, read_exr(d + "/single.exr").pixels), kPixelBound);
 }
 
-// The README's recipe for a bench reference from shards: the reference
+// The recipe of docs/distributed.md for a bench reference from shards: the reference
 // estimator's settings, a seed other than the bench's, merge, --reference.
 TEST(ShardsCli, BenchTakesAReferenceMergedFromShards) {
   TempDir dir;

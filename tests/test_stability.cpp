@@ -418,8 +418,7 @@ TEST(Stability, NextFloatAlongMatchesNextafter) {
 
 // ---- hard geometry -------------------------------------------------------------
 
-// The measured Cornell data, light coplanar with the ceiling. What the issue
-// requires: no NaN/Inf, and no energy beyond the well-posed scene (the light
+// The measured Cornell data, light coplanar with the ceiling. What must hold: no NaN/Inf, and no energy beyond the well-posed scene (the light
 // 0.1 mm lower): no pixel channel significantly brighter (one-sided, Sidak
 // level over the 2 x 2 blocks, as in expect_images_agree).
 TEST(Stability, CoplanarCornellLightIsFiniteAndBounded) {

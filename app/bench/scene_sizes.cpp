@@ -179,7 +179,7 @@ std::vector<SceneSizeRow> measure_scene_sizes(const SceneSizeRequest& req, const
       e.row.obj_usemtl = measure_obj_load(written, kUsemtlEvery);
     }
     // The OBJ loads' freed heap handed back first, else the scene reuses it
-    // and its memory reads near zero (session 14's run: 0.1 MiB at 1e6).
+    // and its memory reads near zero.
     malloc_trim(0);
     const uint64_t before = resident_bytes();
     const Stopwatch generate;

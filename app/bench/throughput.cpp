@@ -46,8 +46,8 @@ ReplayResult replay_recorded_rays(const Renderer& renderer, bool batched) {
   const EmbreeScene& embree = *renderer.scene().embree;
   const BatchCalls calls = renderer.batch_calls();
   // The packet replay's rays split into runs before the clock starts: only
-  // Embree's calls and the hits' arrays are timed (the copy out of the
-  // records, 32 bytes a ray, was timed before session 16).
+  // Embree's calls and the hits' arrays are timed, not the copy out of the
+  // records (32 bytes a ray), which the render loop does not make.
   std::vector<RecordedRuns> runs;
   if (batched) {
     runs.resize(record.size());
@@ -63,8 +63,7 @@ ReplayResult replay_recorded_rays(const Renderer& renderer, bool batched) {
         local += rr.shadow ? embree.occluded(rr.ray) : embree.intersect_only(rr.ray);
     } else {
       // Each run is one call, as it was cast, into hit arrays as the loop's
-      // are (through std::optional, one copy a hit more, this replay read
-      // about 5% slower).
+      // are, so the replay makes no copy of a hit that the loop does not.
       const RecordedRuns& r = runs[size_t(tile)];
       // The hits and blocked flags allocated once a tile, not per call.
       size_t most = 0;

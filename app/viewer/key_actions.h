@@ -12,7 +12,7 @@
 namespace pv {
 
 // "F", "R", "S", "F12", "C", "Space", "N", "B", "Tab", "O", "V", "T", "+", "-",
-// "[", "]", "Ctrl+Q", in the order of the README's key table.
+// "[", "]", "Ctrl+Q", in the order of the key table in docs/viewer.md.
 const std::vector<std::string>& key_names();
 
 // The key's name as key_names() spells it (letters in any case), or "".

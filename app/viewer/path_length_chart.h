@@ -1,4 +1,4 @@
-// The energy-by-path-length charts (the lecture's L = L_e + T L_e + T^2 L_e
+// The energy-by-path-length charts (the Neumann series L = L_e + T L_e + T^2 L_e
 // + ... made visible): each length's share of the image on a log scale with
 // the fitted geometric fall-off c rho^k, and where paths end per length
 // (alive, stopped by roulette, escaped, absorbed, at the bounce cap).

@@ -154,8 +154,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
   // paths together; samples are added in pixel order. The samplers' first
   // pair is made for the whole tile at once (make_pairs; the vertices' are
   // made by the loop, step by step), and so are the rays' directions, in
-  // SIMD lanes (Camera::directions: independent numbers 1.05 -> 1.03 s on
-  // the issue workload, 7 alternating runs).
+  // SIMD lanes (Camera::directions).
   auto render_batch = [&]<class Sampler>(Sampler* /*type*/) {
     constexpr int kTilePixels = kTileSize * kTileSize;
     const int w = x1 - x0, count = w * (y1 - y0);

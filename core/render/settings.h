@@ -65,8 +65,8 @@ struct RenderSettings {
   // k - 1 reflections reached, is a path of length k. 0 = every path.
   int min_bounces = 0;
   FilterType filter = FilterType::box;
-  SamplerKind sampler = SamplerKind::sobol;  // wins or ties at equal time on every bundled scene (README, Sampler)
-  PathLoop path_loop = PathLoop::batch;  // 1.05-1.16x the paths/s of scalar on every bundled scene
+  SamplerKind sampler = SamplerKind::sobol;  // wins or ties at equal time on every bundled scene (docs/performance.md)
+  PathLoop path_loop = PathLoop::batch;  // faster than scalar on every bundled scene (docs/performance.md)
   uint64_t seed = 0;
   int threads = 0;            // 0 = all hardware threads
   vec3 environment{0.0f};     // constant radiance seen by rays that miss (env_kind constant)
