@@ -7,8 +7,7 @@
 #include "bench/reference.h"
 #include "bench/scene_sizes.h"
 #include "bench/throughput.h"
-#include "lights/environment.h"
-#include "load/load_obj.h"
+#include "load/open_scene.h"
 
 #include <tbb/info.h>
 
@@ -218,19 +217,16 @@ int run_bench(const BenchCommand& cmd) {
     std::fprintf(stderr, "warning: --baseline is not used: --parts has no baseline\n");
   }
 
-  std::shared_ptr<const PreparedScene> prepared;
+  OpenedScene opened;
   try {
-    prepared = prepare_scene(load_obj(o.scene_path), o.embree);
+    opened = open_scene(o);
   } catch (const SceneError& e) {
     return fail(e.what());
   }
-  const CameraSpec camera = resolve_camera(o, prepared->scene);
-  if (auto err = validate(camera)) return fail("camera: " + *err);
+  const std::shared_ptr<const PreparedScene>& prepared = opened.prepared;
+  const CameraSpec& camera = opened.camera;
   for (const std::string& w : prepared->scene.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  // A map or the sky is a light too (auto: the sky when there is no emitter).
-  const bool has_emitters = !prepared->lights.empty();
-  const EnvironmentKind env = resolve_environment(o.settings, has_emitters);
-  const bool has_lights = has_emitters || env == EnvironmentKind::map || env == EnvironmentKind::sky;
+  const bool has_lights = opened.has_lights;
   const auto configs = bench::resolve_configs(config_list, o.settings, error, has_lights);
   if (!configs) return fail(error);
   bench::BaselineRequest breq{cmd.baseline, o.scene_path, o.settings, camera, o.embree, plan->throughput_size,

@@ -213,16 +213,6 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
       ->check(at_least(0));
 }
 
-CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene) {
-  const float aspect = float(o.settings.width) / float(o.settings.height);
-  CameraSpec c = scene.camera ? *scene.camera : frame_bounds(scene.bounds, o.fov.value_or(40.0f), aspect);
-  if (o.fov) c.fov_y_deg = *o.fov;
-  if (o.eye) c.eye = *o.eye;
-  if (o.target) c.target = *o.target;
-  if (o.up) c.up = *o.up;
-  return c;
-}
-
 namespace {
 
 std::string format_number(double v) {

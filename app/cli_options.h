@@ -1,11 +1,11 @@
-// Command line -> RenderSettings + camera: the options `render`, `view` and
-// `bench` share, defined once.
+// Command line -> SceneOptions (load/open_scene.h): the options `render`,
+// `view` and `bench` share, defined once.
 #pragma once
 
+#include "load/open_scene.h"
+#include "render/settings.h"
 #include "scene/camera.h"
 #include "scene/embree_scene.h"
-#include "scene/scene.h"
-#include "render/settings.h"
 
 #include <CLI/CLI.hpp>
 
@@ -15,25 +15,6 @@
 
 namespace pv {
 
-// The command line's and the viewer's starting settings: the environment
-// is decided per scene (the sky when it has no emitter).
-inline RenderSettings default_app_settings() {
-  RenderSettings s;
-  s.env_kind = EnvironmentKind::automatic;
-  return s;
-}
-
-struct SceneOptions {
-  std::string scene_path;
-  RenderSettings settings = default_app_settings();
-  // Camera overrides; whatever is not given comes from the scene's camera
-  // sidecar, or else from framing the scene's bounds.
-  std::optional<vec3> eye, target, up;
-  std::optional<float> fov;
-  // How Embree tests triangles (--robust-traversal): unset = decided per scene.
-  EmbreeOptions embree;
-};
-
 // Range checks with a message a user can read: "must be between 1 and
 // 16384, got 0" (CLI11's own prints the limits of double in full).
 CLI::Validator between(double lo, double hi);
@@ -41,9 +22,6 @@ CLI::Validator at_least(double lo);
 
 // Adds the scene, settings and camera options to a (sub)command.
 void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required);
-
-// The camera the options describe for this scene.
-CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene);
 
 // The options after the scene that give a `render` or `bench` command line
 // this camera (in full), these settings and the Embree choices that were

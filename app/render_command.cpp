@@ -3,7 +3,7 @@
 #include "film/error_estimate.h"
 #include "film/film_io.h"
 #include "film/image_io.h"
-#include "load/load_obj.h"
+#include "load/open_scene.h"
 #include "memory_check.h"
 #include "partial_film.h"
 #include "progress.h"
@@ -128,27 +128,19 @@ int render(const RenderCommand& cmd, const char*& stage) {
   }
 
   stage = "loading the scene";
-  std::shared_ptr<const PreparedScene> prepared;
+  OpenedScene opened;
   try {
-    prepared = prepare_scene(load_obj(o.scene_path), o.embree);
+    opened = open_scene(o);
   } catch (const SceneError& e) {
     std::fprintf(stderr, "pathview render: %s\n", e.what());
     return 2;
   }
+  const std::shared_ptr<const PreparedScene>& prepared = opened.prepared;
+  const CameraSpec& camera = opened.camera;
   std::vector<std::string> warnings = prepared->scene.warnings;
-  const bool has_emitters = !prepared->lights.empty();
-  if (const auto notice = automatic_environment_notice(o.settings, has_emitters))
-    std::fprintf(stderr, "note: %s\n", notice->c_str());
-  const EnvironmentKind env = resolve_environment(o.settings, has_emitters);
-  if (!has_emitters && env != EnvironmentKind::map && env != EnvironmentKind::sky &&
-      o.settings.light_sampling != LightSampling::bsdf)
+  if (opened.environment_notice) std::fprintf(stderr, "note: %s\n", opened.environment_notice->c_str());
+  if (opened.light_sampling != o.settings.light_sampling)
     warnings.push_back("scene has no emitters: light sampling is skipped");
-
-  const CameraSpec camera = resolve_camera(o, prepared->scene);
-  if (auto err = validate(camera)) {
-    std::fprintf(stderr, "pathview render: camera: %s\n", err->c_str());
-    return 2;
-  }
   for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
 
   stage = "allocating the film";

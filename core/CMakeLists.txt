@@ -4,9 +4,10 @@
 add_library(pathview_core STATIC
   # base: vectors, rays and the one place that offsets them, CPU dispatch
   base/enum_names.h base/lane_isa.h base/math.h base/ray.h base/tsan_annotations.h
-  # load: scene files to a Scene
+  # load: scene files to a Scene, and a scene opened as the commands open it
   load/load_obj.cpp load/load_obj.h
   load/load_progress.cpp load/load_progress.h
+  load/open_scene.cpp load/open_scene.h
   # scene: triangles, materials by index, textures, the camera, Embree's BVH
   scene/bump.cpp scene/bump.h
   scene/camera.cpp scene/camera.h

@@ -4,7 +4,7 @@
 #include "bundled_scenes.h"
 #include "display.h"
 #include "key_actions.h"
-#include "load/load_obj.h"
+#include "load/open_scene.h"
 #include "memory_check.h"
 #include "orbit_camera.h"
 #include "render_session.h"
@@ -67,22 +67,9 @@ struct LoadedScene {
   CameraSpec camera;  // its starting camera (R resets to it)
 };
 
-// Loads and prepares a scene; the camera comes from `options` (overrides,
-// else the scene's sidecar, else framing its bounds). Throws SceneError.
-LoadedScene load_scene(const SceneOptions& options, LoadProgress* progress) {
-  LoadedScene s;
-  s.path = options.scene_path;
-  Scene scene = load_obj(options.scene_path, nullptr, progress);
-  EmbreeOptions embree = options.embree;
-  if (!embree.quality) embree.quality = interactive_bvh_quality(scene.triangles.size());
-  s.prepared = prepare_scene(std::move(scene), embree, progress);
-  s.camera = resolve_camera(options, s.prepared->scene);
-  if (auto err = validate(s.camera)) throw SceneError(options.scene_path + ": camera: " + *err);
-  return s;
-}
-
 struct LoadResult {
   std::optional<LoadedScene> scene;
+  std::optional<std::string> environment_notice;  // OpenedScene's
   std::string error;
   double seconds = 0.0;
 };
@@ -124,7 +111,7 @@ class Viewer {
   void handle_keys();
   void handle_actions(const PanelActions& a);
   void camera_changed() { last_camera_change_ = Clock::now(); }
-  bool open_scene(const std::string& path);  // false: refused (a load is running)
+  bool open_file(const std::string& path);  // false: refused (a load is running)
   void start_loading(const SceneOptions& options);
   void draw_loading(float viewport_width, float viewport_height);
   void poll_background_work();
@@ -306,11 +293,11 @@ void Viewer::handle_actions(const PanelActions& a) {
   }
   if (a.screenshot) request_screenshot("");
   if (a.copy_command) copy_render_command();
-  if (!a.open_path.empty()) open_scene(a.open_path);
+  if (!a.open_path.empty()) open_file(a.open_path);
   if (a.quit) quit_ = true;
 }
 
-bool Viewer::open_scene(const std::string& path) {
+bool Viewer::open_file(const std::string& path) {
   if (loading_.valid()) {
     log("still loading " + loading_path_ + "; try again when it is done", true);
     return false;
@@ -331,7 +318,9 @@ void Viewer::start_loading(const SceneOptions& options) {
     const auto start = Clock::now();
     LoadResult r;
     try {
-      r.scene = load_scene(options, progress.get());
+      OpenedScene opened = open_scene(options, SceneUse::interactive, progress.get());
+      r.scene = LoadedScene{std::move(opened.prepared), options.scene_path, opened.camera};
+      r.environment_notice = std::move(opened.environment_notice);
     } catch (const std::bad_alloc&) {
       r.error = "out of memory while loading " + options.scene_path;
     } catch (const std::exception& e) {
@@ -370,8 +359,7 @@ void Viewer::poll_background_work() {
       if (r.seconds > kSlowLoadSeconds) camera_changed();
       log("opened " + scene_.path + " (" + std::to_string(scene_.prepared->scene.triangles.size()) + " triangles)");
       for (const std::string& w : scene_.prepared->scene.warnings) log("warning: " + w);
-      if (const auto notice = automatic_environment_notice(params_.settings, !scene_.prepared->lights.empty()))
-        log("note: " + *notice);
+      if (r.environment_notice) log("note: " + *r.environment_notice);
     } else if (!scene_.prepared) {
       initial_error_ = r.error;  // the command line's scene: nothing to show
       quit_ = true;
@@ -671,16 +659,16 @@ bool Viewer::run_command(const ScriptCommand& c) {
       script_failed(where + "open: the second word can only be 'nowait', got '" + a[1] + "'");
       return true;
     }
-    if (open_scene(a[0])) script_load_nowait_ = true;
-    else ++script_failures_;  // open_scene said why
+    if (open_file(a[0])) script_load_nowait_ = true;
+    else ++script_failures_;  // open_file said why
   } else if (c.name == "open" || c.name == "open-bundled") {
     if (!script_waiting_load_) {
       bool started = false;
       if (c.name == "open") {
-        started = open_scene(a[0]);
+        started = open_file(a[0]);
       } else if (const BundledScene* b = find_scene_by_name(bundled_, a[0])) {
         panel_state_.open_path = b->path;
-        started = open_scene(b->path);
+        started = open_file(b->path);
       } else {
         std::string known;
         for (const BundledScene& s : bundled_) known += (known.empty() ? "" : ", ") + s.name;
@@ -689,7 +677,7 @@ bool Viewer::run_command(const ScriptCommand& c) {
         return true;
       }
       if (!started) {
-        ++script_failures_;  // open_scene said why
+        ++script_failures_;  // open_file said why
         return true;
       }
       script_waiting_load_ = true;
@@ -821,7 +809,7 @@ int Viewer::run() {
     handle_actions(actions);
     for (const std::string& path : events_.dropped) {
       panel_state_.open_path = path;
-      open_scene(path);
+      open_file(path);
     }
     events_.dropped.clear();
     if (!step_script()) quit_ = true;
@@ -924,7 +912,7 @@ int run_viewer(const ViewCommand& cmd) {
   }
 
   try {
-    check_scene_file(o.scene_path);  // the rest of the load runs with the window open
+    check_scene_path(o.scene_path);  // the rest of the load runs with the window open
   } catch (const SceneError& e) {
     std::fprintf(stderr, "pathview view: %s\n", e.what());
     return 2;
