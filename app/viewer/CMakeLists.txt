@@ -5,7 +5,9 @@
 #   -> screenshot (PNG + EXR + JSON); ui_panel and orbit_camera edit the
 #   ViewParams copy; key_actions names the shortcuts (keys and `key NAME`);
 #   bundled_scenes finds assets/*/*.obj for the Scenes list; script drives it
-#   all for tests and demos; viewer is the window and its loop.
+#   all for tests and demos; viewer is the window and its loop (viewer_loading:
+#   scenes opened in the background; viewer_screenshots: the screenshot queue;
+#   viewer_script: a script run against the window).
 find_package(OpenGL REQUIRED)
 find_package(glfw3 REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
@@ -35,7 +37,8 @@ add_library(pathview_viewer STATIC
   bundled_scenes.cpp bundled_scenes.h
   key_actions.cpp key_actions.h
   script.cpp script.h
-  viewer.cpp viewer.h
+  viewer.cpp viewer.h viewer_internal.h
+  viewer_loading.cpp viewer_screenshots.cpp viewer_script.cpp
 )
 target_include_directories(pathview_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The source tree's assets: the Scenes list looks there first (then ./assets

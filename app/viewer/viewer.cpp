@@ -1,17 +1,12 @@
+// The window: GLFW + OpenGL + ImGui set up, the frame loop, mouse and keys,
+// the overlay, and the settings that restart the render session.
 #include "viewer.h"
 
-#include "convergence_plot.h"
-#include "bundled_scenes.h"
-#include "display.h"
+#include "viewer_internal.h"
+
 #include "key_actions.h"
-#include "load/open_scene.h"
 #include "memory_check.h"
 #include "orbit_camera.h"
-#include "render_session.h"
-#include "report.h"
-#include "screenshot.h"
-#include "script.h"
-#include "ui_panel.h"
 #include "view_image.h"
 
 #include <epoxy/gl.h>
@@ -21,24 +16,19 @@
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
-#include <deque>
-#include <cstdlib>
+#include <exception>
 #include <filesystem>
-#include <fstream>
-#include <future>
-#include <new>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 namespace pv {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 // How long after the last camera motion the preview resolution is kept.
 constexpr double kPreviewHoldSeconds = 0.15;
@@ -46,137 +36,7 @@ constexpr double kTargetFrameSeconds = 1.0 / 60.0;
 constexpr double kMessageSeconds = 6.0;
 constexpr size_t kMaxLogLines = 200;
 
-// This process's resident memory (VmRSS of /proc/self/status) in KiB; -1
-// where that is not available.
-long long resident_kib() {
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmRSS:", 0) == 0) return std::atoll(line.c_str() + 6);
-  return -1;
-}
-
-template <class T>
-bool is_ready(const std::future<T>& f) {
-  return f.valid() && f.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
-}
-
-// A scene with what the viewer keeps about it.
-struct LoadedScene {
-  std::shared_ptr<const PreparedScene> prepared;
-  std::string path;
-  CameraSpec camera;  // its starting camera (R resets to it)
-};
-
-struct LoadResult {
-  std::optional<LoadedScene> scene;
-  std::optional<std::string> environment_notice;  // OpenedScene's
-  std::string error;
-  double seconds = 0.0;
-};
-
-// A load that takes longer than this starts with a preview-resolution pass,
-// so that a large scene shows an image as soon as its BVH is built.
-constexpr double kSlowLoadSeconds = 0.5;
-
-struct ScreenshotRequest {
-  std::shared_ptr<const SessionFrame> frame;
-  DisplayOptions display;
-  std::string target;  // folder or file, see screenshot_paths()
-};
-
-// Shared between the GLFW callbacks and the loop (window thread only).
-struct InputEvents {
-  double wheel = 0.0;
-  std::vector<std::string> dropped;
-};
-
-class Viewer {
- public:
-  // The window opens at once; the scene loads in the background while the
-  // window shows its progress. If it cannot be loaded, run() says why and
-  // returns 2.
-  Viewer(GLFWwindow* window, const SceneOptions& scene, const ViewParams& params, std::optional<Script> script)
-      : window_(window), embree_(scene.embree), params_(params), script_(std::move(script)) {
-    start_loading(scene);
-  }
-
-  int run();
-  InputEvents& events() { return events_; }
-
- private:
-  void log(const std::string& text, bool error = false);
-  DisplayOptions display_options() const;
-  void receive_frame();
-  void handle_mouse(float viewport_width, float window_height);
-  void handle_keys();
-  void handle_actions(const PanelActions& a);
-  void camera_changed() { last_camera_change_ = Clock::now(); }
-  bool open_file(const std::string& path);  // false: refused (a load is running)
-  void start_loading(const SceneOptions& options);
-  void draw_loading(float viewport_width, float viewport_height);
-  void poll_background_work();
-  void request_screenshot(const std::string& target);
-  void copy_render_command();
-  void apply_params(int viewport_w, int viewport_h, bool restart);
-  bool step_script();  // false: the script asked to quit
-  bool run_command(const ScriptCommand& c);  // true: done, false: wait and retry next frame
-  bool write_state(const std::string& path);
-  bool fits_in_memory(const glm::ivec3& footprint);  // (width, height, sides); says why not, once per size
-  void script_failed(const std::string& text);
-  void draw_overlay(float viewport_width, float viewport_height);
-
-  GLFWwindow* window_;
-  LoadedScene scene_;  // no prepared scene until the first load is done
-  EmbreeOptions embree_;  // the command line's, for every scene opened
-  std::shared_ptr<LoadProgress> load_progress_;
-  std::string initial_error_;  // why the command line's scene could not be loaded
-  ViewParams params_;
-  std::optional<Script> script_;
-  size_t script_pc_ = 0;
-  int wait_frames_left_ = -1;
-  bool script_waiting_screenshot_ = false;
-  bool script_waiting_load_ = false;
-  bool script_load_nowait_ = false;  // a script's `open FILE nowait` is loading
-  bool script_waiting_capture_ = false;
-  int script_resize_frames_ = -1;  // frames a script's `resize` has waited, -1: none waiting
-  int script_failures_ = 0;
-  bool script_set_pending_ = false;  // a script's `set` not yet applied by apply_params
-  glm::ivec3 accepted_footprint_{0, 0, 0};  // (width, height, sides) rendered at
-  glm::ivec3 refused_footprint_{0, 0, 0};   // the last one too large for memory  // script commands that failed: the exit status is then 1
-  bool quit_ = false;
-
-  RenderSession session_;
-  std::optional<RenderJob> job_;  // what the session renders
-  uint64_t restarts_ = 0;
-  std::shared_ptr<const SessionFrame> shown_;
-  SessionState state_ = SessionState::idle;
-  std::optional<Display> display_;
-
-  Clock::time_point last_camera_change_ = Clock::now() - std::chrono::hours(1);
-  int drag_button_ = -1;
-  bool dragging_divider_ = false;
-  InputEvents events_;
-
-  std::future<LoadResult> loading_;
-  std::string loading_path_;
-  std::deque<ScreenshotRequest> screenshot_queue_;
-  std::future<ScreenshotResult> screenshot_writing_;
-  std::vector<std::string> screenshots_;  // saved PNGs
-  std::string window_capture_;            // screenshot-window target, taken after drawing
-  std::vector<BundledScene> bundled_ = find_bundled_scenes(bundled_scene_folders());
-
-  PanelState panel_state_;
-  std::vector<LogLine> log_;
-  std::string message_;
-  bool message_is_error_ = false;
-  Clock::time_point message_time_;
-  std::string last_error_;
-  float ui_fps_ = 0.0f;
-  int viewport_w_ = 1, viewport_h_ = 1;
-  int window_w_ = 0, window_h_ = 0;  // this frame's window size, in screen units
-  uint64_t frames_drawn_ = 0;
-  uint64_t nonfinite_earlier_ = 0;  // non-finite samples of the jobs before shown_'s
-};
+}  // namespace
 
 void Viewer::log(const std::string& text, bool error) {
   std::fprintf(stderr, "pathview view: %s%s\n", error ? "error: " : "", text.c_str());
@@ -297,115 +157,9 @@ void Viewer::handle_actions(const PanelActions& a) {
   if (a.quit) quit_ = true;
 }
 
-bool Viewer::open_file(const std::string& path) {
-  if (loading_.valid()) {
-    log("still loading " + loading_path_ + "; try again when it is done", true);
-    return false;
-  }
-  SceneOptions options;
-  options.scene_path = path;
-  options.settings = params_.settings;
-  options.embree = embree_;
-  start_loading(options);
-  return true;
-}
-
-void Viewer::start_loading(const SceneOptions& options) {
-  loading_path_ = options.scene_path;
-  log("loading " + options.scene_path);
-  load_progress_ = std::make_shared<LoadProgress>();
-  loading_ = std::async(std::launch::async, [options, progress = load_progress_] {
-    const auto start = Clock::now();
-    LoadResult r;
-    try {
-      OpenedScene opened = open_scene(options, SceneUse::interactive, progress.get());
-      r.scene = LoadedScene{std::move(opened.prepared), options.scene_path, opened.camera};
-      r.environment_notice = std::move(opened.environment_notice);
-    } catch (const std::bad_alloc&) {
-      r.error = "out of memory while loading " + options.scene_path;
-    } catch (const std::exception& e) {
-      r.error = e.what();
-    }
-    r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    return r;
-  });
-}
-
-// While a scene loads: its name, the stage, and a bar for the stage's share
-// done, in the middle of the viewport (over the previous scene's image, if any).
-void Viewer::draw_loading(float viewport_width, float viewport_height) {
-  if (!loading_.valid() || !load_progress_) return;
-  const LoadProgress::Stage stage = load_progress_->stage.load(std::memory_order_relaxed);
-  const float fraction = std::clamp(load_progress_->fraction.load(std::memory_order_relaxed), 0.0f, 1.0f);
-  const float width = std::min(420.0f, viewport_width - 20.0f);
-  ImGui::SetNextWindowPos(ImVec2(0.5f * viewport_width, 0.5f * viewport_height), ImGuiCond_Always, ImVec2(0.5f, 0.5f));
-  ImGui::SetNextWindowSize(ImVec2(std::max(width, 40.0f), 0.0f), ImGuiCond_Always);
-  ImGui::Begin("##loading", nullptr,
-               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
-                   ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
-  ImGui::TextWrapped("Loading %s", std::filesystem::path(loading_path_).filename().string().c_str());
-  ImGui::TextUnformatted(describe(stage));
-  ImGui::ProgressBar(fraction, ImVec2(-1.0f, 0.0f));
-  ImGui::End();
-}
-
 void Viewer::poll_background_work() {
-  if (is_ready(loading_)) {
-    LoadResult r = loading_.get();
-    if (r.scene) {
-      scene_ = std::move(*r.scene);
-      params_.camera = scene_.camera;
-      // A scene slow to load starts with a low-resolution pass.
-      if (r.seconds > kSlowLoadSeconds) camera_changed();
-      log("opened " + scene_.path + " (" + std::to_string(scene_.prepared->scene.triangles.size()) + " triangles)");
-      for (const std::string& w : scene_.prepared->scene.warnings) log("warning: " + w);
-      if (r.environment_notice) log("note: " + *r.environment_notice);
-    } else if (!scene_.prepared) {
-      initial_error_ = r.error;  // the command line's scene: nothing to show
-      quit_ = true;
-    } else if (script_waiting_load_ || script_load_nowait_) {
-      script_failed("cannot open scene, keeping the current one: " + r.error);
-    } else {
-      log("cannot open scene, keeping the current one: " + r.error, true);
-    }
-    script_load_nowait_ = false;
-  }
-  if (is_ready(screenshot_writing_)) {
-    const ScreenshotResult r = screenshot_writing_.get();
-    if (r.ok()) {
-      screenshots_.push_back(r.paths.png);
-      log("saved " + r.paths.png + " (+ .exr, .json)");
-    } else if (script_waiting_screenshot_) {
-      script_failed(r.error);
-    } else {
-      log(r.error, true);
-    }
-  }
-  if (!screenshot_writing_.valid() && !screenshot_queue_.empty()) {
-    // One at a time, so that automatic numbers never collide.
-    ScreenshotRequest req = std::move(screenshot_queue_.front());
-    screenshot_queue_.pop_front();
-    const std::string scene = scene_.path;
-    screenshot_writing_ = std::async(std::launch::async, [req = std::move(req), scene] {
-      ScreenshotResult r;
-      try {
-        r.paths = screenshot_paths(req.target, std::chrono::system_clock::now());
-      } catch (const std::exception& e) {
-        r.error = std::string("cannot save screenshot: ") + e.what();
-        return r;
-      }
-      const ViewImage image = make_view_image(*req.frame, req.display);
-      return write_screenshot(r.paths, image, screenshot_sidecar(*req.frame, scene, req.display, r.paths));
-    });
-  }
-}
-
-void Viewer::request_screenshot(const std::string& target) {
-  if (!shown_ || shown_->sides.empty()) {
-    log("nothing to save yet: no pass has finished", true);
-    return;
-  }
-  screenshot_queue_.push_back({shown_, display_options(), target});
+  poll_loading();
+  poll_screenshots();
 }
 
 void Viewer::copy_render_command() {
@@ -489,228 +243,6 @@ bool Viewer::fits_in_memory(const glm::ivec3& footprint) {
         true);
   refused_footprint_ = footprint;
   return false;
-}
-
-void Viewer::script_failed(const std::string& text) {
-  ++script_failures_;
-  log(text, true);
-}
-
-bool Viewer::write_state(const std::string& path) {
-  nlohmann::json sides = nlohmann::json::array();
-  if (shown_) {
-    for (const SideFrame& s : shown_->sides) {
-      sides.push_back({{"light_sampling", to_string(s.light_sampling)},
-                       {"light_sampling_active", to_string(s.light_sampling_active)},
-                       {"width", s.width},
-                       {"height", s.height},
-                       {"spp", s.stats.passes},
-                       {"seconds", s.stats.seconds},
-                       {"paths", s.stats.paths},
-                       {"extension_rays", s.stats.extension_rays},
-                       {"shadow_rays", s.stats.shadow_rays},
-                       {"nonfinite_samples", s.stats.nonfinite},
-                       {"estimated_relative_error", s.error},
-                       {"convergence_points", s.convergence.size()},
-                       {"convergence_slope", fit_loglog_slope(s.convergence).value_or(0.0)}});
-    }
-  }
-  uint64_t nonfinite_total = nonfinite_earlier_;
-  if (shown_)
-    for (const SideFrame& s : shown_->sides) nonfinite_total += s.stats.nonfinite;
-  nlohmann::json log_lines = nlohmann::json::array();
-  for (const LogLine& l : log_) log_lines.push_back(l.text);
-  nlohmann::json bundled = nlohmann::json::array();
-  for (const BundledScene& b : bundled_) bundled.push_back({{"name", b.name}, {"path", b.path}});
-  const nlohmann::json state = {
-      {"scene", scene_.path},
-      {"bvh_quality", scene_.prepared ? to_string(scene_.prepared->embree->quality()) : ""},
-      {"loading", loading_.valid()},
-      {"loading_stage", loading_.valid() && load_progress_ ? describe(load_progress_->stage.load()) : ""},
-      {"loading_fraction", loading_.valid() && load_progress_ ? load_progress_->fraction.load() : 0.0f},
-      {"generation", session_.generation()},
-      {"restarts", restarts_},
-      {"displayed_generation", shown_ ? shown_->generation : 0},
-      {"displayed_is_current", shown_ && shown_->generation == session_.generation()},
-      {"preview", shown_ && shown_->preview},
-      {"spp", shown_ ? shown_->spp() : 0},
-      {"state", to_string(state_)},
-      {"settings", to_json(params_.settings)},
-      {"camera", to_json(params_.camera)},
-      {"view", to_string(params_.view)},
-      {"exposure", params_.display.exposure},
-      {"tonemap", to_string(params_.display.tonemap)},
-      {"compare", params_.compare},
-      {"compare_left", to_string(params_.compare_left)},
-      {"compare_right", to_string(params_.compare_right)},
-      {"split", params_.split},
-      {"paused", params_.paused},
-      {"panel", params_.show_panel},
-      {"overlay", params_.show_overlay},
-      {"resolution_scale", params_.resolution_scale},
-      {"viewport", {viewport_w_, viewport_h_}},
-      {"sides", sides},
-      {"frames", frames_drawn_},
-      {"nonfinite_samples_total", nonfinite_total},
-      {"rss_kib", resident_kib()},
-      {"screenshots", screenshots_},
-      {"bundled_scenes", bundled},
-      {"last_error", last_error_},
-      {"log", log_lines}};
-  const std::string text = state.dump(2) + "\n";
-  try {
-    write_file_atomic(path, text.data(), text.size());
-  } catch (const std::exception& e) {
-    log("dump-state: " + std::string(e.what()), true);
-    return false;
-  }
-  return true;
-}
-
-bool Viewer::run_command(const ScriptCommand& c) {
-  const auto& a = c.args;
-  auto num = [&](size_t i) { return float(*parse_number(a[i])); };
-  auto count = [&](size_t i) { return *parse_integer(a[i]); };
-  const std::string where = script_->name + ":" + std::to_string(c.line) + ": ";
-
-  if (c.name == "wait-frames") {
-    if (wait_frames_left_ < 0) wait_frames_left_ = int(count(0));
-    if (wait_frames_left_-- > 0) return false;
-    wait_frames_left_ = -1;
-  } else if (c.name == "wait-spp") {
-    // Full resolution, current settings, enough samples; or the render stopped.
-    const bool current = shown_ && job_ && shown_->generation == session_.generation() && !job_->preview;
-    if (!current) return false;
-    if (shown_->spp() < uint64_t(count(0))) {
-      if (state_ != SessionState::paused && state_ != SessionState::finished) return false;
-      log(where + "wait-spp: the render " + to_string(state_) + " at " + std::to_string(shown_->spp()) + " spp");
-    }
-  } else if (c.name == "orbit") {
-    params_.camera = orbit(params_.camera, num(0), num(1));
-    camera_changed();
-  } else if (c.name == "dolly") {
-    params_.camera = dolly(params_.camera, num(0));
-    camera_changed();
-  } else if (c.name == "pan") {
-    params_.camera = pan(params_.camera, num(0), num(1));
-    camera_changed();
-  } else if (c.name == "frame") {
-    PanelActions frame;
-    frame.frame_scene = true;
-    handle_actions(frame);
-  } else if (c.name == "reset-camera") {
-    PanelActions reset;
-    reset.reset_camera = true;
-    handle_actions(reset);
-  } else if (c.name == "set") {
-    const CameraSpec before = params_.camera;
-    if (auto err = apply_setting(params_, a[0], a[1])) script_failed(where + *err);
-    else script_set_pending_ = true;  // what apply_params finds wrong (an unreadable map) fails it too
-    if (!(before.eye == params_.camera.eye && before.target == params_.camera.target)) camera_changed();
-  } else if (c.name == "pause" || c.name == "resume") {
-    params_.paused = c.name == "pause";
-  } else if (c.name == "resize") {
-    // The window system resizes in its own time, under load some frames
-    // later: wait until this frame's window has the size, so the commands
-    // after it see the render restarted at it (else a `wait-spp` could be
-    // met by the old size's render, and a screenshot catch that).
-    const int w = int(count(0)) + (params_.show_panel ? int(kPanelWidth) : 0), h = int(count(1));
-    constexpr int kResizeWaitFrames = 600;
-    if (script_resize_frames_ < 0) {
-      glfwSetWindowSize(window_, w, h);
-      script_resize_frames_ = 0;
-    }
-    const bool resized = window_w_ == w && window_h_ == h;
-    if (!resized && ++script_resize_frames_ < kResizeWaitFrames) return false;
-    if (!resized)
-      script_failed(where + "resize: the window is still " + std::to_string(window_w_) + " x " +
-                    std::to_string(window_h_) + " after " + std::to_string(kResizeWaitFrames) + " frames, not " +
-                    std::to_string(w) + " x " + std::to_string(h));
-    script_resize_frames_ = -1;
-  } else if (c.name == "screenshot") {
-    // Wait for the first finished pass, issue it once, then wait until every
-    // queued screenshot is written.
-    if (!script_waiting_screenshot_) {
-      if (!shown_ || shown_->sides.empty()) {
-        if (state_ != SessionState::paused) return false;
-        script_failed(where + "screenshot: paused before the first pass finished: nothing to save");
-        return true;
-      }
-      request_screenshot(a.empty() ? "" : a[0]);
-      script_waiting_screenshot_ = true;
-    }
-    if (!screenshot_queue_.empty() || screenshot_writing_.valid()) return false;
-    script_waiting_screenshot_ = false;
-  } else if (c.name == "screenshot-window") {
-    // Captured after this frame is drawn; wait for it.
-    if (!script_waiting_capture_) {
-      window_capture_ = a[0];
-      script_waiting_capture_ = true;
-    }
-    if (!window_capture_.empty()) return false;
-    script_waiting_capture_ = false;
-  } else if (c.name == "dump-state") {
-    if (!write_state(a[0])) ++script_failures_;
-  } else if (c.name == "wait-loaded") {
-    if (loading_.valid()) return false;
-  } else if (c.name == "open" && a.size() == 2) {
-    // `open FILE nowait`: the script goes on while the scene loads.
-    if (a[1] != "nowait") {
-      script_failed(where + "open: the second word can only be 'nowait', got '" + a[1] + "'");
-      return true;
-    }
-    if (open_file(a[0])) script_load_nowait_ = true;
-    else ++script_failures_;  // open_file said why
-  } else if (c.name == "open" || c.name == "open-bundled") {
-    if (!script_waiting_load_) {
-      bool started = false;
-      if (c.name == "open") {
-        started = open_file(a[0]);
-      } else if (const BundledScene* b = find_scene_by_name(bundled_, a[0])) {
-        panel_state_.open_path = b->path;
-        started = open_file(b->path);
-      } else {
-        std::string known;
-        for (const BundledScene& s : bundled_) known += (known.empty() ? "" : ", ") + s.name;
-        script_failed(where + "open-bundled: no bundled scene '" + a[0] + "' (have: " +
-                      (known.empty() ? "none" : known) + ")");
-        return true;
-      }
-      if (!started) {
-        ++script_failures_;  // open_file said why
-        return true;
-      }
-      script_waiting_load_ = true;
-    }
-    if (loading_.valid()) return false;
-    script_waiting_load_ = false;
-  } else if (c.name == "key") {
-    PanelActions keyed;
-    press_key(a[0], params_, keyed);
-    handle_actions(keyed);
-  } else if (c.name == "copy-command") {
-    copy_render_command();
-  } else if (c.name == "echo") {
-    std::string text;
-    for (const std::string& w : a) text += (text.empty() ? "" : " ") + w;
-    log(text);
-  } else if (c.name == "quit") {
-    quit_ = true;
-  }
-  return true;
-}
-
-bool Viewer::step_script() {
-  if (!script_ || !scene_.prepared) return true;  // a script starts on the loaded scene
-  // Several commands per frame, up to the first one that waits.
-  for (int budget = 0; budget < 64 && script_pc_ < script_->commands.size() && !quit_; ++budget) {
-    if (!run_command(script_->commands[script_pc_])) break;
-    ++script_pc_;
-    // A change takes effect (restart) at the end of this frame; waiting
-    // commands see it from the next one.
-    if (script_pc_ < script_->commands.size() && script_->commands[script_pc_].name.rfind("wait", 0) == 0) break;
-  }
-  return !quit_;
 }
 
 void Viewer::draw_overlay(float viewport_width, float viewport_height) {
@@ -866,6 +398,8 @@ int Viewer::run() {
   }
   return 0;
 }
+
+namespace {
 
 // GLFW reports errors through a C callback without user data, so its last
 // message has to live in a function-local static.
