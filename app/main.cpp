@@ -1,4 +1,5 @@
-// pathview: one executable, four subcommands (view is the default).
+// pathview: one executable, four subcommands (view is the default:
+// `pathview SCENE [options]` is `pathview view SCENE [options]`).
 #include "bench_command.h"
 #include "merge_command.h"
 #include "render_command.h"
@@ -9,11 +10,14 @@
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <string>
+#include <vector>
 
 int main(int argc, char** argv) {
   CLI::App app{
       "pathview: an interactive progressive path tracer.\n"
-      "Run with no subcommand to open the viewer on the bundled Cornell box."};
+      "Without a subcommand, `pathview [SCENE] [options]` is `pathview view [SCENE] [options]` (the bundled Cornell "
+      "box if no scene)."};
   app.set_help_all_flag("--help-all", "Show help for every subcommand");
   app.require_subcommand(0, 1);
 
@@ -26,8 +30,15 @@ int main(int argc, char** argv) {
   pv::add_bench_command(app, bench);
   pv::add_merge_command(app, merge);
 
+  pv::CommandWords words = pv::with_default_subcommand(app, std::vector<std::string>(argv + 1, argv + argc));
+  if (!words.error.empty()) {
+    std::fprintf(stderr, "pathview: %s\nRun `pathview --help` for usage.\n", words.error.c_str());
+    return 2;
+  }
+  std::vector<char*> args{argv[0]};
+  for (std::string& w : words.args) args.push_back(w.data());
   try {
-    app.parse(argc, argv);
+    app.parse(int(args.size()), args.data());
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

@@ -4,8 +4,10 @@
 #include "viewer.h"
 #endif
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <numeric>
 
 namespace pv {
 
@@ -33,6 +35,63 @@ void add_view_command(CLI::App& app, ViewCommand& cmd) {
                   "Run a command script against the live window (wait-frames N, orbit DX DY, set light-sampling bsdf, key N, "
                   "screenshot PATH, quit, ...; see the README)")
       ->type_name("FILE");
+}
+
+namespace {
+
+// Levenshtein distance: the edits between a mistyped word and a subcommand.
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  std::iota(row.begin(), row.end(), size_t(0));
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+}  // namespace
+
+CommandWords with_default_subcommand(const CLI::App& app, std::vector<std::string> args) {
+  CommandWords out{std::move(args), ""};
+  if (out.args.empty()) return out;  // no subcommand: main opens the viewer
+  const std::string& first = out.args.front();
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->check_name(first)) return out;
+    names.push_back(sub->get_name());
+  }
+  if (!first.empty() && first[0] == '-') {
+    for (const CLI::Option* opt : app.get_options())
+      if (opt->check_name(first)) return out;
+  } else {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const bool scene_like =
+        fs::path(first).has_extension() || first.find('/') != std::string::npos || fs::exists(first, ec);
+    if (!scene_like) {
+      std::string closest, list;
+      size_t best = 3;  // a suggestion only within two edits
+      for (const std::string& name : names) {
+        list += (list.empty() ? "" : ", ") + name;
+        const size_t d = edit_distance(first, name);
+        if (d < best) {
+          best = d;
+          closest = name;
+        }
+      }
+      out.error = "unknown subcommand '" + first + "'" + (closest.empty() ? "" : "; did you mean '" + closest + "'?") +
+                  " (subcommands: " + list + "; or a scene file, e.g. scene.obj, to view)";
+      return out;
+    }
+  }
+  out.args.insert(out.args.begin(), "view");
+  return out;
 }
 
 int run_view(const ViewCommand& cmd) {

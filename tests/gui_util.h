@@ -45,23 +45,30 @@ inline nlohmann::json load_json(const std::string& path) {
 
 inline bool have_xvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
 
-// Runs the viewer on the Cornell box at width x height with `script`
-// (written into dir as script.txt). Under ASan, LeakSanitizer is off for the
-// viewer process only: the blocks it reports there were allocated by the
-// Mesa/X11 driver, which is unloaded before the leak check runs, so no
-// suppression can name them (frames show as "<unknown module>"). Every other
-// test keeps leak checking, and GuiSoak bounds the viewer's resident memory.
-// The X authority file lives in dir (-f): with its own temporary folder,
-// xvfb-run now and then failed to remove it after the viewer had exited
-// (status 5, "problem while cleaning up temporary directory", seen with
-// tests running two at a time) and left its Xvfb server running.
-inline CommandResult run_viewer(const TempDir& dir, const std::string& script, int width, int height,
-                                const std::string& args = "") {
+// Runs `pathview WORDS --script SCRIPT` under Xvfb, the script written into
+// dir as script.txt. Under ASan, LeakSanitizer is off for the viewer process
+// only: the blocks it reports there were allocated by the Mesa/X11 driver,
+// which is unloaded before the leak check runs, so no suppression can name
+// them (frames show as "<unknown module>"). Every other test keeps leak
+// checking, and GuiSoak bounds the viewer's resident memory. The X authority
+// file lives in dir (-f): with its own temporary folder, xvfb-run now and then
+// failed to remove it after the viewer had exited (status 5, "problem while
+// cleaning up temporary directory", seen with tests running two at a time)
+// and left its Xvfb server running.
+inline CommandResult run_pathview_with_script(const TempDir& dir, const std::string& script, const std::string& words) {
   const std::string path = dir.write("script.txt", script);
   const std::string auth = (dir.path() / "Xauthority").string();
   return run_command("ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
-                     "xvfb-run -a -f " + auth + " -s \"-screen 0 1280x800x24\" " + pathview_exe() + " view --width " +
-                     std::to_string(width) + " --height " + std::to_string(height) + " " + args + " --script " + path);
+                     "xvfb-run -a -f " + auth + " -s \"-screen 0 1280x800x24\" " + pathview_exe() + " " + words +
+                     " --script " + path);
+}
+
+// Runs `pathview view` at width x height with `script` (on the Cornell box
+// unless args name a scene).
+inline CommandResult run_viewer(const TempDir& dir, const std::string& script, int width, int height,
+                                const std::string& args = "") {
+  return run_pathview_with_script(
+      dir, script, "view --width " + std::to_string(width) + " --height " + std::to_string(height) + " " + args);
 }
 
 }  // namespace pv::test

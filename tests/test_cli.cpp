@@ -1,6 +1,10 @@
 // The command line as a user meets it: help, bad options (exit 2), outputs in
 // every format, --json, and file formats read back.
+#include "bench_command.h"
 #include "cli_options.h"
+#include "merge_command.h"
+#include "render_command.h"
+#include "view_command.h"
 #include "scene/embree_scene.h"
 #include "film/image_io.h"
 #include "render/settings.h"
@@ -135,6 +139,119 @@ TEST(Cli, HelpDocumentsEveryRenderOption) {
                           "--sun-azimuth", "--turbidity", "--sampler", "--path-loop", "--seed", "--threads", "--robust-traversal",
                           "--bvh-quality", "--shard", "--json"})
     EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
+}
+
+// pathview's command line as main builds it.
+struct Commands {
+  CLI::App app;
+  RenderCommand render;
+  ViewCommand view;
+  BenchCommand bench;
+  MergeCommand merge;
+  Commands() {
+    app.set_help_all_flag("--help-all", "Show help for every subcommand");
+    app.require_subcommand(0, 1);
+    add_render_command(app, render);
+    add_view_command(app, view);
+    add_bench_command(app, bench);
+    add_merge_command(app, merge);
+  }
+};
+
+using Words = std::vector<std::string>;
+
+// `pathview SCENE [options]` and `pathview [options]` are `pathview view ...`;
+// subcommands and the top level's help are left alone.
+TEST(Cli, SceneOrOptionsWithoutASubcommandMeanView) {
+  TempDir dir;
+  const std::string plain_file = dir.write("scene", "v 0 0 0\n");
+  struct Case {
+    Words args, expect;
+  };
+  const std::vector<Case> cases = {
+      {{}, {}},
+      {{"assets/veach-mis/veach-mis.obj"}, {"view", "assets/veach-mis/veach-mis.obj"}},
+      {{"x.obj", "--width", "640"}, {"view", "x.obj", "--width", "640"}},
+      {{"scene.gltf"}, {"view", "scene.gltf"}},  // the viewer says what it cannot read
+      {{"models/scene"}, {"view", "models/scene"}},
+      {{plain_file}, {"view", plain_file}},
+      {{"--script", "shot.txt"}, {"view", "--script", "shot.txt"}},
+      {{"--width", "640"}, {"view", "--width", "640"}},
+      {{"--width=640"}, {"view", "--width=640"}},
+      {{"view", "x.obj"}, {"view", "x.obj"}},
+      {{"render", "x.obj", "--out", "a.png"}, {"render", "x.obj", "--out", "a.png"}},
+      {{"bench", "x.obj", "--out", "d"}, {"bench", "x.obj", "--out", "d"}},
+      {{"merge", "a.exr"}, {"merge", "a.exr"}},
+      {{"--help"}, {"--help"}},
+      {{"-h"}, {"-h"}},
+      {{"--help-all"}, {"--help-all"}},
+  };
+  Commands c;
+  for (const Case& k : cases) {
+    const CommandWords w = with_default_subcommand(c.app, k.args);
+    EXPECT_EQ(w.error, "") << k.args.size();
+    EXPECT_EQ(w.args, k.expect) << (k.args.empty() ? "" : k.args[0]);
+  }
+
+  // A word that is no subcommand and cannot be a scene is a mistyped subcommand.
+  const CommandWords typo = with_default_subcommand(c.app, {"rendr", "x.obj"});
+  EXPECT_EQ(typo.error,
+            "unknown subcommand 'rendr'; did you mean 'render'? (subcommands: render, view, bench, merge; or a scene "
+            "file, e.g. scene.obj, to view)");
+  EXPECT_NE(with_default_subcommand(c.app, {"bnch"}).error.find("; did you mean 'bench'?"), std::string::npos);
+  const CommandWords far = with_default_subcommand(c.app, {"frobnicate"});
+  EXPECT_EQ(far.error.rfind("unknown subcommand 'frobnicate' (subcommands: ", 0), 0u) << far.error;
+}
+
+// What the words with "view" put first parse to: the view command's options.
+TEST(Cli, SceneWithoutASubcommandParsesAsView) {
+  Commands c;
+  CommandWords w = with_default_subcommand(c.app, {"x.obj", "--width", "640", "--spp", "8", "--script", "s.txt"});
+  ASSERT_EQ(w.error, "");
+  std::reverse(w.args.begin(), w.args.end());  // CLI11 takes a vector last word first
+  c.app.parse(w.args);
+  EXPECT_TRUE(c.app.got_subcommand("view"));
+  EXPECT_EQ(c.view.scene.scene_path, "x.obj");
+  EXPECT_EQ(c.view.scene.settings.width, 640);
+  EXPECT_EQ(c.view.scene.settings.spp, 8);
+  EXPECT_TRUE(c.view.stop_at_spp);
+  EXPECT_EQ(c.view.script, "s.txt");
+}
+
+// The same through the executable, where no window is needed: errors the
+// viewer reports before it opens one, and the help.
+TEST(Cli, PathviewWithoutASubcommandRunsTheViewer) {
+  TempDir dir;
+  const std::string no_display = "env -u DISPLAY -u WAYLAND_DISPLAY " + exe();
+  const auto missing = run_command(no_display + " " + (dir.path() / "missing.obj").string() + " --width 64");
+  EXPECT_EQ(missing.status, 2) << missing.err;
+  EXPECT_NE(missing.err.find("pathview view: " + (dir.path() / "missing.obj").string() + ": no such file"),
+            std::string::npos)
+      << missing.err;
+  const auto width = run_command(no_display + " --width 0");
+  EXPECT_EQ(width.status, 2) << width.err;
+  EXPECT_NE(width.err.find("--width: must be between 1 and 16384, got 0"), std::string::npos) << width.err;
+  const std::string script = dir.write("script.txt", "spin 3\n");
+  const auto bad_script = run_command(no_display + " " + cornell() + " --script " + script);
+  EXPECT_EQ(bad_script.status, 2) << bad_script.err;
+  EXPECT_NE(bad_script.err.find("script.txt:1: unknown command 'spin'"), std::string::npos) << bad_script.err;
+  const auto no_window = run_command(no_display + " " + cornell());
+  EXPECT_EQ(no_window.status, 2) << no_window.err;
+  EXPECT_NE(no_window.err.find("pathview view: cannot open a window"), std::string::npos) << no_window.err;
+
+  const auto typo = run_command(exe() + " rendr " + cornell());
+  EXPECT_EQ(typo.status, 2);
+  EXPECT_NE(typo.err.find("pathview: unknown subcommand 'rendr'; did you mean 'render'?"), std::string::npos)
+      << typo.err;
+  EXPECT_EQ(typo.err.find("cannot open a window"), std::string::npos) << typo.err;
+
+  const auto help = run_command(exe() + " --help");
+  EXPECT_EQ(help.status, 0) << help.err;
+  EXPECT_NE(help.out.find("pathview view [SCENE]"), std::string::npos) << help.out;
+  const auto all = run_command(exe() + " --help-all");
+  EXPECT_EQ(all.status, 0) << all.err;
+  for (const char* word : {"--script", "--out", "--shard", "--baseline"})
+    EXPECT_NE(all.out.find(word), std::string::npos) << word;
 }
 
 TEST(Cli, BadInputExitsWithStatusTwoAndOneClearLine) {

@@ -595,5 +595,83 @@ TEST(GuiViewer, UnknownScriptCommandIsAnErrorWithItsLine) {
   EXPECT_NE(r.err.find("script.txt:3: unknown command 'spin'"), std::string::npos) << r.err;
 }
 
+// `pathview SCENE [options]` and `pathview [options]` open the viewer as
+// `pathview view` does: the same image, pixel for pixel (a fixed seed and
+// --spp: the render stops at the same sample).
+TEST(GuiViewer, SceneOrOptionsWithoutTheSubcommandOpenTheViewer) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const fs::path d = dir.path();
+  const std::string options = "--width " + std::to_string(kSize) + " --height " + std::to_string(kSize) + " --spp 4";
+  auto screenshot = [&](const std::string& name, const std::string& words) {
+    const std::string shot = (d / (name + ".png")).string();
+    const auto r = test::run_pathview_with_script(dir, "wait-spp 4\nscreenshot " + shot + "\nquit\n", words);
+    EXPECT_EQ(r.status, 0) << words << "\n" << r.err;
+    return load_png(shot);
+  };
+  const std::string veach = std::string(PATHVIEW_ASSETS_DIR) + "/veach-mis/veach-mis.obj";
+  const Rgb8Image box_view = screenshot("box-view", "view " + options), box = screenshot("box", options);
+  const Rgb8Image veach_view = screenshot("veach-view", "view " + veach + " " + options),
+                  veach_alone = screenshot("veach", veach + " " + options);
+  for (const Rgb8Image* img : {&box_view, &box, &veach_view, &veach_alone}) {
+    ASSERT_EQ(img->width, kSize);
+    ASSERT_EQ(img->height, kSize);
+  }
+  // No scene: the Cornell box, as `view` shows it.
+  expect_cornell_light_and_walls(box);
+  EXPECT_EQ(box.rgb, box_view.rgb);
+  // A scene: that scene, as `view SCENE` shows it, and not the box.
+  EXPECT_EQ(veach_alone.rgb, veach_view.rgb);
+  const glm::dvec3 box_mean = mean_rgb(box, 0, 0, 1, 1), veach_mean = mean_rgb(veach_alone, 0, 0, 1, 1);
+  EXPECT_GT(glm::length(box_mean - veach_mean), 10.0)
+      << box_mean.x << "," << box_mean.y << "," << box_mean.z << " vs " << veach_mean.x << "," << veach_mean.y << ","
+      << veach_mean.z;
+  const nlohmann::json side = load_json((d / "veach.json").string());
+  ASSERT_TRUE(side.is_object());
+  EXPECT_EQ(side["scene"], veach);
+  EXPECT_EQ(side["spp"], 4);
+}
+
+// The same scene options give the same camera and settings in the viewer
+// (its screenshot's sidecar), `render` (--json) and `bench` (the camera its
+// reference was rendered with): all three open the scene with open_scene.
+TEST(GuiViewer, ViewRenderAndBenchAgreeOnTheCameraAndSettings) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const fs::path d = dir.path();
+  const std::string cornell = std::string(PATHVIEW_ASSETS_DIR) + "/cornell-box/cornell-box.obj";
+  const std::string options = cornell + " --width 96 --height 64 --spp 2 --eye 250,300,-700 --fov 45 "
+                              "--light-sampling nee --max-bounces 5 --seed 7";
+  const std::string shot = (d / "view.png").string();
+  const auto view = test::run_pathview_with_script(dir, "wait-spp 2\nscreenshot " + shot + "\nquit\n", "view " + options);
+  ASSERT_EQ(view.status, 0) << view.err;
+  const auto render = test::run_command(test::pathview_exe() + " render " + options + " --out " +
+                                        (d / "render.exr").string() + " --json");
+  ASSERT_EQ(render.status, 0) << render.err;
+  const auto bench = test::run_command(test::pathview_exe() + " bench " + options + " --out " + (d / "bench").string() +
+                                       " --parts convergence --configs nee --quick");
+  ASSERT_EQ(bench.status, 0) << bench.err;
+
+  const nlohmann::json v = load_json((d / "view.json").string());
+  const nlohmann::json r = nlohmann::json::parse(render.out, nullptr, false);
+  const nlohmann::json b = load_json((d / "bench" / "reference.json").string());
+  ASSERT_TRUE(v.is_object()) << view.err;
+  ASSERT_TRUE(r.is_object()) << render.out;
+  ASSERT_TRUE(b.is_object()) << bench.err;
+  // The overrides, and the rest of the camera from the box's sidecar.
+  const nlohmann::json camera = {{"eye", {250.0, 300.0, -700.0}}, {"target", {278.0, 273.0, 279.6f}},
+                                 {"up", {0.0, 1.0, 0.0}}, {"fov", 45.0}};
+  EXPECT_EQ(r["camera"], camera) << r["camera"];
+  EXPECT_EQ(v["camera"], r["camera"]);
+  EXPECT_EQ(b["key"]["camera"], r["camera"]);
+  EXPECT_EQ(v["settings"], r["settings"]);
+  EXPECT_EQ(r["settings"]["light_sampling"], "nee");
+  EXPECT_EQ(r["settings"]["max_bounces"], 5);
+  EXPECT_EQ(r["settings"]["seed"], 7);
+  EXPECT_EQ(v["light_sampling_active"], r["light_sampling_active"]);
+  EXPECT_EQ(b["key"]["settings"]["width"], 96);
+  EXPECT_EQ(b["key"]["settings"]["height"], 64);
+}
+
 }  // namespace
 }  // namespace pv
