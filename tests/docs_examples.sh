@@ -14,11 +14,10 @@
 #   a document run in order, each with `bash -e -o pipefail -c`, in one
 #   scratch folder per document that links to the project's assets/ and app/
 #   (so assets/... and app/... paths work and outputs stay out of the tree).
-# - `pathview` is the built executable. A viewer command (`pathview view ...`
-#   or `pathview` alone) runs under xvfb-run; unless it gives its own
-#   --script, one is added that waits for the scene to load, lets two frames
-#   pass and quits. `pathview` alone runs as `pathview view` (view is the
-#   default subcommand: the same code), since only `view` takes --script.
+# - `pathview` is the built executable. A viewer command (`pathview view ...`,
+#   `pathview SCENE ...` or `pathview` alone) runs under xvfb-run; unless it
+#   gives its own --script, one is added that waits for the scene to load,
+#   lets two frames pass and quits.
 # - A command that exits non-zero, or runs longer than PATHVIEW_DOCS_TIMEOUT
 #   seconds (default 120), fails the test, named by document and line.
 # - Without xvfb-run the viewer commands are skipped, and the test exits 77
@@ -52,7 +51,6 @@ exe='$exe'
 case "\${1:-}" in
   render|bench|merge|-h|--help|--help-all) exec "\$exe" "\$@" ;;
 esac
-[ \$# -eq 0 ] && set -- view
 script=1
 for a in "\$@"; do [ "\$a" = --script ] && script=0; done
 [ \$script -eq 1 ] && set -- "\$@" --script '$work/quit-script.txt'
