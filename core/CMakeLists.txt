@@ -5,8 +5,12 @@ add_library(pathview_core STATIC
   # base: vectors, rays and the one place that offsets them, CPU dispatch
   base/enum_names.h base/lane_isa.h base/math.h base/ray.h base/tsan_annotations.h
   # load: scene files to a Scene
+  load/camera_json.cpp load/camera_json.h
   load/load_obj.cpp load/load_obj.h
   load/load_progress.cpp load/load_progress.h
+  load/mtl.cpp load/mtl.h
+  load/obj_text.cpp load/obj_text.h
+  load/texture_library.cpp load/texture_library.h
   # scene: triangles, materials by index, textures, the camera, Embree's BVH
   scene/bump.cpp scene/bump.h
   scene/camera.cpp scene/camera.h

@@ -2,6 +2,7 @@
 // optional camera sidecar "<name>.camera.json" next to the OBJ.
 #pragma once
 
+#include "load/camera_json.h"  // camera_sidecar_path, load_camera_json
 #include "load/load_progress.h"
 #include "scene/scene.h"
 
@@ -36,9 +37,8 @@ struct ObjChunking {
 };
 
 // The cut load_obj uses for a file of `bytes`: about 8 chunks, each between
-// 1 and 8 MiB, so that files of a few MB are parsed on several cores too
-// (8 MiB chunks left a 4 MB file to one core: 18 MB/s against 29-36 for
-// larger files).
+// 1 and 8 MiB, so that a file of a few MB is parsed on several cores too,
+// not as one chunk on one core.
 ObjChunking chunking_for(size_t bytes);
 
 // Throws SceneError with a one-line message naming the file (and line where
@@ -54,11 +54,5 @@ void check_scene_file(const std::string& path);
 // it in messages, MTL files are looked up in `mtl_dir`. The fuzzer's entry.
 Scene load_obj_text(const std::string& text, const std::string& path, const std::string& mtl_dir,
                     const ObjChunking& chunking = {}, LoadTimes* times = nullptr);
-
-// The camera sidecar of an OBJ: same folder, ".obj" replaced by ".camera.json".
-std::string camera_sidecar_path(const std::string& obj_path);
-
-// Parses a camera JSON object {"eye":[x,y,z],"target":[...],"up":[...],"fov":deg}.
-CameraSpec load_camera_json(const std::string& path);
 
 }  // namespace pv
