@@ -7,12 +7,14 @@
 #include "bench/throughput.h"
 #include "film/image_io.h"
 #include "load/load_obj.h"
+#include "materials/microfacet.h"
 #include "base/ray.h"
 #include "render/renderer.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -339,8 +341,12 @@ TEST(BenchSmoke, QuickRunOnGlassAndMirror) {
   const std::string obj = write_delta_scene(dir, "delta", true);
   // The scene is what it claims: smooth glass and a perfect mirror.
   const Scene scene = load_obj(obj);
-  EXPECT_TRUE(scene.features.has_delta);
-  EXPECT_TRUE(scene.features.has_transmission);
+  const auto has_smooth = [&](MaterialKind kind) {
+    return std::any_of(scene.materials.begin(), scene.materials.end(),
+                       [&](const Material& m) { return m.kind == kind && effectively_smooth(m.alpha); });
+  };
+  EXPECT_TRUE(has_smooth(MaterialKind::dielectric));
+  EXPECT_TRUE(has_smooth(MaterialKind::conductor));
 
   const auto out = dir.path() / "out";
   const CommandResult r = run_command(bench(obj + " --quick --width 32 --height 32 --out " + out.string()));

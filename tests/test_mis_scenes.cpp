@@ -94,8 +94,6 @@ TEST(MisScenes, VeachMisModesAgreeAndMisHasTheLowestError) {
 
 TEST(MisScenes, CornellCausticsModesAgree) {
   const auto scene = bundled("cornell-caustics");
-  ASSERT_TRUE(scene->scene.features.has_delta);
-  ASSERT_TRUE(scene->scene.features.has_transmission);
   const int w = 32, h = 32, spp = 1024;  // as above, in every build
   const RenderResult mis = render_mode(scene, LightSampling::mis, w, h, spp, 5);
   const RenderResult nee = render_mode(scene, LightSampling::nee, w, h, spp, 6);

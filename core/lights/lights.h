@@ -96,6 +96,9 @@ struct LightPoint {
 
 // Solid-angle density with which sample_light would produce the point `p_light`
 // on triangle `tri`, seen from `ref`. 0 if the triangle is not a light.
+// The path loops use pdf_light_hit; this one (Chi2.LightSamplingSolidAnglePdf)
+// is for strategies that reach a light point by other means (bidirectional
+// paths, MIS across them).
 float pdf_light(const LightSet& lights, const vec3& ref, uint32_t tri, const vec3& p_light);
 
 // The same for a point that a ray from the reference point hit at distance t

@@ -137,8 +137,6 @@ float alpha_from_phong_exponent(float ns);
 // renderer can pick a path loop that skips what the scene does not need.
 struct MaterialFeatures {
   bool only_lambert = true;  // every material is Lambertian
-  bool has_delta = false;    // some lobe is a delta (mirror, smooth glass, smooth coat)
-  bool has_transmission = false;
   bool textured = false;     // some material has a texture map
   bool cut_outs = false;     // some material has coverage below 1 or an alpha map (Embree filters it)
   bool bumped = false;       // some material has a normal or height map

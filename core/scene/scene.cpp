@@ -1,7 +1,6 @@
 #include "scene/scene.h"
 
 #include "scene/bump.h"
-#include "materials/microfacet.h"
 #include "base/ray.h"
 
 #include <algorithm>
@@ -20,10 +19,6 @@ MaterialFeatures material_features(const Scene& s) {
     if (!used[i]) continue;
     const Material& m = s.materials[i];
     if (m.kind != MaterialKind::lambert) f.only_lambert = false;
-    const bool smooth = effectively_smooth(m.alpha) || (m.kind == MaterialKind::dielectric && m.eta == 1.0f);
-    // A roughness map may reach smooth texels.
-    if (m.kind != MaterialKind::lambert && (smooth || m.maps.roughness.present())) f.has_delta = true;
-    if (m.kind == MaterialKind::dielectric) f.has_transmission = true;
     if (m.maps.any()) f.textured = true;
     if (m.cut_out()) f.cut_outs = true;
     if (m.maps.bumped()) f.bumped = true;
