@@ -54,7 +54,7 @@ struct LightSample {
 // pdf 0. Straight-line code, no early return: the batch loop's lane kernel
 // (core/integrator/lambert_lanes.cpp) vectorises this same function across paths, so
 // both loops compute the same bits. (Small, so that GCC keeps it in
-// registers there; a whole LightSample stayed in memory and blocked that.)
+// registers there, which it does not do for a whole LightSample.)
 struct LightPoint {
   vec3 p;
   vec3 wi;  // unit direction from ref to p
@@ -84,9 +84,9 @@ struct LightPoint {
 
 // Picks a light (u_select) and a point on it (u_point), sample_light_point.
 // Always inlined: it runs once per bounce with NEE, and the record makes it
-// short (left to GCC, it stayed a call that built its result in memory). Not
-// a std::optional: the path loop's copy of one went through memory and
-// stalled its reads (see BsdfSample).
+// short (as a call it would build its result in memory). Not a
+// std::optional: the path loop's copy of one goes through memory and
+// stalls its reads (see BsdfSample).
 [[gnu::always_inline]] inline LightSample sample_light(const LightSet& lights, const vec3& ref, float u_select,
                                                        vec2 u_point) {
   const LightTriangle& l = lights.records[choose_light(lights, u_select)];

@@ -32,8 +32,8 @@ struct BsdfSample {
 // 16-byte blocks across members just stored one by one, and the path loop's
 // reads of them then wait for those stores to drain (store forwarding
 // fails). VertexSample and EnvironmentSample are returned the same way, and
-// LightSample, for the same reason, is no optional at all (lights.h); on
-// the Cornell box those copies were 13% of the time.
+// LightSample, for the same reason, is no optional at all (lights.h): the
+// path loop reads these results at every bounce.
 
 // ---- the lobes -----------------------------------------------------------------
 

@@ -37,7 +37,7 @@ struct CoatMoments {
 const CoatMoments& coat_moments(float alpha);
 
 // Per-texel roughness (map_Pr) on plastic needs the coat moments at any
-// alpha, and one table takes about 50 ms to build: texture roughness Pr is
+// alpha, and a table is far too slow to build per texel: texture roughness Pr is
 // rounded to the nearest of kRoughnessLevels levels i / (kRoughnessLevels - 1)
 // (alpha steps of at most 0.065), whose tables are built once (in parallel)
 // when the first material that needs them is finalized, never during a

@@ -22,8 +22,8 @@ inline bool effectively_smooth(float alpha) { return alpha < kMinRoughAlpha; }
 
 inline float cos2_theta(const vec3& w) { return w.z * w.z; }
 // From x and y, not 1 - z^2: near the normal 1 - z^2 cancels in float (z has
-// 6e-8 steps near 1), which made D, and so eval and pdf, scatter by 50% in a
-// lobe of alpha 0.001 (12% at 0.002, 2.4% at 0.005). w is a unit vector.
+// 6e-8 steps near 1), which would make D, and so eval and pdf, scatter in
+// the narrowest lobes (alpha near 0.001). w is a unit vector.
 inline float sin2_theta(const vec3& w) { return w.x * w.x + w.y * w.y; }
 inline float tan2_theta(const vec3& w) { return sin2_theta(w) / cos2_theta(w); }
 
