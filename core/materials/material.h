@@ -37,7 +37,7 @@ struct CoatMoments {
 const CoatMoments& coat_moments(float alpha);
 
 // Per-texel roughness (map_Pr) on plastic needs the coat moments at any
-// alpha, and one table takes about 50 ms to build: texture roughness Pr is
+// alpha, and a table is far too slow to build per texel: texture roughness Pr is
 // rounded to the nearest of kRoughnessLevels levels i / (kRoughnessLevels - 1)
 // (alpha steps of at most 0.065), whose tables are built once (in parallel)
 // when the first material that needs them is finalized, never during a
@@ -137,8 +137,6 @@ float alpha_from_phong_exponent(float ns);
 // renderer can pick a path loop that skips what the scene does not need.
 struct MaterialFeatures {
   bool only_lambert = true;  // every material is Lambertian
-  bool has_delta = false;    // some lobe is a delta (mirror, smooth glass, smooth coat)
-  bool has_transmission = false;
   bool textured = false;     // some material has a texture map
   bool cut_outs = false;     // some material has coverage below 1 or an alpha map (Embree filters it)
   bool bumped = false;       // some material has a normal or height map
