@@ -2,16 +2,18 @@
 # pathview setup: install missing Debian packages, build Release, then act.
 #   ./setup.sh            install + build
 #   ./setup.sh view       install + build + open the viewer on the Cornell box
-#   ./setup.sh test       install + build + run the whole test suite, in the
-#                         Release build and again under ASan + UBSan (what CI runs)
+#   ./setup.sh test       install + build + run the whole test suite: the
+#                         Release build, again under ASan + UBSan, the threaded
+#                         tests under TSan, then build the fuzz targets (clang)
+#                         and run each briefly (what CI runs)
 #   ./setup.sh test-release | test-asan | test-tsan   one of those suites
-#   ./setup.sh fuzz [SECONDS]   build and run the libFuzzer target (clang)
+#   ./setup.sh fuzz [SECONDS]   build and run the libFuzzer targets (clang)
 # Idempotent: packages already present are not touched; builds are incremental.
 set -euo pipefail
 cd "$(dirname "$0")"
 
 packages=(
-  build-essential cmake pkg-config
+  build-essential cmake pkg-config clang libclang-rt-14-dev
   libembree-dev libtbb-dev libglm-dev libtinyobjloader-dev libstb-dev
   libtinyexr-dev libcli11-dev nlohmann-json3-dev libgtest-dev
   libglfw3-dev libimgui-dev libgl-dev libepoxy-dev
@@ -39,11 +41,40 @@ cmake --build --preset release -j "$jobs"
 
 # A sanitizer build in build/NAME and its test suite. Suites read
 # PATHVIEW_TEST_QUICK to use fewer samples (tolerances follow the variance).
+# Extra ctest arguments (e.g. -R REGEX) follow the name and kind.
 sanitized_suite() {
   local name=$1 kind=$2
+  shift 2
   cmake -S . -B "build/$name" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPATHVIEW_SANITIZE="$kind" >/dev/null
   cmake --build "build/$name" -j "$jobs"
-  PATHVIEW_TEST_QUICK=1 ctest --test-dir "build/$name" --output-on-failure -j "$jobs"
+  PATHVIEW_TEST_QUICK=1 ctest --test-dir "build/$name" --output-on-failure -j "$jobs" "$@"
+}
+# The tests that run code on several threads: the tile loop and its batch
+# loop, shards, the loader's parallel parse, path-length tallies, and the
+# viewer's render and loading threads. `test-tsan` runs every test.
+tsan_threaded='^(Render|BatchLoop|BundledScenes/BatchLoopMatchesScalar|Shards|Loader|PathLengths|GuiViewer|GuiStress|GuiLoading|GuiScript)\.'
+tsan_suite() {
+  TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp halt_on_error=1" sanitized_suite tsan thread "$@"
+}
+
+# The libFuzzer targets (clang, ASan + UBSan) and their seed corpus;
+# fuzz_run SECONDS runs each target for SECONDS.
+fuzz_build() {
+  cmake -S . -B build/fuzz -DCMAKE_CXX_COMPILER=clang++ -DPATHVIEW_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  cmake --build build/fuzz -j "$jobs" --target fuzz_load_obj
+  mkdir -p build/fuzz/corpus build/fuzz/artifacts
+  cp -n tests/corpus/*.obj build/fuzz/corpus/ 2>/dev/null || true
+  # Seeds with their MTL inline (after a "#mtl" line: see tests/fuzz/fuzz_load_obj.cpp).
+  for obj in tests/corpus/*.obj; do
+    mtl=$(sed -n 's/^mtllib[[:space:]]*//p' "$obj" | head -n 1 | tr -d '\r')
+    if [ -n "$mtl" ] && [ -f "tests/corpus/$mtl" ]; then
+      { grep -v '^mtllib' "$obj"; printf '\n#mtl\n'; cat "tests/corpus/$mtl"; } >"build/fuzz/corpus/$(basename "$obj" .obj)-mtl-inline.obj"
+    fi
+  done
+}
+fuzz_run() {
+  ./build/fuzz/tests/fuzz/fuzz_load_obj build/fuzz/corpus -max_len=16384 -timeout=10 -rss_limit_mb=4096 \
+    -artifact_prefix=build/fuzz/artifacts/ -max_total_time="$1"
 }
 
 case "${1:-build}" in
@@ -53,30 +84,18 @@ case "${1:-build}" in
     exec ./build/release/app/pathview view assets/cornell-box/cornell-box.obj "$@" ;;
   test)
     ctest --preset release -j "$jobs"
-    ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 sanitized_suite asan address ;;
+    ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 sanitized_suite asan address
+    tsan_suite -R "$tsan_threaded"
+    fuzz_build
+    fuzz_run 15 ;;
   test-release)
     ctest --preset release -j "$jobs" ;;
   test-asan)
     ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 sanitized_suite asan address ;;
   test-tsan)
-    TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp" sanitized_suite tsan thread ;;
+    tsan_suite ;;
   fuzz)
-    for p in clang libclang-rt-14-dev; do
-      dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
-        { [ "$(id -u)" -ne 0 ] && s=sudo || s=; $s apt-get install -y --no-install-recommends "$p"; }
-    done
-    cmake -S . -B build/fuzz -DCMAKE_CXX_COMPILER=clang++ -DPATHVIEW_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-    cmake --build build/fuzz -j "$jobs" --target fuzz_load_obj
-    mkdir -p build/fuzz/corpus build/fuzz/artifacts
-    cp -n tests/corpus/*.obj build/fuzz/corpus/ 2>/dev/null || true
-    # Seeds with their MTL inline (after a "#mtl" line: see tests/fuzz/fuzz_load_obj.cpp).
-    for obj in tests/corpus/*.obj; do
-      mtl=$(sed -n 's/^mtllib[[:space:]]*//p' "$obj" | head -n 1 | tr -d '\r')
-      if [ -n "$mtl" ] && [ -f "tests/corpus/$mtl" ]; then
-        { grep -v '^mtllib' "$obj"; printf '\n#mtl\n'; cat "tests/corpus/$mtl"; } >"build/fuzz/corpus/$(basename "$obj" .obj)-mtl-inline.obj"
-      fi
-    done
-    ./build/fuzz/tests/fuzz/fuzz_load_obj build/fuzz/corpus -max_len=16384 -timeout=10 -rss_limit_mb=4096 \
-      -artifact_prefix=build/fuzz/artifacts/ -max_total_time="${2:-600}" ;;
+    fuzz_build
+    fuzz_run "${2:-600}" ;;
   *) echo "usage: $0 [build|view|test|test-release|test-asan|test-tsan|fuzz [SECONDS]]" >&2; exit 2 ;;
 esac

@@ -5,16 +5,44 @@
 // against the scalar code.
 #pragma once
 
+// A function built twice, for AVX2 and for any x86-64, the loader picking one
+// (target_clones: an ifunc whose resolver runs before main). Not under
+// ThreadSanitizer, whose instrumented resolver would run before its runtime
+// is up (a crash before main): there the function is built once.
+#if defined(__SANITIZE_THREAD__)
+#define PV_CLONES_AVX2
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define PV_CLONES_AVX2
+#endif
+#endif
+#ifndef PV_CLONES_AVX2
+#define PV_CLONES_AVX2 gnu::target_clones("avx2", "default")
+#endif
+
 #include <vector>
 
 namespace pv {
 
 enum class LaneIsa { x86_64, x86_64_v3, x86_64_v4 };
 
+// The levels by their features, which GCC and clang both name (clang has no
+// "x86-64-vN" in __builtin_cpu_supports). v3's F16C, LZCNT and MOVBE come
+// with every CPU that has the four tested here.
+inline bool cpu_has_x86_64_v3() {
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") &&
+         __builtin_cpu_supports("bmi2");
+}
+inline bool cpu_has_x86_64_v4() {
+  return cpu_has_x86_64_v3() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+         __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512dq") &&
+         __builtin_cpu_supports("avx512vl");
+}
+
 inline LaneIsa best_lane_isa() {
-  static const LaneIsa best = __builtin_cpu_supports("x86-64-v4")   ? LaneIsa::x86_64_v4
-                              : __builtin_cpu_supports("x86-64-v3") ? LaneIsa::x86_64_v3
-                                                                    : LaneIsa::x86_64;
+  static const LaneIsa best = cpu_has_x86_64_v4()   ? LaneIsa::x86_64_v4
+                              : cpu_has_x86_64_v3() ? LaneIsa::x86_64_v3
+                                                    : LaneIsa::x86_64;
   return best;
 }
 

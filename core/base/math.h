@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <utility>
 
 namespace pv {
 
@@ -13,6 +15,18 @@ using glm::vec3;
 using glm::vec4;
 using glm::uvec3;
 using glm::dvec3;
+
+// std::make_optional<T>(members...) of an aggregate T, built in place where
+// the compiler has C++20's parenthesised aggregate initialisation (GCC),
+// else from T{members...} (clang before 16).
+template <class T, class... Args>
+[[gnu::always_inline]] constexpr std::optional<T> make_optional_aggregate(Args&&... members) {
+#if defined(__cpp_aggregate_paren_init)
+  return std::make_optional<T>(std::forward<Args>(members)...);
+#else
+  return std::optional<T>(T{std::forward<Args>(members)...});
+#endif
+}
 
 inline constexpr float kPi = 3.14159265358979323846f;
 inline constexpr float kInvPi = 0.31830988618379067154f;

@@ -65,7 +65,7 @@ struct LambertVertex {
     float pdf;
     const vec3 wi = sample_direction(u, pdf);
     if (!(pdf > 0.0f)) return std::nullopt;
-    return std::make_optional<VertexSample>(wi, kd, pdf, false, false);
+    return make_optional_aggregate<VertexSample>(wi, kd, pdf, false, false);
   }
 };
 
@@ -177,14 +177,14 @@ struct GeneralVertex {
     const bool crosses_shading = wo.z * bs->wi.z < 0.0f;
     if (!folded) {
       if (crosses_shading != crosses(wi)) return std::nullopt;  // rounding at grazing angles
-      return std::make_optional<VertexSample>(wi, bs->weight, bs->pdf, bs->delta, crosses_shading);
+      return make_optional_aggregate<VertexSample>(wi, bs->weight, bs->pdf, bs->delta, crosses_shading);
     }
     if (crosses_shading != crosses(wi)) wi = mirrored(wi);
-    if (bs->delta) return std::make_optional<VertexSample>(wi, bs->weight, bs->pdf, true, crosses_shading);
+    if (bs->delta) return make_optional_aggregate<VertexSample>(wi, bs->weight, bs->pdf, true, crosses_shading);
     // The density of the folded direction has both branches: weight by the whole.
     const VertexEval e = eval(wi);
     if (!(e.pdf > 0.0f)) return std::nullopt;
-    return std::make_optional<VertexSample>(wi, e.f_cos / e.pdf, e.pdf, false, crosses_shading);
+    return make_optional_aggregate<VertexSample>(wi, e.f_cos / e.pdf, e.pdf, false, crosses_shading);
   }
 };
 

@@ -347,7 +347,7 @@ std::optional<EnvironmentSample> EnvironmentLight::sample(float u_choice, vec2 u
   const float p = pdf_unrotated(dm, uv);
   const vec3 l = eval_unrotated(dm, uv);
   if (!(p > 0.0f) || !std::isfinite(p) || !is_finite(l)) return std::nullopt;
-  return std::make_optional<EnvironmentSample>(from_map(dm), l, p);
+  return make_optional_aggregate<EnvironmentSample>(from_map(dm), l, p);
 }
 
 EnvironmentKind resolve_environment(const RenderSettings& s, bool scene_has_emitters) {

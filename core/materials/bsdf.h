@@ -27,7 +27,7 @@ struct BsdfSample {
   float pdf;    // solid-angle density of wi; for a delta lobe, the probability of having chosen it
   bool delta;   // wi came from a delta lobe: no light sample could have found it
 };
-// Samples are returned as std::make_optional<BsdfSample>(members...), built in
+// Samples are returned as make_optional_aggregate<BsdfSample>(members...), built in
 // place: a braced BsdfSample{...} is a temporary that the optional copies in
 // 16-byte blocks across members just stored one by one, and the path loop's
 // reads of them then wait for those stores to drain (store forwarding
@@ -166,7 +166,7 @@ inline std::optional<BsdfSample> sample_lambert(const BsdfParams& m, const vec3&
   const float pdf = pdf_cosine_hemisphere(wi.z);
   if (!(pdf > 0.0f)) return std::nullopt;
   if (wo.z < 0.0f) wi.z = -wi.z;
-  return std::make_optional<BsdfSample>(wi, m.kd, pdf, false);
+  return make_optional_aggregate<BsdfSample>(wi, m.kd, pdf, false);
 }
 
 // ---- every kind --------------------------------------------------------------------
@@ -253,7 +253,7 @@ inline std::optional<BsdfSample> sample_bsdf(const BsdfParams& m, const vec3& wo
       const float side = wo.z < 0.0f ? -1.0f : 1.0f;
       const vec3 o = upper(wo, side);
       if (effectively_smooth(m.alpha))  // perfect mirror
-        return std::make_optional<BsdfSample>(vec3(-wo.x, -wo.y, wo.z), fresnel_schlick(m.ks, o.z), 1.0f, true);
+        return make_optional_aggregate<BsdfSample>(vec3(-wo.x, -wo.y, wo.z), fresnel_schlick(m.ks, o.z), 1.0f, true);
       const vec3 wm = sample_ggx_visible_normal(o, m.alpha, u);
       const vec3 i = reflect(o, wm);
       if (!(i.z > 0.0f)) return std::nullopt;
@@ -262,7 +262,7 @@ inline std::optional<BsdfSample> sample_bsdf(const BsdfParams& m, const vec3& wo
       // f cos / pdf = F G2 / G1(wo).
       const vec3 weight = fresnel_schlick(m.ks, glm::dot(o, wm)) *
                           (ggx_g2(o, i, m.alpha) / ggx_g1(o, m.alpha));
-      return std::make_optional<BsdfSample>(upper(i, side), weight, pdf, false);
+      return make_optional_aggregate<BsdfSample>(upper(i, side), weight, pdf, false);
     }
 
     case MaterialKind::plastic: {
@@ -274,7 +274,7 @@ inline std::optional<BsdfSample> sample_bsdf(const BsdfParams& m, const vec3& wo
       vec3 i;
       if (u_lobe < p_coat) {
         if (smooth)  // the delta coat alone
-          return std::make_optional<BsdfSample>(vec3(-wo.x, -wo.y, wo.z), fresnel_schlick(m.ks, o.z) / p_coat, p_coat,
+          return make_optional_aggregate<BsdfSample>(vec3(-wo.x, -wo.y, wo.z), fresnel_schlick(m.ks, o.z) / p_coat, p_coat,
                                                 true);
         i = reflect(o, sample_ggx_visible_normal(o, m.alpha, u));
         // Where the coat's pdf is 0 (a grazing mirror pair whose half vector
@@ -288,21 +288,21 @@ inline std::optional<BsdfSample> sample_bsdf(const BsdfParams& m, const vec3& wo
       const vec3 f = eval_bsdf(m, o, i);
       const float pdf = pdf_bsdf(m, o, i);
       if (!(pdf > 0.0f) || !std::isfinite(pdf)) return std::nullopt;
-      return std::make_optional<BsdfSample>(upper(i, side), f * (i.z / pdf), pdf, false);
+      return make_optional_aggregate<BsdfSample>(upper(i, side), f * (i.z / pdf), pdf, false);
     }
 
     case MaterialKind::dielectric: {
       if (dielectric_is_delta(m)) {
         // Index-matched: straight through (in float, Fresnel at eta 1 is not
         // 0 near grazing, and 1 below cos 1e-4).
-        if (m.eta == 1.0f) return std::make_optional<BsdfSample>(-wo, m.tint, 1.0f, true);
+        if (m.eta == 1.0f) return make_optional_aggregate<BsdfSample>(-wo, m.tint, 1.0f, true);
         // Reflect with probability F, else refract: the weight is 1 or the
         // transmitted share over its probability, tint / eta'^2.
         const float fr = fresnel_dielectric(wo.z, m.eta);
-        if (u_lobe < fr) return std::make_optional<BsdfSample>(vec3(-wo.x, -wo.y, wo.z), vec3(1.0f), fr, true);
+        if (u_lobe < fr) return make_optional_aggregate<BsdfSample>(vec3(-wo.x, -wo.y, wo.z), vec3(1.0f), fr, true);
         const auto t = refract(wo, vec3(0.0f, 0.0f, 1.0f), m.eta);
         if (!t || t->wt.z == 0.0f) return std::nullopt;
-        return std::make_optional<BsdfSample>(t->wt, m.tint / (t->etap * t->etap), 1.0f - fr, true);
+        return make_optional_aggregate<BsdfSample>(t->wt, m.tint / (t->etap * t->etap), 1.0f - fr, true);
       }
       // Rough: a visible microfacet normal, facing up, then reflect or
       // refract through it with probability F or 1 - F. The pdf and f are
@@ -322,7 +322,7 @@ inline std::optional<BsdfSample> sample_bsdf(const BsdfParams& m, const vec3& wo
       if (!(pdf > 0.0f)) return std::nullopt;
       const vec3 weight = eval_bsdf(m, wo, wi) * (std::abs(wi.z) / pdf);
       if (!is_finite(weight)) return std::nullopt;
-      return std::make_optional<BsdfSample>(wi, weight, pdf, false);
+      return make_optional_aggregate<BsdfSample>(wi, weight, pdf, false);
     }
   }
   return std::nullopt;

@@ -8,6 +8,7 @@
 // Both are seeded by (pixel, sample index, seed), never by thread.
 #pragma once
 
+#include "base/lane_isa.h"
 #include "base/math.h"
 #include "sampling/rng.h"
 
@@ -323,7 +324,7 @@ class SobolSampler {
   }
 
  private:
-  [[gnu::target_clones("avx2", "default")]] void make_pair(uint32_t pair) {
+  [[PV_CLONES_AVX2]] void make_pair(uint32_t pair) {
     // Groups 2 pair - 1 and 2 pair (for pair 0, "group -1" is made and never read).
     const uint32_t seeds[2] = {sobol_group_seed(pixel_seed_, 2 * pair - 1), sobol_group_seed(pixel_seed_, 2 * pair)};
     const uint32_t shuffled[2] = {laine_karras_permutation(reversed_index_, seeds[0]),
