@@ -17,6 +17,8 @@ extern "C" void __tsan_acquire(void* addr);
 extern "C" void __tsan_release(void* addr);
 #endif
 
+#include <tbb/parallel_for.h>
+
 namespace pv {
 
 // release(token) on one thread, then acquire(token) on another: everything
@@ -34,6 +36,22 @@ inline void tsan_acquire(const void* token) {
 #else
   (void)token;
 #endif
+}
+
+// tbb::parallel_for(begin, end, body) with its fork and join made visible:
+// what the caller wrote before is seen by every body(i), and what the bodies
+// wrote is seen by the caller after. For loops whose bodies write results
+// the caller then reads (the loader's chunks, the coat tables).
+template <class Index, class Body>
+void parallel_for_index(Index begin, Index end, const Body& body) {
+  const char fork_token = 0, join_token = 0;
+  tsan_release(&fork_token);
+  tbb::parallel_for(begin, end, [&](Index i) {
+    tsan_acquire(&fork_token);
+    body(i);
+    tsan_release(&join_token);
+  });
+  tsan_acquire(&join_token);
 }
 
 }  // namespace pv

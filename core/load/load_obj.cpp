@@ -1,5 +1,6 @@
 #include "load/load_obj.h"
 
+#include "base/tsan_annotations.h"
 #include "load/mtl.h"
 #include "load/obj_text.h"
 #include "load/texture_library.h"
@@ -20,7 +21,6 @@
 #include <string_view>
 #include <vector>
 
-#include <tbb/parallel_for.h>
 
 namespace pv {
 namespace {
@@ -363,7 +363,7 @@ Scene load_obj_from(ObjText held, const std::string& path, const std::string& mt
     chunks.emplace_back().text = piece;
   auto reader = std::make_unique<CheckedMaterialReader>(mtl_dir);
   if (chunks.size() > 1) {
-    tbb::parallel_for(size_t(0), chunks.size(), [&](size_t k) {
+    parallel_for_index(size_t(0), chunks.size(), [&](size_t k) {
       chunks[k].scan = scan_obj_text(chunks[k].text, path, false);
       step_done(chunks[k].text.size());
     });
@@ -388,7 +388,7 @@ Scene load_obj_from(ObjText held, const std::string& path, const std::string& mt
     });
     if (scans_agree) {
       // The first chunk's arrays, reserved for the whole file, become the scene's.
-      tbb::parallel_for(size_t(0), chunks.size(), [&](size_t k) {
+      parallel_for_index(size_t(0), chunks.size(), [&](size_t k) {
         parse_any_chunk(chunks[k], k == 0 ? reader.get() : nullptr, total.normals > 0, total.texcoords > 0, k == 0,
                         k == 0 ? total : ObjCounts{}, chunking, path);
         step_done(chunks[k].text.size());

@@ -1,8 +1,8 @@
 #include "materials/material.h"
 
+#include "base/tsan_annotations.h"
 #include "materials/bsdf.h"
 
-#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <map>
@@ -168,7 +168,7 @@ const CoatLevels& coat_levels() {
   // Integrated side by side, outside the cache's lock, then cached.
   static const CoatLevels levels = [] {
     std::array<std::optional<CoatMoments>, kRoughnessLevels> built;
-    tbb::parallel_for(0, kRoughnessLevels, [&](int i) {
+    parallel_for_index(0, kRoughnessLevels, [&](int i) {
       const float r = roughness_of_level(i);
       if (!effectively_smooth(r * r)) built[size_t(i)] = integrate_coat_moments(r * r);
     });
