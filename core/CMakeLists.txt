@@ -3,7 +3,7 @@
 # #include "materials/bsdf.h".
 add_library(pathview_core STATIC
   # base: vectors, rays and the one place that offsets them, CPU dispatch
-  base/enum_names.h base/lane_isa.h base/math.h base/ray.h base/tsan_annotations.h
+  base/enum_names.h base/lane_isa.h base/math.h base/ray.h base/parallel.h
   # load: scene files to a Scene (OBJ text, MTL, textures, the camera file),
   # and a scene opened as the commands open it
   load/camera_json.cpp load/camera_json.h

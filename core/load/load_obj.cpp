@@ -1,6 +1,6 @@
 #include "load/load_obj.h"
 
-#include "base/tsan_annotations.h"
+#include "base/parallel.h"
 #include "load/mtl.h"
 #include "load/obj_text.h"
 #include "load/texture_library.h"

@@ -1,6 +1,6 @@
 #include "materials/material.h"
 
-#include "base/tsan_annotations.h"
+#include "base/parallel.h"
 #include "materials/bsdf.h"
 
 

@@ -1,9 +1,10 @@
 #include "render/renderer.h"
 
+#include "base/parallel.h"
+
 #include "film/filter.h"
 #include "integrator/integrator.h"
 #include "sampling/sobol_lanes.h"
-#include "base/tsan_annotations.h"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -40,20 +41,10 @@ std::shared_ptr<const PreparedScene> prepare_scene(Scene scene, EmbreeOptions em
 }
 
 void for_each_tile(tbb::task_arena& arena, int n_tiles, const std::function<void(int tile)>& body) {
-  const char fork_token = 0, join_token = 0;
-  tsan_release(&fork_token);
-  arena.execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, n_tiles, 1),
-        [&](const tbb::blocked_range<int>& r) {
-          tsan_acquire(&fork_token);
-          set_flush_denormals();
-          for (int t = r.begin(); t != r.end(); ++t) body(t);
-          tsan_release(&join_token);
-        },
-        tbb::simple_partitioner());
+  parallel_for_index(arena, 0, n_tiles, [&](int tile) {
+    set_flush_denormals();
+    body(tile);
   });
-  tsan_acquire(&join_token);
 }
 
 Renderer::Renderer(std::shared_ptr<const PreparedScene> scene, const RenderSettings& settings,
