@@ -373,17 +373,16 @@ TEST(BatchLoop, SameImageForAnyThreadCount) {
   }
 }
 
-// Every way of handing rays to Embree finds the same hits: from Ray structs
-// (veach-mis) and from the Lambert step's ray arrays (the Cornell box, Sobol).
-TEST(BatchLoop, EveryEmbreeCallGivesTheSameImage) {
+// Both packet widths find the same hits: from Ray structs (veach-mis) and
+// from the Lambert loop's ray arrays (the Cornell box, Sobol).
+TEST(BatchLoop, EveryPacketWidthGivesTheSameImage) {
   for (const char* scene : {"veach-mis", "cornell-box"}) {
     RenderSettings s = small_settings();
     s.sampler = SamplerKind::sobol;
     const Render scalar = render(scene, s, PathLoop::scalar, 1);
-    for (RayBatchCall call : {RayBatchCall::single, RayBatchCall::stream_incoherent, RayBatchCall::stream_coherent,
-                              RayBatchCall::packet8, RayBatchCall::packet16}) {
+    for (RayBatchCall call : {RayBatchCall::packet8, RayBatchCall::packet16}) {
       const Render batch = render(scene, s, PathLoop::batch, 1, false, false, BatchCalls{call, call});
-      EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << scene << " " << to_string(call);
+      EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << scene << " packet" << (call == RayBatchCall::packet8 ? 8 : 16);
       expect_same_stats(scalar.stats, batch.stats);
     }
   }

@@ -46,9 +46,6 @@ TEST(Cli, EveryEnumValueHasANameThatParsesBack) {
   expect_names_round_trip({LightSampling::bsdf, LightSampling::nee, LightSampling::mis}, parse_light_sampling);
   expect_names_round_trip({Tonemap::none, Tonemap::reinhard, Tonemap::aces}, parse_tonemap);
   expect_names_round_trip({BvhQuality::low, BvhQuality::medium, BvhQuality::high}, parse_bvh_quality);
-  expect_names_round_trip({RayBatchCall::single, RayBatchCall::stream_incoherent, RayBatchCall::stream_coherent,
-                           RayBatchCall::packet8, RayBatchCall::packet16},
-                          parse_ray_batch_call);
   for (EnvironmentKind k :
        {EnvironmentKind::constant, EnvironmentKind::map, EnvironmentKind::sky, EnvironmentKind::automatic})
     EXPECT_NE(std::string(to_string(k)), "?");

@@ -11,7 +11,7 @@ using namespace path;
 // One path at a time: intersect, then the steps of path_vertex.h, with the
 // light sample's shadow ray traced at once.
 template <class Vertex, bool kTally, class Sampler>
-PathSample trace_path_impl(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Sampler& sampler,
+PathSample scalar_loop(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Sampler& sampler,
                            PathLengthTally* tally) {
   const PathLimits lim(ctx);
   PathState st;
@@ -71,28 +71,20 @@ void PathLengthTally::commit(float weight, bool finite) {
   pending_bins = 0;
 }
 
-namespace {
 template <class Sampler>
-PathSample trace_path_with(const IntegratorContext& ctx, const Ray& ray, const std::optional<RayHit>& hit,
-                           Sampler& sampler, PathLengthTally* tally) {
-  const bool simple = path::uses_lambert_vertex(ctx.scene);
+PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Sampler& sampler,
+                      PathLengthTally* tally) {
+  const bool lambert = path::uses_lambert_vertex(ctx.scene);
   if (tally)
-    return simple ? trace_path_impl<LambertVertex, true>(ctx, ray, hit, sampler, tally)
-                  : trace_path_impl<GeneralVertex, true>(ctx, ray, hit, sampler, tally);
-  return simple ? trace_path_impl<LambertVertex, false>(ctx, ray, hit, sampler, nullptr)
-                : trace_path_impl<GeneralVertex, false>(ctx, ray, hit, sampler, nullptr);
+    return lambert ? scalar_loop<LambertVertex, true>(ctx, ray, hit, sampler, tally)
+                   : scalar_loop<GeneralVertex, true>(ctx, ray, hit, sampler, tally);
+  return lambert ? scalar_loop<LambertVertex, false>(ctx, ray, hit, sampler, nullptr)
+                 : scalar_loop<GeneralVertex, false>(ctx, ray, hit, sampler, nullptr);
 }
-}  // namespace
-
-PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, IndependentSampler& sampler,
-                      PathLengthTally* tally) {
-  return trace_path_with(ctx, ray, hit, sampler, tally);
-}
-
-PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, SobolSampler& sampler,
-                      PathLengthTally* tally) {
-  return trace_path_with(ctx, ray, hit, sampler, tally);
-}
+template PathSample trace_path(const IntegratorContext&, Ray, std::optional<RayHit>, IndependentSampler&,
+                               PathLengthTally*);
+template PathSample trace_path(const IntegratorContext&, Ray, std::optional<RayHit>, SobolSampler&,
+                               PathLengthTally*);
 
 PathSample trace_path(const IntegratorContext& ctx, const Ray& ray, Rng& rng) {
   IndependentSampler sampler(rng);

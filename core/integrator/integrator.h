@@ -81,8 +81,8 @@ struct PathLengthTally {
     pending[size_t(bin)] += double(luminance(contribution));
     pending_bins = std::max(pending_bins, bin + 1);
   }
-  // Out of line: it runs once per path and only with a tally, and so keeps
-  // the renderer's tile loop for the plain render as it was.
+  // Out of line: it runs once per path and only with a tally, and so stays
+  // out of the renderer's tile loop for the plain render.
   void commit(float weight, bool finite);
 };
 
@@ -154,53 +154,49 @@ inline vec3 shading_normal(const Scene& scene, const RayHit& hit, const vec3& ng
 // Texture coordinates at a hit; (0, 0) where the triangle has none.
 inline vec2 surface_uv(const Scene& scene, const RayHit& hit) { return uv_at(scene, hit.prim, hit.u, hit.v); }
 
+// trace_path, the scalar loop (integrator.cpp): one path at a time.
 // Estimates the radiance arriving along a camera ray (unit direction), given
 // the ray's closest hit (found by the caller, e.g. in a packet of camera rays).
 // Only paths of settings.min_bounces..max_bounces reflections contribute;
 // the random numbers a path draws do not depend on min_bounces, so the
 // images of single lengths add up to the full image sample by sample. With
 // a tally, the path's events and contributions are counted by length.
-// The path loop is specialised for all-Lambertian, flat-shaded scenes
-// (Scene::features.only_lambert, no vn), which skip the material dispatch,
-// and for each sampler (sampler.h), whose numbers each decision asks for by
-// its dimension in sample_layout.
-PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, IndependentSampler& sampler,
-                      PathLengthTally* tally = nullptr);
-PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, SobolSampler& sampler,
+// The loop is specialised for all-Lambertian, flat-shaded scenes
+// (path::uses_lambert_vertex), which skip the material dispatch, and for
+// each sampler (sampler.h: IndependentSampler or SobolSampler), whose
+// numbers each decision asks for by its dimension in sample_layout.
+template <class Sampler>
+PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Sampler& sampler,
                       PathLengthTally* tally = nullptr);
 
 // The same with independent numbers from rng (advanced as they are drawn),
 // intersecting the camera ray itself.
 PathSample trace_path(const IntegratorContext& ctx, const Ray& ray, Rng& rng);
 
-// The batch loop (core/integrator/path_batch.cpp): many paths at once, a bounce at a
-// time. Each step shades every live path's hit, traces all their shadow rays
-// in one call to Embree, adds the unblocked light samples, then intersects
-// all their next rays in one call, the live paths kept at the front. Each
-// path draws the same numbers and does the same float operations as in
-// trace_path, so out[i] is trace_path(ctx, rays[i], hits[i], samplers[i],
-// tallies + i) bit for bit; only the order of the recorded rays differs.
-// `calls` says how the rays go to Embree. tallies: null, or one per path.
+// trace_tile_paths, the batch loop (path_batch.cpp): a tile's paths at
+// once, a bounce at a time. Each step shades every live path's hit, traces
+// all their shadow rays in one call to Embree, adds the unblocked light
+// samples, then intersects all their next rays in one call, the live paths
+// kept at the front. Each path draws the same numbers and does the same
+// float operations as in trace_path, so out[i] is trace_path(ctx, rays[i],
+// hits[i], samplers[i], tallies + i) bit for bit; only the order of the
+// recorded rays differs. `calls` says how the rays go to Embree.
 struct BatchCalls {
   RayBatchCall extension = RayBatchCall::packet8;
   RayBatchCall shadow = RayBatchCall::packet8;
 };
-// What measured fastest (/work/notes/batch-12-readme.md): packets of
-// consecutive live rays, as wide as Embree traverses natively. Streams
-// (rtcIntersect1M) came close when incoherent, and coherent-flagged streams
-// of these incoherent rays cost 1.3-1.4x the instructions.
+// Packets of consecutive live rays, as wide as Embree traverses natively:
+// a packet's rays share one traversal of the BVH's top nodes.
 inline BatchCalls default_batch_calls(const EmbreeScene& embree) {
   const RayBatchCall packets = embree.native_packet_width() >= 16 ? RayBatchCall::packet16 : RayBatchCall::packet8;
   return {packets, packets};
 }
-// rays: the camera rays, count of them, in arrays (the Lambert step's lanes
-// keep its paths' rays so); hits: rays[i]'s is hits[i] (HitArrays); the loop
-// keeps each step's hits in those arrays, so they are overwritten.
-void trace_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t count, const HitArrays& hits,
-                 std::span<IndependentSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
-                 BatchCalls calls = {});
-void trace_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t count, const HitArrays& hits,
-                 std::span<SobolSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
-                 BatchCalls calls = {});
+// rays: the camera rays, count of them, in arrays; hits: rays[i]'s is
+// hits[i] (HitArrays); the loop keeps each step's hits in those arrays, so
+// they are overwritten. tallies: null, or one per path.
+template <class Sampler>
+void trace_tile_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t count, const HitArrays& hits,
+                      std::span<Sampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
+                      BatchCalls calls = {});
 
 }  // namespace pv

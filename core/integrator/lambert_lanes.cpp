@@ -42,7 +42,7 @@ namespace {
 
 // The light sample, for one mode, a constant in the loop: GCC would not
 // vectorise a select on a loop-invariant flag.
-// kRecords: 1 (no choice, as before the choice was a template argument),
+// kRecords: 1 (one emitter: no choice to make),
 // 2 (one quad's two triangles: each lane's record is a select between two
 // loop constants, not a gather, which GCC makes of scalar loads for AMD
 // CPUs) or 0 (three or more, gathered).

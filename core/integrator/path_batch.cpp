@@ -1,6 +1,6 @@
 // The batch (wavefront) path loop: a tile's paths stepped together, one
 // bounce per step, with the steps of path_vertex.h and one Embree call
-// (packets or a stream, BatchCalls) for each kind of ray of a whole step.
+// (in packets, BatchCalls) for each kind of ray of a whole step.
 #include "integrator/integrator.h"
 #include "integrator/lambert_lanes.h"
 #include "integrator/path_lanes.h"
@@ -121,11 +121,10 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
   return next_live;
 }
 
-// (noinline: once the lane path's loop sat beside it, GCC inlined it into
-// trace_paths, and cornell-caustics, which runs it, measured 0.973 against
-// the build before; kept apart, 1.004. compare_builds.sh, 7 pairs.)
+// (noinline: kept out of trace_tile_paths, whose other loop GCC would
+// otherwise inline beside it, to the cost of both.)
 template <class Vertex, bool kTally, class Sampler>
-[[gnu::noinline]] void trace_paths_impl(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n,
+[[gnu::noinline]] void batch_loop(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n,
                       const HitArrays& camera_hits, std::span<Sampler> samplers, PathLengthTally* tallies,
                       std::span<PathSample> out, BatchCalls calls) {
   const PathLimits lim(ctx);
@@ -242,7 +241,7 @@ struct LaneBatch {
   size_t capacity = 0;
 };
 
-void trace_paths_lanes(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n, const HitArrays& camera_hits,
+void lambert_lane_loop(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n, const HitArrays& camera_hits,
                        std::span<SobolSampler> samplers, std::span<PathSample> out, BatchCalls calls) {
   using P = PathLanes;
   const PathLimits lim(ctx);
@@ -336,14 +335,15 @@ void trace_paths_lanes(const IntegratorContext& ctx, const RayArrays& camera_ray
   for (size_t i = 0; i < n; ++i) out[i].radiance = b.radiance[i].radiance;
 }
 
-// The most paths stepped together outside the Lambert lanes. Their state
-// per path is larger, and a 32 x 32 tile's 1024 paths at once measured
-// 0.96-0.98x the paths/s of 256 on four bundled scenes (compare_builds.sh, 5
-// pairs), where the lanes gain 1.035x from the whole tile (core/render/renderer.h).
+// The most paths stepped together outside the Lambert lanes: the general
+// step's state per path is larger, and fewer paths keep it in the caches
+// (whole tiles ran slower).
 inline constexpr size_t kGeneralBatchPaths = 256;
 
+}  // namespace
+
 template <class Sampler>
-void trace_paths_with(const IntegratorContext& ctx, const RayArrays& rays, size_t n, const HitArrays& hits,
+void trace_tile_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t n, const HitArrays& hits,
                       std::span<Sampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
                       BatchCalls calls) {
   const bool simple = uses_lambert_vertex(ctx.scene);
@@ -357,32 +357,22 @@ void trace_paths_with(const IntegratorContext& ctx, const RayArrays& rays, size_
     PathLengthTally* t = tallies ? tallies + first : nullptr;
     if constexpr (std::is_same_v<Sampler, SobolSampler>) {
       if (simple && !ctx.environment && !tallies && path_lanes_available(ctx.scene, m)) {
-        trace_paths_lanes(ctx, r, m, h, sa, o, calls);
+        lambert_lane_loop(ctx, r, m, h, sa, o, calls);
         continue;
       }
     }
     if (tallies) {
-      if (simple) trace_paths_impl<LambertVertex, true>(ctx, r, m, h, sa, t, o, calls);
-      else trace_paths_impl<GeneralVertex, true>(ctx, r, m, h, sa, t, o, calls);
+      if (simple) batch_loop<LambertVertex, true>(ctx, r, m, h, sa, t, o, calls);
+      else batch_loop<GeneralVertex, true>(ctx, r, m, h, sa, t, o, calls);
     } else {
-      if (simple) trace_paths_impl<LambertVertex, false>(ctx, r, m, h, sa, nullptr, o, calls);
-      else trace_paths_impl<GeneralVertex, false>(ctx, r, m, h, sa, nullptr, o, calls);
+      if (simple) batch_loop<LambertVertex, false>(ctx, r, m, h, sa, nullptr, o, calls);
+      else batch_loop<GeneralVertex, false>(ctx, r, m, h, sa, nullptr, o, calls);
     }
   }
 }
-
-}  // namespace
-
-void trace_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t count, const HitArrays& hits,
-                 std::span<IndependentSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
-                 BatchCalls calls) {
-  trace_paths_with(ctx, rays, count, hits, samplers, tallies, out, calls);
-}
-
-void trace_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t count, const HitArrays& hits,
-                 std::span<SobolSampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
-                 BatchCalls calls) {
-  trace_paths_with(ctx, rays, count, hits, samplers, tallies, out, calls);
-}
+template void trace_tile_paths(const IntegratorContext&, const RayArrays&, size_t, const HitArrays&,
+                               std::span<IndependentSampler>, PathLengthTally*, std::span<PathSample>, BatchCalls);
+template void trace_tile_paths(const IntegratorContext&, const RayArrays&, size_t, const HitArrays&,
+                               std::span<SobolSampler>, PathLengthTally*, std::span<PathSample>, BatchCalls);
 
 }  // namespace pv

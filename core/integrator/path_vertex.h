@@ -4,9 +4,8 @@
 // does at an escaped ray and at a hit. Both loops call these same functions
 // in the same order per path, so they draw the same numbers and do the same
 // float operations: their images are bit-identical. Internal to core/.
-// The always_inline marks keep the scalar loop's code as it was when all of
-// this lived in one function (callgrind: left to GCC, the split into steps
-// cost the scalar loop up to 4% more instructions per path).
+// The always_inline marks keep each loop one function: split into calls,
+// the steps cost the scalar loop more instructions per path.
 #pragma once
 
 #include "materials/bsdf.h"
@@ -202,8 +201,8 @@ struct GeneralVertex {
 // contribution) makes it as shadow_from(origin), where it is kept, and the
 // path adds beta * contribution (f * Le * cos / pdf * MIS weight) when the
 // ray is unblocked (add_light_sample). The loop makes the ray where it keeps
-// it: a ray made here and copied there went through memory, in pieces the
-// copy's loads straddled (failed store forwarding, as at BsdfSample).
+// it: a ray made here and copied there would go through memory in pieces
+// that the copy's loads straddle (failed store forwarding).
 // Returns whether the ray was made.
 template <class Vertex, class ShadowRay, class OnShadow>
 [[gnu::always_inline]] inline bool shade_light_sample(const IntegratorContext& ctx, const SurfacePoint& sp,
@@ -223,7 +222,7 @@ template <class Vertex, class ShadowRay, class OnShadow>
 // against the chance that BSDF sampling finds the same direction. The shadow
 // ray leaves from origin_wo when the light lies on wo's side, else (glass)
 // from the other side. The shadow ray, if any, goes to on_shadow (the
-// scalar loop traces it there and then, inside this call, as it always did).
+// scalar loop traces it at once, inside this call; the batch loop queues it).
 template <class Vertex, class OnShadow>
 bool sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v, const vec3& origin_wo,
                    float u_select, vec2 u_point, OnShadow&& on_shadow) {
@@ -372,10 +371,8 @@ template <class Vertex, bool kTally>
 // here: the throughput and (unless the path ends at the untraced last ray)
 // `ray` are written whatever the result (a stopped path's are not read
 // again), and the batch loop keeps the path by adding the result to its
-// count. The per-path loop's Sobol sampler then makes a stopped path's
-// next numbers ahead in vain: skipping that (prepare told the outcome)
-// measured 1.000 on the scalar loop and 0.987-0.997 on the batch loop
-// (compare_builds.sh, cornell-box), so it is not skipped.
+// count. The scalar loop's Sobol sampler then makes a stopped path's next
+// numbers ahead in vain, which costs less than the branch would.
 template <bool kTally, class Sampler>
 [[gnu::always_inline]] inline bool leave(const PathLimits& lim, PathState& st, Ray& ray, const VertexSample& bs,
                                          const vec3& origin, int bounce, Sampler& sampler, PathRadiance<kTally>& out) {
@@ -391,8 +388,7 @@ template <bool kTally, class Sampler>
   }
   // The ray to the bounce cap that can add nothing (PathLimits) is not
   // traced: the path ends at the cap there, counted alive and capped at that
-  // length as if it had hit a surface (it may have escaped). Cornell box,
-  // nee, 7 bounces: 6.6% of the extension rays.
+  // length as if it had hit a surface (it may have escaped).
   if (lim.last_ray_adds_nothing && !bs.delta && bounce + 1 >= lim.max_bounces) {
     if constexpr (kTally)
       if (goes_on) {
@@ -411,8 +407,8 @@ template <bool kTally, class Sampler>
 // shade_light_sample, called while st.beta is the throughput at this
 // vertex, which traces it now or later and calls add_light_sample), sample
 // the BSDF, leave. Returns whether the path goes on, `ray` then being its
-// next ray. Inlined into each loop: the scalar loop then runs as one
-// function, as it did before the batch loop shared it.
+// next ray. Inlined into each loop, so that the scalar loop runs as one
+// function.
 template <class Vertex, bool kTally, class Sampler, class OnShadow>
 [[gnu::always_inline]] inline bool shade_hit(const IntegratorContext& ctx, const PathLimits& lim, PathState& st,
                                              Ray& ray, const RayHit& hit, int bounce, Sampler& sampler,
@@ -432,8 +428,7 @@ template <class Vertex, bool kTally, class Sampler, class OnShadow>
   // bounce + 1, not traced below min_bounces (its random numbers are drawn).
   // A sample with no shadow ray adds beta * 0, as a blocked one does.
   // The numbers are drawn whether or not the sample is taken, so that the
-  // path's later vertices do not depend on min_bounces; as two values, not
-  // a struct, whose copies went through memory and stalled (see BsdfSample).
+  // path's later vertices do not depend on min_bounces.
   if (lim.mode != LightSampling::bsdf && v.has_non_delta_lobe()) {
     const float u_select = sampler.get_1d(sample_layout::light_choice(bounce));
     const vec2 u_point = sampler.get_2d(sample_layout::light_point(bounce));

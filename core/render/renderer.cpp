@@ -128,7 +128,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
 
   // Camera rays go to Embree in packets of adjacent pixels along a row (they
   // are coherent); each path then continues on its own. One loop per
-  // sampler, so the independent one runs the code it always ran.
+  // sampler, each one's calls inlined.
   auto render_packets = [&]<class Sampler>(Sampler* /*type*/) {
     Sampler samplers[kCameraPacketSize];
     FilterSample filter_samples[kCameraPacketSize];
@@ -191,7 +191,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     const RayArrays rays{{ox, oy, oz}, {dx, dy, dz}, kInf};
     scene_->embree->intersect_batch(rays, n, hits, batch_calls_.extension, true);
     std::vector<PathLengthTally> tallies(lengths ? size_t(count) : 0, PathLengthTally{lengths});
-    trace_paths(ctx, rays, n, hits, std::span<Sampler>(samplers, n), lengths ? tallies.data() : nullptr,
+    trace_tile_paths(ctx, rays, n, hits, std::span<Sampler>(samplers, n), lengths ? tallies.data() : nullptr,
                 {out, n}, batch_calls_);
     for (int p = 0; p < count; ++p)
       add_sample(x0 + p % w, y0 + p / w, out[p], filter_samples[p], lengths ? &tallies[size_t(p)] : nullptr);

@@ -1,7 +1,7 @@
 // Where a path's random numbers come from. Each decision of the path loop
 // asks for its numbers by name (and bounce); the two samplers answer:
 //   IndependentSampler: PCG32 numbers in the order they are asked for (the
-//     names are ignored), as the renderer has always drawn them;
+//     names are ignored);
 //   SobolSampler: an Owen-scrambled Sobol sequence over the sample index, one
 //     4D point per dimension group, so each decision always reads the same
 //     dimension of the sequence whatever other decisions its path took.
@@ -186,9 +186,9 @@ inline Sobol4 sobol_4d_reversed(uint32_t reversed_index) {
   return x;
 }
 
-// The sampler that draws independent PCG32 numbers in the order asked,
-// exactly as the renderer drew them before samplers had names: the
-// dimensions are ignored.
+// The sampler that draws independent PCG32 numbers in the order asked: the
+// dimensions are ignored, so the order of a path's requests is part of its
+// numbers (the path loops ask in one order).
 class IndependentSampler {
  public:
   IndependentSampler() = default;
@@ -251,11 +251,7 @@ class SobolSampler {
   // 2 + 2b) in pair b + 1 (the filter, group 0, in pair 0), the pair's eight
   // coordinates at once in SIMD lanes, AVX2 where the machine has it (a
   // clone chosen at load time; integer operations, so the same bits either
-  // way). Cornell box, nee, callgrind: 7897 instructions a path when each
-  // dimension was scrambled alone as asked for, 7458 by group in SSE2
-  // lanes, 7306 by pair in AVX2 lanes, 7431 once pairs were prepared
-  // ahead (below), 7353 with the scramble seeds hashed in lanes too (the
-  // independent sampler: 6446).
+  // way): a pair costs little more than one dimension made alone.
   uint32_t bits(uint32_t group, uint32_t dim) {
     const uint32_t pair = pair_of({group, dim});
     if (pair != pair_) make_pair(pair);
@@ -270,19 +266,12 @@ class SobolSampler {
   static constexpr uint32_t pair_of(SampleDimension d) { return (d.group + 1u) >> 1; }
   // Makes d's pair now, ahead of its use: a pair is a chain of dependent
   // multiplies, which stalls the path that waits for it but overlaps other
-  // work when made early. (Its latency is inferred from timing, not counted:
-  // a render with a fake pair of a few instructions took 0.87x the time,
-  // and this machine has no hardware counters.) The path loop prepares the
-  // next bounce's pair as it spawns the ray, so the chain runs beside the
-  // Embree call that follows. (A pass over the paths that hit something,
-  // after each intersection, made no pair in vain and cut 2-4% of the
-  // instructions, but took 1.02x the time: its chains had nothing to hide
-  // behind.)
+  // work when made early. The scalar loop prepares the next bounce's pair
+  // as it spawns the ray, so the chain runs beside the Embree call that
+  // follows (made after the call, it would have nothing to hide behind).
   //
   // The batch loop instead makes each step's pair for all its live paths at
-  // once (make_sobol_pairs), the paths in lanes, and turns the hint off:
-  // that pass, with fewer instructions a pair, pays where the scalar one
-  // did not (core/sampling/sobol_lanes.cpp).
+  // once (make_sobol_pairs), the paths in lanes, and turns the hint off.
   void prepare(SampleDimension d) {
     if (ahead_ && pair_of(d) != pair_) make_pair(pair_of(d));
   }
@@ -302,8 +291,8 @@ class SobolSampler {
   void make_pair_from(uint32_t pair, const uint32_t shuffled[2], const uint32_t seeds[2]) {
     pair_ = pair;
     // The two groups' points are joined in registers: stored as two halves
-    // and read back as one 32-byte vector, they stalled (a load cannot take
-    // its bytes from two stores; 17% of make_pair's time).
+    // and read back as one 32-byte vector, they would stall (a load cannot
+    // take its bytes from two stores).
     U32x4 half[2];
     for (size_t g = 0; g < 2; ++g) {
       const Sobol4 p = sobol_4d_reversed(shuffled[g]);

@@ -9,12 +9,9 @@ namespace {
 // shuffled indices in loops over the chunk that GCC vectorises, the lanes
 // holding paths; then per path the rest of make_pair (byte-table lookups of
 // whole 4D points, the eight dimensions' scramble in 8 lanes), the paths'
-// chains overlapping one another. Cornell box, the workload (256 x
-// 256, 64 spp, 7 bounces, nee), 5 alternating runs: 1.19 s with make_pair
-// per path, 1.13 s so, 1.10 s with GFNI's bit reversal; make_pair took 14%
-// of the render's samples, this 6.5% before GFNI. (Lanes across paths for
-// the rest too, each coordinate looked up alone into its own array, took
-// 10%: a point's scalar lookups cost more than its lanes save.)
+// chains overlapping one another. (The table lookups stay per path: a whole
+// 4D point is one lookup, where lanes across paths would look up each
+// coordinate alone.)
 constexpr size_t kChunk = 64;
 
 template <bool kGfni>

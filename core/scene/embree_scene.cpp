@@ -269,9 +269,6 @@ EmbreeScene::~EmbreeScene() {
 
 namespace {
 
-// Rays of a stream call go to Embree in chunks of this many (on the stack).
-constexpr size_t kStreamChunk = 256;
-
 void set_ray(RTCRay& r, const Ray& ray) {
   r.org_x = ray.o.x;
   r.org_y = ray.o.y;
@@ -403,17 +400,6 @@ bool EmbreeScene::occluded(const Ray& ray) const {
   return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
 }
 
-namespace {
-constexpr EnumName<RayBatchCall> kRayBatchCallNames[] = {{RayBatchCall::single, "single"},
-                                                         {RayBatchCall::stream_incoherent, "stream"},
-                                                         {RayBatchCall::stream_coherent, "stream-coherent"},
-                                                         {RayBatchCall::packet8, "packet8"},
-                                                         {RayBatchCall::packet16, "packet16"}};
-}  // namespace
-
-const char* to_string(RayBatchCall c) { return name_in(kRayBatchCallNames, c); }
-std::optional<RayBatchCall> parse_ray_batch_call(const std::string& s) { return value_named(kRayBatchCallNames, s); }
-
 template <class HitW>
 void EmbreeScene::packet_hits(const HitW& hit, const float* tfar, int n, const HitArrays& hits) const {
   if (quads())
@@ -441,7 +427,7 @@ void EmbreeScene::intersect_batch(const Ray* rays, size_t count, std::optional<R
 }
 
 template <class Rays>
-bool EmbreeScene::intersect_in_packets(const Rays& rays, size_t count, const HitArrays& hits, RayBatchCall call,
+void EmbreeScene::intersect_in_packets(const Rays& rays, size_t count, const HitArrays& hits, RayBatchCall call,
                                        bool coherent) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
@@ -452,100 +438,39 @@ bool EmbreeScene::intersect_in_packets(const Rays& rays, size_t count, const Hit
   if (call == RayBatchCall::packet8) {
     intersect_packets<8, RTCRayHit8>(
         rays, count, hits, [&](int* valid, RTCRayHit8& rh) { rtcIntersect8(valid, scene_, &ctx, &rh); }, packet_hits);
-    return true;
-  }
-  if (call == RayBatchCall::packet16) {
+  } else {
     intersect_packets<16, RTCRayHit16>(
         rays, count, hits, [&](int* valid, RTCRayHit16& rh) { rtcIntersect16(valid, scene_, &ctx, &rh); },
         packet_hits);
-    return true;
   }
-  return false;
 }
 
 template <class Rays>
-bool EmbreeScene::occluded_in_packets(const Rays& rays, size_t count, bool* blocked, RayBatchCall call) const {
+void EmbreeScene::occluded_in_packets(const Rays& rays, size_t count, bool* blocked, RayBatchCall call) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   if (call == RayBatchCall::packet8) {
     occluded_packets<8, RTCRay8>(rays, count, blocked,
                                  [&](int* valid, RTCRay8& r) { rtcOccluded8(valid, scene_, &ctx, &r); });
-    return true;
-  }
-  if (call == RayBatchCall::packet16) {
+  } else {
     occluded_packets<16, RTCRay16>(rays, count, blocked,
                                    [&](int* valid, RTCRay16& r) { rtcOccluded16(valid, scene_, &ctx, &r); });
-    return true;
   }
-  return false;
 }
 
 void EmbreeScene::intersect_batch(const Ray* rays, size_t count, const HitArrays& hits, RayBatchCall call,
                                   bool coherent) const {
-  if (intersect_in_packets(rays, count, hits, call, coherent)) return;
-  if (call == RayBatchCall::single) {
-    for (size_t k = 0; k < count; ++k) hits.set(k, intersect(rays[k]));
-    return;
-  }
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  ctx.flags = call == RayBatchCall::stream_coherent || coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
-                                                                 : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-  RTCRayHit rh[kStreamChunk];
-  for (size_t first = 0; first < count; first += kStreamChunk) {
-    const size_t n = std::min(count - first, kStreamChunk);
-    for (size_t k = 0; k < n; ++k) {
-      set_ray(rh[k].ray, rays[first + k]);
-      rh[k].hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rh[k].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    }
-    rtcIntersect1M(scene_, &ctx, rh, unsigned(n), sizeof(RTCRayHit));
-    for (size_t k = 0; k < n; ++k) {
-      if (rh[k].hit.geomID == RTC_INVALID_GEOMETRY_ID) hits.set(first + k, std::nullopt);
-      else hits.set(first + k, hit_of(rh[k].ray.tfar, rh[k].hit.primID, rh[k].hit.u, rh[k].hit.v));
-    }
-  }
+  intersect_in_packets(rays, count, hits, call, coherent);
 }
-
 void EmbreeScene::occluded_batch(const Ray* rays, size_t count, bool* blocked, RayBatchCall call) const {
-  if (occluded_in_packets(rays, count, blocked, call)) return;
-  if (call == RayBatchCall::single) {
-    for (size_t k = 0; k < count; ++k) blocked[k] = occluded(rays[k]);
-    return;
-  }
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  ctx.flags = call == RayBatchCall::stream_coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
-                                                    : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-  RTCRay r[kStreamChunk];
-  for (size_t first = 0; first < count; first += kStreamChunk) {
-    const size_t n = std::min(count - first, kStreamChunk);
-    for (size_t k = 0; k < n; ++k) set_ray(r[k], rays[first + k]);
-    rtcOccluded1M(scene_, &ctx, r, unsigned(n), sizeof(RTCRay));
-    for (size_t k = 0; k < n; ++k) blocked[first + k] = r[k].tfar < 0.0f;
-  }
+  occluded_in_packets(rays, count, blocked, call);
 }
-
-// The array forms: packets straight from the arrays; the other calls
-// through Ray structs, a chunk at a time.
 void EmbreeScene::intersect_batch(const RayArrays& rays, size_t count, const HitArrays& hits, RayBatchCall call,
                                   bool coherent) const {
-  if (intersect_in_packets(rays, count, hits, call, coherent)) return;
-  Ray chunk[kStreamChunk];
-  for (size_t first = 0; first < count; first += kStreamChunk) {
-    const size_t n = std::min(count - first, kStreamChunk);
-    for (size_t k = 0; k < n; ++k) chunk[k] = rays[first + k];
-    intersect_batch(chunk, n, hits + first, call, coherent);
-  }
+  intersect_in_packets(rays, count, hits, call, coherent);
 }
 void EmbreeScene::occluded_batch(const RayArrays& rays, size_t count, bool* blocked, RayBatchCall call) const {
-  if (occluded_in_packets(rays, count, blocked, call)) return;
-  Ray chunk[kStreamChunk];
-  for (size_t first = 0; first < count; first += kStreamChunk) {
-    const size_t n = std::min(count - first, kStreamChunk);
-    for (size_t k = 0; k < n; ++k) chunk[k] = rays[first + k];
-    occluded_batch(chunk, n, blocked + first, call);
-  }
+  occluded_in_packets(rays, count, blocked, call);
 }
 
 }  // namespace pv

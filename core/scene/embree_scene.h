@@ -58,12 +58,9 @@ struct RayArrays {
 };
 
 // How a batch of rays goes to Embree (EmbreeScene::intersect_batch and
-// occluded_batch): one rtcIntersect1 / rtcOccluded1 per ray; a stream
-// (rtcIntersect1M / rtcOccluded1M) marked incoherent or coherent; or packets
-// of 8 or 16 consecutive rays (rtcIntersect8 / 16).
-enum class RayBatchCall { single, stream_incoherent, stream_coherent, packet8, packet16 };
-const char* to_string(RayBatchCall c);
-std::optional<RayBatchCall> parse_ray_batch_call(const std::string& s);
+// occluded_batch): packets of 8 or 16 consecutive rays (rtcIntersect8 / 16,
+// rtcOccluded8 / 16).
+enum class RayBatchCall { packet8, packet16 };
 
 enum class BvhQuality { low, medium, high };
 const char* to_string(BvhQuality q);
@@ -192,8 +189,8 @@ class EmbreeScene {
   // hit is found but no RayHit is made of it (no quad's triangle chosen).
   // The bench's limit, Embree by itself.
   bool intersect_only(const Ray& ray) const;
-  // The same for `count` rays at once, by `call`: hits[k] is intersect(rays[k]),
-  // blocked[k] is occluded(rays[k]), whichever call traced them. `coherent`
+  // The same for `count` rays at once, in `call`'s packets: hits[k] is
+  // intersect(rays[k]), blocked[k] is occluded(rays[k]). `coherent`
   // tells Embree the rays are coherent (camera rays of adjacent pixels).
   void intersect_batch(const Ray* rays, size_t count, std::optional<RayHit>* hits, RayBatchCall call,
                        bool coherent = false) const;
@@ -202,7 +199,7 @@ class EmbreeScene {
   void intersect_batch(const Ray* rays, size_t count, const HitArrays& hits, RayBatchCall call,
                        bool coherent = false) const;
   void occluded_batch(const Ray* rays, size_t count, bool* blocked, RayBatchCall call) const;
-  // The same from arrays: packets are filled by a copy per field.
+  // The same from arrays (packets filled by a copy per field).
   void intersect_batch(const RayArrays& rays, size_t count, const HitArrays& hits, RayBatchCall call,
                        bool coherent = false) const;
   void occluded_batch(const RayArrays& rays, size_t count, bool* blocked, RayBatchCall call) const;
@@ -227,13 +224,12 @@ class EmbreeScene {
   // (quad_hits) when Embree holds quads.
   template <class HitW>
   void packet_hits(const HitW& hit, const float* tfar, int n, const HitArrays& hits) const;
-  // The packet calls of intersect_batch / occluded_batch, for rays as Ray
-  // structs or as RayArrays; false when `call` is not a packet call.
+  // intersect_batch / occluded_batch for rays as Ray structs or as RayArrays.
   template <class Rays>
-  bool intersect_in_packets(const Rays& rays, size_t count, const HitArrays& hits, RayBatchCall call,
+  void intersect_in_packets(const Rays& rays, size_t count, const HitArrays& hits, RayBatchCall call,
                             bool coherent) const;
   template <class Rays>
-  bool occluded_in_packets(const Rays& rays, size_t count, bool* blocked, RayBatchCall call) const;
+  void occluded_in_packets(const Rays& rays, size_t count, bool* blocked, RayBatchCall call) const;
   bool robust_ = true;
   int native_packet_width_ = 8;
   BvhQuality quality_ = BvhQuality::high;
