@@ -28,7 +28,7 @@ add_library(pathview_core STATIC
   # integrator: the path loops (scalar, batch, lanes)
   integrator/integrator.cpp integrator/integrator.h
   integrator/lambert_lanes.cpp integrator/lambert_lanes.h
-  integrator/path_batch.cpp integrator/path_vertex.h
+  integrator/path_batch.cpp integrator/path_rules.h integrator/path_vertex.h
   integrator/path_lanes.cpp integrator/path_lanes.h
   # film: the accumulation buffer, pixel filters, error estimate, tonemap, image files
   film/error_estimate.cpp film/error_estimate.h

@@ -257,7 +257,8 @@ TEST(BatchLoop, HitLanesMaterialLookupsMatchScalar) {
   }
 }
 
-// leave_lanes against leave's arithmetic one slot at a time, with what the
+// leave_lanes against the rules it mirrors (zero_light_sample_matters,
+// roulette_survives, roulette_beta) one slot at a time, with what the
 // renders above cannot reach: throughputs that are not finite (whose light
 // samples without a shadow ray are listed), directions without a density,
 // slots that skip paths, and a tail shorter than the lanes.
@@ -319,7 +320,7 @@ TEST(BatchLoop, LeaveLanesMatchLeaveSlotBySlot) {
           EXPECT_EQ(bits(shadow.get(ShadowLanes::cx, want_shadow)), bits(lanes.get(LambertLanes::cx, q)));
           EXPECT_EQ(bits(shadow.get(ShadowLanes::bx, want_shadow)), bits(beta));
           ++want_shadow;
-        } else if (!is_finite(beta)) {
+        } else if (zero_light_sample_matters(beta)) {
           ASSERT_LT(want_zero, n_zero);
           EXPECT_EQ(zero[want_zero].path, i);
           EXPECT_EQ(bits(zero[want_zero].beta), bits(beta));
@@ -327,11 +328,11 @@ TEST(BatchLoop, LeaveLanesMatchLeaveSlotBySlot) {
         }
         const float pdf = lanes[LambertLanes::pdf][q];
         if (!next_rays || !(pdf > 0.0f)) continue;
-        vec3 b = beta * lanes.get(LambertLanes::kdx, q);  // leave's arithmetic
+        vec3 b = beta * lanes.get(LambertLanes::kdx, q);  // leave's throughput update (weight kd)
         bool goes_on = true;
         if (alpha > 0.0f) {
-          goes_on = !(samplers[i].get_1d(sample_layout::roulette(bounce)) < alpha);
-          b /= 1.0f - alpha;
+          goes_on = roulette_survives(samplers[i].get_1d(sample_layout::roulette(bounce)), alpha);
+          b = roulette_beta(b, alpha);
         }
         if (!goes_on) continue;
         ASSERT_LT(want_next, next);
@@ -354,6 +355,43 @@ TEST(BatchLoop, LeaveLanesMatchLeaveSlotBySlot) {
       }
     }
   }
+}
+
+// number_lanes reads each slot's numbers as draw_vertex_numbers draws them
+// for the Lambert vertex, with light sampling and without, for slots of
+// some of the paths in any order, and a tail shorter than the lanes.
+TEST(BatchLoop, NumberLanesMatchDrawVertexNumbers) {
+  using namespace pv::path;
+  if (best_lane_isa() != LaneIsa::x86_64_v4) GTEST_SKIP() << "number_lanes runs on AVX-512 machines only";
+  constexpr size_t paths = 90;
+  std::vector<SobolSampler> samplers;
+  for (uint32_t p = 0; p < paths; ++p) {
+    samplers.emplace_back(p * 31u, p % 7, 3);
+    samplers.back().leave_pairs_to_batch();
+  }
+  std::vector<uint32_t> slot_path;
+  for (uint32_t p = 0; p < paths; ++p)
+    if (p % 4 != 2) slot_path.push_back((p * 17u) % uint32_t(paths));  // a subset, shuffled
+  const size_t n = slot_path.size();
+  const auto bits = [](float x) { return std::bit_cast<uint32_t>(x); };
+  for (const int bounce : {0, 3})
+    for (const bool light : {true, false}) {
+      SCOPED_TRACE(testing::Message() << "bounce " << bounce << " light " << light);
+      make_sobol_pairs(samplers.data(), slot_path.data(), n, SobolSampler::pair_of(sample_layout::light_point(bounce)));
+      LambertLanes lanes(n);
+      number_lanes(samplers.data(), slot_path.data(), n, bounce, light, lanes);
+      for (size_t q = 0; q < n; ++q) {
+        SobolSampler s = samplers[slot_path[q]];
+        const VertexNumbers u = draw_vertex_numbers(s, light, LambertVertex::kChoosesLobe, bounce);
+        if (light) {
+          EXPECT_EQ(bits(lanes[LambertLanes::us][q]), bits(u.u_select)) << q;
+          EXPECT_EQ(bits(lanes[LambertLanes::ulx][q]), bits(u.u_point.x)) << q;
+          EXPECT_EQ(bits(lanes[LambertLanes::uly][q]), bits(u.u_point.y)) << q;
+        }
+        EXPECT_EQ(bits(lanes[LambertLanes::udx][q]), bits(u.u_direction.x)) << q;
+        EXPECT_EQ(bits(lanes[LambertLanes::udy][q]), bits(u.u_direction.y)) << q;
+      }
+    }
 }
 
 // Tiles are units of work: one thread or two, the same image.

@@ -54,8 +54,7 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
   using L = LambertLanes;
   L& lanes = *b.lanes;
   const bool light = lim.mode != LightSampling::bsdf;
-  // The light sample is taken for paths of length min_bounces and more.
-  const bool take_light = light && bounce + 1 >= lim.min_bounces;
+  const bool take_light = light && length_counts(lim, bounce + 1);
   size_t n = 0;
   for (size_t k = 0; k < live; ++k) {
     const uint32_t i = b.path[k];
@@ -75,21 +74,16 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
     lanes[L::err][n] = sp.p_error;
     lanes.set(L::wox, n, wo_world);
     lanes.set(L::kdx, n, m.kd);
-    Sampler& sampler = samplers[i];
-    if (light) {
-      const float u_select = sampler.get_1d(sample_layout::light_choice(bounce));
-      const vec2 u_point = sampler.get_2d(sample_layout::light_point(bounce));
-      lanes[L::us][n] = u_select;
-      lanes[L::ulx][n] = u_point.x;
-      lanes[L::uly][n] = u_point.y;
-    }
-    const vec2 u_direction = sampler.get_2d(sample_layout::bsdf_direction(bounce));
-    lanes[L::udx][n] = u_direction.x;
-    lanes[L::udy][n] = u_direction.y;
+    const VertexNumbers u = draw_vertex_numbers(samplers[i], light, LambertVertex::kChoosesLobe, bounce);
+    lanes[L::us][n] = u.u_select;
+    lanes[L::ulx][n] = u.u_point.x;
+    lanes[L::uly][n] = u.u_point.y;
+    lanes[L::udx][n] = u.u_direction.x;
+    lanes[L::udy][n] = u.u_direction.y;
     ++n;
   }
 
-  shade_lambert_lanes(light ? &ctx.lights : nullptr, lim.mode, 1.0f - ctx.p_environment, n, lanes, b.isa);
+  shade_lambert_lanes(light ? &ctx.lights : nullptr, lim.mode, emitter_choice_probability(ctx), n, lanes, b.isa);
 
   size_t next_live = 0;
   for (size_t q = 0; q < n; ++q) {
@@ -99,14 +93,11 @@ size_t lambert_step(const IntegratorContext& ctx, const PathLimits& lim, PathBat
     if (take_light) {
       // Whether the light sample has a shadow ray is as hard to predict as
       // the roulette: the ray is written either way and kept by the count.
-      // Without one the sample adds beta * 0, which changes the estimate
-      // only when beta is not finite (the estimate starts at +0 and gains
-      // no negative terms, so adding a zero leaves its bits as they are).
       const bool ok = lanes.light_ok()[q] != 0;
       const vec3 d = lanes.get(L::sx, q);
       queue_shadow(
           i, [&](const vec3& o) { return Ray{o, d, 1.0f}; }, origin, lanes.get(L::cx, q), ok);  // spawn_ray_to's
-      if (!(ok | is_finite(st.beta))) b.radiance[i].add(bounce + 1, st.beta * vec3(0.0f));
+      if (!ok & zero_light_sample_matters(st.beta)) b.radiance[i].add(bounce + 1, zero_light_sample(st.beta));
     }
     const float pdf = lanes[L::pdf][q];
     if (!(pdf > 0.0f)) {
@@ -290,7 +281,7 @@ void lambert_lane_loop(const IntegratorContext& ctx, const RayArrays& camera_ray
         if (b.hits.hit(k)) prefetch_vertices(ctx.scene, b.hits.prim[k]);
     }
     // The hits (those past the bounce cap only for their emission and escapes).
-    const HitLanesStep step{ctx.scene, paths, b.hits, b.path.data(), live, bounce >= lim.min_bounces};
+    const HitLanesStep step{ctx.scene, paths, b.hits, b.path.data(), live, length_counts(lim, bounce)};
     size_t n_escaped = 0, n_emitting = 0;
     const size_t shaded =
         hit_lanes(step, *b.lanes, b.slot_k.data(), b.slot_path.data(), b.escaped.data(), n_escaped, b.emitting.data(), n_emitting);
@@ -309,18 +300,19 @@ void lambert_lane_loop(const IntegratorContext& ctx, const RayArrays& camera_ray
     make_pairs(samplers.data(), b.slot_path.data(), shaded, sample_layout::light_point(bounce), isa);
     number_lanes(samplers.data(), b.slot_path.data(), shaded, bounce, light, *b.lanes);
 
-    shade_lambert_lanes(light ? &ctx.lights : nullptr, lim.mode, 1.0f - ctx.p_environment, shaded, *b.lanes, isa);
+    shade_lambert_lanes(light ? &ctx.lights : nullptr, lim.mode, emitter_choice_probability(ctx), shaded, *b.lanes,
+                        isa);
     const LeaveLanesStep leaving{*b.lanes,
                                  b.slot_k.data(),
                                  shaded,
                                  samplers.data(),
                                  bounce,
-                                 light && bounce + 1 >= lim.min_bounces,
-                                 lim.rr_alpha > 0.0f && bounce >= lim.rr_start ? lim.rr_alpha : 0.0f,
-                                 !(lim.last_ray_adds_nothing && bounce + 1 >= lim.max_bounces)};
+                                 light && length_counts(lim, bounce + 1),
+                                 roulette_plays(lim, bounce) ? lim.rr_alpha : 0.0f,
+                                 traces_next_ray(lim, /*delta=*/false, bounce)};
     size_t n_shadow = 0, n_zero = 0;
     const size_t next_live = leave_lanes(leaving, paths, b.path.data(), shadow, n_shadow, b.zero.data(), n_zero);
-    for (size_t z = 0; z < n_zero; ++z) b.radiance[b.zero[z].path].add(bounce + 1, b.zero[z].beta * vec3(0.0f));
+    for (size_t z = 0; z < n_zero; ++z) b.radiance[b.zero[z].path].add(bounce + 1, zero_light_sample(b.zero[z].beta));
 
     ctx.embree.occluded_batch(shadow.rays(), n_shadow, b.blocked.get(), calls.shadow);
     for (size_t q = 0; q < n_shadow; ++q) {

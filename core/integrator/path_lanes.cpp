@@ -136,7 +136,7 @@ inline __mmask16 first_lanes(size_t count) {
       wo[axis] = _mm512_xor_ps(_mm512_maskz_loadu_ps(hit, step.paths[PathLanes::dx + axis] + k0), sign);
 
     if (step.emission_counts) {
-      // arrive's test: seen from its front, an emitter (Material::emissive).
+      // Mirrors emits_towards: seen from its front, an emitter.
       const __m512 cos_o =
           _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(g[0], wo[0]), _mm512_mul_ps(g[1], wo[1])), _mm512_mul_ps(g[2], wo[2]));
       const __mmask16 front = _mm512_mask_cmp_ps_mask(hit, cos_o, zero, _CMP_GT_OQ);
@@ -153,7 +153,7 @@ inline __mmask16 first_lanes(size_t count) {
         }
       }
     }
-    // LambertVertex::black: kd == 0.
+    // Mirrors LambertVertex::black: kd == 0.
     const __mmask16 black = _mm512_mask_cmp_ps_mask(hit, kd[0], zero, _CMP_EQ_OQ) &
                             _mm512_mask_cmp_ps_mask(hit, kd[1], zero, _CMP_EQ_OQ) &
                             _mm512_mask_cmp_ps_mask(hit, kd[2], zero, _CMP_EQ_OQ);
@@ -187,7 +187,8 @@ inline __mmask16 first_lanes(size_t count) {
     const __mmask16 in = first_lanes(n - q0);
     const __m512i at = _mm512_mullo_epi32(_mm512_maskz_loadu_epi32(in, slot_path + q0),
                                           _mm512_set1_epi32(int(sizeof(SobolSampler))));
-    // (Field, byte offset) of each number wanted; the light's only with light.
+    // Mirrors draw_vertex_numbers (the Lambert vertex chooses no lobe): the
+    // (Field, byte offset) of each number, the light's only with light.
     const std::pair<L::Field, int> wanted[5] = {{L::udx, direction_at}, {L::udy, direction_at + 4},
                                                 {L::us, choice_at}, {L::ulx, light_at}, {L::uly, light_at + 4}};
     for (int w = 0; w < (light ? 5 : 2); ++w)
@@ -235,7 +236,8 @@ inline __mmask16 first_lanes(size_t count) {
         put(shadow.path() + n_shadow, ok, c, i);
         n_shadow += size_t(c);
       }
-      // is_finite: x - x is 0 for finite x, NaN for infinities and NaN.
+      // Mirrors zero_light_sample_matters (is_finite: x - x is 0 for finite
+      // x, NaN for infinities and NaN): those are listed.
       __mmask16 finite = in;
       for (int axis = 0; axis < 3; ++axis)
         finite &= _mm512_cmp_ps_mask(_mm512_sub_ps(beta[axis], beta[axis]), zero_f, _CMP_EQ_OQ);
@@ -251,7 +253,8 @@ inline __mmask16 first_lanes(size_t count) {
       }
     }
     if (!step.next_rays) continue;
-    // leave: a direction with a density goes on, unless the roulette stops it.
+    // Mirrors leave: a direction with a density goes on, unless the roulette
+    // stops it (roulette_survives, roulette_beta).
     const __m512 pdf = _mm512_maskz_loadu_ps(in, lanes[L::pdf] + q0);
     __mmask16 go = _mm512_mask_cmp_ps_mask(in, pdf, zero_f, _CMP_GT_OQ);
     for (int axis = 0; axis < 3; ++axis)

@@ -56,7 +56,7 @@ struct HitLanesStep {
   HitArrays hits;          // their hits
   const uint32_t* path;    // their paths' indices
   size_t live;
-  bool emission_counts;  // bounce >= min_bounces: an emitter seen from its front adds
+  bool emission_counts;  // length_counts(bounce): an emitter seen from its front adds
 };
 
 // Whether these passes can run: an AVX-512 machine, and every index they gather
@@ -82,9 +82,9 @@ struct LeaveLanesStep {
   size_t n;
   const SobolSampler* samplers;
   int bounce;
-  bool take_light;  // the light samples count (bounce + 1 >= min_bounces)
-  float rr_alpha;   // > 0: the roulette is played at this bounce
-  bool next_rays;   // false: every path ends here (the untraced last ray)
+  bool take_light;  // the light samples count (length_counts(bounce + 1))
+  float rr_alpha;   // > 0: the roulette is played at this bounce (roulette_plays)
+  bool next_rays;   // traces_next_ray; false: every path ends here
 };
 // A light sample without a shadow ray at a throughput that is not finite:
 // the path adds beta * 0 (lambert_step), which marks the sample.

@@ -1,7 +1,7 @@
 // The steps of one path, shared by the scalar path loop (integrator.cpp,
 // one path at a time) and the batch loop (path_batch.cpp, a tile's paths
 // stepped together): the vertex models, the light sample, and what a path
-// does at an escaped ray and at a hit. Both loops call these same functions
+// does at an escaped ray and at a hit, made of the rules of path_rules.h. Both loops call these same functions
 // in the same order per path, so they draw the same numbers and do the same
 // float operations: their images are bit-identical. Internal to core/.
 // The always_inline marks keep each loop one function: split into calls,
@@ -11,6 +11,7 @@
 #include "materials/bsdf.h"
 #include "scene/bump.h"
 #include "integrator/integrator.h"
+#include "integrator/path_rules.h"
 
 #include <optional>
 
@@ -226,53 +227,21 @@ template <class Vertex, class ShadowRay, class OnShadow>
 template <class Vertex, class OnShadow>
 bool sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const Vertex& v, const vec3& origin_wo,
                    float u_select, vec2 u_point, OnShadow&& on_shadow) {
-  if (ctx.environment) {
-    // The environment or a triangle, by power; the leftover of u_select
-    // chooses within either.
-    const float p_env = ctx.p_environment;
-    if (u_select < p_env) {
-      const auto es = ctx.environment->sample(u_select / p_env, u_point);
-      if (!es) return false;
-      return shade_light_sample(
-          ctx, sp, v, origin_wo, es->wi, es->radiance, p_env * es->pdf,
-          [&](const vec3& origin) { return Ray{origin, es->wi, kInf}; }, on_shadow);
-    }
-    if (ctx.lights.empty()) return false;
-    u_select = std::min((u_select - p_env) / (1.0f - p_env), 0x1.fffffep-1f);
+  const LightSource source = choose_light_source(ctx, u_select);
+  if (source.environment) {
+    const auto es = ctx.environment->sample(source.u, u_point);
+    if (!es) return false;
+    return shade_light_sample(
+        ctx, sp, v, origin_wo, es->wi, es->radiance, environment_light_pdf(ctx, es->pdf),
+        [&](const vec3& origin) { return Ray{origin, es->wi, kInf}; }, on_shadow);
   }
-  const LightSample ls = sample_light(ctx.lights, sp.p, u_select, u_point);
+  if (ctx.lights.empty()) return false;  // an environment and no emitter
+  const LightSample ls = sample_light(ctx.lights, sp.p, source.u, u_point);
   if (!ls) return false;  // behind the emitter's face
   return shade_light_sample(
-      ctx, sp, v, origin_wo, ls.wi, ls.radiance, ls.pdf * (1.0f - ctx.p_environment),
+      ctx, sp, v, origin_wo, ls.wi, ls.radiance, emitter_light_pdf(ctx, ls.pdf),
       [&](const vec3& origin) { return spawn_ray_to(origin, ls.point); }, on_shadow);
 }
-
-// The settings the path loop reads at every bounce, read once.
-struct PathLimits {
-  LightSampling mode;
-  int max_bounces, min_bounces;
-  float rr_alpha;
-  int rr_start;
-  // Whether a ray that leaves a vertex by a non-delta BSDF sample for the
-  // bounce cap can add nothing: with light sampling alone (nee), the emitter
-  // it may hit is the light sample's to count, and so is the environment it
-  // may escape to, unless that is a constant one of some colour (not light
-  // sampled, always added). Such a ray is not traced (leave).
-  bool last_ray_adds_nothing;
-  explicit PathLimits(const IntegratorContext& ctx)
-      : mode(ctx.light_sampling),
-        max_bounces(ctx.settings.unlimited_bounces() ? kHardBounceCap : ctx.settings.max_bounces),
-        min_bounces(ctx.settings.min_bounces), rr_alpha(ctx.settings.rr_alpha), rr_start(ctx.settings.rr_start),
-        last_ray_adds_nothing(mode == LightSampling::nee &&
-                              (ctx.environment != nullptr || ctx.settings.environment == vec3(0.0f))) {}
-};
-
-// A path's state between bounces.
-struct PathState {
-  vec3 beta{1.0f};         // path throughput: product of f cos / pdf, and roulette weights
-  float prev_pdf = 0.0f;   // solid-angle pdf of the BSDF sample that made the current ray
-  bool prev_delta = true;  // the current ray came from the camera or a delta lobe
-};
 
 // A path's estimate so far; with kTally, its contributions and end are
 // counted by path length too.
@@ -295,56 +264,46 @@ struct PathRadiance {
       if (k < kPathLengthBins) ++tally->stats->alive[size_t(k)];
   }
   // A light sample's shadow ray came back; beta is the throughput at its
-  // vertex. A blocked one adds beta * 0, so a non-finite beta still marks
-  // the sample.
+  // vertex. A blocked one adds beta * 0 (zero_light_sample), selected
+  // before the product rather than branched on.
   void add_light_sample(int bounce, const vec3& beta, const vec3& contribution, bool blocked) {
     add(bounce + 1, beta * (blocked ? vec3(0.0f) : contribution));
   }
 };
 
-// Contributions of length k count when k >= min_bounces (k <= max_bounces
-// holds by the loop's end). The bsdf, nee and mis estimators of one length
-// are weighted against each other, so a length range keeps them unbiased:
-// the light sample at the vertex reached after k reflections and the emitter
-// its BSDF sample hits are both paths of length k + 1.
-
 // A ray that escaped after `bounce` reflections sees the environment. A
 // constant one is not light-sampled, so it is always added; a map or the
-// sky is a light like the emitters.
+// sky is a light like the emitters (found_emission).
 template <bool kTally>
-[[gnu::always_inline]] inline void shade_escape(const IntegratorContext& ctx, const PathLimits& lim, const PathState& st, const Ray& ray,
-                         int bounce, PathRadiance<kTally>& out) {
+[[gnu::always_inline]] inline void shade_escape(const IntegratorContext& ctx, const PathLimits& lim,
+                                                const PathState& st, const Ray& ray, int bounce,
+                                                PathRadiance<kTally>& out) {
   out.ended(&PathLengthStats::escaped, bounce);
-  if (bounce < lim.min_bounces) return;
+  if (!length_counts(lim, bounce)) return;
   if (!ctx.environment) {
     out.add(bounce, st.beta * ctx.settings.environment);
-  } else if (st.prev_delta || lim.mode == LightSampling::bsdf) {
-    out.add(bounce, st.beta * ctx.environment->eval(ray.d));
-  } else if (lim.mode == LightSampling::mis) {
-    const float pdf_light = ctx.p_environment * ctx.environment->pdf(ray.d);
-    out.add(bounce, st.beta * ctx.environment->eval(ray.d) * power_heuristic(st.prev_pdf, pdf_light));
+    return;
   }
+  if (const auto c = found_emission(
+          lim.mode, st, [&] { return ctx.environment->eval(ray.d); },
+          [&] { return environment_light_pdf(ctx, ctx.environment->pdf(ray.d)); }))
+    out.add(bounce, *c);
 }
 
 // The path arrives at a hit after `bounce` reflections, the surface seen
-// from wo at cosine cos_o (to ng): add emission (one-sided). Light sampling
-// at the previous vertex could have found this point unless that vertex was
-// a delta bounce: then nee skips it (the light sample counted it), mis
-// weights it against the light sample's density of the same point. Returns
-// whether the path goes on to sample this vertex (not at the bounce cap, not
-// on a black surface).
-// (Its emission, alone: the batch loop's hit lanes list the hits that need it.)
+// from wo at cosine cos_o (to ng): add its emission (emits_towards,
+// found_emission), then return whether the path goes on to sample this
+// vertex (not at the bounce cap, not on a black surface).
+// (Its emission alone: the batch loop's hit lanes list the hits that need it.)
 template <bool kTally>
 [[gnu::always_inline]] inline void add_emission(const IntegratorContext& ctx, const PathLimits& lim,
                                                 const PathState& st, const RayHit& hit, const Material& m,
                                                 float cos_o, int bounce, PathRadiance<kTally>& out) {
-  if (cos_o > 0.0f && m.emissive() && bounce >= lim.min_bounces) {
-    if (st.prev_delta || lim.mode == LightSampling::bsdf)
-      out.add(bounce, st.beta * m.ke);
-    else if (lim.mode == LightSampling::mis)
-      out.add(bounce, st.beta * m.ke * power_heuristic(st.prev_pdf, (1.0f - ctx.p_environment) *
-                                                                      pdf_light_hit(ctx.lights, m.ke, hit.t, cos_o)));
-  }
+  if (emits_towards(m, cos_o) && length_counts(lim, bounce))
+    if (const auto c = found_emission(
+            lim.mode, st, [&] { return m.ke; },
+            [&] { return emitter_light_pdf(ctx, pdf_light_hit(ctx.lights, m.ke, hit.t, cos_o)); }))
+      out.add(bounce, *c);
 }
 template <class Vertex, bool kTally>
 [[gnu::always_inline]] inline bool arrive(const IntegratorContext& ctx, const PathLimits& lim, const PathState& st,
@@ -363,10 +322,9 @@ template <class Vertex, bool kTally>
 }
 
 // The path leaves its vertex by the BSDF sample bs: update the throughput,
-// play Russian roulette after the first rr_start bounces (stop with
-// probability alpha, divide survivors by 1 - alpha so the estimate stays
-// unbiased), and make `ray` its next ray, from `origin` (offset to the side
-// bs.wi leaves on). Returns whether it goes on. The roulette's outcome is
+// play Russian roulette (roulette_plays), and make `ray` its next ray, from
+// `origin` (offset to the side bs.wi leaves on), if it is traced
+// (traces_next_ray). Returns whether it goes on. The roulette's outcome is
 // a coin toss no branch predictor can learn, so nothing branches on it
 // here: the throughput and (unless the path ends at the untraced last ray)
 // `ray` are written whatever the result (a stopped path's are not read
@@ -380,16 +338,15 @@ template <bool kTally, class Sampler>
   st.prev_pdf = bs.pdf;
   st.prev_delta = bs.delta;
   bool goes_on = true;
-  if (lim.rr_alpha > 0.0f && bounce >= lim.rr_start) {
-    goes_on = !(sampler.get_1d(sample_layout::roulette(bounce)) < lim.rr_alpha);
+  if (roulette_plays(lim, bounce)) {
+    goes_on = roulette_survives(sampler.get_1d(sample_layout::roulette(bounce)), lim.rr_alpha);
     if constexpr (kTally)
       if (!goes_on) out.ended(&PathLengthStats::roulette, bounce);
-    st.beta /= 1.0f - lim.rr_alpha;
+    st.beta = roulette_beta(st.beta, lim.rr_alpha);
   }
-  // The ray to the bounce cap that can add nothing (PathLimits) is not
-  // traced: the path ends at the cap there, counted alive and capped at that
-  // length as if it had hit a surface (it may have escaped).
-  if (lim.last_ray_adds_nothing && !bs.delta && bounce + 1 >= lim.max_bounces) {
+  // A ray not traced ends the path at the cap, counted alive and capped at
+  // that length as if it had hit a surface (it may have escaped).
+  if (!traces_next_ray(lim, bs.delta, bounce)) {
     if constexpr (kTally)
       if (goes_on) {
         out.alive(bounce + 1);
@@ -424,24 +381,17 @@ template <class Vertex, bool kTally, class Sampler, class OnShadow>
   const Vertex v(ctx.scene, hit, m, sp, wo_world, cos_o);
   const vec3 origin_wo = offset_ray_origin(sp, wo_world);
 
-  // Sample a light, unless every lobe here is a delta: a path of length
-  // bounce + 1, not traced below min_bounces (its random numbers are drawn).
-  // A sample with no shadow ray adds beta * 0, as a blocked one does.
-  // The numbers are drawn whether or not the sample is taken, so that the
-  // path's later vertices do not depend on min_bounces.
-  if (lim.mode != LightSampling::bsdf && v.has_non_delta_lobe()) {
-    const float u_select = sampler.get_1d(sample_layout::light_choice(bounce));
-    const vec2 u_point = sampler.get_2d(sample_layout::light_point(bounce));
-    if (bounce + 1 >= lim.min_bounces) {
-      if (!sample_direct(ctx, sp, v, origin_wo, u_select, u_point, on_shadow))
-        out.add(bounce + 1, st.beta * vec3(0.0f));
-    }
-  }
+  // The vertex's numbers; then sample a light, unless every lobe here is a
+  // delta: a path of length bounce + 1. A sample with no shadow ray adds
+  // the zero a blocked one adds.
+  const bool light = lim.mode != LightSampling::bsdf && v.has_non_delta_lobe();
+  const VertexNumbers u = draw_vertex_numbers(sampler, light, Vertex::kChoosesLobe, bounce);
+  if (light && length_counts(lim, bounce + 1) &&
+      !sample_direct(ctx, sp, v, origin_wo, u.u_select, u.u_point, on_shadow))
+    out.add(bounce + 1, zero_light_sample(st.beta));
 
-  // Sample the BSDF (the lobe's number first, where there is a choice of
-  // lobes) and leave.
-  const float u_lobe = Vertex::kChoosesLobe ? sampler.get_1d(sample_layout::bsdf_lobe(bounce)) : 0.0f;
-  const auto bs = v.sample(u_lobe, sampler.get_2d(sample_layout::bsdf_direction(bounce)));
+  // Sample the BSDF and leave.
+  const auto bs = v.sample(u.u_lobe, u.u_direction);
   if (!bs) {
     out.ended(&PathLengthStats::absorbed, bounce);
     return false;
