@@ -27,8 +27,10 @@ add_library(pathview_core STATIC
   sampling/sobol_lanes.cpp sampling/sobol_lanes.h
   # integrator: the path loops (scalar, batch, lanes)
   integrator/integrator.cpp integrator/integrator.h
+  integrator/path_rules.h integrator/path_vertex.h
+  integrator/batch_loop.cpp integrator/batch_step.h
+  integrator/batch_loop_general.cpp integrator/batch_loop_lambert.cpp
   integrator/lambert_lanes.cpp integrator/lambert_lanes.h
-  integrator/path_batch.cpp integrator/path_rules.h integrator/path_vertex.h
   integrator/path_lanes.cpp integrator/path_lanes.h
   # film: the accumulation buffer, pixel filters, error estimate, tonemap, image files
   film/error_estimate.cpp film/error_estimate.h

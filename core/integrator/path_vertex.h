@@ -1,5 +1,5 @@
 // The steps of one path, shared by the scalar path loop (integrator.cpp,
-// one path at a time) and the batch loop (path_batch.cpp, a tile's paths
+// one path at a time) and the batch loops (batch_loop.cpp, a tile's paths
 // stepped together): the vertex models, the light sample, and what a path
 // does at an escaped ray and at a hit, made of the rules of path_rules.h. Both loops call these same functions
 // in the same order per path, so they draw the same numbers and do the same

@@ -1,0 +1,80 @@
+// trace_tile_paths: the choice of batch loop for a tile's paths
+// (batch_loop_general.cpp, batch_loop_lambert.cpp).
+#include "integrator/batch_step.h"
+#include "integrator/path_lanes.h"
+
+#include <algorithm>
+#include <type_traits>
+
+namespace pv {
+namespace {
+
+using namespace path;
+
+enum class BatchLoop {
+  general,        // any scene: shade_hit per path
+  lambert,        // the Lambert loop's scalar passes
+  lambert_lanes,  // the Lambert loop's passes in AVX-512 lanes
+};
+
+// The Lambert loop takes scenes whose vertices are all Lambertian
+// (uses_lambert_vertex) and whose only lights are emitters (its kernel
+// samples emitters, not an environment light); its lane passes run where
+// the machine and the scene allow them (path_lanes_available), for the
+// Sobol sampler (they read its numbers) without the path-length tally.
+// Every other tile takes the general loop.
+template <class Sampler>
+BatchLoop choose_batch_loop(const IntegratorContext& ctx, bool tally, size_t paths) {
+  const bool lambert_lit_by_emitters = uses_lambert_vertex(ctx.scene) && !ctx.environment;
+  if (!lambert_lit_by_emitters) return BatchLoop::general;
+  const bool lanes = std::is_same_v<Sampler, SobolSampler> && !tally && path_lanes_available(ctx.scene, paths);
+  return lanes ? BatchLoop::lambert_lanes : BatchLoop::lambert;
+}
+
+// The general loop's paths at a time: its state per path is larger than the
+// Lambert loop's, and fewer paths keep it in the caches (whole tiles ran
+// slower). The Lambert loop takes the whole tile.
+inline constexpr size_t kGeneralBatchPaths = 256;
+
+}  // namespace
+
+template <class Sampler>
+void trace_tile_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t n, const HitArrays& hits,
+                      std::span<Sampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
+                      BatchCalls calls) {
+  const BatchLoop loop = choose_batch_loop<Sampler>(ctx, tallies != nullptr, n);
+  const bool lambert_vertex = uses_lambert_vertex(ctx.scene);
+  const size_t batch = loop == BatchLoop::general ? kGeneralBatchPaths : n;
+  for (size_t first = 0; first < n; first += batch) {
+    const size_t m = std::min(batch, n - first);
+    const RayArrays r = rays + first;
+    const HitArrays h = hits + first;
+    const auto s = samplers.subspan(first, m);
+    const auto o = out.subspan(first, m);
+    PathLengthTally* t = tallies ? tallies + first : nullptr;
+    switch (loop) {
+      case BatchLoop::lambert_lanes:
+        if constexpr (std::is_same_v<Sampler, SobolSampler>) lambert_batch_loop<true, false>(ctx, r, m, h, s, t, o, calls);
+        break;
+      case BatchLoop::lambert:
+        if (t) lambert_batch_loop<false, true>(ctx, r, m, h, s, t, o, calls);
+        else lambert_batch_loop<false, false>(ctx, r, m, h, s, t, o, calls);
+        break;
+      case BatchLoop::general:
+        if (lambert_vertex) {
+          if (t) general_batch_loop<LambertVertex, true>(ctx, r, m, h, s, t, o, calls);
+          else general_batch_loop<LambertVertex, false>(ctx, r, m, h, s, t, o, calls);
+        } else {
+          if (t) general_batch_loop<GeneralVertex, true>(ctx, r, m, h, s, t, o, calls);
+          else general_batch_loop<GeneralVertex, false>(ctx, r, m, h, s, t, o, calls);
+        }
+        break;
+    }
+  }
+}
+template void trace_tile_paths(const IntegratorContext&, const RayArrays&, size_t, const HitArrays&,
+                               std::span<IndependentSampler>, PathLengthTally*, std::span<PathSample>, BatchCalls);
+template void trace_tile_paths(const IntegratorContext&, const RayArrays&, size_t, const HitArrays&,
+                               std::span<SobolSampler>, PathLengthTally*, std::span<PathSample>, BatchCalls);
+
+}  // namespace pv
