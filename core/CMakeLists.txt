@@ -27,7 +27,7 @@ add_library(pathview_core STATIC
   sampling/sobol_lanes.cpp sampling/sobol_lanes.h
   # integrator: the path loops (scalar, batch, lanes)
   integrator/integrator.cpp integrator/integrator.h
-  integrator/path_rules.h integrator/path_vertex.h
+  integrator/path_instruments.h integrator/path_rules.h integrator/path_vertex.h
   integrator/batch_loop.cpp integrator/batch_step.h
   integrator/batch_loop_general.cpp integrator/batch_loop_lambert.cpp
   integrator/lambert_lanes.cpp integrator/lambert_lanes.h

@@ -21,13 +21,14 @@ enum class BatchLoop {
 // (uses_lambert_vertex) and whose only lights are emitters (its kernel
 // samples emitters, not an environment light); its lane passes run where
 // the machine and the scene allow them (path_lanes_available), for the
-// Sobol sampler (they read its numbers) without the path-length tally.
-// Every other tile takes the general loop.
+// Sobol sampler (they read its numbers), uninstrumented. Every other tile
+// takes the general loop.
 template <class Sampler>
-BatchLoop choose_batch_loop(const IntegratorContext& ctx, bool tally, size_t paths) {
+BatchLoop choose_batch_loop(const IntegratorContext& ctx, bool instrumented, size_t paths) {
   const bool lambert_lit_by_emitters = uses_lambert_vertex(ctx.scene) && !ctx.environment;
   if (!lambert_lit_by_emitters) return BatchLoop::general;
-  const bool lanes = std::is_same_v<Sampler, SobolSampler> && !tally && path_lanes_available(ctx.scene, paths);
+  const bool lanes =
+      std::is_same_v<Sampler, SobolSampler> && !instrumented && path_lanes_available(ctx.scene, paths);
   return lanes ? BatchLoop::lambert_lanes : BatchLoop::lambert;
 }
 
@@ -40,9 +41,9 @@ inline constexpr size_t kGeneralBatchPaths = 256;
 
 template <class Sampler>
 void trace_tile_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t n, const HitArrays& hits,
-                      std::span<Sampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
-                      BatchCalls calls) {
-  const BatchLoop loop = choose_batch_loop<Sampler>(ctx, tallies != nullptr, n);
+                      std::span<Sampler> samplers, std::span<PathSample> out, BatchCalls calls,
+                      const PathInstruments& instruments) {
+  const BatchLoop loop = choose_batch_loop<Sampler>(ctx, instruments.any(), n);
   const bool lambert_vertex = uses_lambert_vertex(ctx.scene);
   const size_t batch = loop == BatchLoop::general ? kGeneralBatchPaths : n;
   for (size_t first = 0; first < n; first += batch) {
@@ -51,30 +52,31 @@ void trace_tile_paths(const IntegratorContext& ctx, const RayArrays& rays, size_
     const HitArrays h = hits + first;
     const auto s = samplers.subspan(first, m);
     const auto o = out.subspan(first, m);
-    PathLengthTally* t = tallies ? tallies + first : nullptr;
-    switch (loop) {
-      case BatchLoop::lambert_lanes:
-        if constexpr (std::is_same_v<Sampler, SobolSampler>) lambert_batch_loop<true, false>(ctx, r, m, h, s, t, o, calls);
-        break;
-      case BatchLoop::lambert:
-        if (t) lambert_batch_loop<false, true>(ctx, r, m, h, s, t, o, calls);
-        else lambert_batch_loop<false, false>(ctx, r, m, h, s, t, o, calls);
-        break;
-      case BatchLoop::general:
-        if (lambert_vertex) {
-          if (t) general_batch_loop<LambertVertex, true>(ctx, r, m, h, s, t, o, calls);
-          else general_batch_loop<LambertVertex, false>(ctx, r, m, h, s, t, o, calls);
-        } else {
-          if (t) general_batch_loop<GeneralVertex, true>(ctx, r, m, h, s, t, o, calls);
-          else general_batch_loop<GeneralVertex, false>(ctx, r, m, h, s, t, o, calls);
-        }
-        break;
-    }
+    const PathInstruments part{instruments.rays, instruments.tallies ? instruments.tallies + first : nullptr};
+    // The loop for this batch, with either instrumentation policy.
+    const auto run = [&](const auto& policy) {
+      switch (loop) {
+        case BatchLoop::lambert_lanes:
+          if constexpr (std::is_same_v<Sampler, SobolSampler> && !std::decay_t<decltype(policy)>::kCounts)
+            lambert_batch_loop<true>(ctx, r, m, h, s, o, calls, policy);
+          break;
+        case BatchLoop::lambert:
+          lambert_batch_loop<false>(ctx, r, m, h, s, o, calls, policy);
+          break;
+        case BatchLoop::general:
+          if (lambert_vertex) general_batch_loop<LambertVertex>(ctx, r, m, h, s, o, calls, policy);
+          else general_batch_loop<GeneralVertex>(ctx, r, m, h, s, o, calls, policy);
+          break;
+      }
+    };
+    if (part.any()) run(Instrumented(part));
+    else run(Uninstrumented(part));
   }
 }
 template void trace_tile_paths(const IntegratorContext&, const RayArrays&, size_t, const HitArrays&,
-                               std::span<IndependentSampler>, PathLengthTally*, std::span<PathSample>, BatchCalls);
+                               std::span<IndependentSampler>, std::span<PathSample>, BatchCalls,
+                               const PathInstruments&);
 template void trace_tile_paths(const IntegratorContext&, const RayArrays&, size_t, const HitArrays&,
-                               std::span<SobolSampler>, PathLengthTally*, std::span<PathSample>, BatchCalls);
+                               std::span<SobolSampler>, std::span<PathSample>, BatchCalls, const PathInstruments&);
 
 }  // namespace pv

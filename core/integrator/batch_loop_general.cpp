@@ -28,8 +28,8 @@ struct ShadowQueue {
 };
 
 // The paths' state by path, and for the live paths, in live order, their rays.
-template <bool kTally>
-struct GeneralBatch : BatchPaths<kTally> {
+template <class Instruments>
+struct GeneralBatch : BatchPaths<Instruments> {
   std::vector<PathState> state;
   std::vector<Ray> rays;
   ShadowQueue shadow;
@@ -37,13 +37,13 @@ struct GeneralBatch : BatchPaths<kTally> {
 
 }  // namespace
 
-template <class Vertex, bool kTally, class Sampler>
+template <class Vertex, class Instruments, class Sampler>
 void general_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n,
-                        const HitArrays& camera_hits, std::span<Sampler> samplers, PathLengthTally* tallies,
-                        std::span<PathSample> out, BatchCalls calls) {
+                        const HitArrays& camera_hits, std::span<Sampler> samplers, std::span<PathSample> out,
+                        BatchCalls calls, const Instruments& instruments) {
   const PathLimits lim(ctx);
-  GeneralBatch<kTally>& b = thread_batch<GeneralBatch<kTally>>();
-  b.start(n, camera_hits, tallies, samplers, out);
+  GeneralBatch<Instruments>& b = thread_batch<GeneralBatch<Instruments>>();
+  b.start(n, camera_hits, instruments, samplers, out);
   b.state.assign(n, PathState{});
   b.rays.resize(n);
   for (size_t k = 0; k < n; ++k) b.rays[k] = camera_rays[k];
@@ -86,18 +86,19 @@ void general_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_ra
   b.finish(out);
 }
 
-#define PV_GENERAL_BATCH_LOOP(Vertex, kTally, Sampler)                                                            \
-  template void general_batch_loop<Vertex, kTally, Sampler>(const IntegratorContext&, const RayArrays&, size_t,   \
-                                                            const HitArrays&, std::span<Sampler>, PathLengthTally*, \
-                                                            std::span<PathSample>, BatchCalls);
-PV_GENERAL_BATCH_LOOP(LambertVertex, false, IndependentSampler)
-PV_GENERAL_BATCH_LOOP(LambertVertex, true, IndependentSampler)
-PV_GENERAL_BATCH_LOOP(GeneralVertex, false, IndependentSampler)
-PV_GENERAL_BATCH_LOOP(GeneralVertex, true, IndependentSampler)
-PV_GENERAL_BATCH_LOOP(LambertVertex, false, SobolSampler)
-PV_GENERAL_BATCH_LOOP(LambertVertex, true, SobolSampler)
-PV_GENERAL_BATCH_LOOP(GeneralVertex, false, SobolSampler)
-PV_GENERAL_BATCH_LOOP(GeneralVertex, true, SobolSampler)
+#define PV_GENERAL_BATCH_LOOP(Vertex, Instruments, Sampler)                                                   \
+  template void general_batch_loop<Vertex, Instruments, Sampler>(const IntegratorContext&, const RayArrays&,  \
+                                                                 size_t, const HitArrays&, std::span<Sampler>, \
+                                                                 std::span<PathSample>, BatchCalls,            \
+                                                                 const Instruments&);
+PV_GENERAL_BATCH_LOOP(LambertVertex, Uninstrumented, IndependentSampler)
+PV_GENERAL_BATCH_LOOP(LambertVertex, Instrumented, IndependentSampler)
+PV_GENERAL_BATCH_LOOP(GeneralVertex, Uninstrumented, IndependentSampler)
+PV_GENERAL_BATCH_LOOP(GeneralVertex, Instrumented, IndependentSampler)
+PV_GENERAL_BATCH_LOOP(LambertVertex, Uninstrumented, SobolSampler)
+PV_GENERAL_BATCH_LOOP(LambertVertex, Instrumented, SobolSampler)
+PV_GENERAL_BATCH_LOOP(GeneralVertex, Uninstrumented, SobolSampler)
+PV_GENERAL_BATCH_LOOP(GeneralVertex, Instrumented, SobolSampler)
 #undef PV_GENERAL_BATCH_LOOP
 
 }  // namespace pv::path

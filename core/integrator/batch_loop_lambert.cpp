@@ -16,8 +16,8 @@ namespace {
 
 // The live paths' rays and state in lanes (PathLanes), the kernel's slots,
 // the shadow rays' queue, and the lane passes' lists.
-template <bool kTally>
-struct LambertBatch : BatchPaths<kTally> {
+template <class Instruments>
+struct LambertBatch : BatchPaths<Instruments> {
   std::optional<PathLanes> paths;
   std::optional<ShadowLanes> shadow;
   std::optional<LambertLanes> lanes;
@@ -37,17 +37,17 @@ struct LambertBatch : BatchPaths<kTally> {
 
 }  // namespace
 
-template <bool kLanes, bool kTally, class Sampler>
+template <bool kLanes, class Instruments, class Sampler>
 void lambert_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n,
-                        const HitArrays& camera_hits, std::span<Sampler> samplers, PathLengthTally* tallies,
-                        std::span<PathSample> out, BatchCalls calls) {
-  static_assert(!kLanes || (!kTally && std::is_same_v<Sampler, SobolSampler>),
+                        const HitArrays& camera_hits, std::span<Sampler> samplers, std::span<PathSample> out,
+                        BatchCalls calls, const Instruments& instruments) {
+  static_assert(!kLanes || (!Instruments::kCounts && std::is_same_v<Sampler, SobolSampler>),
                 "the lane passes read Sobol numbers and count no path lengths");
   using P = PathLanes;
   const PathLimits lim(ctx);
-  LambertBatch<kTally>& b = thread_batch<LambertBatch<kTally>>();
+  LambertBatch<Instruments>& b = thread_batch<LambertBatch<Instruments>>();
   b.reserve(n);
-  b.start(n, camera_hits, tallies, samplers, out);
+  b.start(n, camera_hits, instruments, samplers, out);
   PathLanes& paths = *b.paths;
   ShadowLanes& shadow = *b.shadow;
   LambertLanes& lanes = *b.lanes;
@@ -121,15 +121,16 @@ void lambert_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_ra
   b.finish(out);
 }
 
-#define PV_LAMBERT_BATCH_LOOP(kLanes, kTally, Sampler)                                                            \
-  template void lambert_batch_loop<kLanes, kTally, Sampler>(const IntegratorContext&, const RayArrays&, size_t,   \
-                                                            const HitArrays&, std::span<Sampler>, PathLengthTally*, \
-                                                            std::span<PathSample>, BatchCalls);
-PV_LAMBERT_BATCH_LOOP(false, false, IndependentSampler)
-PV_LAMBERT_BATCH_LOOP(false, true, IndependentSampler)
-PV_LAMBERT_BATCH_LOOP(false, false, SobolSampler)
-PV_LAMBERT_BATCH_LOOP(false, true, SobolSampler)
-PV_LAMBERT_BATCH_LOOP(true, false, SobolSampler)
+#define PV_LAMBERT_BATCH_LOOP(kLanes, Instruments, Sampler)                                                   \
+  template void lambert_batch_loop<kLanes, Instruments, Sampler>(const IntegratorContext&, const RayArrays&,  \
+                                                                 size_t, const HitArrays&, std::span<Sampler>, \
+                                                                 std::span<PathSample>, BatchCalls,            \
+                                                                 const Instruments&);
+PV_LAMBERT_BATCH_LOOP(false, Uninstrumented, IndependentSampler)
+PV_LAMBERT_BATCH_LOOP(false, Instrumented, IndependentSampler)
+PV_LAMBERT_BATCH_LOOP(false, Uninstrumented, SobolSampler)
+PV_LAMBERT_BATCH_LOOP(false, Instrumented, SobolSampler)
+PV_LAMBERT_BATCH_LOOP(true, Uninstrumented, SobolSampler)
 #undef PV_LAMBERT_BATCH_LOOP
 
 }  // namespace pv::path

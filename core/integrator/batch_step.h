@@ -23,13 +23,14 @@ Batch& thread_batch() {
   return b;
 }
 
-// What every batch loop keeps: each path's estimate, the live paths in live
-// order (path[k] is live ray k's path), this step's hits of the live rays
-// (the caller's arrays of the camera rays' hits, reused), and whether each
-// of this step's shadow rays is blocked.
-template <bool kTally>
+// What every batch loop keeps: its instruments, each path's estimate, the
+// live paths in live order (path[k] is live ray k's path), this step's hits
+// of the live rays (the caller's arrays of the camera rays' hits, reused),
+// and whether each of this step's shadow rays is blocked.
+template <class Instruments>
 struct BatchPaths {
-  std::vector<PathRadiance<kTally>> radiance;
+  Instruments instruments{PathInstruments{}};
+  std::vector<PathRadiance<Instruments>> radiance;
   std::vector<uint32_t> path;
   HitArrays hits{};
   std::unique_ptr<bool[]> blocked;
@@ -38,11 +39,11 @@ struct BatchPaths {
   // For n paths from the camera rays' hits: every path live, nothing added
   // yet, and the samplers' pairs left to the loop (make_pairs).
   template <class Sampler>
-  void start(size_t n, const HitArrays& camera_hits, PathLengthTally* tallies, std::span<Sampler> samplers,
+  void start(size_t n, const HitArrays& camera_hits, const Instruments& with, std::span<Sampler> samplers,
              std::span<PathSample> out) {
-    radiance.assign(n, PathRadiance<kTally>{});
-    if constexpr (kTally)
-      for (size_t i = 0; i < n; ++i) radiance[i].tally = tallies + i;
+    instruments = with;
+    radiance.resize(n);
+    for (size_t i = 0; i < n; ++i) radiance[i] = {vec3(0.0f), instruments.tally(i)};
     path.resize(n);
     std::iota(path.begin(), path.end(), 0u);
     hits = camera_hits;
@@ -64,14 +65,14 @@ struct BatchPaths {
 // b.hits. In scenes too large for the caches, then what shading the hits
 // reads is prefetched, in two passes over the hits (prefetch_triangle,
 // prefetch_vertices). Rays: Ray structs or RayArrays.
-template <bool kTally, class Rays>
-void intersect_step(const IntegratorContext& ctx, BatchPaths<kTally>& b, const Rays& rays, size_t live, int bounce,
-                    std::span<PathSample> out, RayBatchCall call) {
+template <class Instruments, class Rays>
+void intersect_step(const IntegratorContext& ctx, BatchPaths<Instruments>& b, const Rays& rays, size_t live,
+                    int bounce, std::span<PathSample> out, RayBatchCall call) {
   for (size_t k = 0; k < live; ++k) {
     const uint32_t i = b.path[k];
     b.radiance[i].alive(bounce);
     ++out[i].extension_rays;
-    if (ctx.record) ctx.record->push_back({rays[k], false});
+    b.instruments.record(rays[k], false);
   }
   if (bounce > 0) ctx.embree.intersect_batch(rays, live, b.hits, call);
   if (ctx.scene.triangles.size() >= kPrefetchTriangles) {
@@ -86,30 +87,29 @@ void intersect_step(const IntegratorContext& ctx, BatchPaths<kTally>& b, const R
 // path, after that path's emission of this step, as trace_path orders them.
 // The queue gives rays() (for Embree), ray(q), path_of(q), beta(q) (the
 // throughput at the light sample's vertex) and contribution(q).
-template <bool kTally, class ShadowQueue>
-void shadow_step(const IntegratorContext& ctx, BatchPaths<kTally>& b, const ShadowQueue& queue, size_t n_shadow,
-                 int bounce, std::span<PathSample> out, RayBatchCall call) {
+template <class Instruments, class ShadowQueue>
+void shadow_step(const IntegratorContext& ctx, BatchPaths<Instruments>& b, const ShadowQueue& queue,
+                 size_t n_shadow, int bounce, std::span<PathSample> out, RayBatchCall call) {
   ctx.embree.occluded_batch(queue.rays(), n_shadow, b.blocked.get(), call);
   for (size_t q = 0; q < n_shadow; ++q) {
     const uint32_t i = queue.path_of(q);
     ++out[i].shadow_rays;
-    if (ctx.record) ctx.record->push_back({queue.ray(q), true});
+    b.instruments.record(queue.ray(q), true);
     b.radiance[i].add_light_sample(bounce, queue.beta(q), queue.contribution(q), b.blocked[q]);
   }
 }
 
-// The loops, each for either sampler and with the path-length tally or
-// without (tallies: one per path, or null). The general loop takes any
-// vertex model (path_vertex.h); the Lambert loop the Lambert vertex in
-// scenes without an environment light, its passes in AVX-512 lanes with
-// kLanes (path_lanes.h).
-template <class Vertex, bool kTally, class Sampler>
+// The loops, each for either sampler and either instrumentation policy
+// (path_instruments.h). The general loop takes any vertex model
+// (path_vertex.h); the Lambert loop the Lambert vertex in scenes without an
+// environment light, its passes in AVX-512 lanes with kLanes (path_lanes.h).
+template <class Vertex, class Instruments, class Sampler>
 void general_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n,
-                        const HitArrays& camera_hits, std::span<Sampler> samplers, PathLengthTally* tallies,
-                        std::span<PathSample> out, BatchCalls calls);
-template <bool kLanes, bool kTally, class Sampler>
+                        const HitArrays& camera_hits, std::span<Sampler> samplers, std::span<PathSample> out,
+                        BatchCalls calls, const Instruments& instruments);
+template <bool kLanes, class Instruments, class Sampler>
 void lambert_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n,
-                        const HitArrays& camera_hits, std::span<Sampler> samplers, PathLengthTally* tallies,
-                        std::span<PathSample> out, BatchCalls calls);
+                        const HitArrays& camera_hits, std::span<Sampler> samplers, std::span<PathSample> out,
+                        BatchCalls calls, const Instruments& instruments);
 
 }  // namespace pv::path

@@ -10,17 +10,17 @@ using namespace path;
 
 // One path at a time: intersect, then the steps of path_vertex.h, with the
 // light sample's shadow ray traced at once.
-template <class Vertex, bool kTally, class Sampler>
+template <class Vertex, class Instruments, class Sampler>
 PathSample scalar_loop(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Sampler& sampler,
-                           PathLengthTally* tally) {
+                       const Instruments& instruments) {
   const PathLimits lim(ctx);
   PathState st;
-  PathRadiance<kTally> out{vec3(0.0f), tally};
+  PathRadiance<Instruments> out{vec3(0.0f), instruments.tally(0)};
   PathSample counts;
   for (int bounce = 0;; ++bounce) {
     out.alive(bounce);
     ++counts.extension_rays;
-    if (ctx.record) ctx.record->push_back({ray, false});
+    instruments.record(ray, false);
     if (bounce > 0) hit = ctx.embree.intersect(ray);
     if (!hit) {
       shade_escape(ctx, lim, st, ray, bounce, out);
@@ -29,7 +29,7 @@ PathSample scalar_loop(const IntegratorContext& ctx, Ray ray, std::optional<RayH
     const auto trace_shadow = [&](const auto& make_ray, const vec3& origin, const vec3& contribution) {
       const Ray shadow = make_ray(origin);
       ++counts.shadow_rays;
-      if (ctx.record) ctx.record->push_back({shadow, true});
+      instruments.record(shadow, true);
       out.add_light_sample(bounce, st.beta, contribution, ctx.embree.occluded(shadow));
     };
     if (!shade_hit<Vertex>(ctx, lim, st, ray, *hit, bounce, sampler, out, trace_shadow)) break;
@@ -73,18 +73,21 @@ void PathLengthTally::commit(float weight, bool finite) {
 
 template <class Sampler>
 PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Sampler& sampler,
-                      PathLengthTally* tally) {
+                      const PathInstruments& instruments) {
   const bool lambert = path::uses_lambert_vertex(ctx.scene);
-  if (tally)
-    return lambert ? scalar_loop<LambertVertex, true>(ctx, ray, hit, sampler, tally)
-                   : scalar_loop<GeneralVertex, true>(ctx, ray, hit, sampler, tally);
-  return lambert ? scalar_loop<LambertVertex, false>(ctx, ray, hit, sampler, nullptr)
-                 : scalar_loop<GeneralVertex, false>(ctx, ray, hit, sampler, nullptr);
+  if (instruments.any()) {
+    const Instrumented on(instruments);
+    return lambert ? scalar_loop<LambertVertex>(ctx, ray, hit, sampler, on)
+                   : scalar_loop<GeneralVertex>(ctx, ray, hit, sampler, on);
+  }
+  const Uninstrumented off(instruments);
+  return lambert ? scalar_loop<LambertVertex>(ctx, ray, hit, sampler, off)
+                 : scalar_loop<GeneralVertex>(ctx, ray, hit, sampler, off);
 }
 template PathSample trace_path(const IntegratorContext&, Ray, std::optional<RayHit>, IndependentSampler&,
-                               PathLengthTally*);
+                               const PathInstruments&);
 template PathSample trace_path(const IntegratorContext&, Ray, std::optional<RayHit>, SobolSampler&,
-                               PathLengthTally*);
+                               const PathInstruments&);
 
 PathSample trace_path(const IntegratorContext& ctx, const Ray& ray, Rng& rng) {
   IndependentSampler sampler(rng);

@@ -33,7 +33,6 @@ struct IntegratorContext {
   const LightSet& lights;
   const RenderSettings& settings;
   LightSampling light_sampling;  // settings.light_sampling; bsdf when the scene has no light
-  RayRecord* record = nullptr;  // if set, every ray cast is appended, in order
   // A map or the sky (null for a constant environment), and the chance that
   // a light sample picks it rather than an emissive triangle.
   const EnvironmentLight* environment = nullptr;
@@ -84,6 +83,17 @@ struct PathLengthTally {
   // Out of line: it runs once per path and only with a tally, and so stays
   // out of the renderer's tile loop for the plain render.
   void commit(float weight, bool finite);
+};
+
+// What a pass measures besides its image: the rays it casts (the bench
+// replays them through Embree alone) and its paths' contributions and ends
+// by length (the viewer's chart). The path loops take it as a choice made
+// at compile time (path_instruments.h): without either, the plain render's
+// loops record and count nothing at all.
+struct PathInstruments {
+  RayRecord* rays = nullptr;           // if set, every ray cast is appended, in casting order
+  PathLengthTally* tallies = nullptr;  // if set, one per path (trace_path: the path's)
+  bool any() const { return rays != nullptr || tallies != nullptr; }
 };
 
 // The surface point hit by a ray, reconstructed from barycentrics (more
@@ -160,27 +170,28 @@ inline vec2 surface_uv(const Scene& scene, const RayHit& hit) { return uv_at(sce
 // Only paths of settings.min_bounces..max_bounces reflections contribute;
 // the random numbers a path draws do not depend on min_bounces, so the
 // images of single lengths add up to the full image sample by sample. With
-// a tally, the path's events and contributions are counted by length.
+// instruments, the path's rays are recorded and its events and
+// contributions counted by length.
 // The loop is specialised for all-Lambertian, flat-shaded scenes
 // (path::uses_lambert_vertex), which skip the material dispatch, and for
 // each sampler (sampler.h: IndependentSampler or SobolSampler), whose
 // numbers each decision asks for by its dimension in sample_layout.
 template <class Sampler>
 PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Sampler& sampler,
-                      PathLengthTally* tally = nullptr);
+                      const PathInstruments& instruments = {});
 
 // The same with independent numbers from rng (advanced as they are drawn),
 // intersecting the camera ray itself.
 PathSample trace_path(const IntegratorContext& ctx, const Ray& ray, Rng& rng);
 
-// trace_tile_paths, the batch loop (path_batch.cpp): a tile's paths at
+// trace_tile_paths, the batch loop (batch_loop.cpp): a tile's paths at
 // once, a bounce at a time. Each step shades every live path's hit, traces
 // all their shadow rays in one call to Embree, adds the unblocked light
 // samples, then intersects all their next rays in one call, the live paths
 // kept at the front. Each path draws the same numbers and does the same
 // float operations as in trace_path, so out[i] is trace_path(ctx, rays[i],
-// hits[i], samplers[i], tallies + i) bit for bit; only the order of the
-// recorded rays differs. `calls` says how the rays go to Embree.
+// hits[i], samplers[i], {rays, tallies + i}) bit for bit; only the order of
+// the recorded rays differs. `calls` says how the rays go to Embree.
 struct BatchCalls {
   RayBatchCall extension = RayBatchCall::packet8;
   RayBatchCall shadow = RayBatchCall::packet8;
@@ -193,10 +204,10 @@ inline BatchCalls default_batch_calls(const EmbreeScene& embree) {
 }
 // rays: the camera rays, count of them, in arrays; hits: rays[i]'s is
 // hits[i] (HitArrays); the loop keeps each step's hits in those arrays, so
-// they are overwritten. tallies: null, or one per path.
+// they are overwritten. instruments.tallies: null, or one per path.
 template <class Sampler>
 void trace_tile_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t count, const HitArrays& hits,
-                      std::span<Sampler> samplers, PathLengthTally* tallies, std::span<PathSample> out,
-                      BatchCalls calls = {});
+                      std::span<Sampler> samplers, std::span<PathSample> out, BatchCalls calls = {},
+                      const PathInstruments& instruments = {});
 
 }  // namespace pv

@@ -6,9 +6,9 @@
 // the leave pass queues the light samples' shadow rays and moves the paths
 // that go on, with their next rays and state, to the front.
 // Each pass is written twice, side by side: as a scalar function of the
-// steps of path_vertex.h (any sampler, with or without the path-length
-// tally), and in AVX-512 lanes (hit_lanes, number_lanes, leave_lanes: the
-// Sobol sampler, no tally) that mirror it bit for bit: the same
+// steps of path_vertex.h (any sampler and instrumentation), and in AVX-512
+// lanes (hit_lanes, number_lanes, leave_lanes: the Sobol sampler,
+// uninstrumented) that mirror it bit for bit: the same
 // surface_point, wo, numbers, throughput and roulette. What a few paths
 // need one at a time (an escaped ray, an emitter whose emission counts, a
 // light sample's zero for a throughput that is not finite) the lane passes
@@ -80,9 +80,9 @@ struct HitLanesStep {
 // cap or on a black surface (arrive). The paths that go on get slots in k
 // order: slot_k, slot_path (the path's index) and the lanes' p, g, err, wo
 // and kd (the numbers are the number pass'). Returns the slot count.
-template <bool kTally>
+template <class Instruments>
 size_t hit_pass(const IntegratorContext& ctx, const PathLimits& lim, const HitLanesStep& step, int bounce,
-                PathRadiance<kTally>* radiance, LambertLanes& lanes, uint32_t* slot_k, uint32_t* slot_path) {
+                PathRadiance<Instruments>* radiance, LambertLanes& lanes, uint32_t* slot_k, uint32_t* slot_path) {
   using L = LambertLanes;
   size_t n = 0;
   for (size_t k = 0; k < step.live; ++k) {
@@ -148,10 +148,10 @@ void number_lanes(const SobolSampler* samplers, const uint32_t* slot_path, size_
 // to the front of paths and path (in place: slot q's path is at k >= q),
 // with the throughput leave makes, prev_pdf and the next ray. Returns how
 // many go on.
-template <bool kTally, class Sampler>
+template <class Instruments, class Sampler>
 size_t leave_pass(const PathLimits& lim, const LambertLanes& lanes, const uint32_t* slot_k, size_t n, int bounce,
                   bool take_light, Sampler* samplers, PathLanes& paths, uint32_t* path, ShadowLanes& shadow,
-                  size_t& n_shadow, PathRadiance<kTally>* radiance) {
+                  size_t& n_shadow, PathRadiance<Instruments>* radiance) {
   using L = LambertLanes;
   using P = PathLanes;
   using S = ShadowLanes;

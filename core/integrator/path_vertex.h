@@ -11,6 +11,7 @@
 #include "materials/bsdf.h"
 #include "scene/bump.h"
 #include "integrator/integrator.h"
+#include "integrator/path_instruments.h"
 #include "integrator/path_rules.h"
 
 #include <optional>
@@ -243,41 +244,13 @@ bool sample_direct(const IntegratorContext& ctx, const SurfacePoint& sp, const V
       [&](const vec3& origin) { return spawn_ray_to(origin, ls.point); }, on_shadow);
 }
 
-// A path's estimate so far; with kTally, its contributions and end are
-// counted by path length too.
-template <bool kTally>
-struct PathRadiance {
-  vec3 radiance{0.0f};
-  PathLengthTally* tally = nullptr;
-  // Adds a contribution of path length k.
-  [[gnu::always_inline]] void add(int k, const vec3& contribution) {
-    radiance += contribution;
-    if constexpr (kTally) tally->add(k, contribution);
-  }
-  // Counts where the path ends, at length k.
-  void ended(std::array<uint64_t, kPathLengthBins> PathLengthStats::*counter, int k) {
-    if constexpr (kTally) ++(tally->stats->*counter)[size_t(path_length_bin(k))];
-  }
-  // The path is alive at length k (its ray after k reflections is traced).
-  void alive(int k) {
-    if constexpr (kTally)
-      if (k < kPathLengthBins) ++tally->stats->alive[size_t(k)];
-  }
-  // A light sample's shadow ray came back; beta is the throughput at its
-  // vertex. A blocked one adds beta * 0 (zero_light_sample), selected
-  // before the product rather than branched on.
-  void add_light_sample(int bounce, const vec3& beta, const vec3& contribution, bool blocked) {
-    add(bounce + 1, beta * (blocked ? vec3(0.0f) : contribution));
-  }
-};
-
 // A ray that escaped after `bounce` reflections sees the environment. A
 // constant one is not light-sampled, so it is always added; a map or the
 // sky is a light like the emitters (found_emission).
-template <bool kTally>
+template <class Instruments>
 [[gnu::always_inline]] inline void shade_escape(const IntegratorContext& ctx, const PathLimits& lim,
                                                 const PathState& st, const Ray& ray, int bounce,
-                                                PathRadiance<kTally>& out) {
+                                                PathRadiance<Instruments>& out) {
   out.ended(&PathLengthStats::escaped, bounce);
   if (!length_counts(lim, bounce)) return;
   if (!ctx.environment) {
@@ -295,20 +268,20 @@ template <bool kTally>
 // found_emission), then return whether the path goes on to sample this
 // vertex (not at the bounce cap, not on a black surface).
 // (Its emission alone: the batch loop's hit lanes list the hits that need it.)
-template <bool kTally>
+template <class Instruments>
 [[gnu::always_inline]] inline void add_emission(const IntegratorContext& ctx, const PathLimits& lim,
                                                 const PathState& st, const RayHit& hit, const Material& m,
-                                                float cos_o, int bounce, PathRadiance<kTally>& out) {
+                                                float cos_o, int bounce, PathRadiance<Instruments>& out) {
   if (emits_towards(m, cos_o) && length_counts(lim, bounce))
     if (const auto c = found_emission(
             lim.mode, st, [&] { return m.ke; },
             [&] { return emitter_light_pdf(ctx, pdf_light_hit(ctx.lights, m.ke, hit.t, cos_o)); }))
       out.add(bounce, *c);
 }
-template <class Vertex, bool kTally>
+template <class Vertex, class Instruments>
 [[gnu::always_inline]] inline bool arrive(const IntegratorContext& ctx, const PathLimits& lim, const PathState& st,
                                           const RayHit& hit, const Material& m, float cos_o, int bounce,
-                                          PathRadiance<kTally>& out) {
+                                          PathRadiance<Instruments>& out) {
   add_emission(ctx, lim, st, hit, m, cos_o, bounce, out);
   if (bounce >= lim.max_bounces) {
     out.ended(&PathLengthStats::capped, bounce);
@@ -331,23 +304,24 @@ template <class Vertex, bool kTally>
 // again), and the batch loop keeps the path by adding the result to its
 // count. The scalar loop's Sobol sampler then makes a stopped path's next
 // numbers ahead in vain, which costs less than the branch would.
-template <bool kTally, class Sampler>
+template <class Instruments, class Sampler>
 [[gnu::always_inline]] inline bool leave(const PathLimits& lim, PathState& st, Ray& ray, const VertexSample& bs,
-                                         const vec3& origin, int bounce, Sampler& sampler, PathRadiance<kTally>& out) {
+                                         const vec3& origin, int bounce, Sampler& sampler,
+                                         PathRadiance<Instruments>& out) {
   st.beta *= bs.weight;
   st.prev_pdf = bs.pdf;
   st.prev_delta = bs.delta;
   bool goes_on = true;
   if (roulette_plays(lim, bounce)) {
     goes_on = roulette_survives(sampler.get_1d(sample_layout::roulette(bounce)), lim.rr_alpha);
-    if constexpr (kTally)
+    if constexpr (Instruments::kCounts)
       if (!goes_on) out.ended(&PathLengthStats::roulette, bounce);
     st.beta = roulette_beta(st.beta, lim.rr_alpha);
   }
   // A ray not traced ends the path at the cap, counted alive and capped at
   // that length as if it had hit a surface (it may have escaped).
   if (!traces_next_ray(lim, bs.delta, bounce)) {
-    if constexpr (kTally)
+    if constexpr (Instruments::kCounts)
       if (goes_on) {
         out.alive(bounce + 1);
         out.ended(&PathLengthStats::capped, bounce + 1);
@@ -366,10 +340,10 @@ template <bool kTally, class Sampler>
 // the BSDF, leave. Returns whether the path goes on, `ray` then being its
 // next ray. Inlined into each loop, so that the scalar loop runs as one
 // function.
-template <class Vertex, bool kTally, class Sampler, class OnShadow>
+template <class Vertex, class Instruments, class Sampler, class OnShadow>
 [[gnu::always_inline]] inline bool shade_hit(const IntegratorContext& ctx, const PathLimits& lim, PathState& st,
                                              Ray& ray, const RayHit& hit, int bounce, Sampler& sampler,
-                                             PathRadiance<kTally>& out, OnShadow&& on_shadow) {
+                                             PathRadiance<Instruments>& out, OnShadow&& on_shadow) {
   const SurfacePoint sp = surface_point(ctx.scene, hit);
   const Material& m = ctx.scene.material_of(hit.prim);
   const vec3 wo_world = -ray.d;

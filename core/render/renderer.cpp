@@ -94,7 +94,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
   const int x1 = std::min(x0 + kTileSize, settings_.width), y1 = std::min(y0 + kTileSize, settings_.height);
   RayRecord* record = record_rays_ ? &recorded_rays_[size_t(tile)] : nullptr;
   if (record) record->clear();
-  const IntegratorContext ctx{scene_->scene, *scene_->embree, scene_->lights, settings_, light_sampling_, record,
+  const IntegratorContext ctx{scene_->scene, *scene_->embree, scene_->lights, settings_, light_sampling_,
                               environment_.get(), p_environment_};
 
   // Counts a finished path and adds its sample. Every sample is checked: a
@@ -135,6 +135,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     Ray rays[kCameraPacketSize];
     std::optional<RayHit> hits[kCameraPacketSize];
     PathLengthTally tally{lengths};
+    const PathInstruments instruments{record, lengths ? &tally : nullptr};
     for (int y = y0; y < y1; ++y) {
       for (int xp = x0; xp < x1; xp += kCameraPacketSize) {
         const int count = std::min(kCameraPacketSize, x1 - xp);
@@ -144,8 +145,8 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
         }
         scene_->embree->intersect_batch(rays, size_t(count), hits, RayBatchCall::packet8, /*coherent=*/true);
         for (int k = 0; k < count; ++k)
-          add_sample(xp + k, y, trace_path(ctx, rays[k], hits[k], samplers[k], lengths ? &tally : nullptr),
-                     filter_samples[k], lengths ? &tally : nullptr);
+          add_sample(xp + k, y, trace_path(ctx, rays[k], hits[k], samplers[k], instruments), filter_samples[k],
+                     instruments.tallies);
       }
     }
   };
@@ -191,8 +192,8 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     const RayArrays rays{{ox, oy, oz}, {dx, dy, dz}, kInf};
     scene_->embree->intersect_batch(rays, n, hits, batch_calls_.extension, true);
     std::vector<PathLengthTally> tallies(lengths ? size_t(count) : 0, PathLengthTally{lengths});
-    trace_tile_paths(ctx, rays, n, hits, std::span<Sampler>(samplers, n), lengths ? tallies.data() : nullptr,
-                {out, n}, batch_calls_);
+    trace_tile_paths(ctx, rays, n, hits, std::span<Sampler>(samplers, n), {out, n}, batch_calls_,
+                     PathInstruments{record, lengths ? tallies.data() : nullptr});
     for (int p = 0; p < count; ++p)
       add_sample(x0 + p % w, y0 + p / w, out[p], filter_samples[p], lengths ? &tallies[size_t(p)] : nullptr);
   };

@@ -130,7 +130,7 @@ class Renderer {
 };
 
 // Tile edge in pixels: the unit of parallel work, and the batch loop's batch
-// in all-Lambert scenes (1024 paths; core/integrator/path_batch.cpp). Against 16 x 16
+// in all-Lambert scenes (1024 paths; core/integrator/batch_loop.cpp). Against 16 x 16
 // (256 paths), Cornell box 1.035x the paths/s (compare_builds.sh, 5 pairs;
 // not measured why: a step's fixed costs and its partly filled last packets
 // spread over more rays are the likely share). 64 x 64 measured slower than
