@@ -130,7 +130,7 @@ class Renderer {
 };
 
 // Tile edge in pixels: the unit of parallel work, and the batch loop's batch
-// in all-Lambert scenes (1024 paths; core/integrator/path_batch.cpp). Larger
+// in all-Lambert scenes (1024 paths; core/integrator/batch_loop.cpp). Larger
 // batches spread a step's fixed costs and its partly filled last packets over
 // more rays; at 64 x 64 the paths' state leaves the caches
 // (docs/performance.md has the measurements).
