@@ -179,7 +179,7 @@ int run_merge(const MergeCommand& cmd) {
         std::fprintf(stderr, "warning: %s\n", w.c_str());
       }
   }
-  report.estimated_relative_error = estimate_relative_error(film);
+  report.error = estimate_error(film);
   report.outputs = cmd.outputs;
   report.warnings = warnings;
 

@@ -1,6 +1,5 @@
 #include "report.h"
 
-#include "film/error_estimate.h"
 #include "progress.h"
 
 #include <cmath>
@@ -19,7 +18,7 @@ RenderReport make_report(const Renderer& r, const std::string& scene, const std:
   rep.robust_traversal = r.scene().embree->robust();
   rep.quads = r.scene().embree->quads();
   rep.bvh_quality = r.scene().embree->quality();
-  rep.estimated_relative_error = estimate_relative_error(r.film());
+  rep.error = estimate_error(r.film());
   if (r.collects_path_length_stats()) rep.path_lengths = r.path_length_stats();
   rep.outputs = outputs;
   rep.warnings = warnings;
@@ -129,8 +128,8 @@ nlohmann::json to_json(const RenderReport& r) {
                       {"rays_per_second", per_second(rays, st.seconds)},
                       {"nonfinite_samples", st.nonfinite},
                       {"warnings", r.warnings}};
-  if (r.estimated_relative_error >= 0.0) j["estimated_relative_error"] = r.estimated_relative_error;
-  else j["estimated_relative_error"] = nullptr;
+  j["relative_error"] = r.error.known() ? nlohmann::json(r.error.relative_error) : nlohmann::json(nullptr);
+  j["relmse"] = r.error.known() ? nlohmann::json(r.error.relmse) : nlohmann::json(nullptr);
   if (r.path_lengths) j["path_lengths"] = to_json(*r.path_lengths);
   return j;
 }
@@ -139,11 +138,11 @@ std::string summary_line(const RenderReport& r) {
   const RenderStats& st = r.stats;
   const uint64_t rays = st.extension_rays + st.shadow_rays;
   char err[48] = "n/a";
-  if (r.estimated_relative_error >= 0.0) std::snprintf(err, sizeof err, "%.3g%%", 100.0 * r.estimated_relative_error);
+  if (r.error.known()) std::snprintf(err, sizeof err, "%.3g%%", 100.0 * r.error.relative_error);
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "rendered %dx%d, %llu spp in %s: %.3g Mpaths/s, %.3g Mrays/s (%.3g M extension + %.3g M shadow "
-                "rays), est. rel. error %s, %llu non-finite samples, %zu warnings",
+                "rays), rel. error %s, %llu non-finite samples, %zu warnings",
                 r.settings.width, r.settings.height, (unsigned long long)st.passes, format_duration(st.seconds).c_str(),
                 per_second(st.paths, st.seconds) * 1e-6, per_second(rays, st.seconds) * 1e-6,
                 double(st.extension_rays) * 1e-6, double(st.shadow_rays) * 1e-6, err,

@@ -2,6 +2,7 @@
 // screenshot sidecar): settings, camera, work counters, rates, error estimate.
 #pragma once
 
+#include "film/error_estimate.h"
 #include "render/renderer.h"
 
 #include <nlohmann/json.hpp>
@@ -21,7 +22,7 @@ struct RenderReport {
   bool robust_traversal = false;  // Embree's robust mode, as decided for this scene
   bool quads = false;             // whether Embree holds quads (EmbreeOptions::quads)
   BvhQuality bvh_quality = BvhQuality::high;
-  double estimated_relative_error = -1.0;  // from the half-buffers; < 0 if unknown
+  ErrorEstimate error;  // from the half-buffers (estimate_error); unknown before 2 spp
   std::optional<PathLengthStats> path_lengths;  // when the renderer counted them
   std::vector<std::string> outputs;
   std::vector<std::string> warnings;

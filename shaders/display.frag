@@ -3,12 +3,12 @@
 // sRGB) and app/viewer/view_image.cpp (heatmaps, split view) line for line, so
 // a screenshot computed on the CPU matches what is shown.
 uniform sampler2D sums[2];          // (sum w L, sum w) per side (0: left / only, 1: right)
-uniform sampler2D pixel_error[2];   // per-pixel relative standard error per side
+uniform sampler2D pixel_relmse[2];  // per-pixel relMSE per side (core/film/error_estimate.h)
 uniform vec4 viewport;              // x, y (bottom-left, framebuffer pixels), width, height
 uniform float split;                // divider x as a fraction of the width; < 0: no split
 uniform float exposure;             // stops
 uniform int tonemap;                // 0 none, 1 reinhard, 2 aces
-uniform int view_mode;              // 0 beauty, 1 relative error, 2 sample weight
+uniform int view_mode;              // 0 beauty, 1 error (relMSE), 2 sample weight
 uniform float max_weight[2];        // normaliser of the sample-weight view, per side
 out vec4 frag_color;
 
@@ -48,17 +48,17 @@ vec3 heatmap(float t) {
   return mix(stops[i], stops[i + 1], s - float(i));
 }
 
-// Relative error 1e-3 .. 1 on a log scale.
-float error_to_unit(float e) { return e > 0.0 ? clamp((log(e) / log(10.0) + 3.0) / 3.0, 0.0, 1.0) : 0.0; }
+// Per-pixel relMSE 1e-6 .. 100 (relative error 0.1% .. 1000%) on a log scale.
+float relmse_to_unit(float e) { return e > 0.0 ? clamp((log(e) / log(10.0) + 6.0) / 8.0, 0.0, 1.0) : 0.0; }
 
 vec3 srgb(vec3 c) { return vec3(linear_to_srgb(c.r), linear_to_srgb(c.g), linear_to_srgb(c.b)); }
 
 vec3 shade(int side, ivec2 texel) {
   vec4 s = side == 0 ? texelFetch(sums[0], texel, 0) : texelFetch(sums[1], texel, 0);
   if (view_mode == 1) {
-    float e = side == 0 ? texelFetch(pixel_error[0], texel, 0).r : texelFetch(pixel_error[1], texel, 0).r;
-    // Black where the error is undefined (the pixel has seen no light yet).
-    return e < 0.0 ? vec3(0.0) : heatmap(error_to_unit(e));
+    float e = side == 0 ? texelFetch(pixel_relmse[0], texel, 0).r : texelFetch(pixel_relmse[1], texel, 0).r;
+    // Black where the error is undefined (a half-buffer has no sample yet).
+    return e < 0.0 ? vec3(0.0) : heatmap(relmse_to_unit(e));
   }
   if (view_mode == 2) {
     float m = side == 0 ? max_weight[0] : max_weight[1];

@@ -216,7 +216,8 @@ TEST(BenchSmoke, ConfigsMergeAliasesAndErrorsVanishOnTheReference) {
   EXPECT_EQ(bench::image_errors(a, a).relmse, 0.0);
   const bench::ImageErrors e = bench::image_errors(b, a);
   EXPECT_NEAR(e.mae, 0.05, 1e-6);
-  EXPECT_NEAR(e.relmse, 0.5 * 0.01 / bench::kRelMseEpsilon, 1e-6);
+  // Gray: luminance 0.1 against 0, the other pixel exact.
+  EXPECT_NEAR(e.relmse, 0.5 * 0.01 / kRelMseEpsilon, 1e-6);
 }
 
 TEST(BenchSmoke, ModeVariantNamesResolveAndMerge) {

@@ -46,7 +46,7 @@ void expect_whole_and_finite(const SessionFrame& f) {
   ASSERT_FALSE(f.sides.empty());
   for (const SideFrame& s : f.sides) {
     ASSERT_EQ(s.sums.size(), size_t(s.width) * size_t(s.height));
-    ASSERT_EQ(s.pixel_error.size(), s.sums.size());
+    ASSERT_EQ(s.pixel_relmse.size(), s.sums.size());
     for (const vec4& v : s.sums) ASSERT_TRUE(std::isfinite(v.x + v.y + v.z + v.w));
     EXPECT_EQ(s.stats.nonfinite, 0u);
   }

@@ -321,7 +321,7 @@ SessionFrame two_pixel_frame() {
   s.width = 2;
   s.height = 1;
   s.sums = {vec4(0.5f, 1.0f, 2.0f, 2.0f), vec4(0.0f)};  // mean (0.25, 0.5, 1); nothing
-  s.pixel_error = {0.01f, -1.0f};
+  s.pixel_relmse = {1e-4f, -1.0f};
   s.max_weight = 2.0f;
   f.sides = {s};
   return f;
@@ -346,10 +346,11 @@ TEST(GuiViewImage, HeatmapAndWeightViews) {
   const SessionFrame f = two_pixel_frame();
   DisplayOptions o;
   o.view = ViewMode::relative_error;
-  // 1% error sits a third of the way up the log scale 0.1% .. 100%.
-  EXPECT_NEAR(error_to_unit(0.01f), 1.0f / 3.0f, 1e-6f);
+  // relMSE 1e-4 (1% relative error) sits a quarter of the way up the log
+  // scale 1e-6 .. 100 (0.1% .. 1000%).
+  EXPECT_NEAR(relmse_to_unit(1e-4f), 0.25f, 1e-6f);
   const glm::u8vec3 c = display_pixel(f.sides[0], 0, 0, o);
-  const vec3 h = heatmap_color(1.0f / 3.0f);
+  const vec3 h = heatmap_color(0.25f);
   EXPECT_NEAR(c.x, h.x * 255.0f, 1.0f);
   EXPECT_NEAR(c.z, h.z * 255.0f, 1.0f);
   EXPECT_EQ(display_pixel(f.sides[0], 1, 0, o), glm::u8vec3(0));  // undefined: black

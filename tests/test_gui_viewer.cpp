@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -95,8 +96,9 @@ TEST(GuiViewer, CornellBoxScreenshotShowsLightAndColouredWalls) {
   EXPECT_GE(side["spp"].get<int>(), 8);
   EXPECT_GT(side["seconds"].get<double>(), 0.0);
   EXPECT_EQ(side["settings"]["light_sampling"], "mis");
-  EXPECT_GT(side["estimated_relative_error"].get<double>(), 0.0);
-  EXPECT_LT(side["estimated_relative_error"].get<double>(), 1.0);
+  EXPECT_GT(side["relative_error"].get<double>(), 0.0);
+  EXPECT_LT(side["relative_error"].get<double>(), 1.0);
+  EXPECT_NEAR(side["relmse"].get<double>(), std::pow(side["relative_error"].get<double>(), 2), 1e-12);
   EXPECT_NEAR(side["camera"]["eye"][2].get<double>(), -800.0, 1e-3);  // the box's own camera
 }
 
@@ -273,7 +275,7 @@ TEST(GuiViewer, CompareDefaultsToBsdfAgainstMisWithTheirOwnStats) {
   EXPECT_GE(on["spp"].get<int>(), 4);
   EXPECT_GT(off["seconds"].get<double>(), 0.0);
   // At equal spp, light sampling is far less noisy in the Cornell box.
-  EXPECT_LT(on["estimated_relative_error"].get<double>(), 0.7 * off["estimated_relative_error"].get<double>());
+  EXPECT_LT(on["relative_error"].get<double>(), 0.7 * off["relative_error"].get<double>());
   const auto side = load_json((d / "split.json").string());
   ASSERT_TRUE(side.is_object());
   EXPECT_EQ(side["compare"]["left"]["settings"]["light_sampling"], "bsdf");
@@ -329,7 +331,7 @@ TEST(GuiViewer, CompareAnyTwoModesSideBySide) {
   EXPECT_EQ(l["spp"], rr["spp"]);
   EXPECT_EQ(l["shadow_rays"], rr["shadow_rays"]);
   EXPECT_EQ(l["extension_rays"], rr["extension_rays"]);
-  EXPECT_EQ(l["estimated_relative_error"], rr["estimated_relative_error"]);
+  EXPECT_EQ(l["relative_error"], rr["relative_error"]);
 }
 
 // `key NAME` presses the shortcut as the key handler does: N cycles

@@ -3,6 +3,7 @@
 // for the Cornell box), and on Veach's MIS scene mis has a lower error than
 // both at equal spp: the textbook result, measured.
 #include "accuracy_util.h"
+#include "film/error_estimate.h"
 #include "load/load_obj.h"
 #include "test_util.h"
 
@@ -47,15 +48,7 @@ void expect_dark_images_agree(const Film& a, const Film& b, double max_relative_
 }
 
 // relMSE of a film's mean image against a reference film's (the bench's measure).
-double relmse(const Film& f, const Film& ref) {
-  double sum = 0.0;
-  for (int y = 0; y < f.height(); ++y)
-    for (int x = 0; x < f.width(); ++x) {
-      const vec3 a = f.mean(x, y), r = ref.mean(x, y);
-      for (int c = 0; c < 3; ++c) sum += double(a[c] - r[c]) * double(a[c] - r[c]) / (double(r[c]) * r[c] + 0.01);
-    }
-  return sum / (3.0 * f.width() * f.height());
-}
+double relmse(const Film& f, const Film& ref) { return relmse_against(f.mean_image(), ref.mean_image()); }
 
 TEST(MisScenes, VeachMisModesAgreeAndMisHasTheLowestError) {
   const auto scene = bundled("veach-mis");

@@ -5,7 +5,6 @@
 // elementary interval), decorrelated groups, and different scrambles per pixel.
 #include "accuracy_util.h"
 #include "scene/camera.h"
-#include "film/error_estimate.h"
 #include "sampling/sampler.h"
 #include "sampling/sobol_lanes.h"
 
@@ -260,66 +259,6 @@ TEST(Sampler, SobolScramblesDifferPerPixelAndSeed) {
   const float late = a.get_1d(sample_layout::roulette(3));
   EXPECT_EQ(b.get_1d(sample_layout::filter()), a.get_1d(sample_layout::filter()));
   EXPECT_EQ(b.get_1d(sample_layout::roulette(3)), late);
-}
-
-// ---- the half-buffer error estimate ------------------------------------------
-// estimate_relative_error ((A - B)^2 / 4 from the even and odd samples)
-// against the true relative RMS error of the same image (luminance, the same
-// normalisation), measured against a high-spp reference whose own variance
-// (from its halves, independent samples) is subtracted.
-struct ErrorRatio {
-  double estimate = 0.0, truth = 0.0;
-};
-ErrorRatio error_ratio(const Film& image, const Film& reference) {
-  double sq = 0.0, ref_var = 0.0, mean_sq = 0.0;
-  for (int y = 0; y < image.height(); ++y)
-    for (int x = 0; x < image.width(); ++x) {
-      const double m = luminance(image.mean(x, y)), r = luminance(reference.mean(x, y));
-      const double a = luminance(reference.half_mean(x, y, 0)), b = luminance(reference.half_mean(x, y, 1));
-      sq += (m - r) * (m - r);
-      ref_var += 0.25 * (a - b) * (a - b);
-      mean_sq += m * m;
-    }
-  return {estimate_relative_error(image), std::sqrt(std::max(sq - ref_var, 0.0) / mean_sq)};
-}
-
-const Film& cornell_reference() {
-  static const Film film = [] {
-    // Sobol: its error at 8192 spp is well below the independent sampler's
-    // at 256 spp (an independent reference's noise would be as large as
-    // the Sobol image's error it is to measure).
-    RenderSettings s = small_settings(24, 8192, 1);
-    s.sampler = SamplerKind::sobol;
-    return render(prepare_scene(cornell_scene()), s, cornell_camera()).film;
-  }();
-  return film;
-}
-
-// With either sampler the two halves are independent estimates (the Sobol
-// sampler scrambles the even and odd samples as two sequences), so the
-// estimate is unbiased for the variance and its ratio to the true error is
-// near 1. Measured (independent reference of 16384 spp): independent 1.31,
-// 0.99, 1.26 at 16, 64, 256 spp; Sobol 0.55, 0.93, 1.09. At 16 spp a few bright paths per
-// pixel decide both the estimate and the error, so the band [0.75, 1.35]
-// is asserted from 64 spp on.
-// (With one Sobol sequence over all samples the ratio was 4.5 to 11: sample
-// 2m and 2m + 1 are a point pair of the net, so the halves are
-// anti-correlated and (A - B)^2 / 4 overstates the variance of their mean.)
-TEST(Sampler, HalfBufferErrorEstimateAgainstTheTrueError) {
-  const Film& reference = cornell_reference();
-  const auto scene = prepare_scene(cornell_scene());
-  for (const SamplerKind sampler : {SamplerKind::independent, SamplerKind::sobol}) {
-    for (const int spp : {64, 256}) {
-      RenderSettings s = small_settings(24, spp, 7);
-      s.sampler = sampler;
-      const ErrorRatio r = error_ratio(render(scene, s, cornell_camera()).film, reference);
-      const double ratio = r.estimate / r.truth;
-      std::printf("half-buffer estimate, Cornell 24x24, %s, %d spp: estimate %.4f true %.4f ratio %.3f\n",
-                  to_string(sampler), spp, r.estimate, r.truth, ratio);
-      EXPECT_GT(ratio, 0.75) << to_string(sampler) << ", " << spp << " spp";
-      EXPECT_LT(ratio, 1.35) << to_string(sampler) << ", " << spp << " spp";
-    }
-  }
 }
 
 }  // namespace

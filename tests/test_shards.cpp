@@ -84,22 +84,55 @@ double max_image_difference(const std::vector<vec3>& a, const std::vector<vec3>&
   return worst;
 }
 
-// How far the error estimate can move when every half mean and mean moves by
-// at most eps relatively: each pixel's (a - b)^2 / 4 by |a - b| eps (a + b) / 2
-// (plus eps^2 terms), its m^2 by 2 eps m^2; the estimate sqrt(V / S) then by
-// half the relative changes of V and S.
-double error_estimate_bound(const Film& film, double eps) {
-  double v = 0.0, dv = 0.0, s = 0.0, ds = 0.0;
-  for (int y = 0; y < film.height(); ++y)
-    for (int x = 0; x < film.width(); ++x) {
-      const double a = luminance(film.half_mean(x, y, 0)), b = luminance(film.half_mean(x, y, 1));
-      const double m = luminance(film.mean(x, y));
-      v += 0.25 * (a - b) * (a - b);
-      dv += 0.5 * std::abs(a - b) * eps * (a + b) + 0.25 * eps * eps * (a + b) * (a + b);
-      s += m * m;
-      ds += (2.0 * eps + eps * eps) * m * m;
+// How far the mean of relmse_map (film/error_estimate.h) can move when every
+// half mean and mean moves by at most eps relatively and every half's weight
+// by at most eps_w. Per pixel, v = (a - b)^2 k moves by
+// k (2 eps (a + b) |a - b| + eps^2 (a + b)^2), and by 4 eps_w v through
+// k = wa wb / (wa + wb)^2; the denominator's d (a mean, or a median of
+// means clamped between a half mean and the mean) by eps d. Where the
+// pixel's mean is within 2 eps of its brightest neighbour's the rule may pick
+// either d, and the term may be anything from v / (mean^2 + kRelMseEpsilon)
+// to v / (min(a, b)^2 + kRelMseEpsilon); all capped at kRelMseCap. Each map
+// value is also rounded to float.
+double relmse_bound(const Film& film, const std::vector<float>& map, double eps, double eps_w) {
+  const int w = film.width(), h = film.height();
+  auto lum_mean = [&](int x, int y) { return double(luminance(film.mean(std::clamp(x, 0, w - 1), std::clamp(y, 0, h - 1)))); };
+  double sum = 0.0;
+  size_t n = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double t = map[size_t(y) * size_t(w) + size_t(x)];
+      if (t < 0.0) continue;
+      ++n;
+      const FilmPixel& p = film.pixel(x, y);
+      const double wa = p.half[0].value().w, wb = p.half[1].value().w, k = wa * wb / ((wa + wb) * (wa + wb));
+      const double a = luminance(film.half_mean(x, y, 0)), b = luminance(film.half_mean(x, y, 1)), m = lum_mean(x, y);
+      const double v = (a - b) * (a - b) * k;
+      const double dv = (k * (2.0 * eps * (a + b) * std::abs(a - b) + eps * eps * (a + b) * (a + b))) * (1.0 + 5.0 * eps_w) +
+                        4.5 * eps_w * v;
+      double brightest = -1.0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = std::clamp(x + dx, 0, w - 1), ny = std::clamp(y + dy, 0, h - 1);
+          if (nx != x || ny != y) brightest = std::max(brightest, lum_mean(nx, ny));
+        }
+      const double lo_half = std::min(a, b), de = 2.0 * eps + eps * eps;
+      double lo = 0.0, hi = 0.0;
+      if (std::abs(m - brightest) <= 2.0 * eps * std::max(m, brightest)) {
+        lo = std::max(v - dv, 0.0) / (m * m * (1.0 + de) + kRelMseEpsilon);
+        hi = (v + dv) / (lo_half * lo_half * (1.0 - de) + kRelMseEpsilon);
+      } else {
+        // The term's denominator, d^2 + kRelMseEpsilon.
+        const double den = t > 0.0 ? v / t : lo_half * lo_half + kRelMseEpsilon;
+        lo = std::max(v - dv, 0.0) / (den + de * (den - kRelMseEpsilon));
+        hi = (v + dv) / (den - de * (den - kRelMseEpsilon));
+      }
+      // Both terms capped alike (relmse_term).
+      lo = std::min(lo, kRelMseCap);
+      hi = std::min(hi, kRelMseCap);
+      sum += std::max(hi - t, t - lo) + 0x1p-23 * t;
     }
-  return 0.5 * (dv / v + ds / s);
+  return n ? sum / double(n) : 0.0;
 }
 
 TEST(Shards, ParseAndCountTheSamplesOfAShard) {
@@ -159,12 +192,12 @@ TEST(Shards, MergedErrorEstimateIsTheSingleRenders) {
   std::vector<Film> shards;
   for (uint32_t k = 0; k < 3; ++k) shards.push_back(render_shard(s, {k, 3}));
   const Film merged = merge_films({&shards[0], &shards[1], &shards[2]});
-  const double a = estimate_relative_error(single), b = estimate_relative_error(merged);
+  const std::vector<float> map = relmse_map(single);
+  const double a = error_from_map(map).relmse, b = estimate_error(merged).relmse;
   ASSERT_GT(a, 0.0);
-  const double bound = error_estimate_bound(single, kPixelBound);
-  std::printf("error estimate: single %.9g, merged %.9g, relative difference %.3g (bound %.3g)\n", a, b,
-              relative_difference(a, b), bound);
-  EXPECT_LE(relative_difference(a, b), bound);
+  const double bound = relmse_bound(single, map, kPixelBound, kSumBound);
+  std::printf("relMSE estimate: single %.9g, merged %.9g, difference %.3g (bound %.3g)\n", a, b, std::abs(a - b), bound);
+  EXPECT_LE(std::abs(a - b), bound);
 }
 
 TEST(Shards, PartialFilmRoundTripsEveryBit) {
@@ -214,7 +247,7 @@ TEST(ShardsCli, MergeReproducesTheSingleRenderInAnyOrder) {
                              " --out " + p("a.png"));
   ASSERT_EQ(a.status, 0) << a.err;
   EXPECT_NE(a.err.find("6 spp"), std::string::npos) << a.err;
-  EXPECT_NE(a.err.find("est. rel. error"), std::string::npos) << a.err;
+  EXPECT_NE(a.err.find("rel. error"), std::string::npos) << a.err;
   EXPECT_TRUE(fs::exists(p("a.png")));
   const auto b = run_command(exe() + " merge " + parts[0] + " " + parts[1] + " " + parts[2] + " --json --out " + p("b.exr"));
   ASSERT_EQ(b.status, 0) << b.err;
@@ -223,6 +256,8 @@ TEST(ShardsCli, MergeReproducesTheSingleRenderInAnyOrder) {
   EXPECT_EQ(j.at("paths").get<int>(), 32 * 32 * 6);
   EXPECT_EQ(j.at("shards").at("missing").size(), 0u);
   EXPECT_EQ(j.at("settings").at("seed").get<int>(), 3);
+  EXPECT_GT(j.at("relative_error").get<double>(), 0.0);
+  EXPECT_NEAR(j.at("relmse").get<double>(), std::pow(j.at("relative_error").get<double>(), 2), 1e-12);
 
   const Image merged_a = read_exr(p("a.exr")), merged_b = read_exr(p("b.exr")), one = read_exr(p("single.exr"));
   EXPECT_EQ(merged_a.pixels, merged_b.pixels);

@@ -250,8 +250,8 @@ void write_summary(const std::string& path, const BenchResults& r) {
           << ", seed " << r.reference->settings.seed << (r.reference->cached ? " (cached from an earlier run)" : "");
       o << ".\n\n";
     }
-    o << "relMSE = mean over pixels and channels of (x - ref)^2 / (ref^2 + " << kRelMseEpsilon
-      << "). Equal time = the shortest configuration's total render time; relMSE there is interpolated log-log "
+    o << "relMSE = mean over pixels of (x - ref)^2 / (ref^2 + " << kRelMseEpsilon
+      << ") on luminance (what `render` and the viewer estimate without a reference). Equal time = the shortest configuration's total render time; relMSE there is interpolated log-log "
          "between checkpoints. Time to target: first time relMSE falls to the target (the brute-force run's final "
          "relMSE unless --target-relmse is given). Efficiency = 1 / (relMSE x time) at equal time; \"vs\" columns "
          "divide by "

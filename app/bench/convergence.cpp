@@ -30,18 +30,17 @@ Checkpoint make_checkpoint(const Renderer& r, const Image& reference) {
 ImageErrors image_errors(const std::vector<vec3>& image, const std::vector<vec3>& reference) {
   ImageErrors e;
   if (image.empty() || image.size() != reference.size()) return e;
-  double se = 0.0, rel = 0.0, ae = 0.0;
+  double se = 0.0, ae = 0.0;
   for (size_t i = 0; i < image.size(); ++i) {
     for (int c = 0; c < 3; ++c) {
-      const double x = image[i][c], r = reference[i][c], d = x - r;
+      const double d = double(image[i][c]) - double(reference[i][c]);
       se += d * d;
-      rel += d * d / (r * r + kRelMseEpsilon);
       ae += std::abs(d);
     }
   }
   const double n = 3.0 * double(image.size());
   e.rmse = std::sqrt(se / n);
-  e.relmse = rel / n;
+  e.relmse = relmse_against(image, reference);
   e.mae = ae / n;
   return e;
 }

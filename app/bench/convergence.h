@@ -4,6 +4,7 @@
 #pragma once
 
 #include "configs.h"
+#include "film/error_estimate.h"
 #include "film/image_io.h"
 #include "render/renderer.h"
 
@@ -13,15 +14,13 @@
 
 namespace pv::bench {
 
-// Errors of an image against a reference, over all pixels and channels.
+// Errors of an image against a reference: RMSE and MAE over all pixels and
+// channels, relMSE the project's one measure (relmse_against, on luminance).
 struct ImageErrors {
   double rmse = 0.0;
-  double relmse = 0.0;  // mean of (x - r)^2 / (r^2 + kRelMseEpsilon)
+  double relmse = 0.0;
   double mae = 0.0;
 };
-// The epsilon of relMSE's denominator (as in Rousselle et al. 2011 and later
-// denoising papers): keeps black pixels from dominating.
-inline constexpr double kRelMseEpsilon = 1e-2;
 ImageErrors image_errors(const std::vector<vec3>& image, const std::vector<vec3>& reference);
 
 // Efficiency: 1 / (relMSE x time); 0 when the error is exactly 0.

@@ -96,7 +96,7 @@ void Display::upload(const SessionFrame& frame) {
     SideTextures& t = side_[i];
     const bool resize = t.width != in.width || t.height != in.height;
     upload_texture(t.sums, in.width, in.height, resize, GL_RGBA32F, GL_RGBA, in.sums.data());
-    upload_texture(t.error, in.width, in.height, resize, GL_R32F, GL_RED, in.pixel_error.data());
+    upload_texture(t.error, in.width, in.height, resize, GL_R32F, GL_RED, in.pixel_relmse.data());
     t.width = in.width;
     t.height = in.height;
     t.max_weight = in.max_weight;
@@ -117,7 +117,7 @@ void Display::draw(const ViewportRect& vp, const DisplayOptions& o) const {
   }
   const GLint sums_units[2] = {0, 1}, error_units[2] = {2, 3};
   glUniform1iv(glGetUniformLocation(program_, "sums"), 2, sums_units);
-  glUniform1iv(glGetUniformLocation(program_, "pixel_error"), 2, error_units);
+  glUniform1iv(glGetUniformLocation(program_, "pixel_relmse"), 2, error_units);
   const float max_weight[2] = {side_[0].max_weight, side_[sides_ > 1 ? 1 : 0].max_weight};
   glUniform1fv(glGetUniformLocation(program_, "max_weight"), 2, max_weight);
   glUniform4f(glGetUniformLocation(program_, "viewport"), float(vp.x), float(vp.y), float(vp.width), float(vp.height));

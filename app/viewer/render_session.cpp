@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 
 namespace pv {
 
@@ -14,15 +13,6 @@ using Clock = std::chrono::steady_clock;
 // Snapshots are handed over at most this often (the display refresh).
 constexpr auto kPublishInterval = std::chrono::milliseconds(16);
 
-// Standard error of the channel mean relative to the channel mean; -1 where
-// it is undefined (no light has reached the pixel yet).
-float relative_standard_error(const vec3& mean, const vec3& var) {
-  const float m = (mean.x + mean.y + mean.z) / 3.0f;
-  if (!(m > 0.0f)) return -1.0f;
-  const float v = (var.x + var.y + var.z) / 9.0f;
-  return std::isfinite(v) ? std::sqrt(v) / m : 1.0f;
-}
-
 SideFrame copy_side(const Renderer& r) {
   const Film& film = r.film();
   SideFrame s;
@@ -31,17 +21,14 @@ SideFrame copy_side(const Renderer& r) {
   s.width = film.width();
   s.height = film.height();
   s.sums = film.weighted_sums();
-  s.pixel_error.resize(s.sums.size());
-  for (int y = 0; y < s.height; ++y) {
-    for (int x = 0; x < s.width; ++x) {
-      const size_t i = size_t(y) * size_t(s.width) + size_t(x);
-      s.max_weight = std::max(s.max_weight, s.sums[i].w);
-      s.pixel_error[i] = relative_standard_error(film.mean(x, y), film.variance_of_mean(x, y));
-    }
-  }
+  for (const vec4& sum : s.sums) s.max_weight = std::max(s.max_weight, sum.w);
+  // The heatmap and the number from one map: the number is its mean.
+  s.pixel_relmse = relmse_map(film);
+  const ErrorEstimate e = error_from_map(s.pixel_relmse);
+  s.error = e.relative_error;
+  s.relmse = e.relmse;
   s.stats = r.stats();
   s.path_lengths = r.path_length_stats();
-  s.error = estimate_relative_error(film);
   return s;
 }
 

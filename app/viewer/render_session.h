@@ -35,7 +35,7 @@ bool same_settings(const RenderSettings& a, const RenderSettings& b);
 // One point of the convergence plot.
 struct ConvergencePoint {
   double seconds = 0.0;
-  double error = 0.0;  // estimated relative RMS error
+  double error = 0.0;  // relative error (error_estimate.h)
 };
 
 // One renderer's accumulation, copied out of its Film.
@@ -44,11 +44,12 @@ struct SideFrame {
   LightSampling light_sampling_active = LightSampling::mis;  // what was used (bsdf without emitters)
   int width = 0, height = 0;
   std::vector<vec4> sums;            // (sum w L, sum w), row-major from the top
-  std::vector<float> pixel_error;    // per-pixel relative standard error of the mean; < 0 undefined
+  std::vector<float> pixel_relmse;   // relmse_map: per-pixel relMSE (the heatmap); < 0 undefined
   float max_weight = 0.0f;           // max sum w, normalises the weight view
   RenderStats stats;
   PathLengthStats path_lengths;      // energy and path ends by length (the panel's charts)
-  double error = -1.0;               // estimate_relative_error; < 0 unknown
+  double error = -1.0;               // relative error, sqrt(relmse); < 0 unknown
+  double relmse = -1.0;              // the mean of pixel_relmse (error_from_map); < 0 unknown
   std::vector<ConvergencePoint> convergence;
 };
 

@@ -85,7 +85,8 @@ nlohmann::json screenshot_sidecar(const SessionFrame& frame, const std::string& 
     r.camera = frame.camera;
     r.stats = side.stats;
     r.light_sampling_active = side.light_sampling_active;
-    r.estimated_relative_error = side.error;
+    r.error.relative_error = side.error;
+    r.error.relmse = side.relmse;
     r.path_lengths = side.path_lengths;
     r.outputs = {paths.png, paths.exr};
     return to_json(r);

@@ -69,11 +69,19 @@ std::vector<std::pair<const char*, std::string>> side_stats(const SideFrame& s) 
   const RenderStats& st = s.stats;
   const double secs = st.seconds;
   const uint64_t rays = st.extension_rays + st.shadow_rays;
-  char err[48] = "(needs 2 spp)";
+  char err[48] = "(needs 2 spp)", relmse[48] = "-";
   if (s.error >= 0.0) std::snprintf(err, sizeof err, "%.3g %%", 100.0 * s.error);
-  // Error falls as 1/sqrt(time): halving it takes 3x the time spent so far.
+  if (s.relmse >= 0.0) std::snprintf(relmse, sizeof relmse, "%.3g", s.relmse);
+  // Error ~ time^slope (the plot's fit; -1/2 until it has one): halving it
+  // takes 2^(-1/slope) the samples and time so far.
   std::string halve = "-";
-  if (s.error >= 0.0) halve = std::string("~").append(format_seconds(3.0 * secs)).append(" more");
+  if (s.error > 0.0 && st.passes > 0) {
+    double slope = fit_loglog_slope(s.convergence).value_or(-0.5);
+    slope = std::clamp(slope, -2.0, -0.25);
+    const double more = std::pow(2.0, -1.0 / slope) - 1.0;
+    halve = std::string("~").append(format_seconds(more * secs)).append(", ").append(format_count(more * double(st.passes)));
+    halve.append(" spp more");
+  }
   return {
       {"sampling", light_sampling_label(s)},  // the first row (stats_table may skip it)
       {"spp", std::to_string(st.passes)},
@@ -83,6 +91,7 @@ std::vector<std::pair<const char*, std::string>> side_stats(const SideFrame& s) 
       {"rays/s", secs > 0 ? format_count(double(rays) / secs) : "-"},
       {"non-finite", std::to_string(st.nonfinite)},
       {"rel. error", err},
+      {"relMSE", relmse},
       {"to halve", halve},
   };
 }
@@ -309,9 +318,10 @@ void display_controls(ViewParams& p) {
   int tm = int(p.display.tonemap);
   if (ImGui::Combo("Tonemap", &tm, "none (clamp)\0Reinhard\0ACES fitted\0")) p.display.tonemap = Tonemap(tm);
   int view = int(p.view);
-  if (ImGui::Combo("View (V)", &view, "beauty\0relative std. error\0sample weight\0")) p.view = ViewMode(view);
+  if (ImGui::Combo("View (V)", &view, "beauty\0error (per-pixel relMSE)\0sample weight\0")) p.view = ViewMode(view);
   if (p.view == ViewMode::relative_error) {
-    ImGui::TextDisabled("log scale: 0.1%% purple .. 100%% yellow; black: no light yet");
+    ImGui::TextDisabled("relMSE, log: 1e-6 purple .. 100 yellow (rel. error 0.1%% .. 1000%%)");
+    ImGui::TextDisabled("its mean is the stats' relMSE; black: a half has no sample yet");
   }
   float scale_percent = p.resolution_scale * 100.0f;
   if (ImGui::SliderFloat("Resolution", &scale_percent, 10.0f, 200.0f, "%.0f %%"))

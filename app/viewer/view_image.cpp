@@ -16,7 +16,7 @@ vec3 heatmap_color(float t) {
   return glm::mix(stops[i], stops[i + 1], s - float(i));
 }
 
-float error_to_unit(float e) { return e > 0.0f ? std::clamp((std::log10(e) + 3.0f) / 3.0f, 0.0f, 1.0f) : 0.0f; }
+float relmse_to_unit(float e) { return e > 0.0f ? std::clamp((std::log10(e) + 6.0f) / 8.0f, 0.0f, 1.0f) : 0.0f; }
 
 namespace {
 
@@ -35,8 +35,8 @@ glm::u8vec3 display_pixel(const SideFrame& side, int x, int y, const DisplayOpti
   const vec4& s = side.sums[i];
   switch (o.view) {
     case ViewMode::relative_error:
-      // Black where the error is undefined (the pixel has seen no light yet).
-      return side.pixel_error[i] < 0.0f ? glm::u8vec3(0) : quantize(heatmap_color(error_to_unit(side.pixel_error[i])));
+      // Black where the error is undefined (a half-buffer has no sample yet).
+      return side.pixel_relmse[i] < 0.0f ? glm::u8vec3(0) : quantize(heatmap_color(relmse_to_unit(side.pixel_relmse[i])));
     case ViewMode::sample_weight:
       return quantize(vec3(side.max_weight > 0.0f ? std::clamp(s.w / side.max_weight, 0.0f, 1.0f) : 0.0f));
     case ViewMode::beauty: break;

@@ -12,10 +12,11 @@
 
 namespace pv {
 
-// The heatmap of the relative-error view: five viridis stops, t in [0,1].
+// The heatmap of the error view: five viridis stops, t in [0,1].
 vec3 heatmap_color(float t);
-// Relative error 1e-3 .. 1 on a log scale -> [0,1].
-float error_to_unit(float relative_error);
+// Per-pixel relMSE 1e-6 .. 100 (relative error 0.1% .. 1000%, 100 the
+// measure's cap) on a log scale -> [0,1].
+float relmse_to_unit(float relmse);
 
 struct DisplayOptions {
   ViewMode view = ViewMode::beauty;

@@ -522,7 +522,8 @@ bool Viewer::write_state(const std::string& path) {
                        {"extension_rays", s.stats.extension_rays},
                        {"shadow_rays", s.stats.shadow_rays},
                        {"nonfinite_samples", s.stats.nonfinite},
-                       {"estimated_relative_error", s.error},
+                       {"relative_error", s.error},
+                       {"relmse", s.relmse},
                        {"convergence_points", s.convergence.size()},
                        {"convergence_slope", fit_loglog_slope(s.convergence).value_or(0.0)}});
     }
