@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace pv {
@@ -23,21 +24,25 @@ ProgressBar::ProgressBar(std::string label, long total, std::string unit)
       last_draw_(start_) {}
 
 void ProgressBar::update(long done) {
+  update(double(done) / double(total_), std::to_string(done) + "/" + std::to_string(total_) + " " + unit_);
+}
+
+void ProgressBar::update(double frac, const std::string& counts) {
   const auto now = std::chrono::steady_clock::now();
   // A terminal redraws in place; a log gets a line every 10 seconds at most.
   const double min_interval = tty_ ? 0.1 : 10.0;
-  if (done < total_ && drawn_ && std::chrono::duration<double>(now - last_draw_).count() < min_interval) return;
+  if (frac < 1.0 && drawn_ && std::chrono::duration<double>(now - last_draw_).count() < min_interval) return;
   last_draw_ = now;
   drawn_ = true;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double frac = double(done) / double(total_);
-  const double left = done > 0 ? elapsed * (1.0 - frac) / frac : 0.0;
+  frac = std::clamp(frac, 0.0, 1.0);
+  const double left = frac > 0.0 ? elapsed * (1.0 - frac) / frac : 0.0;
   constexpr int kWidth = 30;
   const int filled = int(frac * kWidth + 0.5);
   std::string bar(size_t(filled), '#');
   bar.resize(kWidth, '.');
-  std::fprintf(stderr, "%s%s [%s] %ld/%ld %s  %s elapsed  %s left%s", tty_ ? "\r" : "", label_.c_str(), bar.c_str(),
-               done, total_, unit_.c_str(), format_duration(elapsed).c_str(), done > 0 ? format_duration(left).c_str() : "?",
+  std::fprintf(stderr, "%s%s [%s] %s  %s elapsed  %s left%s", tty_ ? "\r" : "", label_.c_str(), bar.c_str(),
+               counts.c_str(), format_duration(elapsed).c_str(), frac > 0.0 ? format_duration(left).c_str() : "?",
                tty_ ? "   " : "\n");
   std::fflush(stderr);
 }

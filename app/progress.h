@@ -12,6 +12,9 @@ class ProgressBar {
   ProgressBar(std::string label, long total, std::string unit = "spp");
   // Redraws at most ~10 times a second (always on the final step).
   void update(long done);
+  // The same for a goal that is not a count: `fraction` done in [0, 1],
+  // shown with `counts` in place of done/total (e.g. "12.0s/60s").
+  void update(double fraction, const std::string& counts);
   // Ends the line.
   void finish();
 

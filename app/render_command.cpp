@@ -8,9 +8,11 @@
 #include "partial_film.h"
 #include "progress.h"
 #include "render/renderer.h"
+#include "render/stop_rule.h"
 #include "report.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -65,6 +67,28 @@ uint64_t file_bytes(const std::string& path) {
 
 int render(const RenderCommand& cmd, const char*& stage);
 
+// The bar shows the goal nearest to done: samples, time or error.
+void show_progress(ProgressBar& bar, const StopCriteria& stop, const RenderStats& st, double error) {
+  const StopProgress p = stop_progress(stop, st.passes, st.seconds, error);
+  char counts[96];
+  switch (p.goal) {
+    case StopReason::spp: bar.update(long(st.passes)); return;
+    case StopReason::time:
+      std::snprintf(counts, sizeof counts, "%s/%s, %llu spp", format_duration(st.seconds).c_str(),
+                    format_duration(stop.seconds).c_str(), (unsigned long long)st.passes);
+      break;
+    case StopReason::target_error:
+      if (error >= 0.0)
+        std::snprintf(counts, sizeof counts, "%llu spp, error %.3g%% -> %.3g%%", (unsigned long long)st.passes,
+                      100.0 * error, 100.0 * stop.target_error);
+      else
+        std::snprintf(counts, sizeof counts, "%llu spp, error ? -> %.3g%%", (unsigned long long)st.passes,
+                      100.0 * stop.target_error);
+      break;
+  }
+  bar.update(p.fraction, counts);
+}
+
 }  // namespace
 
 void add_render_command(CLI::App& app, RenderCommand& cmd) {
@@ -85,6 +109,33 @@ void add_render_command(CLI::App& app, RenderCommand& cmd) {
          "Render only the samples i with i mod M = K (same seed on every shard); each .exr output is then a "
          "partial film for `pathview merge`, .png/.pfm show this shard's image")
       ->type_name("K/M");
+  sub->add_option_function<std::string>(
+         "--target-error",
+         [&cmd](const std::string& text) {
+           // A fraction (0.02) or a percentage (2%).
+           const bool percent = !text.empty() && text.back() == '%';
+           double v = 0.0;
+           try {
+             size_t used = 0;
+             v = std::stod(text.substr(0, text.size() - (percent ? 1 : 0)), &used);
+             if (used != text.size() - (percent ? 1 : 0)) throw std::invalid_argument(text);
+           } catch (const std::exception&) {
+             throw CLI::ValidationError("--target-error", "not a number: '" + text + "'");
+           }
+           if (percent) v /= 100.0;
+           if (!(v > 0.0) || !std::isfinite(v)) throw CLI::ValidationError("--target-error", "must be above 0, got " + text);
+           cmd.target_error = v;
+         },
+         "Stop after the first pass whose estimated relative error (sqrt of the mean per-pixel relMSE, as the "
+         "summary prints it) is at or below E: a fraction (0.02) or a percentage (2%). --spp, if given, stays "
+         "the upper bound")
+      ->type_name("E");
+  sub->add_option("--time", cmd.seconds,
+                  "Stop after the pass that brings the render time to SECONDS or beyond; --spp, if given, stays the "
+                  "upper bound")
+      ->type_name("SECONDS")
+      ->check(CLI::Range(1e-3, 1e9).description(""));
+  sub->final_callback([&cmd, sub] { cmd.spp_given = sub->count("--spp") > 0; });
 }
 
 int run_render(const RenderCommand& cmd) {
@@ -107,7 +158,15 @@ int render(const RenderCommand& cmd, const char*& stage) {
     std::fprintf(stderr, "pathview render: %s\n", err->c_str());
     return 2;
   }
-  const int passes = shard_passes(cmd.shard, o.settings.spp);
+  if (cmd.target_error > 0.0 && !cmd.shard.whole()) {
+    std::fprintf(stderr, "pathview render: --target-error: a shard does not see the whole render's error; give --spp "
+                         "(or --time) to each shard\n");
+    return 2;
+  }
+  // With a stop rule and no --spp, only the rule ends the render.
+  const bool stop_rule = cmd.target_error > 0.0 || cmd.seconds > 0.0;
+  const int spp_bound = stop_rule && !cmd.spp_given ? kUnboundedSpp : o.settings.spp;
+  const int passes = shard_passes(cmd.shard, spp_bound);
   if (passes == 0) {
     std::fprintf(stderr, "pathview render: --shard %u/%u: no sample index below --spp %d is %u mod %u (K must be below --spp)\n",
                  cmd.shard.index, cmd.shard.count, o.settings.spp, cmd.shard.index, cmd.shard.count);
@@ -154,7 +213,9 @@ int render(const RenderCommand& cmd, const char*& stage) {
   stage = "allocating the film";
   std::unique_ptr<Renderer> made;
   try {
-    made = std::make_unique<Renderer>(prepared, o.settings, camera);
+    RenderSettings settings = o.settings;
+    settings.spp = spp_bound;
+    made = std::make_unique<Renderer>(prepared, settings, camera);
   } catch (const EnvironmentError& e) {
     std::fprintf(stderr, "pathview render: %s\n", e.what());
     return 2;
@@ -168,17 +229,25 @@ int render(const RenderCommand& cmd, const char*& stage) {
     std::fprintf(stderr, "warning: %s\n", warnings.back().c_str());
   }
   stage = "rendering";
+  const StopCriteria stop{uint64_t(passes), cmd.target_error, cmd.seconds};
   ProgressBar progress("render", passes);
-  for (int i = 0; i < passes; ++i) {
+  std::optional<StopReason> stopped_by;
+  while (!stopped_by) {
     renderer.render_pass();
-    progress.update(i + 1);
+    const RenderStats& st = renderer.stats();
+    // The estimate only where a rule reads it: it is a pass over the film.
+    const double error = stop.needs_error() ? estimate_error(renderer.film()).relative_error : -1.0;
+    stopped_by = stop_reason(stop, st.passes, st.seconds, error);
+    show_progress(progress, stop, st, error);
   }
   progress.finish();
 
   stage = "writing the images";
   const Film& film = renderer.film();
   Image image{film.width(), film.height(), film.mean_image()};
-  const RenderReport report = make_report(renderer, o.scene_path, cmd.outputs, warnings);
+  RenderReport report = make_report(renderer, o.scene_path, cmd.outputs, warnings);
+  if (stop_rule) report.stop = stop;
+  report.stopped_by = stopped_by;
   // A shard's .exr outputs are partial films: what the merge reads back.
   std::string metadata;
   if (!cmd.shard.whole()) {
@@ -202,6 +271,7 @@ int render(const RenderCommand& cmd, const char*& stage) {
 
   if (cmd.json) {
     nlohmann::json j = to_json(report);
+    if (stop_rule && !cmd.spp_given) j["stop"]["max_spp"] = nullptr;  // no bound but the rule
     if (!cmd.shard.whole()) j["shard"] = {{"index", cmd.shard.index}, {"count", cmd.shard.count}};
     std::cout << j.dump(2) << std::endl;
   }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 namespace pv {
 
@@ -130,6 +131,11 @@ nlohmann::json to_json(const RenderReport& r) {
                       {"warnings", r.warnings}};
   j["relative_error"] = r.error.known() ? nlohmann::json(r.error.relative_error) : nlohmann::json(nullptr);
   j["relmse"] = r.error.known() ? nlohmann::json(r.error.relmse) : nlohmann::json(nullptr);
+  if (r.stop) {
+    auto goal = [](double v) { return v > 0.0 ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    j["stop"] = {{"max_spp", r.stop->max_spp}, {"target_error", goal(r.stop->target_error)}, {"time", goal(r.stop->seconds)}};
+  }
+  if (r.stopped_by) j["stopped_by"] = to_string(*r.stopped_by);
   if (r.path_lengths) j["path_lengths"] = to_json(*r.path_lengths);
   return j;
 }
@@ -137,8 +143,11 @@ nlohmann::json to_json(const RenderReport& r) {
 std::string summary_line(const RenderReport& r) {
   const RenderStats& st = r.stats;
   const uint64_t rays = st.extension_rays + st.shadow_rays;
-  char err[48] = "n/a";
+  char err[96] = "n/a";
   if (r.error.known()) std::snprintf(err, sizeof err, "%.3g%%", 100.0 * r.error.relative_error);
+  if (r.stopped_by && *r.stopped_by != StopReason::spp)
+    std::snprintf(err + std::strlen(err), sizeof err - std::strlen(err), " (stopped by %s)",
+                  *r.stopped_by == StopReason::time ? "time" : "target error");
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "rendered %dx%d, %llu spp in %s: %.3g Mpaths/s, %.3g Mrays/s (%.3g M extension + %.3g M shadow "

@@ -4,6 +4,7 @@
 
 #include "film/error_estimate.h"
 #include "render/renderer.h"
+#include "render/stop_rule.h"
 
 #include <nlohmann/json.hpp>
 
@@ -23,6 +24,8 @@ struct RenderReport {
   bool quads = false;             // whether Embree holds quads (EmbreeOptions::quads)
   BvhQuality bvh_quality = BvhQuality::high;
   ErrorEstimate error;  // from the half-buffers (estimate_error); unknown before 2 spp
+  std::optional<StopCriteria> stop;      // `render`'s stop rule
+  std::optional<StopReason> stopped_by;  // the rule that ended it
   std::optional<PathLengthStats> path_lengths;  // when the renderer counted them
   std::vector<std::string> outputs;
   std::vector<std::string> warnings;

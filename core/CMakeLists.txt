@@ -37,10 +37,11 @@ add_library(pathview_core STATIC
   film/filter.cpp film/filter.h
   film/image_io.cpp film/image_io.h
   film/tonemap.cpp film/tonemap.h
-  # render: settings, the progressive renderer over tiles, shards
+  # render: settings, the progressive renderer over tiles, shards, stop rules
   render/renderer.cpp render/renderer.h
   render/settings.cpp render/settings.h
   render/shard.cpp render/shard.h
+  render/stop_rule.cpp render/stop_rule.h
 )
 target_include_directories(pathview_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pathview_core

@@ -133,7 +133,7 @@ TEST(Cli, HelpDocumentsEveryRenderOption) {
   for (const char* opt : {"--out", "--width", "--height", "--spp", "--eye", "--target", "--up", "--fov", "--nee",
                           "--rr", "--rr-start", "--max-bounces", "--filter", "--env", "--env-rotate", "--env-scale", "--sun-elevation",
                           "--sun-azimuth", "--turbidity", "--sampler", "--path-loop", "--seed", "--threads", "--robust-traversal",
-                          "--bvh-quality", "--shard", "--json"})
+                          "--bvh-quality", "--shard", "--json", "--target-error", "--time"})
     EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
 }
 

@@ -1,20 +1,28 @@
-// The error measure (core/film/error_estimate.h):
+// The error measure (core/film/error_estimate.h) and the stop rules
+// (core/render/stop_rule.h, `pathview render --target-error / --time`):
 //   - the per-pixel formula on films made by hand;
 //   - the reference-free estimate against the same measure taken against a
 //     long render, on every bundled scene, both samplers, 16 to 256 spp;
 //   - a large visible emitter changes the estimate no more than a black
-//     panel in its place does.
+//     panel in its place does;
+//   - the stop rules: the first pass at or below the target, after the
+//     pass that crosses the time, every output written, the same image for
+//     any thread count.
 #include "accuracy_util.h"
 #include "film/error_estimate.h"
 #include "film/image_io.h"
 #include "lights/environment.h"
 #include "load/load_obj.h"
+#include "render/stop_rule.h"
 #include "test_util.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <map>
 
 namespace pv::test {
 namespace {
@@ -261,6 +269,113 @@ TEST(ErrorEstimate, ALargeVisibleEmitterChangesNothingABlackPanelWouldNot) {
         EXPECT_LE(q->ratio(), 1.25) << to_string(sampler) << ", " << spp << " spp";
       }
     }
+  }
+}
+
+// ---- stop rules -------------------------------------------------------------
+
+TEST(StopRule, TheFirstRuleMetStopsAndProgressFollowsTheNearestGoal) {
+  const StopCriteria spp_only{64, 0.0, 0.0};
+  EXPECT_EQ(stop_reason(spp_only, 63, 100.0, 0.001), std::nullopt);
+  EXPECT_EQ(stop_reason(spp_only, 64, 0.0, -1.0), StopReason::spp);
+  const StopCriteria error{1000, 0.02, 0.0};
+  EXPECT_EQ(stop_reason(error, 1, 0.0, -1.0), std::nullopt);  // unknown below 2 spp
+  EXPECT_EQ(stop_reason(error, 10, 0.0, 0.0201), std::nullopt);
+  EXPECT_EQ(stop_reason(error, 10, 0.0, 0.02), StopReason::target_error);
+  EXPECT_EQ(stop_reason(error, 1000, 0.0, 0.01), StopReason::target_error);  // named first
+  const StopCriteria time{1000, 0.0, 2.0};
+  EXPECT_EQ(stop_reason(time, 5, 1.99, 0.5), std::nullopt);
+  EXPECT_EQ(stop_reason(time, 5, 2.0, 0.5), StopReason::time);
+
+  EXPECT_NEAR(stop_progress(spp_only, 16, 0.0, -1.0).fraction, 0.25, 1e-12);
+  // Error 4% towards 2%: a quarter of the samples it needs, if it falls as 1/sqrt(spp).
+  const StopProgress pe = stop_progress(error, 10, 0.0, 0.04);
+  EXPECT_EQ(pe.goal, StopReason::target_error);
+  EXPECT_NEAR(pe.fraction, 0.25, 1e-12);
+  const StopProgress unknown = stop_progress(error, 1, 0.0, -1.0);
+  EXPECT_EQ(unknown.goal, StopReason::target_error);
+  EXPECT_EQ(unknown.fraction, 0.0);
+  const StopProgress pt = stop_progress(time, 5, 1.5, 0.5);
+  EXPECT_EQ(pt.goal, StopReason::time);
+  EXPECT_NEAR(pt.fraction, 0.75, 1e-12);
+}
+
+std::string cornell() { return std::string(PATHVIEW_ASSETS_DIR) + "/cornell-box/cornell-box.obj"; }
+
+struct Rendered {
+  CommandResult run;
+  nlohmann::json json;
+};
+Rendered render_cli(const std::string& args) {
+  Rendered r{run_command(pathview_exe() + " render " + cornell() + " --width 32 --height 32 --seed 3 --json " + args),
+             nullptr};
+  if (r.run.status == 0) r.json = nlohmann::json::parse(r.run.out);
+  return r;
+}
+
+TEST(StopRule, TargetErrorStopsAtTheFirstPassAtOrBelowIt) {
+  TempDir dir;
+  const auto p = [&](const std::string& n) { return (dir.path() / n).string(); };
+  const Rendered a = render_cli("--target-error 10% --threads 2 --out " + p("a.pfm") + " --out " + p("a.png") +
+                                " --out " + p("a.exr"));
+  ASSERT_EQ(a.run.status, 0) << a.run.err;
+  EXPECT_EQ(a.json.at("stopped_by"), "target_error");
+  EXPECT_NEAR(a.json.at("stop").at("target_error").get<double>(), 0.1, 1e-12);
+  EXPECT_TRUE(a.json.at("stop").at("max_spp").is_null());  // no --spp: no bound but the rule
+  const int n = a.json.at("spp").get<int>();
+  EXPECT_LE(a.json.at("relative_error").get<double>(), 0.1);
+  ASSERT_GT(n, 2) << "a target reached too soon tests nothing";
+  for (const char* out : {"a.pfm", "a.png", "a.exr"}) EXPECT_TRUE(std::filesystem::exists(p(out))) << out;
+  EXPECT_NE(a.run.err.find("-> 10%"), std::string::npos) << "the progress bar shows the error goal\n" << a.run.err;
+  // One pass fewer is above the target.
+  const Rendered before = render_cli("--spp " + std::to_string(n - 1) + " --out " + p("b.pfm"));
+  ASSERT_EQ(before.run.status, 0) << before.run.err;
+  EXPECT_GT(before.json.at("relative_error").get<double>(), 0.1);
+  // The same rule on one thread: the same pass, the same image.
+  const Rendered one = render_cli("--target-error 0.1 --threads 1 --out " + p("c.pfm"));
+  ASSERT_EQ(one.run.status, 0) << one.run.err;
+  EXPECT_EQ(one.json.at("spp").get<int>(), n);
+  EXPECT_EQ(slurp(p("c.pfm")), slurp(p("a.pfm")));
+  // --spp stays the upper bound.
+  const Rendered bounded = render_cli("--target-error 0.0001 --spp 5 --out " + p("d.pfm"));
+  ASSERT_EQ(bounded.run.status, 0) << bounded.run.err;
+  EXPECT_EQ(bounded.json.at("stopped_by"), "spp");
+  EXPECT_EQ(bounded.json.at("spp").get<int>(), 5);
+  EXPECT_EQ(bounded.json.at("stop").at("max_spp").get<int>(), 5);
+}
+
+TEST(StopRule, TimeStopsAfterThePassThatCrossesItBetweenPasses) {
+  TempDir dir;
+  const auto p = [&](const std::string& n) { return (dir.path() / n).string(); };
+  const Rendered t = render_cli("--time 0.2 --out " + p("t.pfm") + " --out " + p("t.png"));
+  ASSERT_EQ(t.run.status, 0) << t.run.err;
+  EXPECT_EQ(t.json.at("stopped_by"), "time");
+  EXPECT_GE(t.json.at("seconds").get<double>(), 0.2);
+  for (const char* out : {"t.pfm", "t.png"}) EXPECT_TRUE(std::filesystem::exists(p(out))) << out;
+  // Stopped between passes: the image of that many whole passes.
+  const int n = t.json.at("spp").get<int>();
+  const Rendered same = render_cli("--spp " + std::to_string(n) + " --threads 1 --out " + p("s.pfm"));
+  ASSERT_EQ(same.run.status, 0) << same.run.err;
+  EXPECT_EQ(slurp(p("s.pfm")), slurp(p("t.pfm")));
+  // A time rule with a reachable --spp stops at the spp.
+  const Rendered spp = render_cli("--time 1000 --spp 3 --out " + p("u.pfm"));
+  ASSERT_EQ(spp.run.status, 0) << spp.run.err;
+  EXPECT_EQ(spp.json.at("stopped_by"), "spp");
+  EXPECT_EQ(spp.json.at("spp").get<int>(), 3);
+}
+
+TEST(StopRule, BadGoalsExitWithStatusTwo) {
+  TempDir dir;
+  const std::string out = " --out " + (dir.path() / "x.png").string();
+  for (const auto& [args, expect] : std::vector<std::pair<std::string, std::string>>{
+           {"--target-error 0", "--target-error"},
+           {"--target-error -5%", "--target-error"},
+           {"--target-error lots", "not a number"},
+           {"--time 0", "--time"},
+           {"--target-error 0.1 --shard 0/2", "a shard does not see"}}) {
+    const Rendered r = render_cli(args + out);
+    EXPECT_EQ(r.run.status, 2) << args << "\n" << r.run.err;
+    EXPECT_NE(r.run.err.find(expect), std::string::npos) << args << "\n" << r.run.err;
   }
 }
 

@@ -1,9 +1,11 @@
 #include "render_session.h"
 
 #include "film/error_estimate.h"
+#include "render/stop_rule.h"
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 
 namespace pv {
 
@@ -119,12 +121,11 @@ SessionState RenderSession::state() const {
 }
 
 bool RenderSession::side_done(const Renderer& r) const {
-  switch (rule_.kind) {
-    case StopRule::Kind::forever: return false;
-    case StopRule::Kind::at_spp: return r.stats().passes >= uint64_t(std::max(rule_.target_spp, 1));
-    case StopRule::Kind::at_time: return r.stats().seconds >= rule_.target_seconds;
-  }
-  return false;
+  // The viewer's rules are render's spp and time rules (core/render/stop_rule.h).
+  StopCriteria c{std::numeric_limits<uint64_t>::max(), 0.0, 0.0};
+  if (rule_.kind == StopRule::Kind::at_spp) c.max_spp = uint64_t(std::max(rule_.target_spp, 1));
+  if (rule_.kind == StopRule::Kind::at_time) c.seconds = rule_.target_seconds;
+  return stop_reason(c, r.stats().passes, r.stats().seconds, -1.0).has_value();
 }
 
 std::shared_ptr<SessionFrame> RenderSession::snapshot(const std::vector<std::unique_ptr<Renderer>>& renderers,
