@@ -79,8 +79,9 @@ std::vector<std::pair<const char*, std::string>> side_stats(const SideFrame& s) 
     double slope = fit_loglog_slope(s.convergence).value_or(-0.5);
     slope = std::clamp(slope, -2.0, -0.25);
     const double more = std::pow(2.0, -1.0 / slope) - 1.0;
-    halve = std::string("~").append(format_seconds(more * secs)).append(", ").append(format_count(more * double(st.passes)));
-    halve.append(" spp more");
+    // More samples and time (narrow in the split view's columns).
+    halve = std::string("+").append(format_count(more * double(st.passes))).append(" spp, ~");
+    halve.append(format_seconds(more * secs));
   }
   return {
       {"sampling", light_sampling_label(s)},  // the first row (stats_table may skip it)
