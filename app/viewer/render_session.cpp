@@ -1,10 +1,11 @@
 #include "render_session.h"
 
 #include "film/error_estimate.h"
+#include "render/stop_rule.h"
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
+#include <limits>
 
 namespace pv {
 
@@ -14,15 +15,6 @@ using Clock = std::chrono::steady_clock;
 // Snapshots are handed over at most this often (the display refresh).
 constexpr auto kPublishInterval = std::chrono::milliseconds(16);
 
-// Standard error of the channel mean relative to the channel mean; -1 where
-// it is undefined (no light has reached the pixel yet).
-float relative_standard_error(const vec3& mean, const vec3& var) {
-  const float m = (mean.x + mean.y + mean.z) / 3.0f;
-  if (!(m > 0.0f)) return -1.0f;
-  const float v = (var.x + var.y + var.z) / 9.0f;
-  return std::isfinite(v) ? std::sqrt(v) / m : 1.0f;
-}
-
 SideFrame copy_side(const Renderer& r) {
   const Film& film = r.film();
   SideFrame s;
@@ -31,17 +23,14 @@ SideFrame copy_side(const Renderer& r) {
   s.width = film.width();
   s.height = film.height();
   s.sums = film.weighted_sums();
-  s.pixel_error.resize(s.sums.size());
-  for (int y = 0; y < s.height; ++y) {
-    for (int x = 0; x < s.width; ++x) {
-      const size_t i = size_t(y) * size_t(s.width) + size_t(x);
-      s.max_weight = std::max(s.max_weight, s.sums[i].w);
-      s.pixel_error[i] = relative_standard_error(film.mean(x, y), film.variance_of_mean(x, y));
-    }
-  }
+  for (const vec4& sum : s.sums) s.max_weight = std::max(s.max_weight, sum.w);
+  // The heatmap and the number from one map: the number is its mean.
+  s.pixel_relmse = relmse_map(film);
+  const ErrorEstimate e = error_from_map(s.pixel_relmse);
+  s.error = e.relative_error;
+  s.relmse = e.relmse;
   s.stats = r.stats();
   s.path_lengths = r.path_length_stats();
-  s.error = estimate_relative_error(film);
   return s;
 }
 
@@ -132,12 +121,11 @@ SessionState RenderSession::state() const {
 }
 
 bool RenderSession::side_done(const Renderer& r) const {
-  switch (rule_.kind) {
-    case StopRule::Kind::forever: return false;
-    case StopRule::Kind::at_spp: return r.stats().passes >= uint64_t(std::max(rule_.target_spp, 1));
-    case StopRule::Kind::at_time: return r.stats().seconds >= rule_.target_seconds;
-  }
-  return false;
+  // The viewer's rules are render's spp and time rules (core/render/stop_rule.h).
+  StopCriteria c{std::numeric_limits<uint64_t>::max(), 0.0, 0.0};
+  if (rule_.kind == StopRule::Kind::at_spp) c.max_spp = uint64_t(std::max(rule_.target_spp, 1));
+  if (rule_.kind == StopRule::Kind::at_time) c.seconds = rule_.target_seconds;
+  return stop_reason(c, r.stats().passes, r.stats().seconds, -1.0).has_value();
 }
 
 std::shared_ptr<SessionFrame> RenderSession::snapshot(const std::vector<std::unique_ptr<Renderer>>& renderers,
