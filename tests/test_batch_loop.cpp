@@ -257,6 +257,71 @@ TEST(BatchLoop, HitLanesMaterialLookupsMatchScalar) {
   }
 }
 
+// The hit pass in lanes (hit_lanes and the scalar steps of what it lists)
+// against the scalar hit pass: the same slots, the same lanes' fields and
+// the same estimates bit for bit, for the Cornell box's hits of rays from
+// inside it in every direction (escapes through its open front, the
+// light's front and back, from paths in any order), at the first bounce
+// (after the camera: emission counts whole) and a later one (mis-weighted).
+TEST(BatchLoop, HitPassInLanesMatchesTheScalarHitPass) {
+  using namespace pv::path;
+  if (best_lane_isa() != LaneIsa::x86_64_v4) GTEST_SKIP() << "hit_lanes runs on AVX-512 machines only";
+  const PreparedScene& box = *loaded("cornell-box").scene;
+  RenderSettings s = small_settings();
+  s.light_sampling = LightSampling::mis;
+  const IntegratorContext ctx{box.scene, *box.embree, box.lights, s, s.light_sampling};
+  const PathLimits lim(ctx);
+  ASSERT_TRUE(path_lanes_available(box.scene));
+  constexpr size_t live = 301;  // a tail shorter than the lanes
+  Rng rng(2, 7, 1);
+  PathLanes paths(live);
+  std::vector<uint32_t> path(live);
+  for (size_t k = 0; k < live; ++k) {
+    const vec3 o(20.0f + 510.0f * rng.next_float(), 20.0f + 510.0f * rng.next_float(), 20.0f + 510.0f * rng.next_float());
+    vec3 d = glm::normalize(vec3(rng.next_float(), rng.next_float(), rng.next_float()) - 0.5f);
+    if (k % 5 == 0) d = glm::normalize(vec3(278.0f, 548.0f, 280.0f) - o);  // towards the light
+    paths.set(PathLanes::ox, k, o);
+    paths.set(PathLanes::dx, k, d);
+    paths.set(PathLanes::bx, k, vec3(rng.next_float(), rng.next_float(), rng.next_float()) + 0.1f);
+    paths[PathLanes::prev_pdf][k] = rng.next_float() + 0.05f;
+    path[k] = uint32_t((k * 47) % live);
+  }
+  std::vector<float> t(live), u(live), v(live);
+  std::vector<uint32_t> prim(live);
+  const HitArrays hits{t.data(), prim.data(), u.data(), v.data()};
+  box.embree->intersect_batch(paths.rays(), live, hits, RayBatchCall::packet16);
+  const auto bits = [](const float* a, const float* b, size_t n) { return std::memcmp(a, b, n * sizeof(float)) == 0; };
+  int lit = 0, emitting = 0;
+  for (const int bounce : {0, 2}) {
+    SCOPED_TRACE(testing::Message() << "bounce " << bounce);
+    const HitLanesStep step{box.scene, paths, hits, path.data(), live, length_counts(lim, bounce)};
+    LambertLanes want(live), got(live);
+    std::vector<uint32_t> want_k(live), want_path(live), got_k(live), got_path(live), listed(2 * live);
+    std::vector<PathRadiance<Uninstrumented>> want_radiance(live), got_radiance(live);
+    const size_t n = hit_pass(ctx, lim, step, bounce, want_radiance.data(), want, want_k.data(), want_path.data());
+    ASSERT_EQ(hit_pass_lanes(ctx, lim, step, bounce, got_radiance.data(), got, got_k.data(), got_path.data(),
+                             listed.data(), listed.data() + live),
+              n);
+    EXPECT_GT(n, live / 2);
+    want_k.resize(n), want_path.resize(n), got_k.resize(n), got_path.resize(n);
+    EXPECT_EQ(got_k, want_k);
+    EXPECT_EQ(got_path, want_path);
+    for (LambertLanes::Field f : {LambertLanes::px, LambertLanes::py, LambertLanes::pz, LambertLanes::gx,
+                                  LambertLanes::gy, LambertLanes::gz, LambertLanes::err, LambertLanes::wox,
+                                  LambertLanes::woy, LambertLanes::woz, LambertLanes::kdx, LambertLanes::kdy,
+                                  LambertLanes::kdz})
+      EXPECT_TRUE(bits(got[f], want[f], n)) << "field " << int(f);
+    for (size_t i = 0; i < live; ++i) {
+      const vec3 a = got_radiance[i].radiance, b = want_radiance[i].radiance;
+      EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "path " << i;
+      lit += b == vec3(0.0f) ? 0 : 1;
+    }
+  }
+  for (size_t k = 0; k < live; ++k) emitting += hits.hit(k) && box.scene.material_of(hits.prim[k]).emissive();
+  EXPECT_GT(emitting, 10);
+  EXPECT_GT(lit, 10);  // paths that gained emission (the black environment adds none)
+}
+
 // leave_lanes against the rules it mirrors (zero_light_sample_matters,
 // roulette_survives, roulette_beta) one slot at a time, with what the
 // renders above cannot reach: throughputs that are not finite (whose light
@@ -276,7 +341,11 @@ TEST(BatchLoop, LeaveLanesMatchLeaveSlotBySlot) {
     slot_k[q] = uint32_t(std::min(k, live - 1 - (n - 1 - q)));
   }
   const int bounce = 4;
-  make_sobol_pairs(samplers.data(), live_path.data(), live, SobolSampler::pair_of(sample_layout::light_point(bounce)));
+  std::vector<uint32_t> slot_path(n);
+  for (size_t q = 0; q < n; ++q) slot_path[q] = live_path[slot_k[q]];
+  SobolPairLanes pairs(n);
+  make_sobol_pairs(samplers.data(), slot_path.data(), n, SobolSampler::pair_of(sample_layout::light_point(bounce)),
+                   pairs);
   const auto random_vec = [&] { return vec3(rng.next_float(), rng.next_float(), rng.next_float()); };
   LambertLanes lanes(n);
   PathLanes paths(live);
@@ -306,7 +375,8 @@ TEST(BatchLoop, LeaveLanesMatchLeaveSlotBySlot) {
       ShadowLanes shadow(n);
       std::vector<ZeroLight> zero(n);
       size_t n_shadow = 0, n_zero = 0;
-      const LeaveLanesStep step{lanes, slot_k.data(), n, samplers.data(), bounce, true, alpha, next_rays};
+      const LeaveLanesStep step{lanes, slot_k.data(), n, pairs.bits(sample_layout::roulette(bounce)), true, alpha,
+                                next_rays};
       const size_t next = leave_lanes(step, out, out_path.data(), shadow, n_shadow, zero.data(), n_zero);
       size_t want_shadow = 0, want_zero = 0, want_next = 0;
       for (size_t q = 0; q < n; ++q) {
@@ -357,9 +427,10 @@ TEST(BatchLoop, LeaveLanesMatchLeaveSlotBySlot) {
   }
 }
 
-// number_lanes reads each slot's numbers as draw_vertex_numbers draws them
-// for the Lambert vertex, with light sampling and without, for slots of
-// some of the paths in any order, and a tail shorter than the lanes.
+// number_lanes reads each slot's numbers from the slots' pairs
+// (SobolPairLanes) as draw_vertex_numbers draws them from the sampler for
+// the Lambert vertex, with light sampling and without, for slots of some of
+// the paths in any order, and a tail shorter than the lanes.
 TEST(BatchLoop, NumberLanesMatchDrawVertexNumbers) {
   using namespace pv::path;
   if (best_lane_isa() != LaneIsa::x86_64_v4) GTEST_SKIP() << "number_lanes runs on AVX-512 machines only";
@@ -377,9 +448,11 @@ TEST(BatchLoop, NumberLanesMatchDrawVertexNumbers) {
   for (const int bounce : {0, 3})
     for (const bool light : {true, false}) {
       SCOPED_TRACE(testing::Message() << "bounce " << bounce << " light " << light);
-      make_sobol_pairs(samplers.data(), slot_path.data(), n, SobolSampler::pair_of(sample_layout::light_point(bounce)));
+      SobolPairLanes pairs(n);
+      make_sobol_pairs(samplers.data(), slot_path.data(), n, SobolSampler::pair_of(sample_layout::light_point(bounce)),
+                       pairs);
       LambertLanes lanes(n);
-      number_lanes(samplers.data(), slot_path.data(), n, bounce, light, lanes);
+      number_lanes(pairs, n, bounce, light, lanes);
       for (size_t q = 0; q < n; ++q) {
         SobolSampler s = samplers[slot_path[q]];
         const VertexNumbers u = draw_vertex_numbers(s, light, LambertVertex::kChoosesLobe, bounce);

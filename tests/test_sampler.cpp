@@ -48,8 +48,10 @@ TEST(Sampler, ByteTablesGiveTheSobolPoint) {
 
 // The batch loop's pairs, made in lanes across paths for each instruction
 // set this machine runs (with GFNI's bit reversal where it has it), are
-// make_pair's bits: for a subset of the paths in any order, for every pair
-// from the filter's on, and whatever pair each sampler held before.
+// the scalar definition's bits, whether made into the samplers or into
+// lanes by slot (SobolPairLanes, which the lane passes read): for a subset
+// of the paths in any order, for every pair from the filter's on, and
+// whatever pair each sampler held before.
 TEST(Sampler, SobolPairsInLanesGiveTheScalarDefinitionsBits) {
   constexpr size_t kPaths = 300;  // several chunks of the kernel, the last one partial
   std::vector<uint32_t> paths;
@@ -66,16 +68,19 @@ TEST(Sampler, SobolPairsInLanesGiveTheScalarDefinitionsBits) {
           samplers.back().leave_pairs_to_batch();
           if (i % 2) samplers.back().bits(2 * (pair + 1), 0);  // another pair held before
         }
+        SobolPairLanes lanes(paths.size());
+        make_sobol_pairs(samplers.data(), paths.data(), paths.size(), pair, lanes, isa);
         make_sobol_pairs(samplers.data(), paths.data(), paths.size(), pair, isa);
-        for (const uint32_t i : paths) {
+        for (size_t q = 0; q < paths.size(); ++q) {
+          const uint32_t i = paths[q];
           const uint32_t sample = i * 37u + uint32_t(seed);
           const uint64_t pixel_seed = sobol_pixel_seed(uint64_t(i) * 977u, sample, seed);
           SobolSampler& s = samplers[i];
-          ASSERT_EQ(s.held_pair(), pair) << "path " << i;  // so bits() reads what the lanes made
           for (uint32_t group = (pair == 0 ? 0 : 2 * pair - 1); group <= 2 * pair; ++group)
             for (uint32_t dim = 0; dim < 4; ++dim) {
-              ASSERT_EQ(s.bits(group, dim), owen_sobol_bits(pixel_seed, sample >> 1, group, dim))
-                  << "path " << i << " group " << group << " dim " << dim;
+              const uint32_t want = owen_sobol_bits(pixel_seed, sample >> 1, group, dim);
+              ASSERT_EQ(lanes.bits({group, dim})[q], want) << "path " << i << " group " << group << " dim " << dim;
+              ASSERT_EQ(s.bits(group, dim), want) << "path " << i << " group " << group << " dim " << dim;
               ++checked;
             }
         }

@@ -24,11 +24,11 @@ enum class BatchLoop {
 // Sobol sampler (they read its numbers), uninstrumented. Every other tile
 // takes the general loop.
 template <class Sampler>
-BatchLoop choose_batch_loop(const IntegratorContext& ctx, bool instrumented, size_t paths) {
+BatchLoop choose_batch_loop(const IntegratorContext& ctx, bool instrumented) {
   const bool lambert_lit_by_emitters = uses_lambert_vertex(ctx.scene) && !ctx.environment;
   if (!lambert_lit_by_emitters) return BatchLoop::general;
   const bool lanes =
-      std::is_same_v<Sampler, SobolSampler> && !instrumented && path_lanes_available(ctx.scene, paths);
+      std::is_same_v<Sampler, SobolSampler> && !instrumented && path_lanes_available(ctx.scene);
   return lanes ? BatchLoop::lambert_lanes : BatchLoop::lambert;
 }
 
@@ -43,7 +43,7 @@ template <class Sampler>
 void trace_tile_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t n, const HitArrays& hits,
                       std::span<Sampler> samplers, std::span<PathSample> out, BatchCalls calls,
                       const PathInstruments& instruments) {
-  const BatchLoop loop = choose_batch_loop<Sampler>(ctx, instruments.any(), n);
+  const BatchLoop loop = choose_batch_loop<Sampler>(ctx, instruments.any());
   const bool lambert_vertex = uses_lambert_vertex(ctx.scene);
   const size_t batch = loop == BatchLoop::general ? kGeneralBatchPaths : n;
   for (size_t first = 0; first < n; first += batch) {

@@ -15,12 +15,14 @@ namespace pv::path {
 namespace {
 
 // The live paths' rays and state in lanes (PathLanes), the kernel's slots,
-// the shadow rays' queue, and the lane passes' lists.
+// the shadow rays' queue, and for the lane passes the slots' Sobol pairs
+// and their lists.
 template <class Instruments>
 struct LambertBatch : BatchPaths<Instruments> {
   std::optional<PathLanes> paths;
   std::optional<ShadowLanes> shadow;
   std::optional<LambertLanes> lanes;
+  std::optional<SobolPairLanes> pairs;
   std::vector<uint32_t> slot_k, slot_path, escaped, emitting;
   std::vector<ZeroLight> zero;
   size_t capacity = 0;
@@ -29,6 +31,7 @@ struct LambertBatch : BatchPaths<Instruments> {
     paths.emplace(n);
     shadow.emplace(n);
     lanes.emplace(n);
+    pairs.emplace(n);
     for (auto* v : {&slot_k, &slot_path, &escaped, &emitting}) v->resize(n);
     zero.resize(n);
     capacity = n;
@@ -67,31 +70,23 @@ void lambert_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_ra
     // Shade each hit up to its vertex; the paths that go on get slots.
     const HitLanesStep hit_step{ctx.scene, paths, b.hits, b.path.data(), live, length_counts(lim, bounce)};
     size_t shaded = 0;
-    if constexpr (kLanes) {
-      size_t n_escaped = 0, n_emitting = 0;
-      shaded = hit_lanes(hit_step, lanes, b.slot_k.data(), b.slot_path.data(), b.escaped.data(), n_escaped,
-                         b.emitting.data(), n_emitting);
-      for (size_t e = 0; e < n_escaped; ++e) {
-        const uint32_t k = b.escaped[e];
-        shade_escape(ctx, lim, paths.state(k, bounce), paths.ray(k), bounce, b.radiance[b.path[k]]);
-      }
-      for (size_t e = 0; e < n_emitting; ++e) {
-        const uint32_t k = b.emitting[e];
-        const RayHit hit = b.hits[k];
-        const float cos_o = glm::dot(surface_point(ctx.scene, hit).ng, -paths.get(P::dx, k));
-        add_emission(ctx, lim, paths.state(k, bounce), hit, ctx.scene.material_of(hit.prim), cos_o, bounce,
-                     b.radiance[b.path[k]]);
-      }
-    } else {
+    if constexpr (kLanes)
+      shaded = hit_pass_lanes(ctx, lim, hit_step, bounce, b.radiance.data(), lanes, b.slot_k.data(),
+                              b.slot_path.data(), b.escaped.data(), b.emitting.data());
+    else
       shaded = hit_pass(ctx, lim, hit_step, bounce, b.radiance.data(), lanes, b.slot_k.data(), b.slot_path.data());
-    }
     if (bounce >= lim.max_bounces) break;  // every hit ends at the cap
 
     // The slots' numbers; the kernel: the vertex, the light sample, the
     // sampled direction.
-    make_pairs(samplers.data(), b.slot_path.data(), shaded, sample_layout::light_point(bounce), isa);
-    if constexpr (kLanes) number_lanes(samplers.data(), b.slot_path.data(), shaded, bounce, light, lanes);
-    else number_pass(samplers.data(), b.slot_path.data(), shaded, bounce, light, lanes);
+    const SampleDimension vertex = sample_layout::light_point(bounce);
+    if constexpr (kLanes) {
+      make_sobol_pairs(samplers.data(), b.slot_path.data(), shaded, SobolSampler::pair_of(vertex), *b.pairs, isa);
+      number_lanes(*b.pairs, shaded, bounce, light, lanes);
+    } else {
+      make_pairs(samplers.data(), b.slot_path.data(), shaded, vertex, isa);
+      number_pass(samplers.data(), b.slot_path.data(), shaded, bounce, light, lanes);
+    }
     shade_lambert_lanes(light ? &ctx.lights : nullptr, lim.mode, emitter_choice_probability(ctx), shaded, lanes, isa);
 
     // Queue the shadow rays and leave.
@@ -101,15 +96,12 @@ void lambert_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_ra
       const LeaveLanesStep leaving{lanes,
                                    b.slot_k.data(),
                                    shaded,
-                                   samplers.data(),
-                                   bounce,
+                                   b.pairs->bits(sample_layout::roulette(bounce)),
                                    take_light,
                                    roulette_plays(lim, bounce) ? lim.rr_alpha : 0.0f,
                                    traces_next_ray(lim, /*delta=*/false, bounce)};
-      size_t n_zero = 0;
-      next_live = leave_lanes(leaving, paths, b.path.data(), shadow, n_shadow, b.zero.data(), n_zero);
-      for (size_t z = 0; z < n_zero; ++z)
-        b.radiance[b.zero[z].path].add(bounce + 1, zero_light_sample(b.zero[z].beta));
+      next_live = leave_pass_lanes(leaving, bounce, paths, b.path.data(), shadow, n_shadow, b.zero.data(),
+                                   b.radiance.data());
     } else {
       next_live = leave_pass(lim, lanes, b.slot_k.data(), shaded, bounce, take_light, samplers.data(), paths,
                              b.path.data(), shadow, n_shadow, b.radiance.data());

@@ -31,23 +31,14 @@ inline __mmask16 first_lanes(size_t count) {
   _mm512_mask_storeu_epi32(dst, first_lanes(size_t(count)), _mm512_maskz_compress_epi32(which, v));
 }
 
-// Gathers under a mask (0 in the lanes outside it): 32-bit words by word
-// index, or floats by byte offset.
+// Gathers under a mask (0 in the lanes outside it) by element index.
 [[PV_V4]] inline __m512i gather_words(__mmask16 m, __m512i index, const uint32_t* base) {
   return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m, index, base, 4);
 }
 [[PV_V4]] inline __m512 gather_floats(__mmask16 m, __m512i index, const float* base) {
   return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, index, base, 4);
 }
-[[PV_V4]] inline __m512 gather_at(__mmask16 m, __m512i byte_offset, const char* base, int plus) {
-  return _mm512_mask_i32gather_ps(_mm512_setzero_ps(), m, _mm512_add_epi32(byte_offset, _mm512_set1_epi32(plus)),
-                                  base, 1);
-}
-[[PV_V4]] inline __m512i gather_words_at(__mmask16 m, __m512i byte_offset, const char* base, int plus) {
-  return _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), m,
-                                     _mm512_add_epi32(byte_offset, _mm512_set1_epi32(plus)), base, 1);
-}
-// u32_to_unit_float in lanes: the top 24 bits (exact as a float) times 2^-24.
+// Mirrors u32_to_unit_float: the top 24 bits (exact as a float) times 2^-24.
 // (Here and in hit_lanes the zero-masked forms of all lanes: GCC 12's
 // unmasked ones start from an undefined vector it then warns of as
 // uninitialised.)
@@ -72,20 +63,15 @@ inline __mmask16 first_lanes(size_t count) {
   const float* normals = reinterpret_cast<const float*>(s.normals.data());
   const float* error_bounds = s.error_bounds.data();
   const uint32_t* material_ids = s.material_ids.data();
-  const char* materials = reinterpret_cast<const char*>(s.materials.data());
-  const Material probe;  // where kd and ke sit in a Material
-  const int kd_at = int(reinterpret_cast<const char*>(&probe.kd) - reinterpret_cast<const char*>(&probe));
-  const int ke_at = int(reinterpret_cast<const char*>(&probe.ke) - reinterpret_cast<const char*>(&probe));
-  // Up to 16 materials: their kd and whether they emit (1 or 0) in registers.
-  const bool few = s.materials.size() <= 16;
-  alignas(64) float table[4][16] = {};
-  if (few)
-    for (size_t m = 0; m < s.materials.size(); ++m) {
-      for (int axis = 0; axis < 3; ++axis) table[axis][m] = s.materials[m].kd[axis];
-      table[3][m] = s.materials[m].emissive() ? 1.0f : 0.0f;
-    }
-  const __m512 table_kd[3] = {_mm512_load_ps(table[0]), _mm512_load_ps(table[1]), _mm512_load_ps(table[2])};
-  const __m512 table_emits = _mm512_load_ps(table[3]);
+  // The materials' kd and whether they emit (1 or 0), by material index:
+  // up to 16 materials in registers, else gathered.
+  const MaterialLanes& materials = s.material_lanes;
+  const bool few = materials.size() <= 16;
+  const __mmask16 table = few ? first_lanes(materials.size()) : __mmask16(0);
+  const __m512 table_kd[3] = {_mm512_maskz_loadu_ps(table, materials.kd[0].data()),
+                              _mm512_maskz_loadu_ps(table, materials.kd[1].data()),
+                              _mm512_maskz_loadu_ps(table, materials.kd[2].data())};
+  const __m512 table_emits = _mm512_maskz_loadu_ps(table, materials.emits.data());
 
   const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const __m512i one_i = _mm512_set1_epi32(1);
@@ -124,12 +110,11 @@ inline __mmask16 first_lanes(size_t count) {
     const __m512 g[3] = {gather_floats(hit, p3, normals), gather_floats(hit, p3y, normals), gather_floats(hit, p3z, normals)};
     const __m512 err = gather_floats(hit, prim, error_bounds);
     const __m512i material = gather_words(hit, prim, material_ids);
-    // kd, and whether the material emits: looked up in registers for a few
-    // materials, else gathered from the materials (ke only where it counts).
-    const __m512i mat = few ? material : _mm512_mullo_epi32(material, _mm512_set1_epi32(int(sizeof(Material))));
+    // kd, and whether the material emits (only where it counts).
     __m512 kd[3];
     for (int axis = 0; axis < 3; ++axis)
-      kd[axis] = few ? _mm512_maskz_permutexvar_ps(__mmask16(0xffff), material, table_kd[axis]) : gather_at(hit, mat, materials, kd_at + 4 * axis);
+      kd[axis] = few ? _mm512_maskz_permutexvar_ps(__mmask16(0xffff), material, table_kd[axis])
+                     : gather_floats(hit, material, materials.kd[axis].data());
     // wo = -ray.d, and cos_o = dot(ng, wo) as glm sums it.
     __m512 wo[3];
     for (int axis = 0; axis < 3; ++axis)
@@ -141,11 +126,9 @@ inline __mmask16 first_lanes(size_t count) {
           _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(g[0], wo[0]), _mm512_mul_ps(g[1], wo[1])), _mm512_mul_ps(g[2], wo[2]));
       const __mmask16 front = _mm512_mask_cmp_ps_mask(hit, cos_o, zero, _CMP_GT_OQ);
       if (front) {
-        const __mmask16 emits =
-            few ? _mm512_mask_cmp_ps_mask(front, _mm512_maskz_permutexvar_ps(__mmask16(0xffff), material, table_emits), zero, _CMP_GT_OQ)
-                : _mm512_mask_cmp_ps_mask(front, gather_at(front, mat, materials, ke_at + 0), zero, _CMP_GT_OQ) |
-                      _mm512_mask_cmp_ps_mask(front, gather_at(front, mat, materials, ke_at + 4), zero, _CMP_GT_OQ) |
-                      _mm512_mask_cmp_ps_mask(front, gather_at(front, mat, materials, ke_at + 8), zero, _CMP_GT_OQ);
+        const __m512 emitter = few ? _mm512_maskz_permutexvar_ps(__mmask16(0xffff), material, table_emits)
+                                   : gather_floats(front, material, materials.emits.data());
+        const __mmask16 emits = _mm512_mask_cmp_ps_mask(front, emitter, zero, _CMP_GT_OQ);
         if (emits) {
           const int c = std::popcount(unsigned(emits));
           put(emitting + n_emitting, emits, c, k);
@@ -174,26 +157,24 @@ inline __mmask16 first_lanes(size_t count) {
   return n;
 }
 
-[[gnu::target("arch=x86-64-v4")]] void number_lanes_v4(const SobolSampler* samplers, const uint32_t* slot_path,
-                                                       size_t n, int bounce, bool light, LambertLanes& lanes) {
+[[gnu::target("arch=x86-64-v4")]] void number_lanes_v4(const SobolPairLanes& pairs, size_t n, int bounce,
+                                                       bool light, LambertLanes& lanes) {
   using L = LambertLanes;
-  if (n == 0) return;
-  const char* base = reinterpret_cast<const char*>(samplers);
-  const int points_at = int(SobolSampler::held_points_offset());
-  const int choice_at = points_at + 4 * int(SobolSampler::point_index(sample_layout::light_choice(bounce)));
-  const int light_at = points_at + 4 * int(SobolSampler::point_index(sample_layout::light_point(bounce)));
-  const int direction_at = points_at + 4 * int(SobolSampler::point_index(sample_layout::bsdf_direction(bounce)));
+  // Mirrors draw_vertex_numbers (the Lambert vertex chooses no lobe): each
+  // number's field and its dimension's coordinates, the light's only with
+  // light.
+  const SampleDimension direction = sample_layout::bsdf_direction(bounce), point = sample_layout::light_point(bounce);
+  const std::pair<L::Field, const uint32_t*> wanted[5] = {
+      {L::udx, pairs.bits(direction)},
+      {L::udy, pairs.bits({direction.group, direction.dim + 1})},
+      {L::us, pairs.bits(sample_layout::light_choice(bounce))},
+      {L::ulx, pairs.bits(point)},
+      {L::uly, pairs.bits({point.group, point.dim + 1})}};
   for (size_t q0 = 0; q0 < n; q0 += 16) {
     const __mmask16 in = first_lanes(n - q0);
-    const __m512i at = _mm512_mullo_epi32(_mm512_maskz_loadu_epi32(in, slot_path + q0),
-                                          _mm512_set1_epi32(int(sizeof(SobolSampler))));
-    // Mirrors draw_vertex_numbers (the Lambert vertex chooses no lobe): the
-    // (Field, byte offset) of each number, the light's only with light.
-    const std::pair<L::Field, int> wanted[5] = {{L::udx, direction_at}, {L::udy, direction_at + 4},
-                                                {L::us, choice_at}, {L::ulx, light_at}, {L::uly, light_at + 4}};
     for (int w = 0; w < (light ? 5 : 2); ++w)
       _mm512_mask_storeu_ps(lanes[wanted[w].first] + q0, in,
-                            unit_floats(gather_words_at(in, at, base, wanted[w].second)));
+                            unit_floats(_mm512_maskz_loadu_epi32(in, wanted[w].second + q0)));
   }
 }
 
@@ -205,9 +186,6 @@ inline __mmask16 first_lanes(size_t count) {
   using S = ShadowLanes;
   const LambertLanes& lanes = step.lanes;
   n_shadow = n_zero = 0;
-  const char* samplers = reinterpret_cast<const char*>(step.samplers);
-  const int roulette_at = int(SobolSampler::held_points_offset()) +
-                          4 * int(SobolSampler::point_index(sample_layout::roulette(step.bounce)));
   const __m512 zero_f = _mm512_setzero_ps(), alpha = _mm512_set1_ps(step.rr_alpha);
   const __m512 keep = _mm512_set1_ps(1.0f - step.rr_alpha);  // leave's divisor
   size_t next = 0;
@@ -260,8 +238,7 @@ inline __mmask16 first_lanes(size_t count) {
     for (int axis = 0; axis < 3; ++axis)
       beta[axis] = _mm512_mul_ps(beta[axis], _mm512_maskz_loadu_ps(in, lanes[L::kdx + axis] + q0));
     if (step.rr_alpha > 0.0f) {
-      const __m512i points = _mm512_mullo_epi32(i, _mm512_set1_epi32(int(sizeof(SobolSampler))));
-      const __m512 u = unit_floats(gather_words_at(go, points, samplers, roulette_at));
+      const __m512 u = unit_floats(_mm512_maskz_loadu_epi32(go, step.roulette + q0));
       go = _mm512_mask_cmp_ps_mask(go, u, alpha, _CMP_NLT_UQ);  // !(u < alpha)
       for (int axis = 0; axis < 3; ++axis) beta[axis] = _mm512_div_ps(beta[axis], keep);
     }
@@ -281,20 +258,19 @@ inline __mmask16 first_lanes(size_t count) {
 
 }  // namespace
 
-bool path_lanes_available(const Scene& scene, size_t batch_paths) {
+bool path_lanes_available(const Scene& scene) {
   constexpr uint64_t kMax = uint64_t(std::numeric_limits<int32_t>::max());
-  return best_lane_isa() == LaneIsa::x86_64_v4 && uint64_t(scene.positions.size()) * 3 < kMax &&
-         uint64_t(scene.triangles.size()) * 3 < kMax && uint64_t(scene.materials.size()) * sizeof(Material) < kMax &&
-         uint64_t(batch_paths) * sizeof(SobolSampler) < kMax;
+  return best_lane_isa() == LaneIsa::x86_64_v4 && scene.material_lanes.size() == scene.materials.size() &&
+         uint64_t(scene.positions.size()) * 3 < kMax && uint64_t(scene.triangles.size()) * 3 < kMax &&
+         uint64_t(scene.materials.size()) < kMax;
 }
 
 size_t hit_lanes(const HitLanesStep& step, LambertLanes& lanes, uint32_t* slot_k, uint32_t* slot_path,
                  uint32_t* escaped, size_t& n_escaped, uint32_t* emitting, size_t& n_emitting) {
   return hit_lanes_v4(step, lanes, slot_k, slot_path, escaped, n_escaped, emitting, n_emitting);
 }
-void number_lanes(const SobolSampler* samplers, const uint32_t* slot_path, size_t n, int bounce, bool light,
-                  LambertLanes& lanes) {
-  number_lanes_v4(samplers, slot_path, n, bounce, light, lanes);
+void number_lanes(const SobolPairLanes& pairs, size_t n, int bounce, bool light, LambertLanes& lanes) {
+  number_lanes_v4(pairs, n, bounce, light, lanes);
 }
 
 size_t leave_lanes(const LeaveLanesStep& step, PathLanes& paths, uint32_t* path, ShadowLanes& shadow,

@@ -20,6 +20,7 @@
 #include "integrator/lambert_lanes.h"
 #include "integrator/path_vertex.h"
 #include "sampling/sampler.h"
+#include "sampling/sobol_lanes.h"
 #include "scene/embree_scene.h"
 #include "scene/scene.h"
 
@@ -59,9 +60,10 @@ class ShadowLanes : public LaneArrays {
   std::unique_ptr<uint32_t[]> path_;
 };
 
-// Whether the lane passes can run: an AVX-512 machine, and every index they
-// gather by fits in 32 bits.
-bool path_lanes_available(const Scene& scene, size_t batch_paths);
+// Whether the lane passes can run: an AVX-512 machine, the scene's
+// material lanes made (make_scene), and every index they gather by fits in
+// 32 bits.
+bool path_lanes_available(const Scene& scene);
 
 // ---- The hit pass ----
 
@@ -80,6 +82,7 @@ struct HitLanesStep {
 // cap or on a black surface (arrive). The paths that go on get slots in k
 // order: slot_k, slot_path (the path's index) and the lanes' p, g, err, wo
 // and kd (the numbers are the number pass'). Returns the slot count.
+// (hit_lanes looks the materials up in the scene's material_lanes.)
 template <class Instruments>
 size_t hit_pass(const IntegratorContext& ctx, const PathLimits& lim, const HitLanesStep& step, int bounce,
                 PathRadiance<Instruments>* radiance, LambertLanes& lanes, uint32_t* slot_k, uint32_t* slot_path) {
@@ -116,6 +119,28 @@ size_t hit_pass(const IntegratorContext& ctx, const PathLimits& lim, const HitLa
 // add_emission. Returns the slot count; n_escaped and n_emitting are set.
 size_t hit_lanes(const HitLanesStep& step, LambertLanes& lanes, uint32_t* slot_k, uint32_t* slot_path,
                  uint32_t* escaped, size_t& n_escaped, uint32_t* emitting, size_t& n_emitting);
+// hit_pass in lanes: hit_lanes, then what it lists by the scalar steps
+// (escaped and emitting: room for step.live each). Below the cap it is
+// hit_pass; at the cap hit_pass gives no slots, this the hits' (the loop
+// ends there).
+inline size_t hit_pass_lanes(const IntegratorContext& ctx, const PathLimits& lim, const HitLanesStep& step,
+                             int bounce, PathRadiance<Uninstrumented>* radiance, LambertLanes& lanes,
+                             uint32_t* slot_k, uint32_t* slot_path, uint32_t* escaped, uint32_t* emitting) {
+  size_t n_escaped = 0, n_emitting = 0;
+  const size_t n = hit_lanes(step, lanes, slot_k, slot_path, escaped, n_escaped, emitting, n_emitting);
+  for (size_t e = 0; e < n_escaped; ++e) {
+    const uint32_t k = escaped[e];
+    shade_escape(ctx, lim, step.paths.state(k, bounce), step.paths.ray(k), bounce, radiance[step.path[k]]);
+  }
+  for (size_t e = 0; e < n_emitting; ++e) {
+    const uint32_t k = emitting[e];
+    const RayHit hit = step.hits[k];
+    const float cos_o = glm::dot(surface_point(ctx.scene, hit).ng, -step.paths.get(PathLanes::dx, k));
+    add_emission(ctx, lim, step.paths.state(k, bounce), hit, ctx.scene.material_of(hit.prim), cos_o, bounce,
+                 radiance[step.path[k]]);
+  }
+  return n;
+}
 
 // ---- The number pass ----
 
@@ -133,10 +158,9 @@ void number_pass(Sampler* samplers, const uint32_t* slot_path, size_t n, int bou
     lanes[L::udy][q] = u.u_direction.y;
   }
 }
-// The same in lanes, from the Sobol samplers holding the step's pair
-// (make_sobol_pairs).
-void number_lanes(const SobolSampler* samplers, const uint32_t* slot_path, size_t n, int bounce, bool light,
-                  LambertLanes& lanes);
+// The same in lanes, from the slots' pairs (make_sobol_pairs into lanes,
+// slot q's of the path slot_path[q]).
+void number_lanes(const SobolPairLanes& pairs, size_t n, int bounce, bool light, LambertLanes& lanes);
 
 // ---- The leave pass ----
 
@@ -190,13 +214,12 @@ size_t leave_pass(const PathLimits& lim, const LambertLanes& lanes, const uint32
   }
   return next;
 }
-// The same in lanes, for the Sobol samplers holding the step's pair.
+// The same in lanes, with the roulette's numbers from the slots' pairs.
 struct LeaveLanesStep {
   const LambertLanes& lanes;  // after shade_lambert_lanes
   const uint32_t* slot_k;     // the hit pass' slots
   size_t n;
-  const SobolSampler* samplers;
-  int bounce;
+  const uint32_t* roulette;  // slot q's roulette number, as bits (SobolPairLanes::bits)
   bool take_light;  // the light samples count (length_counts(bounce + 1))
   float rr_alpha;   // > 0: the roulette is played at this bounce (roulette_plays)
   bool next_rays;   // traces_next_ray; false: every path ends here
@@ -210,5 +233,15 @@ struct ZeroLight {
 // Those samples are listed in zero (n_zero of them), for the loop to add.
 size_t leave_lanes(const LeaveLanesStep& step, PathLanes& paths, uint32_t* path, ShadowLanes& shadow,
                    size_t& n_shadow, ZeroLight* zero, size_t& n_zero);
+// leave_pass in lanes: leave_lanes, then the zeros it lists (zero: room for
+// step.n).
+inline size_t leave_pass_lanes(const LeaveLanesStep& step, int bounce, PathLanes& paths, uint32_t* path,
+                               ShadowLanes& shadow, size_t& n_shadow, ZeroLight* zero,
+                               PathRadiance<Uninstrumented>* radiance) {
+  size_t n_zero = 0;
+  const size_t next = leave_lanes(step, paths, path, shadow, n_shadow, zero, n_zero);
+  for (size_t z = 0; z < n_zero; ++z) radiance[zero[z].path].add(bounce + 1, zero_light_sample(zero[z].beta));
+  return next;
+}
 
 }  // namespace pv::path

@@ -257,11 +257,8 @@ class SobolSampler {
     if (pair != pair_) make_pair(pair);
     return point_[point_index({group, dim})];
   }
-  // Where d's coordinate sits among the held pair's eight (held_points_offset).
+  // Where d's coordinate sits among its pair's eight (pair_points).
   static constexpr uint32_t point_index(SampleDimension d) { return (((d.group + 1u) & 1u) << 2) | d.dim; }
-  // Where the held pair's eight coordinates sit in a SobolSampler, in
-  // bytes: the batch loop's lanes gather them (core/integrator/path_lanes.h).
-  static size_t held_points_offset() { return offsetof(SobolSampler, point_); }
   // The pair that holds d's group.
   static constexpr uint32_t pair_of(SampleDimension d) { return (d.group + 1u) >> 1; }
   // Makes d's pair now, ahead of its use: a pair is a chain of dependent
@@ -276,7 +273,6 @@ class SobolSampler {
     if (ahead_ && pair_of(d) != pair_) make_pair(pair_of(d));
   }
   void leave_pairs_to_batch() { ahead_ = false; }
-  uint32_t held_pair() const { return pair_; }
 
   // For make_sobol_pairs, which makes the groups' seeds and shuffled
   // indices for many paths at once: what they are made of, and the rest of
@@ -290,6 +286,15 @@ class SobolSampler {
   template <bool kGfni = false>
   void make_pair_from(uint32_t pair, const uint32_t shuffled[2], const uint32_t seeds[2]) {
     pair_ = pair;
+    U32x8 x;
+    pair_points<kGfni>(shuffled, seeds, x);
+    std::memcpy(point_.data(), &x, sizeof x);
+  }
+  // The pair's eight coordinates, in point_index order (group 2p - 1's
+  // four, then 2p's), from its groups' shuffled indices and seeds: what
+  // make_pair_from holds, and what make_sobol_pairs writes into lanes.
+  template <bool kGfni = false>
+  [[gnu::always_inline]] static void pair_points(const uint32_t shuffled[2], const uint32_t seeds[2], U32x8& x) {
     // The two groups' points are joined in registers: stored as two halves
     // and read back as one 32-byte vector, they would stall (a load cannot
     // take its bytes from two stores).
@@ -304,11 +309,10 @@ class SobolSampler {
                             kSobolDimensionSalt[3], kSobolDimensionSalt[0], kSobolDimensionSalt[1],
                             kSobolDimensionSalt[2], kSobolDimensionSalt[3]};
     hash_combine_lanes(seed, salt);
-    U32x8 x = __builtin_shufflevector(half[0], half[1], 0, 1, 2, 3, 4, 5, 6, 7);
+    x = __builtin_shufflevector(half[0], half[1], 0, 1, 2, 3, 4, 5, 6, 7);
     laine_karras_permutation_lanes(x, seed);
     if constexpr (kGfni) reverse_bits_gfni(x);
     else reverse_bits_lanes(x);
-    std::memcpy(point_.data(), &x, sizeof x);
   }
 
  private:

@@ -33,6 +33,15 @@ MaterialFeatures material_features(const Scene& s) {
 
 }  // namespace
 
+MaterialLanes make_material_lanes(const std::vector<Material>& materials) {
+  MaterialLanes l;
+  for (const Material& m : materials) {
+    for (int axis = 0; axis < 3; ++axis) l.kd[axis].push_back(m.kd[axis]);
+    l.emits.push_back(m.emissive() ? 1.0f : 0.0f);
+  }
+  return l;
+}
+
 float coverage_at(const Scene& scene, uint32_t tri, float u, float v) {
   const Material& m = scene.material_of(tri);
   if (!m.maps.alpha.present()) return m.coverage;
@@ -165,6 +174,7 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
   // loads, 4 bytes past the last vertex (embree_scene.cpp).
   s.positions.reserve(s.positions.size() + 1);
   s.materials = std::move(materials);
+  s.material_lanes = make_material_lanes(s.materials);
   s.textures = std::move(attributes.textures);
   s.features = material_features(s);
   if (s.features.bumped) {

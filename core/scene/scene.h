@@ -38,12 +38,23 @@ struct SceneAttributes {
   std::vector<Texture> textures;    // what the materials' TextureMap indices refer to
 };
 
+// The materials' diffuse reflectance and whether each emits, in
+// structure-of-arrays form by material index: what the batch loop's lane
+// passes look a hit's material up in (core/integrator/path_lanes.cpp).
+struct MaterialLanes {
+  std::vector<float> kd[3];  // Material::kd, by axis
+  std::vector<float> emits;  // 1 where Material::emissive(), else 0
+  size_t size() const { return emits.size(); }
+};
+MaterialLanes make_material_lanes(const std::vector<Material>& materials);
+
 struct Scene {
   std::vector<vec3> positions;
   std::vector<uvec3> triangles;
   std::vector<uint32_t> material_ids;  // one per triangle
   std::vector<Material> materials;  // finalized (finalize_material)
   MaterialFeatures features;        // what the triangles' materials use
+  MaterialLanes material_lanes;     // of `materials`, made with them by make_scene
 
   // Derived by make_scene, one entry per triangle.
   std::vector<vec3> normals;  // unit geometric normal, (p1-p0) x (p2-p0)
