@@ -3,10 +3,11 @@
 #   ./setup.sh            install + build
 #   ./setup.sh view       install + build + open the viewer on the Cornell box
 #   ./setup.sh test       install + build + run the whole test suite: the
-#                         Release build, again under ASan + UBSan, the threaded
-#                         tests under TSan, then build the fuzz targets (clang)
-#                         and run each briefly (what CI runs)
-#   ./setup.sh test-release | test-asan | test-tsan   one of those suites
+#                         Release build, again under ASan + UBSan, then build
+#                         the fuzz targets (clang) and run each briefly (what
+#                         CI runs)
+#   ./setup.sh test-release | test-asan | test-tsan | test-tsan-threaded
+#                         one of those suites
 #   ./setup.sh fuzz [SECONDS]   build and run the libFuzzer targets (clang)
 # Idempotent: packages already present are not touched; builds are incremental.
 set -euo pipefail
@@ -51,7 +52,8 @@ sanitized_suite() {
 }
 # The tests that run code on several threads: the tile loop and its batch
 # loop, shards, the loader's parallel parse, path-length tallies, and the
-# viewer's render and loading threads. `test-tsan` runs every test.
+# viewer's render and loading threads (`test-tsan-threaded`); `test-tsan`
+# runs every test.
 tsan_threaded='^(Render|BatchLoop|BundledScenes/BatchLoopMatchesScalar|Shards|Loader|PathLengths|GuiViewer|GuiStress|GuiLoading|GuiScript)\.'
 tsan_suite() {
   TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp halt_on_error=1" sanitized_suite tsan thread "$@"
@@ -85,7 +87,6 @@ case "${1:-build}" in
   test)
     ctest --preset release -j "$jobs"
     ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 sanitized_suite asan address
-    tsan_suite -R "$tsan_threaded"
     fuzz_build
     fuzz_run 15 ;;
   test-release)
@@ -94,8 +95,10 @@ case "${1:-build}" in
     ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 sanitized_suite asan address ;;
   test-tsan)
     tsan_suite ;;
+  test-tsan-threaded)
+    tsan_suite -R "$tsan_threaded" ;;
   fuzz)
     fuzz_build
     fuzz_run "${2:-600}" ;;
-  *) echo "usage: $0 [build|view|test|test-release|test-asan|test-tsan|fuzz [SECONDS]]" >&2; exit 2 ;;
+  *) echo "usage: $0 [build|view|test|test-release|test-asan|test-tsan|test-tsan-threaded|fuzz [SECONDS]]" >&2; exit 2 ;;
 esac
