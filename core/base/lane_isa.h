@@ -6,10 +6,12 @@
 #pragma once
 
 // A function built twice, for AVX2 and for any x86-64, the loader picking one
-// (target_clones: an ifunc whose resolver runs before main). Not under
-// ThreadSanitizer, whose instrumented resolver would run before its runtime
-// is up (a crash before main): there the function is built once.
-#if defined(__SANITIZE_THREAD__)
+// (target_clones: an ifunc whose resolver runs before main). Built once
+// under ThreadSanitizer, whose instrumented resolver would run before its
+// runtime is up (a crash before main), and with clang, which (version 14)
+// gives an inline function's resolver a strong definition in every object
+// file, so that they clash at link time.
+#if defined(__SANITIZE_THREAD__) || defined(__clang__)
 #define PV_CLONES_AVX2
 #elif defined(__has_feature)
 #if __has_feature(thread_sanitizer)
