@@ -119,7 +119,7 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
       ->type_name("DEG");
 
   cmd.add_option_function<std::string>(
-         "--light-sampling", [&s](const std::string& v) { s.light_sampling = *parse_light_sampling(v); },
+         "--light-sampling", [&s](const std::string& v) { s.light_sampling = *parse_enum<LightSampling>(v); },
          "How paths find light: bsdf (only by hitting emitters), nee (a light sample at every bounce), "
          "mis (both, power heuristic) [mis]")
       ->check(CLI::IsMember({"bsdf", "nee", "mis"}))
@@ -145,7 +145,7 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
       ->type_name("auto|on|off");
   cmd.add_option_function<std::string>(
          "--bvh-quality",
-         [&o](const std::string& v) { o.embree.quality = parse_bvh_quality(v); },
+         [&o](const std::string& v) { o.embree.quality = parse_enum<BvhQuality>(v); },
          "Embree's BVH build: high traces fastest, medium builds about 4x faster and traces about 5% slower "
          "[high; the viewer: medium above 250000 triangles]")
       ->check(CLI::IsMember({"high", "medium", "low"}))
@@ -166,17 +166,17 @@ void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
       ->capture_default_str()
       ->check(between(0, kMaxBounceSetting));
   cmd.add_option_function<std::string>(
-         "--filter", [&s](const std::string& v) { s.filter = *parse_filter(v); }, "Pixel filter: box|tent|gaussian [box]")
+         "--filter", [&s](const std::string& v) { s.filter = *parse_enum<FilterType>(v); }, "Pixel filter: box|tent|gaussian [box]")
       ->check(CLI::IsMember({"box", "tent", "gaussian"}))
       ->type_name("NAME");
   cmd.add_option_function<std::string>(
-         "--sampler", [&s](const std::string& v) { s.sampler = *parse_sampler(v); },
+         "--sampler", [&s](const std::string& v) { s.sampler = *parse_enum<SamplerKind>(v); },
          "Random numbers: independent (PCG32 per pixel and sample) or sobol (Owen-scrambled Sobol, a fixed "
          "dimension per decision) [sobol]")
       ->check(CLI::IsMember({"independent", "sobol"}))
       ->type_name("independent|sobol");
   cmd.add_option_function<std::string>(
-         "--path-loop", [&s](const std::string& v) { s.path_loop = *parse_path_loop(v); },
+         "--path-loop", [&s](const std::string& v) { s.path_loop = *parse_enum<PathLoop>(v); },
          "How paths are stepped: scalar (one path at a time) or batch (a tile's paths together, a bounce at a "
          "time, rays to Embree in packets); the same image [batch]")
       ->check(CLI::IsMember({"scalar", "batch"}))

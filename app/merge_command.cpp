@@ -161,7 +161,7 @@ int run_merge(const MergeCommand& cmd) {
   report.settings.width = film.width();
   report.settings.height = film.height();
   report.light_sampling_active =
-      parse_light_sampling(meta.value("light_sampling_active", std::string("mis"))).value_or(LightSampling::mis);
+      parse_enum<LightSampling>(meta.value("light_sampling_active", std::string("mis"))).value_or(LightSampling::mis);
   for (const Part& p : parts) {
     const json& st = p.meta.at("stats");
     RenderStats s;

@@ -86,7 +86,7 @@ std::optional<std::string> apply_setting(ViewParams& params, const std::string& 
   };
 
   if (key == "light-sampling") {
-    const auto l = parse_light_sampling(value);
+    const auto l = parse_enum<LightSampling>(value);
     if (!l) return bad("bsdf|nee|mis");
     s.light_sampling = *l;
   } else if (key == "nee") {  // alias: on = nee, off = bsdf
@@ -105,15 +105,15 @@ std::optional<std::string> apply_setting(ViewParams& params, const std::string& 
     if (!integer || *integer < 0 || *integer > kMaxBounceSetting) return bad("a bounce count >= 0");
     s.min_bounces = int(*integer);
   } else if (key == "filter") {
-    const auto f = parse_filter(value);
+    const auto f = parse_enum<FilterType>(value);
     if (!f) return bad("box|tent|gaussian");
     s.filter = *f;
   } else if (key == "sampler") {
-    const auto k = parse_sampler(value);
+    const auto k = parse_enum<SamplerKind>(value);
     if (!k) return bad("independent|sobol");
     s.sampler = *k;
   } else if (key == "path-loop") {
-    const auto l = parse_path_loop(value);
+    const auto l = parse_enum<PathLoop>(value);
     if (!l) return bad("scalar|batch");
     s.path_loop = *l;
   } else if (key == "seed") {
@@ -143,7 +143,7 @@ std::optional<std::string> apply_setting(ViewParams& params, const std::string& 
     if (!number || std::abs(*number) > 20.0) return bad("stops in [-20,20]");
     p.display.exposure = float(*number);
   } else if (key == "tonemap") {
-    const auto t = parse_tonemap(value);
+    const auto t = parse_enum<Tonemap>(value);
     if (!t) return bad("none|reinhard|aces");
     p.display.tonemap = *t;
   } else if (key == "view") {
@@ -162,7 +162,7 @@ std::optional<std::string> apply_setting(ViewParams& params, const std::string& 
     p.compare = *on_off;
   } else if (key == "compare-left" || key == "compare-right") {
     // Equal modes are allowed: both sides then render the same image.
-    const auto l = parse_light_sampling(value);
+    const auto l = parse_enum<LightSampling>(value);
     if (!l) return bad("bsdf|nee|mis");
     (key == "compare-left" ? p.compare_left : p.compare_right) = *l;
   } else if (key == "split") {

@@ -1,34 +1,8 @@
 #include "render/settings.h"
 
-#include "base/enum_names.h"
-
 #include <cmath>
 
 namespace pv {
-
-namespace {
-constexpr EnumName<FilterType> kFilterNames[] = {
-    {FilterType::box, "box"}, {FilterType::tent, "tent"}, {FilterType::gaussian, "gaussian"}};
-constexpr EnumName<SamplerKind> kSamplerNames[] = {{SamplerKind::independent, "independent"},
-                                                   {SamplerKind::sobol, "sobol"}};
-constexpr EnumName<PathLoop> kPathLoopNames[] = {{PathLoop::scalar, "scalar"}, {PathLoop::batch, "batch"}};
-constexpr EnumName<LightSampling> kLightSamplingNames[] = {
-    {LightSampling::bsdf, "bsdf"}, {LightSampling::nee, "nee"}, {LightSampling::mis, "mis"}};
-constexpr EnumName<EnvironmentKind> kEnvironmentNames[] = {{EnvironmentKind::constant, "constant"},
-                                                           {EnvironmentKind::map, "map"},
-                                                           {EnvironmentKind::sky, "sky"},
-                                                           {EnvironmentKind::automatic, "automatic"}};
-}  // namespace
-
-const char* to_string(FilterType f) { return name_in(kFilterNames, f); }
-std::optional<FilterType> parse_filter(const std::string& s) { return value_named(kFilterNames, s); }
-const char* to_string(SamplerKind k) { return name_in(kSamplerNames, k); }
-std::optional<SamplerKind> parse_sampler(const std::string& s) { return value_named(kSamplerNames, s); }
-const char* to_string(PathLoop p) { return name_in(kPathLoopNames, p); }
-std::optional<PathLoop> parse_path_loop(const std::string& s) { return value_named(kPathLoopNames, s); }
-const char* to_string(LightSampling l) { return name_in(kLightSamplingNames, l); }
-std::optional<LightSampling> parse_light_sampling(const std::string& s) { return value_named(kLightSamplingNames, s); }
-const char* to_string(EnvironmentKind k) { return name_in(kEnvironmentNames, k); }
 
 std::optional<std::string> validate(const RenderSettings& s) {
   constexpr int kMaxSide = 16384;

@@ -176,14 +176,6 @@ bool needs_robust_traversal(const Scene& scene) {
 }
 
 namespace {
-constexpr EnumName<BvhQuality> kBvhQualityNames[] = {
-    {BvhQuality::low, "low"}, {BvhQuality::medium, "medium"}, {BvhQuality::high, "high"}};
-}  // namespace
-
-const char* to_string(BvhQuality q) { return name_in(kBvhQualityNames, q); }
-std::optional<BvhQuality> parse_bvh_quality(const std::string& s) { return value_named(kBvhQualityNames, s); }
-
-namespace {
 bool on_build_progress(void* user, double fraction) {
   static_cast<LoadProgress*>(user)->fraction.store(float(fraction), std::memory_order_relaxed);
   return true;  // never cancels
@@ -402,17 +394,6 @@ bool EmbreeScene::occluded(const Ray& ray) const {
   rtcOccluded1(scene_, &ctx, &r);
   return r.tfar < 0.0f;  // Embree sets tfar to -inf on a hit
 }
-
-namespace {
-constexpr EnumName<RayBatchCall> kRayBatchCallNames[] = {{RayBatchCall::single, "single"},
-                                                         {RayBatchCall::stream_incoherent, "stream"},
-                                                         {RayBatchCall::stream_coherent, "stream-coherent"},
-                                                         {RayBatchCall::packet8, "packet8"},
-                                                         {RayBatchCall::packet16, "packet16"}};
-}  // namespace
-
-const char* to_string(RayBatchCall c) { return name_in(kRayBatchCallNames, c); }
-std::optional<RayBatchCall> parse_ray_batch_call(const std::string& s) { return value_named(kRayBatchCallNames, s); }
 
 template <class HitW>
 void EmbreeScene::packet_hits(const HitW& hit, const float* tfar, int n, const HitArrays& hits) const {

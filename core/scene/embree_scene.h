@@ -2,6 +2,7 @@
 // two queries the integrator needs.
 #pragma once
 
+#include "base/enum_names.h"
 #include "base/lane_isa.h"
 #include "load/load_progress.h"
 #include "base/ray.h"
@@ -62,12 +63,17 @@ struct RayArrays {
 // (rtcIntersect1M / rtcOccluded1M) marked incoherent or coherent; or packets
 // of 8 or 16 consecutive rays (rtcIntersect8 / 16).
 enum class RayBatchCall { single, stream_incoherent, stream_coherent, packet8, packet16 };
-const char* to_string(RayBatchCall c);
-std::optional<RayBatchCall> parse_ray_batch_call(const std::string& s);
+inline constexpr EnumName<RayBatchCall> kRayBatchCallNames[] = {{RayBatchCall::single, "single"},
+                                                                {RayBatchCall::stream_incoherent, "stream"},
+                                                                {RayBatchCall::stream_coherent, "stream-coherent"},
+                                                                {RayBatchCall::packet8, "packet8"},
+                                                                {RayBatchCall::packet16, "packet16"}};
+constexpr std::span<const EnumName<RayBatchCall>> enum_names(RayBatchCall) { return kRayBatchCallNames; }
 
 enum class BvhQuality { low, medium, high };
-const char* to_string(BvhQuality q);
-std::optional<BvhQuality> parse_bvh_quality(const std::string& s);
+inline constexpr EnumName<BvhQuality> kBvhQualityNames[] = {
+    {BvhQuality::low, "low"}, {BvhQuality::medium, "medium"}, {BvhQuality::high, "high"}};
+constexpr std::span<const EnumName<BvhQuality>> enum_names(BvhQuality) { return kBvhQualityNames; }
 
 // How Embree builds and traverses the scene.
 struct EmbreeOptions {
