@@ -1,5 +1,7 @@
 #include "key_actions.h"
 
+#include "script.h"
+
 #include <algorithm>
 #include <cctype>
 
@@ -29,6 +31,7 @@ void step_single_term(RenderSettings& s, int step) {
 
 bool press_key(const std::string& name, ViewParams& p, PanelActions& a) {
   const std::string k = canonical_key_name(name);
+  const SettingRange& stops = view_setting_row(ViewSettingId::exposure).spec.range;
   if (k == "F") a.frame_scene = true;
   else if (k == "R") a.reset_camera = true;
   else if (k == "S" || k == "F12") a.screenshot = true;
@@ -38,8 +41,8 @@ bool press_key(const std::string& name, ViewParams& p, PanelActions& a) {
   else if (k == "B") p.compare = !p.compare;
   else if (k == "V") p.view = next_in_table(p.view);
   else if (k == "T") p.display.tonemap = next_in_table(p.display.tonemap);
-  else if (k == "+") p.display.exposure = std::min(p.display.exposure + 0.5f, 20.0f);
-  else if (k == "-") p.display.exposure = std::max(p.display.exposure - 0.5f, -20.0f);
+  else if (k == "+") p.display.exposure = float(std::min(p.display.exposure + 0.5, stops.max));
+  else if (k == "-") p.display.exposure = float(std::max(p.display.exposure - 0.5, stops.min));
   else if (k == "[") step_single_term(p.settings, -1);
   else if (k == "]") step_single_term(p.settings, +1);
   else if (k == "O") p.show_overlay = !p.show_overlay;

@@ -91,6 +91,8 @@ struct RenderSettings {
 
 // Every bounce limit short of "unlimited" is at most this.
 inline constexpr int kMaxBounceSetting = 1024;
+inline constexpr int kMaxImageSide = 16384;
+inline constexpr int kMaxThreadsSetting = 1024;
 // A path never takes more bounces than this, even when unlimited. With the
 // smallest allowed roulette probability (kMinUnlimitedRR) the chance of a path
 // reaching it is below 1e-100, so the cap introduces no measurable bias; it
@@ -98,7 +100,10 @@ inline constexpr int kMaxBounceSetting = 1024;
 inline constexpr int kHardBounceCap = 1 << 16;
 inline constexpr float kMinUnlimitedRR = 0.01f;
 
-// Returns an error message naming the offending setting, or nothing if valid.
+// Returns an error message naming the offending setting, or nothing if valid:
+// every field in its row's range (render/setting_table.h), then what the
+// rows cannot say alone (bounce limits in order, roulette for unlimited
+// paths, the environment).
 std::optional<std::string> validate(const RenderSettings& s);
 
 }  // namespace pv
