@@ -6,6 +6,8 @@
 #include "render/settings.h"
 #include "scene/camera.h"
 #include "scene/embree_scene.h"
+#include "scene/scene.h"
+#include "render/setting_table.h"
 
 #include <CLI/CLI.hpp>
 
@@ -20,7 +22,8 @@ namespace pv {
 CLI::Validator between(double lo, double hi);
 CLI::Validator at_least(double lo);
 
-// Adds the scene, settings and camera options to a (sub)command.
+// Adds the scene option and one option per setting row (setting_table.h)
+// to a (sub)command.
 void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required);
 
 // The options after the scene that give a `render` or `bench` command line
@@ -44,8 +47,9 @@ std::optional<std::string> apply_environment(RenderSettings& s, const std::strin
 // The settings' environment as --env would take it back.
 std::string format_environment(const RenderSettings& s);
 
-// "x,y,z" <-> vec3 (also used by the viewer's script commands).
-std::optional<vec3> parse_vec3(const std::string& text);
-std::string format_vec3(const vec3& v);
+// Applies a checked value (parse_setting) of a row that RenderSettings
+// keeps: its field, the --nee alias, or --env (an error only for --env).
+// The camera's and Embree's rows are their users'.
+std::optional<std::string> apply_render_setting(const SettingRow& row, const SettingValue& v, RenderSettings& s);
 
 }  // namespace pv

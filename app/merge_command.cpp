@@ -39,8 +39,8 @@ Part read_part(const std::string& path) {
     if (part.meta.at("format").get<std::string>() != "pathview partial film") throw std::runtime_error("format");
     part.shard.index = part.meta.at("shard").at("index").get<uint32_t>();
     part.shard.count = part.meta.at("shard").at("count").get<uint32_t>();
-    const json& s = part.meta.at("settings");
-    if (s.at("width").get<int>() != part.film.width() || s.at("height").get<int>() != part.film.height())
+    const RenderSettings s = settings_from_json(part.meta.at("settings"));
+    if (s.width != part.film.width() || s.height != part.film.height())
       throw ImageError(path + ": the film's size is not the size its settings name");
     part.meta.at("stats").at("passes").get<uint64_t>();
     part.meta.at("scene_hash").get<std::string>();
@@ -161,7 +161,7 @@ int run_merge(const MergeCommand& cmd) {
   report.settings.width = film.width();
   report.settings.height = film.height();
   report.light_sampling_active =
-      parse_light_sampling(meta.value("light_sampling_active", std::string("mis"))).value_or(LightSampling::mis);
+      parse_enum<LightSampling>(meta.value("light_sampling_active", std::string("mis"))).value_or(LightSampling::mis);
   for (const Part& p : parts) {
     const json& st = p.meta.at("stats");
     RenderStats s;

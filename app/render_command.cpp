@@ -134,7 +134,7 @@ void add_render_command(CLI::App& app, RenderCommand& cmd) {
                   "Stop after the pass that brings the render time to SECONDS or beyond; --spp, if given, stays the "
                   "upper bound")
       ->type_name("SECONDS")
-      ->check(CLI::Range(1e-3, 1e9).description(""));
+      ->check(between(1e-3, 1e9));
   sub->final_callback([&cmd, sub] { cmd.spp_given = sub->count("--spp") > 0; });
 }
 

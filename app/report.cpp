@@ -2,9 +2,12 @@
 
 #include "progress.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <stdexcept>
+#include <type_traits>
 
 namespace pv {
 
@@ -74,28 +77,69 @@ nlohmann::json to_json(const PathLengthStats& p) {
   return j;
 }
 
+namespace {
+
+// The environment's row holds the constant radiance; its kind and map file
+// go beside it.
+constexpr const char* kEnvKindJson = "env_kind";
+constexpr const char* kEnvMapJson = "env_map";
+
+bool in_settings_json(const SettingRow& row) {
+  return !row.spec.json.empty() && !std::holds_alternative<std::monostate>(row.field);
+}
+
+nlohmann::json json_value(const SettingValue& value) {
+  return std::visit(
+      [](const auto& v) -> nlohmann::json {
+        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, vec3>) return {v.x, v.y, v.z};
+        else return v;
+      },
+      value);
+}
+
+}  // namespace
+
 nlohmann::json to_json(const RenderSettings& s) {
-  return {{"width", s.width},
-          {"height", s.height},
-          {"spp", s.spp},
-          {"light_sampling", to_string(s.light_sampling)},
-          {"rr", s.rr_alpha},
-          {"rr_start", s.rr_start},
-          {"max_bounces", s.max_bounces},
-          {"min_bounces", s.min_bounces},
-          {"filter", to_string(s.filter)},
-          {"sampler", to_string(s.sampler)},
-          {"path_loop", to_string(s.path_loop)},
-          {"seed", s.seed},
-          {"threads", s.threads},
-          {"env", {s.environment.x, s.environment.y, s.environment.z}},
-          {"env_kind", to_string(s.env_kind)},
-          {"env_map", s.env_map},
-          {"env_rotate", s.env_rotate},
-          {"env_scale", s.env_scale},
-          {"sun_elevation", s.sun_elevation},
-          {"sun_azimuth", s.sun_azimuth},
-          {"turbidity", s.turbidity}};
+  nlohmann::json j = nlohmann::json::object();
+  for (const SettingRow& row : setting_rows())
+    if (in_settings_json(row)) j[row.spec.json] = json_value(get_setting(row, s));
+  j[setting_row(SettingId::env).spec.json] = json_value(s.environment);
+  j[kEnvKindJson] = to_string(s.env_kind);
+  j[kEnvMapJson] = s.env_map;
+  return j;
+}
+
+RenderSettings settings_from_json(const nlohmann::json& j) {
+  RenderSettings s;
+  for (const SettingRow& row : setting_rows()) {
+    if (!in_settings_json(row) || !j.contains(row.spec.json)) continue;
+    const nlohmann::json& v = j.at(row.spec.json);
+    if (std::holds_alternative<ChoiceField>(row.field)) {
+      const SettingSpec& spec = row.spec;
+      const std::string name = v.get<std::string>();
+      if (std::find(spec.names.begin(), spec.names.end(), name) == spec.names.end())
+        throw std::runtime_error("settings: " + spec.json + " '" + name + "' is not one of " + join_names(spec.names));
+      set_setting(row, s, name);
+    } else if (std::holds_alternative<int RenderSettings::*>(row.field)) {
+      set_setting(row, s, v.get<int>());
+    } else if (std::holds_alternative<float RenderSettings::*>(row.field)) {
+      set_setting(row, s, v.get<float>());
+    } else {
+      set_setting(row, s, v.get<uint64_t>());
+    }
+  }
+  if (const std::string env = setting_row(SettingId::env).spec.json; j.contains(env)) {
+    const nlohmann::json& e = j.at(env);
+    s.environment = vec3(e.at(0).get<float>(), e.at(1).get<float>(), e.at(2).get<float>());
+  }
+  if (j.contains(kEnvKindJson)) {
+    const std::string kind = j.at(kEnvKindJson).get<std::string>();
+    const auto k = parse_enum<EnvironmentKind>(kind);
+    if (!k) throw std::runtime_error(std::string("settings: ") + kEnvKindJson + " '" + kind + "' is unknown");
+    s.env_kind = *k;
+  }
+  if (j.contains(kEnvMapJson)) s.env_map = j.at(kEnvMapJson).get<std::string>();
+  return s;
 }
 
 nlohmann::json to_json(const CameraSpec& c) {

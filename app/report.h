@@ -5,6 +5,7 @@
 #include "film/error_estimate.h"
 #include "render/renderer.h"
 #include "render/stop_rule.h"
+#include "render/setting_table.h"
 
 #include <nlohmann/json.hpp>
 
@@ -51,7 +52,13 @@ std::optional<GeometricFit> fit_geometric_falloff(const PathLengthStats& p);
 std::vector<double> path_length_shares(const PathLengthStats& p);
 
 nlohmann::json to_json(const PathLengthStats& p);
+// One entry per setting row with a JSON name (setting_table.h), and the
+// environment's kind and map.
 nlohmann::json to_json(const RenderSettings& s);
+// The settings to_json wrote; what the object lacks keeps its default.
+// Throws nlohmann::json::exception on a value of the wrong type and
+// std::runtime_error on an unknown name.
+RenderSettings settings_from_json(const nlohmann::json& j);
 nlohmann::json to_json(const CameraSpec& c);
 nlohmann::json to_json(const RenderReport& r);
 std::string summary_line(const RenderReport& r);

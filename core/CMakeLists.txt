@@ -45,8 +45,9 @@ add_library(pathview_core STATIC
   film/filter.cpp film/filter.h
   film/image_io.cpp film/image_io.h
   film/tonemap.cpp film/tonemap.h
-  # render: settings, the progressive renderer over tiles, shards, stop rules
+  # render: settings and their table, the progressive renderer over tiles, shards, stop rules
   render/renderer.cpp render/renderer.h
+  render/setting_table.cpp render/setting_table.h
   render/settings.cpp render/settings.h
   render/shard.cpp render/shard.h
   render/stop_rule.cpp render/stop_rule.h

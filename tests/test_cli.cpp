@@ -31,28 +31,29 @@ std::string exe() { return test::pathview_exe(); }
 
 // Every value of every enum the command line names has its own name, and
 // the name parses back to it (the names live in one table per enum).
-template <class E, class Parse>
-void expect_names_round_trip(std::initializer_list<E> values, Parse parse) {
+template <NamedEnum E>
+void expect_names_round_trip(std::initializer_list<E> values) {
   std::set<std::string> names;
   for (E v : values) {
     const std::string name = to_string(v);
     EXPECT_NE(name, "?");
     EXPECT_TRUE(names.insert(name).second) << name << " names two values";
-    EXPECT_EQ(parse(name), std::optional<E>(v)) << name;
+    EXPECT_EQ(parse_enum<E>(name), std::optional<E>(v)) << name;
   }
-  EXPECT_EQ(parse("no-such-name"), std::nullopt);
+  EXPECT_EQ(parse_enum<E>("no-such-name"), std::nullopt);
+  EXPECT_EQ(enum_name_list<E>().size(), values.size()) << "a value without a name, or a name listed twice";
 }
 
 TEST(Cli, EveryEnumValueHasANameThatParsesBack) {
-  expect_names_round_trip({FilterType::box, FilterType::tent, FilterType::gaussian}, parse_filter);
-  expect_names_round_trip({SamplerKind::independent, SamplerKind::sobol}, parse_sampler);
-  expect_names_round_trip({PathLoop::scalar, PathLoop::batch}, parse_path_loop);
-  expect_names_round_trip({LightSampling::bsdf, LightSampling::nee, LightSampling::mis}, parse_light_sampling);
-  expect_names_round_trip({Tonemap::none, Tonemap::reinhard, Tonemap::aces}, parse_tonemap);
-  expect_names_round_trip({BvhQuality::low, BvhQuality::medium, BvhQuality::high}, parse_bvh_quality);
-  for (EnvironmentKind k :
-       {EnvironmentKind::constant, EnvironmentKind::map, EnvironmentKind::sky, EnvironmentKind::automatic})
-    EXPECT_NE(std::string(to_string(k)), "?");
+  expect_names_round_trip({FilterType::box, FilterType::tent, FilterType::gaussian});
+  expect_names_round_trip({SamplerKind::independent, SamplerKind::sobol});
+  expect_names_round_trip({PathLoop::scalar, PathLoop::batch});
+  expect_names_round_trip({LightSampling::bsdf, LightSampling::nee, LightSampling::mis});
+  expect_names_round_trip({Tonemap::none, Tonemap::reinhard, Tonemap::aces});
+  expect_names_round_trip({BvhQuality::low, BvhQuality::medium, BvhQuality::high});
+  expect_names_round_trip({RayBatchCall::packet8, RayBatchCall::packet16});
+  expect_names_round_trip(
+      {EnvironmentKind::constant, EnvironmentKind::map, EnvironmentKind::sky, EnvironmentKind::automatic});
 }
 
 // The options scene_arguments gives, parsed by the command line's own options.

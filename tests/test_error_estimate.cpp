@@ -371,7 +371,7 @@ TEST(StopRule, BadGoalsExitWithStatusTwo) {
            {"--target-error 0", "--target-error"},
            {"--target-error -5%", "--target-error"},
            {"--target-error lots", "not a number"},
-           {"--time 0", "--time"},
+           {"--time 0", "must be between"},
            {"--target-error 0.1 --shard 0/2", "a shard does not see"}}) {
     const Rendered r = render_cli(args + out);
     EXPECT_EQ(r.run.status, 2) << args << "\n" << r.run.err;

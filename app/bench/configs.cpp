@@ -28,17 +28,7 @@ struct Alias {
 };
 constexpr Alias kAliases[] = {{"nee-off", LightSampling::bsdf}, {"nee-on", LightSampling::nee}};
 
-std::string join(const std::vector<std::string>& names) {
-  std::string list;
-  for (const std::string& n : names) list += (list.empty() ? "" : ",") + n;
-  return list;
-}
-
-std::vector<std::string> mode_names() {
-  std::vector<std::string> n;
-  for (LightSampling l : kAllLightSampling) n.push_back(to_string(l));
-  return n;
-}
+std::vector<std::string> mode_names() { return enum_name_list<LightSampling>(); }
 
 // Presets: a name that stands for a list.
 std::optional<std::vector<std::string>> expand_preset(const std::string& name) {
@@ -48,7 +38,7 @@ std::optional<std::vector<std::string>> expand_preset(const std::string& name) {
     // Each mode with each sampler.
     std::vector<std::string> n;
     for (const std::string& m : mode_names())
-      for (const char* k : {"independent", "sobol"}) n.push_back(m + "@" + k);
+      for (const std::string& k : enum_name_list<SamplerKind>()) n.push_back(m + "@" + k);
     return n;
   }
   if (name == "all-modes") {
@@ -68,7 +58,7 @@ const Variant* find_variant(const std::string& name) {
 }
 
 std::optional<LightSampling> find_mode(const std::string& name, bool allow_alias) {
-  if (auto l = parse_light_sampling(name)) return l;
+  if (auto l = parse_enum<LightSampling>(name)) return l;
   if (allow_alias)
     for (const Alias& a : kAliases)
       if (name == a.name) return a.mode;
@@ -89,9 +79,10 @@ std::optional<Parsed> parse_estimator(const std::string& name, std::string& erro
 std::optional<Parsed> parse_name(const std::string& name, std::string& error) {
   const auto at = name.find('@');
   if (at == std::string::npos) return parse_estimator(name, error);
-  const auto sampler = parse_sampler(name.substr(at + 1));
+  const auto sampler = parse_enum<SamplerKind>(name.substr(at + 1));
   if (!sampler) {
-    error = "unknown config '" + name + "': '" + name.substr(at + 1) + "' is not a sampler (independent, sobol)";
+    error = "unknown config '" + name + "': '" + name.substr(at + 1) + "' is not a sampler (" +
+            join_names(enum_name_list<SamplerKind>(), ", ") + ")";
     return std::nullopt;
   }
   auto p = parse_estimator(name.substr(0, at), error);
@@ -111,12 +102,12 @@ std::optional<Parsed> parse_estimator(const std::string& name, std::string& erro
   const auto m = find_mode(mode, /*allow_alias=*/false);
   if (!m) {
     error = "unknown config '" + name + "': '" + mode + "' is not a light-sampling mode (modes: " +
-            join(mode_names()) + ")";
+            join_names(mode_names(), ",") + ")";
     return std::nullopt;
   }
   const Variant* v = find_variant(variant);
   if (!v) {
-    error = "unknown config '" + name + "': '" + variant + "' is not a variant (variants: " + join(variant_names()) +
+    error = "unknown config '" + name + "': '" + variant + "' is not a variant (variants: " + join_names(variant_names(), ",") +
             ")";
     return std::nullopt;
   }
@@ -151,7 +142,7 @@ const std::vector<std::string>& config_names() {
   return names;
 }
 
-std::string default_config_list() { return join(config_names()); }
+std::string default_config_list() { return join_names(config_names(), ","); }
 
 const std::vector<std::string>& variant_names() {
   static const std::vector<std::string> names = [] {
@@ -169,9 +160,9 @@ std::string config_help() {
     const auto c = resolve_configs(preset, RenderSettings{}, error);
     return std::to_string(c ? c->size() : 0) + " runs";
   };
-  return "a mode (" + join(mode_names()) + "), a variant in the base mode (" + join(variant_names()) +
-         "), MODE:VARIANT (e.g. nee:rr-0.5), any of these with @independent or @sobol (the sampler, e.g. "
-         "mis@sobol), or a preset: default (" + runs("default") + " with the default settings), modes (" +
+  return "a mode (" + join_names(mode_names(), ",") + "), a variant in the base mode (" + join_names(variant_names(), ",") +
+         "), MODE:VARIANT (e.g. nee:rr-0.5), any of these with @" + join_names(enum_name_list<SamplerKind>(), " or @") +
+         " (the sampler, e.g. mis@sobol), or a preset: default (" + runs("default") + " with the default settings), modes (" +
          runs("modes") + "), all-modes (every variant in every mode, " + runs("all-modes") +
          "), samplers (every mode with each sampler, " + runs("samplers") + ")";
 }
@@ -204,9 +195,7 @@ std::optional<std::vector<BenchConfig>> resolve_configs(const std::string& list,
 
   std::vector<BenchConfig> out;
   for (const auto& [group_names, s] : groups) {
-    std::string joined;
-    for (const std::string& n : group_names) joined += (joined.empty() ? "" : " = ") + n;
-    out.push_back({joined, s});
+    out.push_back({join_names(group_names, " = "), s});
   }
   if (out.empty()) {
     error = "--configs lists no configuration";

@@ -1,5 +1,7 @@
 #include "key_actions.h"
 
+#include "script.h"
+
 #include <algorithm>
 #include <cctype>
 
@@ -21,15 +23,6 @@ std::string canonical_key_name(const std::string& name) {
   return "";
 }
 
-LightSampling next_light_sampling(LightSampling l) {
-  switch (l) {
-    case LightSampling::bsdf: return LightSampling::nee;
-    case LightSampling::nee: return LightSampling::mis;
-    case LightSampling::mis: return LightSampling::bsdf;
-  }
-  return LightSampling::mis;
-}
-
 void step_single_term(RenderSettings& s, int step) {
   const bool single = s.min_bounces == s.max_bounces;
   const int term = std::clamp(single ? s.min_bounces + step : s.min_bounces, 0, kMaxBounceSetting);
@@ -38,17 +31,18 @@ void step_single_term(RenderSettings& s, int step) {
 
 bool press_key(const std::string& name, ViewParams& p, PanelActions& a) {
   const std::string k = canonical_key_name(name);
+  const SettingRange& stops = view_setting_row(ViewSettingId::exposure).spec.range;
   if (k == "F") a.frame_scene = true;
   else if (k == "R") a.reset_camera = true;
   else if (k == "S" || k == "F12") a.screenshot = true;
   else if (k == "C") a.copy_command = true;
   else if (k == "Space") p.paused = !p.paused;
-  else if (k == "N") p.settings.light_sampling = next_light_sampling(p.settings.light_sampling);
+  else if (k == "N") p.settings.light_sampling = next_in_table(p.settings.light_sampling);
   else if (k == "B") p.compare = !p.compare;
-  else if (k == "V") p.view = ViewMode((int(p.view) + 1) % 3);
-  else if (k == "T") p.display.tonemap = Tonemap((int(p.display.tonemap) + 1) % 3);
-  else if (k == "+") p.display.exposure = std::min(p.display.exposure + 0.5f, 20.0f);
-  else if (k == "-") p.display.exposure = std::max(p.display.exposure - 0.5f, -20.0f);
+  else if (k == "V") p.view = next_in_table(p.view);
+  else if (k == "T") p.display.tonemap = next_in_table(p.display.tonemap);
+  else if (k == "+") p.display.exposure = float(std::min(p.display.exposure + 0.5, stops.max));
+  else if (k == "-") p.display.exposure = float(std::max(p.display.exposure - 0.5, stops.min));
   else if (k == "[") step_single_term(p.settings, -1);
   else if (k == "]") step_single_term(p.settings, +1);
   else if (k == "O") p.show_overlay = !p.show_overlay;

@@ -26,7 +26,4 @@ bool press_key(const std::string& name, ViewParams& params, PanelActions& action
 // longer one; from a range of lengths, its shortest.
 void step_single_term(RenderSettings& s, int step);
 
-// The next light-sampling mode for N: bsdf -> nee -> mis -> bsdf.
-LightSampling next_light_sampling(LightSampling l);
-
 }  // namespace pv

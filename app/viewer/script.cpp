@@ -35,12 +35,6 @@ const std::map<std::string, CommandShape>& command_shapes() {
   return shapes;
 }
 
-std::optional<bool> parse_on_off(const std::string& v) {
-  if (v == "on" || v == "true" || v == "1") return true;
-  if (v == "off" || v == "false" || v == "0") return false;
-  return std::nullopt;
-}
-
 }  // namespace
 
 std::optional<double> parse_number(const std::string& text) {
@@ -65,138 +59,130 @@ std::optional<long long> parse_integer(const std::string& text) {
   }
 }
 
+namespace {
+
+// Designated initializers leave the members they skip at their defaults;
+// GCC 12 warns of that all the same.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+std::vector<ViewSettingRow> make_view_rows() {
+  using K = SettingKind;
+  using R = SettingRange;
+  using Id = ViewSettingId;
+  const std::vector<std::string> on_off = {"on", "off"};
+  auto toggle = [&](Id id, const char* key, const char* help) {
+    return ViewSettingRow{id, {.key = key, .help = help, .kind = K::toggle, .names = on_off}};
+  };
+  return {
+      {Id::exposure,
+       {.key = "exposure", .help = "Display exposure in stops", .kind = K::real, .range = R::closed(-20, 20),
+        .slider = R::closed(-10, 10)}},
+      {Id::tonemap,
+       {.key = "tonemap", .help = "Display tonemap", .kind = K::choice, .names = enum_name_list<Tonemap>()}},
+      {Id::view,
+       {.key = "view", .help = "What the viewport shows: the image, its relative error, or the sample weight",
+        .kind = K::choice, .names = enum_name_list<ViewMode>()}},
+      {Id::scale,
+       {.key = "scale", .help = "Render pixels per viewport pixel", .kind = K::real, .range = R::closed(0.1, 2)}},
+      toggle(Id::preview, "preview", "Render at a low resolution while the camera moves"),
+      toggle(Id::compare, "compare", "Split view: two light-sampling modes side by side"),
+      {Id::compare_left,
+       {.key = "compare-left", .help = "The split view's left mode", .kind = K::choice,
+        .names = enum_name_list<LightSampling>()}},
+      {Id::compare_right,
+       {.key = "compare-right", .help = "The split view's right mode", .kind = K::choice,
+        .names = enum_name_list<LightSampling>()}},
+      {Id::split,
+       {.key = "split", .help = "The divider, a fraction of the viewport width", .kind = K::real,
+        .range = R::closed(0, 1)}},
+      {Id::target_spp,
+       {.key = "target-spp", .help = "Stop at this many samples per pixel", .kind = K::integer,
+        .range = R::closed(1, 1 << 30)}},
+      {Id::target_time,
+       {.key = "target-time", .help = "Stop after this many seconds", .kind = K::real, .range = R::above(0)}},
+      toggle(Id::forever, "forever", "on: never stop (off changes nothing)"),
+      toggle(Id::paused, "paused", "Pause the render"),
+      toggle(Id::panel, "panel", "Show the side panel"),
+      toggle(Id::overlay, "overlay", "Show the stats label, the divider and messages over the image"),
+  };
+}
+#pragma GCC diagnostic pop
+
+// A render setting's checked value into the view: the camera's rows here,
+// the rest as the command line applies them.
+std::optional<std::string> apply_render_row(const SettingRow& row, const SettingValue& v, ViewParams& p) {
+  switch (row.id) {
+    case SettingId::eye: p.camera.eye = std::get<vec3>(v); return std::nullopt;
+    case SettingId::target: p.camera.target = std::get<vec3>(v); return std::nullopt;
+    case SettingId::up: p.camera.up = std::get<vec3>(v); return std::nullopt;
+    case SettingId::fov: p.camera.fov_y_deg = std::get<float>(v); return std::nullopt;
+    default: return apply_render_setting(row, v, p.settings);
+  }
+}
+
+void apply_view_row(const ViewSettingRow& row, const SettingValue& v, ViewParams& p) {
+  const auto name = [&] { return std::get<std::string>(v); };
+  const auto on = [&] { return std::get<bool>(v); };
+  switch (row.id) {
+    case ViewSettingId::exposure: p.display.exposure = std::get<float>(v); break;
+    case ViewSettingId::tonemap: p.display.tonemap = *parse_enum<Tonemap>(name()); break;
+    case ViewSettingId::view: p.view = *parse_enum<ViewMode>(name()); break;
+    case ViewSettingId::scale: p.resolution_scale = std::get<float>(v); break;
+    case ViewSettingId::preview: p.preview_while_moving = on(); break;
+    case ViewSettingId::compare: p.compare = on(); break;
+    // Equal modes are allowed: both sides then render the same image.
+    case ViewSettingId::compare_left: p.compare_left = *parse_enum<LightSampling>(name()); break;
+    case ViewSettingId::compare_right: p.compare_right = *parse_enum<LightSampling>(name()); break;
+    case ViewSettingId::split: p.split = std::get<float>(v); break;
+    case ViewSettingId::target_spp:
+      p.stop.kind = StopRule::Kind::at_spp;
+      p.stop.target_spp = std::get<int>(v);
+      break;
+    case ViewSettingId::target_time:
+      p.stop.kind = StopRule::Kind::at_time;
+      p.stop.target_seconds = std::get<float>(v);
+      break;
+    case ViewSettingId::forever:
+      if (on()) p.stop.kind = StopRule::Kind::forever;
+      break;
+    case ViewSettingId::paused: p.paused = on(); break;
+    case ViewSettingId::panel: p.show_panel = on(); break;
+    case ViewSettingId::overlay: p.show_overlay = on(); break;
+  }
+}
+
+}  // namespace
+
+std::span<const ViewSettingRow> view_setting_rows() {
+  static const std::vector<ViewSettingRow> rows = rows_in_id_order(make_view_rows());
+  return rows;
+}
+
+const ViewSettingRow& view_setting_row(ViewSettingId id) { return view_setting_rows()[size_t(id)]; }
+
 const std::vector<std::string>& setting_keys() {
-  static const std::vector<std::string> keys = {
-      "light-sampling", "nee",           "rr",      "rr-start",  "max-bounces", "min-bounces", "filter", "sampler", "path-loop", "seed",
-      "threads",        "env",           "env-rotate", "env-scale", "sun-elevation", "sun-azimuth", "turbidity",
-      "exposure",       "tonemap",       "view",        "scale",      "preview",
-      "compare",        "compare-left",  "compare-right", "split", "target-spp", "target-time", "forever",
-      "paused",         "fov",           "eye",     "target",    "up",          "panel",      "overlay"};
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k;
+    for (const SettingRow& row : setting_rows())
+      if (row.script) k.push_back(row.spec.key);
+    for (const ViewSettingRow& row : view_setting_rows()) k.push_back(row.spec.key);
+    return k;
+  }();
   return keys;
 }
 
 std::optional<std::string> apply_setting(ViewParams& params, const std::string& key, const std::string& value) {
+  const SettingRow* row = find_setting_row(key);
+  if (row && !row->script) row = nullptr;
+  const ViewSettingRow* view_row = row ? nullptr : find_row(view_setting_rows(), key);
+  if (!row && !view_row) return "set: unknown setting '" + key + "'";
+  const ParsedSetting parsed = parse_setting(row ? row->spec : view_row->spec, value);
+  if (!parsed.value) return "set " + key + ": " + parsed.error;
   ViewParams p = params;
-  RenderSettings& s = p.settings;
-  const auto number = parse_number(value);
-  const auto integer = parse_integer(value);
-  const auto on_off = parse_on_off(value);
-  auto bad = [&](const char* expected) {
-    return std::optional<std::string>("set " + key + ": expected " + expected + ", got '" + value + "'");
-  };
-
-  if (key == "light-sampling") {
-    const auto l = parse_light_sampling(value);
-    if (!l) return bad("bsdf|nee|mis");
-    s.light_sampling = *l;
-  } else if (key == "nee") {  // alias: on = nee, off = bsdf
-    if (!on_off) return bad("on|off");
-    s.light_sampling = *on_off ? LightSampling::nee : LightSampling::bsdf;
-  } else if (key == "rr") {
-    if (!number || *number < 0.0 || *number >= 1.0) return bad("a probability in [0,1)");
-    s.rr_alpha = float(*number);
-  } else if (key == "rr-start") {
-    if (!integer || *integer < 0 || *integer > kMaxBounceSetting) return bad("a bounce count >= 0");
-    s.rr_start = int(*integer);
-  } else if (key == "max-bounces") {
-    if (!integer || *integer < -1 || *integer > kMaxBounceSetting) return bad("-1 (unlimited) or a count >= 0");
-    s.max_bounces = int(*integer);
-  } else if (key == "min-bounces") {  // at most max-bounces (validate says so)
-    if (!integer || *integer < 0 || *integer > kMaxBounceSetting) return bad("a bounce count >= 0");
-    s.min_bounces = int(*integer);
-  } else if (key == "filter") {
-    const auto f = parse_filter(value);
-    if (!f) return bad("box|tent|gaussian");
-    s.filter = *f;
-  } else if (key == "sampler") {
-    const auto k = parse_sampler(value);
-    if (!k) return bad("independent|sobol");
-    s.sampler = *k;
-  } else if (key == "path-loop") {
-    const auto l = parse_path_loop(value);
-    if (!l) return bad("scalar|batch");
-    s.path_loop = *l;
-  } else if (key == "seed") {
-    if (!integer || *integer < 0) return bad("a seed >= 0");
-    s.seed = uint64_t(*integer);
-  } else if (key == "threads") {
-    if (!integer || *integer < 0 || *integer > 1024) return bad("a thread count (0 = all)");
-    s.threads = int(*integer);
-  } else if (key == "env") {
-    if (const auto error = apply_environment(s, value)) return "set env: " + *error;
-  } else if (key == "env-rotate") {
-    if (!number || !std::isfinite(*number)) return bad("an angle in degrees");
-    s.env_rotate = float(*number);
-  } else if (key == "env-scale") {
-    if (!number || *number < 0.0 || *number > 1e30) return bad("a scale >= 0");
-    s.env_scale = float(*number);
-  } else if (key == "sun-elevation") {
-    if (!number || *number < 0.0 || *number > 90.0) return bad("degrees in [0,90]");
-    s.sun_elevation = float(*number);
-  } else if (key == "sun-azimuth") {
-    if (!number || !std::isfinite(*number)) return bad("an angle in degrees");
-    s.sun_azimuth = float(*number);
-  } else if (key == "turbidity") {
-    if (!number || *number < 2.0 || *number > 10.0) return bad("a turbidity in [2,10]");
-    s.turbidity = float(*number);
-  } else if (key == "exposure") {
-    if (!number || std::abs(*number) > 20.0) return bad("stops in [-20,20]");
-    p.display.exposure = float(*number);
-  } else if (key == "tonemap") {
-    const auto t = parse_tonemap(value);
-    if (!t) return bad("none|reinhard|aces");
-    p.display.tonemap = *t;
-  } else if (key == "view") {
-    if (value == "beauty") p.view = ViewMode::beauty;
-    else if (value == "error") p.view = ViewMode::relative_error;
-    else if (value == "weight") p.view = ViewMode::sample_weight;
-    else return bad("beauty|error|weight");
-  } else if (key == "scale") {
-    if (!number || *number < 0.1 || *number > 2.0) return bad("a resolution scale in [0.1,2]");
-    p.resolution_scale = float(*number);
-  } else if (key == "preview") {
-    if (!on_off) return bad("on|off");
-    p.preview_while_moving = *on_off;
-  } else if (key == "compare") {
-    if (!on_off) return bad("on|off");
-    p.compare = *on_off;
-  } else if (key == "compare-left" || key == "compare-right") {
-    // Equal modes are allowed: both sides then render the same image.
-    const auto l = parse_light_sampling(value);
-    if (!l) return bad("bsdf|nee|mis");
-    (key == "compare-left" ? p.compare_left : p.compare_right) = *l;
-  } else if (key == "split") {
-    if (!number || *number < 0.0 || *number > 1.0) return bad("a fraction in [0,1]");
-    p.split = float(*number);
-  } else if (key == "target-spp") {
-    if (!integer || *integer < 1 || *integer > (1ll << 30)) return bad("a sample count >= 1");
-    p.stop.kind = StopRule::Kind::at_spp;
-    p.stop.target_spp = int(*integer);
-  } else if (key == "target-time") {
-    if (!number || *number <= 0.0) return bad("seconds > 0");
-    p.stop.kind = StopRule::Kind::at_time;
-    p.stop.target_seconds = *number;
-  } else if (key == "forever") {
-    if (!on_off) return bad("on|off");
-    if (*on_off) p.stop.kind = StopRule::Kind::forever;
-  } else if (key == "paused") {
-    if (!on_off) return bad("on|off");
-    p.paused = *on_off;
-  } else if (key == "panel") {
-    if (!on_off) return bad("on|off");
-    p.show_panel = *on_off;
-  } else if (key == "overlay") {
-    if (!on_off) return bad("on|off");
-    p.show_overlay = *on_off;
-  } else if (key == "fov") {
-    if (!number || *number <= 0.0 || *number >= 180.0) return bad("degrees in (0,180)");
-    p.camera.fov_y_deg = float(*number);
-  } else if (key == "eye" || key == "target" || key == "up") {
-    const auto v = parse_vec3(value);
-    if (!v) return bad("x,y,z");
-    (key == "eye" ? p.camera.eye : key == "target" ? p.camera.target : p.camera.up) = *v;
+  if (row) {
+    if (auto err = apply_render_row(*row, *parsed.value, p)) return "set " + key + ": " + *err;
   } else {
-    return "set: unknown setting '" + key + "'";
+    apply_view_row(*view_row, *parsed.value, p);
   }
   if (auto err = validate(p.settings)) return "set " + key + " " + value + ": " + *err;
   if (auto err = validate(p.camera)) return "set " + key + " " + value + ": camera: " + *err;

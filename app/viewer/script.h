@@ -9,9 +9,11 @@
 // scene of the panel's Scenes list (the name is checked when it runs).
 #pragma once
 
+#include "render/setting_table.h"
 #include "view_params.h"
 
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -41,7 +43,21 @@ Script parse_script(const std::string& text, const std::string& name);
 // Reads and parses a file; throws ScriptError if it cannot be read.
 Script load_script(const std::string& path);
 
-// The settings `set KEY VALUE` (and the panel) can change, and their names.
+// The viewer's own settings (the display, the split view, when to stop, the
+// panel), as rows like the render settings' (render/setting_table.h).
+enum class ViewSettingId {
+  exposure, tonemap, view, scale, preview, compare, compare_left, compare_right, split,
+  target_spp, target_time, forever, paused, panel, overlay,
+};
+struct ViewSettingRow {
+  ViewSettingId id;
+  SettingSpec spec;
+};
+std::span<const ViewSettingRow> view_setting_rows();
+const ViewSettingRow& view_setting_row(ViewSettingId id);
+
+// The keys `set KEY VALUE` takes: the render settings' rows it offers
+// (SettingRow::script), then the viewer's.
 const std::vector<std::string>& setting_keys();
 
 // Applies `set KEY VALUE` to params. Returns the error for an unknown key, a

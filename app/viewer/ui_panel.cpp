@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <system_error>
 
 namespace pv {
@@ -50,6 +51,26 @@ const char* light_sampling_help(LightSampling l) {
       return "mis: both light samples and hits, weighted by the power heuristic. Robust on glossy and small lights.";
   }
   return "";
+}
+
+PanelRange panel_range(const SettingSpec& row) {
+  const SettingRange& r = row.range;
+  double min = 0.0, max = 0.0;
+  if (row.kind == SettingKind::real) {
+    // The float nearest each end that the row accepts.
+    constexpr float kBig = std::numeric_limits<float>::max();
+    float lo = std::isfinite(r.min) ? float(r.min) : -kBig, hi = std::isfinite(r.max) ? float(r.max) : kBig;
+    while (lo < hi && !in_range(row, lo)) lo = std::nextafter(lo, kBig);
+    while (hi > lo && !in_range(row, hi)) hi = std::nextafter(hi, -kBig);
+    min = lo;
+    max = hi;
+  } else {
+    constexpr double kLowest = std::numeric_limits<int>::min(), kHighest = std::numeric_limits<int>::max();
+    min = std::isfinite(r.min) ? std::ceil(r.min) + (r.min_open && std::ceil(r.min) == r.min ? 1 : 0) : kLowest;
+    max = std::isfinite(r.max) ? std::floor(r.max) - (r.max_open && std::floor(r.max) == r.max ? 1 : 0) : kHighest;
+  }
+  const SettingRange slider = row.slider.value_or(r);
+  return {std::max(slider.min, min), std::min(slider.max, max), min, max};
 }
 
 namespace {
@@ -126,6 +147,42 @@ void stats_table(const SessionFrame& f) {
   ImGui::EndTable();
 }
 
+// A numeric row's slider; Ctrl+click typing reaches the row's whole range
+// (panel_range). Returns true when changed.
+bool slider_float(const SettingSpec& row, const char* label, float& v, const char* format,
+                  ImGuiSliderFlags flags = 0) {
+  const PanelRange r = panel_range(row);
+  const bool changed = ImGui::SliderFloat(label, &v, float(r.slider_min), float(r.slider_max), format, flags);
+  v = std::clamp(v, float(r.min), float(r.max));
+  return changed;
+}
+
+bool slider_int(const SettingSpec& row, const char* label, int& v) {
+  const PanelRange r = panel_range(row);
+  const bool changed = ImGui::SliderInt(label, &v, int(r.slider_min), int(r.slider_max));
+  v = std::clamp(v, int(r.min), int(r.max));
+  return changed;
+}
+
+const SettingSpec& spec(SettingId id) { return setting_row(id).spec; }
+const SettingSpec& spec(ViewSettingId id) { return view_setting_row(id).spec; }
+
+// A combo of an enum's names (core/base/enum_names.h); true when changed.
+template <NamedEnum E>
+bool enum_combo(const char* label, E& value) {
+  static const std::vector<std::string> names = enum_name_list<E>();
+  constexpr auto values = enum_values<E>();
+  int index = int(std::find(values.begin(), values.end(), value) - values.begin());
+  const auto name_of = [](void* data, int i, const char** out) {
+    *out = (*static_cast<const std::vector<std::string>*>(data))[size_t(i)].c_str();
+    return true;
+  };
+  if (!ImGui::Combo(label, &index, name_of, const_cast<std::vector<std::string>*>(&names), int(names.size())))
+    return false;
+  value = values[size_t(index)];
+  return true;
+}
+
 // A three-way switch (bsdf | nee | mis) under a label, each choice with its
 // own tooltip; returns true when changed.
 bool light_sampling_switch(const char* label, const char* id, LightSampling& mode) {
@@ -149,9 +206,9 @@ bool transport_settings(RenderSettings& s, bool split_view) {
   bool changed = false;
   changed |= light_sampling_switch("Light sampling (N)", "##light", s.light_sampling);
   if (split_view) ImGui::TextDisabled("split view: the sides use the Compare modes");
-  changed |= ImGui::SliderFloat("RR probability", &s.rr_alpha, 0.0f, 0.95f, "%.2f");
+  changed |= slider_float(spec(SettingId::rr), "RR probability", s.rr_alpha, "%.2f");
   help_marker("Russian roulette: a path stops with this probability, survivors are divided by 1 - p. 0 = off.");
-  changed |= ImGui::SliderInt("RR start bounce", &s.rr_start, 0, 16);
+  changed |= slider_int(spec(SettingId::rr_start), "RR start bounce", s.rr_start);
   bool unlimited = s.max_bounces < 0;
   if (ImGui::Checkbox("Unlimited bounces", &unlimited)) {
     s.max_bounces = unlimited ? -1 : std::max(8, s.min_bounces);
@@ -159,48 +216,33 @@ bool transport_settings(RenderSettings& s, bool split_view) {
   }
   // Only paths of K..N reflections contribute; K = N is one term T^K L_e.
   if (unlimited) {
-    changed |= ImGui::SliderInt("Min bounces ([ ])", &s.min_bounces, 0, 64);
+    changed |= slider_int(spec(SettingId::min_bounces), "Min bounces ([ ])", s.min_bounces);
   } else {
+    const PanelRange k = panel_range(spec(SettingId::min_bounces)), n = panel_range(spec(SettingId::max_bounces));
     int range[2] = {s.min_bounces, s.max_bounces};
-    if (ImGui::SliderInt2("Bounces K..N ([ ])", range, 0, 64)) {
+    if (ImGui::SliderInt2("Bounces K..N ([ ])", range, int(k.slider_min), int(n.slider_max))) {
+      range[0] = std::clamp(range[0], int(k.min), int(k.max));
+      range[1] = std::clamp(range[1], int(n.min), int(n.max));
       // The end that moved drags the other along, so K <= N stays.
       if (range[0] != s.min_bounces) range[1] = std::max(range[1], range[0]);
       else range[0] = std::min(range[0], range[1]);
-      s.min_bounces = range[0];
+      s.min_bounces = std::max(range[0], int(k.min));
       s.max_bounces = range[1];
       changed = true;
     }
   }
   help_marker("Only paths with K..N reflections contribute (K = N: the term T^K L_e alone; [ and ] step it). "
               "A light sample at the vertex reached after k reflections is a path of k + 1.");
-  s.min_bounces = std::max(s.min_bounces, 0);
-  int filter = int(s.filter);
-  if (ImGui::Combo("Pixel filter", &filter, "box\0tent\0gaussian\0")) {
-    s.filter = FilterType(filter);
-    changed = true;
-  }
-  int sampler = int(s.sampler);
-  if (ImGui::Combo("Sampler", &sampler, "independent\0sobol\0")) {
-    s.sampler = SamplerKind(sampler);
-    changed = true;
-  }
+  changed |= enum_combo("Pixel filter", s.filter);
+  changed |= enum_combo("Sampler", s.sampler);
   help_marker("independent: PCG32 numbers per pixel and sample; sobol: an Owen-scrambled Sobol sequence over each "
               "pixel's samples, a fixed dimension per decision (less noise per sample on smooth light).");
-  int path_loop = int(s.path_loop);
-  if (ImGui::Combo("Path loop", &path_loop, "scalar\0batch\0")) {
-    s.path_loop = PathLoop(path_loop);
-    changed = true;
-  }
+  changed |= enum_combo("Path loop", s.path_loop);
   help_marker("scalar: one path at a time; batch: a tile's paths together, a bounce at a time, their rays to "
               "Embree in packets (the default: faster). The same image bit for bit; only the speed differs.");
-  int seed = int(std::min<uint64_t>(s.seed, 1u << 30));
-  if (ImGui::InputInt("Seed", &seed)) {
-    s.seed = uint64_t(std::max(seed, 0));
-    changed = true;
-  }
-  changed |= ImGui::SliderInt("Threads (0 = all)", &s.threads, 0, 64);
-  s.threads = std::max(s.threads, 0);
-  s.rr_start = std::max(s.rr_start, 0);
+  const uint64_t seed_step = 1;  // any uint64_t, as the seed row takes
+  changed |= ImGui::InputScalar("Seed", ImGuiDataType_U64, &s.seed, &seed_step);
+  changed |= slider_int(spec(SettingId::threads), "Threads (0 = all)", s.threads);
   return changed;
 }
 
@@ -208,18 +250,13 @@ bool transport_settings(RenderSettings& s, bool split_view) {
 // automatic (the sky when the scene has no emitter).
 bool environment_settings(RenderSettings& s, PanelState& state) {
   bool changed = false;
-  static_assert(int(EnvironmentKind::constant) == 0 && int(EnvironmentKind::map) == 1 &&
-                    int(EnvironmentKind::sky) == 2 && int(EnvironmentKind::automatic) == 3,
-                "the combo lists the kinds in enum order");
-  int kind = int(s.env_kind);
-  if (ImGui::Combo("Environment", &kind, "constant\0map\0sky\0auto\0")) {
-    s.env_kind = EnvironmentKind(kind);
+  if (enum_combo("Environment", s.env_kind)) {
     if (s.env_kind == EnvironmentKind::map && s.env_map.empty()) s.env_kind = EnvironmentKind::automatic;
     changed = true;
   }
   help_marker("constant: one radiance, found by BSDF sampling. map: a latitude-longitude .hdr/.exr, "
-              "importance-sampled as a light. sky: Preetham sun and sky. auto: the sky if the scene has no "
-              "emitter, else the constant (black by default). Script: set env r,g,b|FILE|sky|auto.");
+              "importance-sampled as a light. sky: Preetham sun and sky. automatic: the sky if the scene has "
+              "no emitter, else the constant (black by default). Script: set env r,g,b|FILE|sky|auto.");
   if (ImGui::InputTextWithHint("##envmap", "map.hdr / map.exr, Enter to load", &state.env_path,
                                ImGuiInputTextFlags_EnterReturnsTrue) &&
       !state.env_path.empty()) {
@@ -234,19 +271,18 @@ bool environment_settings(RenderSettings& s, PanelState& state) {
       break;
     case EnvironmentKind::map:
       ImGui::TextDisabled("%s", s.env_map.c_str());
-      changed |= ImGui::SliderFloat("Rotation", &s.env_rotate, -180.0f, 180.0f, "%.0f deg");
+      changed |= slider_float(spec(SettingId::env_rotate), "Rotation", s.env_rotate, "%.0f deg");
       break;
     case EnvironmentKind::sky:
     case EnvironmentKind::automatic:
-      changed |= ImGui::SliderFloat("Sun elevation", &s.sun_elevation, 0.0f, 90.0f, "%.1f deg");
-      changed |= ImGui::SliderFloat("Sun azimuth", &s.sun_azimuth, -180.0f, 180.0f, "%.0f deg");
+      changed |= slider_float(spec(SettingId::sun_elevation), "Sun elevation", s.sun_elevation, "%.1f deg");
+      changed |= slider_float(spec(SettingId::sun_azimuth), "Sun azimuth", s.sun_azimuth, "%.0f deg");
       help_marker("Degrees from -z towards +x; 0 puts the sun behind what a camera looking down -z sees.");
-      changed |= ImGui::SliderFloat("Turbidity", &s.turbidity, 2.0f, 10.0f, "%.1f");
+      changed |= slider_float(spec(SettingId::turbidity), "Turbidity", s.turbidity, "%.1f");
       break;
   }
   if (s.env_kind != EnvironmentKind::constant)
-    changed |= ImGui::SliderFloat("Env scale", &s.env_scale, 0.0f, 16.0f, "%.3f", ImGuiSliderFlags_Logarithmic);
-  s.env_scale = std::max(s.env_scale, 0.0f);
+    changed |= slider_float(spec(SettingId::env_scale), "Env scale", s.env_scale, "%.3f", ImGuiSliderFlags_Logarithmic);
   return changed;
 }
 
@@ -261,18 +297,15 @@ void compare_controls(ViewParams& p) {
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kLeftColor), "Left");
   ImGui::SameLine(second);
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(kRightColor), "Right");
-  static_assert(int(LightSampling::bsdf) == 0 && int(LightSampling::nee) == 1 && int(LightSampling::mis) == 2,
-                "the combo lists the modes in enum order");
   auto picker = [&](const char* id, LightSampling& mode) {
     ImGui::SetNextItemWidth(half);
-    int m = int(mode);
-    if (ImGui::Combo(id, &m, "bsdf\0nee\0mis\0")) mode = LightSampling(m);
+    enum_combo(id, mode);
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", light_sampling_help(mode));
   };
   picker("##left", p.compare_left);
   ImGui::SameLine(second);
   picker("##right", p.compare_right);
-  if (p.compare) ImGui::SliderFloat("Divider", &p.split, 0.0f, 1.0f, "%.2f");
+  if (p.compare) slider_float(spec(ViewSettingId::split), "Divider", p.split, "%.2f");
 }
 
 // The bundled scenes (assets/*/*.obj): a click opens one.
@@ -306,27 +339,32 @@ void progress_controls(ViewParams& p, PanelActions& a, const PanelInfo& info) {
   ImGui::RadioButton("Stop at time", &kind, 2);
   p.stop.kind = StopRule::Kind(kind);
   if (p.stop.kind == StopRule::Kind::at_spp) {
+    const PanelRange r = panel_range(spec(ViewSettingId::target_spp));
     ImGui::InputInt("Target spp", &p.stop.target_spp, 16, 256);
-    p.stop.target_spp = std::clamp(p.stop.target_spp, 1, 1 << 30);
+    p.stop.target_spp = std::clamp(p.stop.target_spp, int(r.min), int(r.max));
   } else if (p.stop.kind == StopRule::Kind::at_time) {
+    const PanelRange r = panel_range(spec(ViewSettingId::target_time));
     ImGui::InputDouble("Target seconds", &p.stop.target_seconds, 1.0, 10.0, "%.1f");
-    p.stop.target_seconds = std::max(p.stop.target_seconds, 0.1);
+    p.stop.target_seconds = std::clamp(p.stop.target_seconds, r.min, r.max);
   }
 }
 
 void display_controls(ViewParams& p) {
-  ImGui::SliderFloat("Exposure (+/-)", &p.display.exposure, -10.0f, 10.0f, "%.2f stops");
-  int tm = int(p.display.tonemap);
-  if (ImGui::Combo("Tonemap", &tm, "none (clamp)\0Reinhard\0ACES fitted\0")) p.display.tonemap = Tonemap(tm);
-  int view = int(p.view);
-  if (ImGui::Combo("View (V)", &view, "beauty\0error (per-pixel relMSE)\0sample weight\0")) p.view = ViewMode(view);
+  slider_float(spec(ViewSettingId::exposure), "Exposure (+/-)", p.display.exposure, "%.2f stops");
+  enum_combo("Tonemap", p.display.tonemap);
+  help_marker("none: clamp to [0, 1]; reinhard: x / (1 + x); aces: the ACES filmic curve (Hill's fit).");
+  enum_combo("View (V)", p.view);
+  help_marker("beauty: the image; error: the relative standard error per pixel; weight: the samples per pixel.");
   if (p.view == ViewMode::relative_error) {
     ImGui::TextDisabled("relMSE, log: 1e-6 purple .. 100 yellow (rel. error 0.1%% .. 1000%%)");
     ImGui::TextDisabled("its mean is the stats' relMSE; black: a half has no sample yet");
   }
+  // In percent on screen; the row's range is the fraction's.
+  const PanelRange scale = panel_range(spec(ViewSettingId::scale));
   float scale_percent = p.resolution_scale * 100.0f;
-  if (ImGui::SliderFloat("Resolution", &scale_percent, 10.0f, 200.0f, "%.0f %%"))
-    p.resolution_scale = std::clamp(scale_percent / 100.0f, 0.1f, 2.0f);
+  if (ImGui::SliderFloat("Resolution", &scale_percent, float(scale.slider_min) * 100.0f,
+                         float(scale.slider_max) * 100.0f, "%.0f %%"))
+    p.resolution_scale = std::clamp(scale_percent / 100.0f, float(scale.min), float(scale.max));
   ImGui::Checkbox("Low-res preview while moving", &p.preview_while_moving);
   ImGui::Checkbox("Overlay (O)", &p.show_overlay);
 }
@@ -406,7 +444,7 @@ PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInf
   if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) display_controls(params);
 
   if (ImGui::CollapsingHeader("Camera")) {
-    ImGui::SliderFloat("Field of view", &params.camera.fov_y_deg, 5.0f, 120.0f, "%.1f deg");
+    slider_float(spec(SettingId::fov), "Field of view", params.camera.fov_y_deg, "%.1f deg");
     ImGui::Text("eye    %.3g, %.3g, %.3g", params.camera.eye.x, params.camera.eye.y, params.camera.eye.z);
     ImGui::Text("target %.3g, %.3g, %.3g", params.camera.target.x, params.camera.target.y, params.camera.target.z);
     ImGui::TextDisabled("L-drag orbit, R-drag/wheel dolly, M-drag/Shift+L pan");

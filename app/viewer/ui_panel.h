@@ -4,6 +4,7 @@
 #pragma once
 
 #include "bundled_scenes.h"
+#include "render/setting_table.h"
 #include "render_session.h"
 #include "view_params.h"
 
@@ -54,6 +55,16 @@ inline constexpr unsigned kCompareRightColor = 0xffffc86eu;  // IM_COL32(110, 20
 // Setting edits that validate() rejects are not applied; the reason is shown.
 PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInfo& info, float window_width,
                            float window_height);
+
+// Where the panel's widget for a numeric setting row goes: its slider spans
+// [slider_min, slider_max] (the row's slider, the usual values), and a value
+// typed with Ctrl+click may go past that but is clamped to [min, max], the
+// least and greatest values the row accepts.
+struct PanelRange {
+  double slider_min, slider_max;
+  double min, max;
+};
+PanelRange panel_range(const SettingSpec& row);
 
 // A side's light sampling for labels: "mis", or "mis (no lights: bsdf)" when
 // the scene has no emitter to sample and the renderer fell back.

@@ -11,7 +11,9 @@ namespace pv {
 
 // What the viewport shows.
 enum class ViewMode { beauty, relative_error, sample_weight };
-const char* to_string(ViewMode m);
+inline constexpr EnumName<ViewMode> kViewModeNames[] = {
+    {ViewMode::beauty, "beauty"}, {ViewMode::relative_error, "error"}, {ViewMode::sample_weight, "weight"}};
+constexpr std::span<const EnumName<ViewMode>> enum_names(ViewMode) { return kViewModeNames; }
 
 // When accumulation stops by itself.
 struct StopRule {
@@ -37,14 +39,5 @@ struct ViewParams {
   bool show_panel = true;
   bool show_overlay = true;  // the stats label, the divider and messages over the image
 };
-
-inline const char* to_string(ViewMode m) {
-  switch (m) {
-    case ViewMode::beauty: return "beauty";
-    case ViewMode::relative_error: return "error";
-    case ViewMode::sample_weight: return "weight";
-  }
-  return "?";
-}
 
 }  // namespace pv

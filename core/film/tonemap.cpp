@@ -1,18 +1,8 @@
 #include "film/tonemap.h"
 
-#include "base/enum_names.h"
-
 #include <cmath>
 
 namespace pv {
-
-namespace {
-constexpr EnumName<Tonemap> kTonemapNames[] = {
-    {Tonemap::none, "none"}, {Tonemap::reinhard, "reinhard"}, {Tonemap::aces, "aces"}};
-}  // namespace
-
-const char* to_string(Tonemap t) { return name_in(kTonemapNames, t); }
-std::optional<Tonemap> parse_tonemap(const std::string& s) { return value_named(kTonemapNames, s); }
 
 namespace {
 

@@ -2,6 +2,7 @@
 // line for line in shaders/display.frag: exposure, a tonemap curve, sRGB.
 #pragma once
 
+#include "base/enum_names.h"
 #include "base/math.h"
 
 #include <optional>
@@ -10,9 +11,9 @@
 namespace pv {
 
 enum class Tonemap { none, reinhard, aces };
-
-const char* to_string(Tonemap t);
-std::optional<Tonemap> parse_tonemap(const std::string& s);
+inline constexpr EnumName<Tonemap> kTonemapNames[] = {
+    {Tonemap::none, "none"}, {Tonemap::reinhard, "reinhard"}, {Tonemap::aces, "aces"}};
+constexpr std::span<const EnumName<Tonemap>> enum_names(Tonemap) { return kTonemapNames; }
 
 struct DisplaySettings {
   float exposure = 0.0f;  // stops: linear values are scaled by 2^exposure

@@ -2,6 +2,7 @@
 // the integrator takes it by const&. validate() is the single check.
 #pragma once
 
+#include "base/enum_names.h"
 #include "base/math.h"
 
 #include <cstdint>
@@ -11,9 +12,9 @@
 namespace pv {
 
 enum class FilterType { box, tent, gaussian };
-
-const char* to_string(FilterType f);
-std::optional<FilterType> parse_filter(const std::string& s);
+inline constexpr EnumName<FilterType> kFilterNames[] = {
+    {FilterType::box, "box"}, {FilterType::tent, "tent"}, {FilterType::gaussian, "gaussian"}};
+constexpr std::span<const EnumName<FilterType>> enum_names(FilterType) { return kFilterNames; }
 
 // How a path finds light:
 //   bsdf: only by BSDF-sampled rays that happen to hit an emitter (brute force);
@@ -21,17 +22,19 @@ std::optional<FilterType> parse_filter(const std::string& s);
 //         hit by BSDF-sampled rays count only after a delta bounce;
 //   mis:  both, weighted by the power heuristic (beta = 2; Veach 1997, ch. 9).
 enum class LightSampling { bsdf, nee, mis };
-const char* to_string(LightSampling l);
-std::optional<LightSampling> parse_light_sampling(const std::string& s);
-inline constexpr LightSampling kAllLightSampling[] = {LightSampling::bsdf, LightSampling::nee, LightSampling::mis};
+inline constexpr EnumName<LightSampling> kLightSamplingNames[] = {
+    {LightSampling::bsdf, "bsdf"}, {LightSampling::nee, "nee"}, {LightSampling::mis, "mis"}};
+constexpr std::span<const EnumName<LightSampling>> enum_names(LightSampling) { return kLightSamplingNames; }
+inline constexpr auto kAllLightSampling = enum_values<LightSampling>();
 
 // Where a path's random numbers come from (core/sampling/sampler.h):
 //   independent: PCG32 streams, one per pixel and sample;
 //   sobol:       an Owen-scrambled Sobol sequence over each pixel's samples
 //                (Burley 2020), a fixed dimension per decision and bounce.
 enum class SamplerKind { independent, sobol };
-const char* to_string(SamplerKind k);
-std::optional<SamplerKind> parse_sampler(const std::string& s);
+inline constexpr EnumName<SamplerKind> kSamplerNames[] = {{SamplerKind::independent, "independent"},
+                                                          {SamplerKind::sobol, "sobol"}};
+constexpr std::span<const EnumName<SamplerKind>> enum_names(SamplerKind) { return kSamplerNames; }
 
 // How the renderer steps a tile's paths (core/integrator/integrator.h):
 //   scalar: one path at a time, a ray at a time;
@@ -39,8 +42,8 @@ std::optional<SamplerKind> parse_sampler(const std::string& s);
 //           to Embree in packets (the default: faster on every bundled
 //           scene). The same image, bit for bit.
 enum class PathLoop { scalar, batch };
-const char* to_string(PathLoop p);
-std::optional<PathLoop> parse_path_loop(const std::string& s);
+inline constexpr EnumName<PathLoop> kPathLoopNames[] = {{PathLoop::scalar, "scalar"}, {PathLoop::batch, "batch"}};
+constexpr std::span<const EnumName<PathLoop>> enum_names(PathLoop) { return kPathLoopNames; }
 
 // What rays that escape the scene see:
 //   constant:  `environment` (black by default), found by BSDF sampling only;
@@ -49,7 +52,11 @@ std::optional<PathLoop> parse_path_loop(const std::string& s);
 //   automatic: the sky when the scene has no emitter, else constant (what
 //              the command line and the viewer start with).
 enum class EnvironmentKind { constant, map, sky, automatic };
-const char* to_string(EnvironmentKind k);
+inline constexpr EnumName<EnvironmentKind> kEnvironmentNames[] = {{EnvironmentKind::constant, "constant"},
+                                                                  {EnvironmentKind::map, "map"},
+                                                                  {EnvironmentKind::sky, "sky"},
+                                                                  {EnvironmentKind::automatic, "automatic"}};
+constexpr std::span<const EnumName<EnvironmentKind>> enum_names(EnvironmentKind) { return kEnvironmentNames; }
 
 struct RenderSettings {
   int width = 512;
@@ -84,6 +91,8 @@ struct RenderSettings {
 
 // Every bounce limit short of "unlimited" is at most this.
 inline constexpr int kMaxBounceSetting = 1024;
+inline constexpr int kMaxImageSide = 16384;
+inline constexpr int kMaxThreadsSetting = 1024;
 // A path never takes more bounces than this, even when unlimited. With the
 // smallest allowed roulette probability (kMinUnlimitedRR) the chance of a path
 // reaching it is below 1e-100, so the cap introduces no measurable bias; it
@@ -91,7 +100,10 @@ inline constexpr int kMaxBounceSetting = 1024;
 inline constexpr int kHardBounceCap = 1 << 16;
 inline constexpr float kMinUnlimitedRR = 0.01f;
 
-// Returns an error message naming the offending setting, or nothing if valid.
+// Returns an error message naming the offending setting, or nothing if valid:
+// every field in its row's range (render/setting_table.h), then what the
+// rows cannot say alone (bounce limits in order, roulette for unlimited
+// paths, the environment).
 std::optional<std::string> validate(const RenderSettings& s);
 
 }  // namespace pv

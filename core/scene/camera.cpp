@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <string>
 
 namespace pv {
@@ -9,8 +10,11 @@ namespace pv {
 std::optional<std::string> validate(const CameraSpec& c) {
   if (!is_finite(c.eye) || !is_finite(c.target) || !is_finite(c.up) || !std::isfinite(c.fov_y_deg))
     return "camera has a non-finite value";
-  if (!(c.fov_y_deg > 0.0f && c.fov_y_deg < 180.0f))
-    return "fov must be between 0 and 180 degrees, got " + std::to_string(c.fov_y_deg);
+  if (!(c.fov_y_deg >= kMinFovDeg && c.fov_y_deg <= kMaxFovDeg)) {
+    std::ostringstream m;
+    m << "fov must be between " << kMinFovDeg << " and " << kMaxFovDeg << " degrees, got " << c.fov_y_deg;
+    return m.str();
+  }
   const vec3 d = c.target - c.eye;
   if (!(glm::length(d) > 0.0f)) return "camera eye and target coincide";
   if (!(glm::length(c.up) > 0.0f)) return "camera up vector is zero";

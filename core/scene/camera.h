@@ -18,8 +18,14 @@ struct CameraSpec {
   float fov_y_deg = 40.0f;  // vertical field of view
 };
 
-// Empty when the spec is degenerate (eye == target, up parallel to the view
-// direction, fov outside (0, 180), non-finite numbers); else nothing.
+// The vertical field of view a camera may have, in degrees (the fov
+// setting's range, core/render/setting_table.cpp).
+inline constexpr double kMinFovDeg = 0.001;
+inline constexpr double kMaxFovDeg = 179.0;
+
+// An error when the spec is degenerate (eye == target, up parallel to the
+// view direction, fov outside [kMinFovDeg, kMaxFovDeg], non-finite numbers);
+// else nothing.
 std::optional<std::string> validate(const CameraSpec& c);
 
 // Frames a bounding box: looks along -z at its centre from far enough that the

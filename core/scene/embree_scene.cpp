@@ -176,14 +176,6 @@ bool needs_robust_traversal(const Scene& scene) {
 }
 
 namespace {
-constexpr EnumName<BvhQuality> kBvhQualityNames[] = {
-    {BvhQuality::low, "low"}, {BvhQuality::medium, "medium"}, {BvhQuality::high, "high"}};
-}  // namespace
-
-const char* to_string(BvhQuality q) { return name_in(kBvhQualityNames, q); }
-std::optional<BvhQuality> parse_bvh_quality(const std::string& s) { return value_named(kBvhQualityNames, s); }
-
-namespace {
 bool on_build_progress(void* user, double fraction) {
   static_cast<LoadProgress*>(user)->fraction.store(float(fraction), std::memory_order_relaxed);
   return true;  // never cancels

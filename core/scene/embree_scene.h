@@ -2,6 +2,7 @@
 // two queries the integrator needs.
 #pragma once
 
+#include "base/enum_names.h"
 #include "base/lane_isa.h"
 #include "load/load_progress.h"
 #include "base/ray.h"
@@ -61,10 +62,14 @@ struct RayArrays {
 // occluded_batch): packets of 8 or 16 consecutive rays (rtcIntersect8 / 16,
 // rtcOccluded8 / 16).
 enum class RayBatchCall { packet8, packet16 };
+inline constexpr EnumName<RayBatchCall> kRayBatchCallNames[] = {{RayBatchCall::packet8, "packet8"},
+                                                                {RayBatchCall::packet16, "packet16"}};
+constexpr std::span<const EnumName<RayBatchCall>> enum_names(RayBatchCall) { return kRayBatchCallNames; }
 
 enum class BvhQuality { low, medium, high };
-const char* to_string(BvhQuality q);
-std::optional<BvhQuality> parse_bvh_quality(const std::string& s);
+inline constexpr EnumName<BvhQuality> kBvhQualityNames[] = {
+    {BvhQuality::low, "low"}, {BvhQuality::medium, "medium"}, {BvhQuality::high, "high"}};
+constexpr std::span<const EnumName<BvhQuality>> enum_names(BvhQuality) { return kBvhQualityNames; }
 
 // How Embree builds and traverses the scene.
 struct EmbreeOptions {
