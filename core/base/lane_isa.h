@@ -22,6 +22,15 @@
 #define PV_CLONES_AVX2 gnu::target_clones("avx2", "default")
 #endif
 
+// Before a loop whose iterations do not depend on each other through
+// memory, so that it is vectorised without a run-time overlap check: GCC's
+// ivdep, clang's assume_safety (clang warns of GCC's pragma as unknown).
+#if defined(__clang__)
+#define PV_IVDEP _Pragma("clang loop vectorize(assume_safety)")
+#else
+#define PV_IVDEP _Pragma("GCC ivdep")
+#endif
+
 #include <vector>
 
 namespace pv {

@@ -29,7 +29,7 @@ namespace {
   const float* err = lanes[LambertLanes::err];
   float *nx = lanes[LambertLanes::nx], *ny = lanes[LambertLanes::ny], *nz = lanes[LambertLanes::nz];
   float *ox = lanes[LambertLanes::ox], *oy = lanes[LambertLanes::oy], *oz = lanes[LambertLanes::oz];
-#pragma GCC ivdep
+PV_IVDEP
   for (size_t k = 0; k < count; ++k) {
     const SurfacePoint sp{vec3(px[k], py[k], pz[k]), vec3(gx[k], gy[k], gz[k]), err[k]};
     const vec3 wo(wox[k], woy[k], woz[k]);
@@ -83,7 +83,7 @@ template <LightSampling kMode, int kRecords>
   const float *ulx = lanes[LambertLanes::ulx], *uly = lanes[LambertLanes::uly];
   float *cx = lanes[LambertLanes::cx], *cy = lanes[LambertLanes::cy], *cz = lanes[LambertLanes::cz];
   float *sx = lanes[LambertLanes::sx], *sy = lanes[LambertLanes::sy], *sz = lanes[LambertLanes::sz];
-#pragma GCC ivdep
+PV_IVDEP
   for (size_t k = 0; k < count; ++k) {
     // choose_light, with the single emitter's case outside the loop
     light[k] = kChoose ? uint32_t(lights.selection.sample_index(us[k])) : 0u;
@@ -106,7 +106,7 @@ template <LightSampling kMode, int kRecords>
   const float *udx = lanes[LambertLanes::udx], *udy = lanes[LambertLanes::udy];
   float *wx = lanes[LambertLanes::wx], *wy = lanes[LambertLanes::wy], *wz = lanes[LambertLanes::wz];
   float* pdf = lanes[LambertLanes::pdf];
-#pragma GCC ivdep
+PV_IVDEP
   for (size_t k = 0; k < count; ++k) {
     float p;
     const vec3 wi = LambertVertex(vec3(0.0f), vec3(nx[k], ny[k], nz[k])).sample_direction(vec2(udx[k], udy[k]), p);

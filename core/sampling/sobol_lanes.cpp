@@ -51,9 +51,9 @@ template <bool kGfni, class Into>
       reversed_index[k] = s.reversed_index();
     }
     for (size_t g = 0; g < 2; ++g) {
-#pragma GCC ivdep
+PV_IVDEP
       for (size_t k = 0; k < m; ++k) seed[g][k] = sobol_group_seed(pixel_seed[k], groups[g]);
-#pragma GCC ivdep
+PV_IVDEP
       for (size_t k = 0; k < m; ++k) shuffled[g][k] = laine_karras_permutation(reversed_index[k], seed[g][k]);
     }
     for (size_t k = 0; k < m; ++k) {

@@ -64,7 +64,7 @@ vec3 Camera::direction(float x, float y) const { return direction_at(x, y); }
 
 [[gnu::always_inline]] inline void Camera::directions_lanes(const float* x, const float* y, size_t n, float* dx,
                                                             float* dy, float* dz) const {
-#pragma GCC ivdep
+PV_IVDEP
   for (size_t k = 0; k < n; ++k) {
     const vec3 d = direction_at(x[k], y[k]);
     dx[k] = d.x;

@@ -113,7 +113,7 @@ static_assert(sizeof(QuadTriangles) == 8 && std::is_standard_layout_v<QuadTriang
   // through another type, as memcpy would, but in a form GCC gathers).
   typedef uint32_t __attribute__((__may_alias__)) Word;
   const auto* words = reinterpret_cast<const Word*>(quads);
-#pragma GCC ivdep
+PV_IVDEP
   for (size_t k = 0; k < n; ++k) {
     const uint32_t hit_mask = 0u - uint32_t(geom[k] != RTC_INVALID_GEOMETRY_ID);
     const uint32_t q = prim[k] & hit_mask;
