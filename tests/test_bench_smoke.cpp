@@ -516,6 +516,24 @@ TEST(BenchSmoke, SizesPartLoadsTheFileWithMaterialsToo) {
       << "the larger file uses every material";
 }
 
+// The sizes part's scene keeps the textures, texture coordinates and smooth
+// normals the scene's materials and triangles refer to; the sphere has none.
+TEST(BenchSmoke, SphereSceneKeepsTheScenesTextures) {
+  const Scene base = load_obj(std::string(PATHVIEW_ASSETS_DIR) + "/textured-garden/textured-garden.obj");
+  const Scene s = bench::make_sphere_scene(base, base.triangles.size() + 2000);
+  EXPECT_EQ(s.textures.size(), base.textures.size());
+  EXPECT_EQ(s.materials.size(), base.materials.size() + 1);
+  ASSERT_TRUE(s.has_uvs() && s.has_shading_normals());
+  ASSERT_GT(s.triangles.size(), base.triangles.size() + 1000);
+  for (size_t t = 0; t < base.triangles.size(); ++t) {
+    EXPECT_EQ(s.uv_corners[t], base.uv_corners[t]) << t;
+    EXPECT_EQ(s.normal_corners[t], base.normal_corners[t]) << t;
+  }
+  EXPECT_EQ(s.uv_corners.back(), uvec3(kNoAttribute));
+  EXPECT_EQ(s.normal_corners.back(), uvec3(kNoAttribute));
+  EXPECT_EQ(s.material_of(uint32_t(s.triangles.size() - 1)).name, "bench-sphere");
+}
+
 TEST(BenchSmoke, ItselfAsBaselineRendersTheSameImage) {
   TempDir dir;
   const auto out = dir.path() / "out";

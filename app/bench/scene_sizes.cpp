@@ -55,8 +55,13 @@ Scene make_sphere_scene(const Scene& base, uint64_t triangles) {
     }
   }
   mats.resize(tris.size(), sphere_mat);
+  // The scene's own shading attributes and textures come along, so that its
+  // materials' maps still resolve; the sphere's corners have none.
+  SceneAttributes attributes{base.shading_normals, base.normal_corners, base.uvs, base.uv_corners, base.textures};
+  for (std::vector<uvec3>* corners : {&attributes.normal_corners, &attributes.uv_corners})
+    if (!corners->empty()) corners->resize(tris.size(), uvec3(kNoAttribute));
   Scene s = make_scene(std::move(positions), std::move(tris), std::move(mats), std::move(materials),
-                       base.source + " + sphere");
+                       base.source + " + sphere", std::move(attributes));
   s.camera = base.camera;
   s.warnings.clear();  // the pole triangles are degenerate by construction
   return s;

@@ -16,6 +16,8 @@ namespace pv::bench {
 
 // The scene plus one UV sphere of about `triangles` triangles, centred in the
 // scene's bounds (a quarter of its smallest extent in radius), grey diffuse.
+// The scene keeps its textures, texture coordinates and smooth normals; the
+// sphere has none of them.
 Scene make_sphere_scene(const Scene& base, uint64_t triangles);
 
 // Parses "1e3,1e4,..." (integers or powers of ten); empty on bad input.
