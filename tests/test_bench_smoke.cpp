@@ -516,6 +516,79 @@ TEST(BenchSmoke, SizesPartLoadsTheFileWithMaterialsToo) {
       << "the larger file uses every material";
 }
 
+// The throughput.csv row by its header's names, as numbers.
+std::map<std::string, double> throughput_row(const std::filesystem::path& csv) {
+  const auto rows = csv_rows(slurp(csv));
+  std::map<std::string, double> row;
+  if (rows.size() != 1) ADD_FAILURE() << csv.string() << " has " << rows.size() << " rows, not one";
+  else
+    for (const auto& [name, cell] : rows.front()) row[name] = std::stod(cell);
+  return row;
+}
+
+// A --quick run of every part on a textured scene: each part ran (the sizes
+// part on the scene with its textures), and summary.md shows the
+// integrator / Embree ratio of throughput.csv in the scene's own row.
+void expect_quick_run_on_textured_scene(const std::string& obj, const std::string& label,
+                                        const std::filesystem::path& out) {
+  const CommandResult r = run_command(bench(obj + " --quick --width 32 --height 32 --out " + out.string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_TRUE(std::filesystem::exists(out / "summary.md"));
+  const std::string summary = slurp(out / "summary.md");
+  EXPECT_EQ(summary.find("Parts that failed"), std::string::npos) << summary;
+  for (const std::string& section : {"## Run time against error: " + label, "## Throughput against its limit: " + label,
+                                     std::string("## Cost against scene size"),
+                                     std::string("| scene | size | rays/s | Embree alone rays/s | integrator / Embree |")})
+    EXPECT_NE(summary.find(section), std::string::npos) << section << "\n" << summary;
+  const auto throughput = throughput_row(out / "throughput.csv");
+  const double ratio = throughput.count("ratio_to_embree") ? throughput.at("ratio_to_embree") : 0.0;
+  EXPECT_TRUE(std::isfinite(ratio) && ratio > 0.0) << ratio;
+  char cell[32];
+  std::snprintf(cell, sizeof cell, " | %.3f | ", ratio);
+  const size_t row = summary.find("\n| " + label + " | 32x32 | ");
+  ASSERT_NE(row, std::string::npos) << summary;
+  EXPECT_NE(summary.substr(row, summary.find('\n', row + 1) - row).find(cell), std::string::npos)
+      << cell << " not in the scene's row\n" << summary;
+  const auto sizes = csv_rows(slurp(out / "scene_sizes.csv"));
+  ASSERT_GE(sizes.size(), 1u);
+  EXPECT_GT(std::stod(sizes.front().at("ratio_to_embree")), 0.0);
+}
+
+TEST(BenchSmoke, QuickRunOnTheTexturedGarden) {
+  TempDir dir;
+  expect_quick_run_on_textured_scene(std::string(PATHVIEW_ASSETS_DIR) + "/textured-garden/textured-garden.obj",
+                                     "textured-garden", dir.path() / "out");
+}
+
+// As another tool exports a model: the MTL file in a folder beside the OBJ's,
+// its maps in folders below it, named with backslashes.
+TEST(BenchSmoke, QuickRunOnTexturesInSubfoldersNamedWithBackslashes) {
+  TempDir dir;
+  const auto root = dir.path() / "export";
+  std::filesystem::create_directories(root / "model");
+  std::filesystem::create_directories(root / "materials" / "textures" / "floor");
+  const std::vector<glm::u8vec3> texels = {{200, 40, 40}, {40, 200, 40}, {40, 40, 200}, {200, 200, 40}};
+  write_ppm((root / "materials" / "textures" / "skin.ppm").string(), 2, 2, texels);
+  write_ppm((root / "materials" / "textures" / "floor" / "tiles.ppm").string(), 2, 2, texels);
+  std::ofstream(root / "materials" / "scene.mtl") << "newmtl Skin\nKd 0.5 0.5 0.5\nmap_Kd textures\\skin.ppm\n"
+                                                    "newmtl Floor\nKd 0.5 0.5 0.5\nmap_Kd .\\textures\\floor\\tiles.ppm\n"
+                                                    "newmtl Light\nKd 0 0 0\nKe 8 8 8\n";
+  const std::string obj = (root / "model" / "scene.obj").string();
+  std::ofstream(obj) << "mtllib ../materials/scene.mtl\n"
+                        "v -2 0 -2\nv 2 0 -2\nv 2 0 2\nv -2 0 2\n"              // floor, facing up
+                        "v -1 0 0\nv 1 0 0\nv 1 1.5 0\nv -1 1.5 0\n"            // a standing quad
+                        "v -0.5 3 -0.5\nv 0.5 3 -0.5\nv 0.5 3 0.5\nv -0.5 3 0.5\n"  // light, facing down
+                        "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                        "usemtl Floor\nf 1/1 4/4 3/3\nf 1/1 3/3 2/2\n"
+                        "usemtl Skin\nf 5/1 6/2 7/3\nf 5/1 7/3 8/4\n"
+                        "usemtl Light\nf 9 10 11\nf 9 11 12\n";
+  // The loader finds both maps (else the bench would run on constant colours).
+  const Scene scene = load_obj(obj);
+  EXPECT_EQ(scene.textures.size(), 2u);
+  EXPECT_TRUE(scene.warnings.empty()) << scene.warnings.front();
+  expect_quick_run_on_textured_scene(obj, "scene", dir.path() / "out");
+}
+
 // The sizes part's scene keeps the textures, texture coordinates and smooth
 // normals the scene's materials and triangles refer to; the sphere has none.
 TEST(BenchSmoke, SphereSceneKeepsTheScenesTextures) {

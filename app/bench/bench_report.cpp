@@ -223,6 +223,16 @@ std::string efficiency_table(const BenchResults& r) {
   return o.str();
 }
 
+std::string throughput_ratio_table(const BenchResults& r) {
+  if (!r.throughput) return "";
+  const ThroughputResult& t = *r.throughput;
+  return "| scene | size | rays/s | Embree alone rays/s | integrator / Embree | integrator / Embree in the batch "
+         "loop's calls |\n|---|---|---:|---:|---:|---:|\n| " +
+         r.label + " | " + std::to_string(t.width) + "x" + std::to_string(t.height) + " | " +
+         mega(t.rays_per_second) + " M | " + mega(t.embree_rays_per_second) + " M | " +
+         fmt("%.3f", t.ratio_to_embree) + " | " + fmt("%.3f", t.ratio_to_embree_batched) + " |\n";
+}
+
 void write_summary(const std::string& path, const BenchResults& r) {
   const RenderSettings& b = r.base;
   std::ostringstream o;
@@ -266,7 +276,7 @@ void write_summary(const std::string& path, const BenchResults& r) {
 
   if (r.throughput) {
     const ThroughputResult& t = *r.throughput;
-    o << "## Throughput against its limit (" << t.width << "x" << t.height << ", "
+    o << "## Throughput against its limit: " << r.label << " (" << t.width << "x" << t.height << ", "
       << describe(effective(b, r.scene_has_lights)) << ")\n\n"
       << "Medians of " << t.rounds << " interleaved rounds; each round renders one pass with all " << t.threads
       << " threads, records one pass's rays and casts exactly those again through Embree alone "
@@ -283,7 +293,11 @@ void write_summary(const std::string& path, const BenchResults& r) {
       << mega(t.embree_batched_rays_per_second) << " M |\n"
       << "| integrator / Embree in those calls | " << fmt("%.3f", t.ratio_to_embree_batched) << " |\n"
       << "| paths/s, 1 thread | " << mega(t.one_thread_paths_per_second) << " M |\n"
-      << "| thread scaling, " << t.threads << " threads / 1 thread | " << fmt("%.2f", t.thread_scaling) << " |\n\n";
+      << "| thread scaling, " << t.threads << " threads / 1 thread | " << fmt("%.2f", t.thread_scaling) << " |\n\n"
+      << "The integrator against Embree alone in one row (rows of runs on other scenes paste under the same "
+         "header):\n\n"
+      << throughput_ratio_table(r) << "\n"
+      << "Data: `throughput.csv`.\n\n";
   }
 
   if (r.baseline) {

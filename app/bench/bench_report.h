@@ -54,6 +54,11 @@ std::string convergence_table(const BenchResults& r);
 // paste under one header.
 std::string efficiency_table(const BenchResults& r);
 
+// The throughput part's integrator / Embree ratios in one row, with the
+// scene's label in the first column, so that the rows of runs on several
+// scenes paste under one header. Empty when the part did not run.
+std::string throughput_ratio_table(const BenchResults& r);
+
 // The brute-force baseline the "vs" columns divide by: the bsdf configuration
 // with the base's roulette and bounce limit (plain "bsdf"), else the first
 // bsdf configuration, else the first. Null without runs.
