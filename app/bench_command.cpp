@@ -16,7 +16,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <new>
 #include <sstream>
+#include <stdexcept>
 
 namespace pv {
 namespace {
@@ -149,6 +151,35 @@ int fail(const std::string& message) {
   return 2;
 }
 
+// Runs one part of the bench. A part that throws is recorded and reported
+// on stderr at once, and the parts after it still run: one failure does not
+// cost the others' measurements, and summary.md shows what did run.
+template <typename Part>
+void run_part(const char* name, bench::BenchResults& results, Part&& part) {
+  auto record = [&](const std::string& message, int status) {
+    std::fprintf(stderr, "pathview bench: %s failed: %s\n", name, message.c_str());
+    results.failures.push_back({name, message, status});
+  };
+  try {
+    part();
+  } catch (const bench::BuildRunError& e) {
+    record(e.what(), e.status);
+  } catch (const SceneError& e) {
+    record(e.what(), 2);
+  } catch (const ImageError& e) {
+    record(e.what(), 2);
+  } catch (const std::bad_alloc&) {
+    record("out of memory", 1);
+  } catch (const std::exception& e) {
+    record(e.what(), 1);
+  }
+}
+
+// The parts measured against the reference cannot run without it.
+void require_reference(const bench::BenchResults& results) {
+  if (!results.reference) throw std::runtime_error("not run: it needs the reference, which failed");
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app, BenchCommand& cmd) {
@@ -252,53 +283,75 @@ int run_bench(const BenchCommand& cmd) {
   results.target_relmse = cmd.target_relmse;
   const fs::path out(cmd.out_dir);
 
-  try {
-    // The reference the convergence runs and the builds' renders are measured against.
-    if (plan->convergence || plan->baseline) {
-      const RenderSettings ref_settings = bench::reference_settings(o.settings);
-      bench::ReferenceRequest req{cmd.reference, cmd.out_dir, o.scene_path, ref_settings, camera, plan->reference_spp};
-      results.reference = bench::get_reference(req, prepared);
+  // The reference the convergence runs and the builds' renders are measured
+  // against. A file given with --reference is the user's input, checked
+  // before any part runs (as the baseline is); a rendered one is a part.
+  if (plan->convergence || plan->baseline) {
+    const bench::ReferenceRequest req{cmd.reference, cmd.out_dir, o.scene_path, bench::reference_settings(o.settings),
+                                      camera, plan->reference_spp};
+    if (!cmd.reference.empty()) {
+      try {
+        results.reference = bench::get_reference(req, prepared);
+      } catch (const ImageError& e) {
+        return fail(e.what());
+      }
+    } else {
+      run_part("reference", results, [&] { results.reference = bench::get_reference(req, prepared); });
     }
-    // Run time against error.
-    if (plan->convergence) {
+  }
+  // Run time against error.
+  if (plan->convergence) {
+    run_part("convergence", results, [&] {
+      require_reference(results);
       std::fprintf(stderr, "convergence: %zu runs x %g s\n", configs->size(), plan->seconds_per_config);
       const bench::ConvergenceRequest creq{*configs, camera, plan->seconds_per_config, &results.reference->image};
       results.convergence = bench::run_convergence(creq, prepared);
       const std::string csv = (out / "convergence.csv").string();
       bench::write_convergence_csv(csv, results.convergence);
       results.plot_note = bench::plot_convergence(csv, (out / "convergence.png").string());
-    }
-    // Throughput against its limit, and thread scaling.
-    if (plan->throughput) {
+    });
+  }
+  // Throughput against its limit, and thread scaling.
+  if (plan->throughput) {
+    run_part("throughput", results, [&] {
       const bench::ThroughputRequest treq{at_width(o.settings, plan->throughput_size), camera, plan->rounds};
       results.throughput = bench::measure_throughput(treq, prepared);
       bench::write_throughput_csv((out / "throughput.csv").string(), *results.throughput);
-    }
-    // Cost against scene size.
-    if (plan->sizes) {
+    });
+  }
+  // Cost against scene size.
+  if (plan->sizes) {
+    run_part("sizes", results, [&] {
       const bench::SceneSizeRequest sreq{sizes, at_width(o.settings, plan->sizes_size), camera, plan->rounds};
       results.scene_sizes = bench::measure_scene_sizes(sreq, prepared->scene);
       bench::write_scene_sizes_csv((out / "scene_sizes.csv").string(), results.scene_sizes);
-    }
-    // This build against the baseline build.
-    if (plan->baseline) {
+    });
+  }
+  // This build against the baseline build.
+  if (plan->baseline) {
+    run_part("baseline", results, [&] {
+      require_reference(results);
       breq.reference = &results.reference->image;
       results.baseline = bench::compare_with_baseline(breq);
       bench::write_baseline_csv((out / "baseline.csv").string(), *results.baseline);
-    }
-    bench::write_summary((out / "summary.md").string(), results);
-  } catch (const ImageError& e) {
-    return fail(e.what());
-  } catch (const SceneError& e) {
-    return fail(e.what());
-  } catch (const bench::BuildRunError& e) {
-    std::fprintf(stderr, "pathview bench: %s\n", e.what());
-    return e.status;
+    });
   }
-
-  std::ifstream summary(out / "summary.md");
-  std::cout << summary.rdbuf();
-  std::fprintf(stderr, "wrote %s\n", (out / "summary.md").c_str());
+  // The summary of the parts that ran, whichever failed.
+  const size_t failed_parts = results.failures.size();
+  run_part("summary", results, [&] { bench::write_summary((out / "summary.md").string(), results); });
+  const bool summary_written = results.failures.size() == failed_parts;
+  if (summary_written) {
+    std::ifstream summary(out / "summary.md");
+    std::cout << summary.rdbuf();
+    std::fprintf(stderr, "wrote %s\n", (out / "summary.md").c_str());
+  }
+  if (!results.failures.empty()) {
+    std::string parts;
+    for (const bench::PartFailure& f : results.failures) parts += (parts.empty() ? "" : ", ") + f.part;
+    std::fprintf(stderr, "pathview bench: failed: %s%s\n", parts.c_str(),
+                 summary_written ? " (summary.md holds the parts that ran)" : "");
+    return results.failures.front().status;
+  }
   return 0;
 }
 

@@ -607,6 +607,51 @@ TEST(BenchSmoke, SphereSceneKeepsTheScenesTextures) {
   EXPECT_EQ(s.material_of(uint32_t(s.triangles.size() - 1)).name, "bench-sphere");
 }
 
+// A part that fails as it runs (here the sizes part: its OBJ files go to a
+// temp folder that does not exist) is reported, and the others' results are
+// kept: summary.md and throughput.csv are written, the exit status is not 0.
+TEST(BenchSmoke, AFailingPartKeepsTheOthersSummary) {
+  TempDir dir;
+  const auto out = dir.path() / "out";
+  const std::string missing = (dir.path() / "no-such-folder").string();
+  const CommandResult r = run_command("TMPDIR=" + missing + " " +
+                                      bench(kCornell + " --quick --width 16 --height 16 --parts throughput,sizes --out " +
+                                            out.string()));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("pathview bench: sizes failed: cannot create a temporary folder"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("pathview bench: failed: sizes (summary.md holds the parts that ran)"), std::string::npos)
+      << r.err;
+  ASSERT_TRUE(std::filesystem::exists(out / "summary.md")) << r.err;
+  const std::string summary = slurp(out / "summary.md");
+  EXPECT_NE(summary.find("## Parts that failed"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("| sizes | cannot create a temporary folder"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("## Throughput against its limit: cornell-box"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\n| cornell-box | 32x32 | "), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("## Cost against scene size"), std::string::npos) << summary;
+  EXPECT_GT(throughput_row(out / "throughput.csv")["ratio_to_embree"], 0.0);
+  EXPECT_FALSE(std::filesystem::exists(out / "scene_sizes.csv"));
+}
+
+// The reference the bench renders cannot be written (its path is a folder):
+// the parts measured against it do not run and say why, the others do.
+TEST(BenchSmoke, AFailedReferenceStopsOnlyThePartsThatNeedIt) {
+  TempDir dir;
+  const auto out = dir.path() / "out";
+  std::filesystem::create_directories(out / "reference.exr");
+  const CommandResult r = run_command(
+      bench(kCornell + " --quick --width 16 --height 16 --parts convergence,throughput --out " + out.string()));
+  EXPECT_NE(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("pathview bench: reference failed: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("pathview bench: convergence failed: not run: it needs the reference, which failed"),
+            std::string::npos)
+      << r.err;
+  const std::string summary = slurp(out / "summary.md");
+  EXPECT_NE(summary.find("| reference | "), std::string::npos) << summary;
+  EXPECT_NE(summary.find("| convergence | not run: it needs the reference"), std::string::npos) << summary;
+  EXPECT_EQ(summary.find("## Run time against error"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("## Throughput against its limit"), std::string::npos) << summary;
+}
+
 TEST(BenchSmoke, ItselfAsBaselineRendersTheSameImage) {
   TempDir dir;
   const auto out = dir.path() / "out";

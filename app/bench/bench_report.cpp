@@ -242,6 +242,17 @@ void write_summary(const std::string& path, const BenchResults& r) {
     << ". Times are wall-clock; ratios compare runs interleaved side by side in this one bench run: in this "
        "process, except the baseline part's (both builds as child processes, alternating which goes first).\n\n";
 
+  if (!r.failures.empty()) {
+    o << "## Parts that failed\n\nThe sections below are the parts that ran; these did not finish:\n\n"
+      << "| part | reason |\n|---|---|\n";
+    for (const PartFailure& f : r.failures) {
+      std::string cell;  // one table cell: no line breaks, no bare column bars
+      for (char c : f.message) cell += c == '|' ? std::string("\\|") : std::string(1, c == '\n' ? ' ' : c);
+      o << "| " << f.part << " | " << cell << " |\n";
+    }
+    o << "\n";
+  }
+
   if (!r.convergence.empty()) {
     const ConvergenceRun* base = baseline(r);
     const std::string base_text =

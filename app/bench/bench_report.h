@@ -14,6 +14,14 @@
 
 namespace pv::bench {
 
+// A part that failed as it ran: its name, the one-line reason, and the
+// bench's exit status for it (2: the input, a file; 1: this build).
+struct PartFailure {
+  std::string part;
+  std::string message;
+  int status = 1;
+};
+
 // Everything one bench run measured; parts that did not run are empty.
 struct BenchResults {
   std::string scene_path;
@@ -30,6 +38,7 @@ struct BenchResults {
   std::vector<SceneSizeRow> scene_sizes;
   std::optional<BaselineResult> baseline;
   std::string plot_note;  // how the plot went ("written", or why it was skipped)
+  std::vector<PartFailure> failures;  // in the order the parts ran
 };
 
 // Each throws ImageError (write_file_atomic) with the path on failure.
