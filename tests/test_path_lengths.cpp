@@ -171,6 +171,59 @@ TEST(PathLengths, TableChangesNoImageAndIsDeterministic) {
   }
 }
 
+// The viewer counts only while its chart is open: switched on between
+// passes, the table counts exactly the paths of the passes from then on
+// (every path alive at 0, the film's sums of those passes), and switching
+// it leaves the image bit for bit as a render that never counts (both path
+// loops). Switching it on again starts afresh.
+TEST(PathLengths, TableSwitchedBetweenPassesCountsFromThenAndChangesNoImage) {
+  for (const PathLoop loop : {PathLoop::scalar, PathLoop::batch}) {
+    SCOPED_TRACE(to_string(loop));
+    RenderSettings s = term_settings(LightSampling::mis, 0, -1, 9, 5);
+    s.width = 40;
+    s.path_loop = loop;
+    const RenderResult plain = render(cornell(), s, cornell_camera());
+    Renderer r(cornell(), s, cornell_camera());
+    const uint64_t pass_paths = uint64_t(s.width) * uint64_t(s.height);
+    for (int i = 0; i < 2; ++i) r.render_pass();
+    r.set_path_length_stats(true);
+    EXPECT_EQ(r.path_length_stats_from().passes, 2u);
+    EXPECT_EQ(r.path_length_stats_from().paths, 2 * pass_paths);
+    for (int i = 0; i < 3; ++i) r.render_pass();
+    EXPECT_EQ(r.path_length_stats().alive[0], 3 * pass_paths);
+    EXPECT_EQ(r.path_length_stats().alive[0], r.stats().paths - r.path_length_stats_from().paths);
+    r.set_path_length_stats(false);
+    r.render_pass();
+    EXPECT_EQ(r.path_length_stats().alive[0], 3 * pass_paths) << "off: no more counting";
+    r.set_path_length_stats(true);
+    r.set_path_length_stats(true);  // already on: the count goes on
+    EXPECT_EQ(r.path_length_stats_from().passes, 6u);
+    EXPECT_EQ(r.path_length_stats().alive[0], 0u) << "on again: a fresh count";
+    for (int i = 0; i < 3; ++i) r.render_pass();
+    ASSERT_EQ(r.stats().passes, uint64_t(s.spp));
+    EXPECT_EQ(r.path_length_stats().alive[0], 3 * pass_paths);
+    EXPECT_EQ(plain.film.weighted_sums(), r.film().weighted_sums());
+
+    // The whole count of those three passes: the same table as a renderer
+    // that counts only them, and their share of the film's luminance.
+    Renderer whole(cornell(), s, cornell_camera());
+    whole.set_path_length_stats(true);
+    for (int i = 0; i < 6; ++i) whole.render_pass();
+    const Film six = whole.film();
+    whole.set_path_length_stats(false);
+    whole.set_path_length_stats(true);
+    for (int i = 0; i < 3; ++i) whole.render_pass();
+    EXPECT_TRUE(whole.path_length_stats() == r.path_length_stats());
+    double added = 0.0, table = 0.0;
+    for (size_t p = 0; p < six.weighted_sums().size(); ++p)
+      added += double(luminance(vec3(whole.film().weighted_sums()[p]))) - double(luminance(vec3(six.weighted_sums()[p])));
+    for (const double l : r.path_length_stats().luminance) table += l;
+    EXPECT_NEAR(table, added, 1e-4 * added);
+    r.reset();
+    EXPECT_EQ(r.path_length_stats_from().paths, 0u);
+  }
+}
+
 // What the table's luminance is comparable with: the film's sums of w L
 // (weighted by the filter, summed over all samples), not its means; with a
 // Gaussian filter the weights differ from 1, so a table summing unweighted

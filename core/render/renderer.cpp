@@ -67,7 +67,16 @@ void Renderer::reset() {
   film_.clear();
   stats_ = RenderStats{};
   path_lengths_ = PathLengthStats{};
+  path_lengths_from_ = RenderStats{};
   next_pass_ = 0;
+}
+
+void Renderer::set_path_length_stats(bool on) {
+  if (on && !collect_path_lengths_) {
+    path_lengths_ = PathLengthStats{};
+    path_lengths_from_ = stats_;
+  }
+  collect_path_lengths_ = on;
 }
 
 int Renderer::tile_count() const {

@@ -86,10 +86,19 @@ class Renderer {
   // While on, each pass also counts energy and path ends by path length
   // (per tile, summed in tile order: the same table for any thread count).
   // Off by default: the plain path loop then runs, with no counting at all.
-  void set_path_length_stats(bool on) { collect_path_lengths_ = on; }
+  // It may be switched between passes: counting changes no random number and
+  // no sample, so the image goes on as if it had never been switched.
+  // Switching it on starts a fresh count from the next pass.
+  void set_path_length_stats(bool on);
   bool collects_path_length_stats() const { return collect_path_lengths_; }
-  // Summed over the passes rendered while on, since the last reset.
+  // Summed over the passes rendered since it was last switched on (or since
+  // the last reset, if it has stayed on): every path of those passes, an
+  // aborted pass's finished tiles included, as in the film.
   const PathLengthStats& path_length_stats() const { return path_lengths_; }
+  // stats() when the count began: stats().paths - this.paths paths are
+  // counted, over stats().passes - this.passes passes. Zero when the count
+  // covers the whole image.
+  const RenderStats& path_length_stats_from() const { return path_lengths_from_; }
 
   // While on, each pass records every ray it casts, per tile in casting order
   // (recorded_rays()[tile]), replacing the previous pass's record. Recording
@@ -126,6 +135,7 @@ class Renderer {
   std::vector<RayRecord> recorded_rays_;  // one per tile while recording
   bool collect_path_lengths_ = false;
   PathLengthStats path_lengths_;
+  RenderStats path_lengths_from_;  // stats_ when the count began
   std::vector<PathLengthStats> tile_path_lengths_;  // one per tile, for the pass under way
 };
 
