@@ -111,7 +111,7 @@ SoakPlan make_soak_plan(uint64_t seed, int frames, int final_spp, const fs::path
         if (integer(0, 1)) out << "set target-spp " << integer(1, 16);
         else out << "set forever on";
         break;
-      default: out << "set " << pick({"panel", "overlay", "paused"}) << " " << pick({"on", "off", "off"}); break;
+      default: out << "set " << pick({"panel", "overlay", "paused", "path-lengths"}) << " " << pick({"on", "off", "off"}); break;
     }
     out << "\n";
   };

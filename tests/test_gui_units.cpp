@@ -167,7 +167,8 @@ TEST(GuiScript, EverySettingKeyTakesItsValue) {
       {"scale", "0.5"},          {"preview", "off"},     {"compare", "on"},     {"compare-left", "mis"},
       {"compare-right", "nee"},  {"split", "0.25"},      {"target-spp", "9"},   {"target-time", "2.5"},
       {"forever", "on"},         {"paused", "on"},       {"fov", "30"},         {"eye", "0,0,5"},
-      {"target", "0,1,0"},       {"up", "0,1,0"},        {"panel", "off"},      {"overlay", "off"}};
+      {"target", "0,1,0"},       {"up", "0,1,0"},        {"panel", "off"},      {"overlay", "off"},
+      {"path-lengths", "on"}};
   std::set<std::string> keys(setting_keys().begin(), setting_keys().end());
   EXPECT_EQ(keys.size(), setting_keys().size()) << "a key is listed twice";
   for (const std::string& k : setting_keys()) {

@@ -30,7 +30,10 @@ SideFrame copy_side(const Renderer& r) {
   s.error = e.relative_error;
   s.relmse = e.relmse;
   s.stats = r.stats();
-  s.path_lengths = r.path_length_stats();
+  if (r.collects_path_length_stats()) {
+    s.path_lengths = r.path_length_stats();
+    s.path_lengths_from = r.path_length_stats_from();
+  }
   return s;
 }
 
@@ -65,7 +68,8 @@ const char* to_string(SessionState s) {
   return "?";
 }
 
-RenderSession::RenderSession() : worker_([this] { run(); }) {}
+RenderSession::RenderSession(std::function<void()> on_change)
+    : on_change_(std::move(on_change)), worker_([this] { run(); }) {}
 
 RenderSession::~RenderSession() {
   {
@@ -103,6 +107,11 @@ void RenderSession::set_stop_rule(const StopRule& rule) {
     rule_ = rule;
   }
   wake_.notify_all();
+}
+
+void RenderSession::set_path_length_stats(bool on) {
+  std::lock_guard lock(mutex_);
+  path_lengths_ = on;  // read before the next pass; a pass under way goes on
 }
 
 std::shared_ptr<const SessionFrame> RenderSession::latest() const {
@@ -156,20 +165,28 @@ void RenderSession::run() {
   std::vector<std::vector<ConvergencePoint>> convergence;
   bool unpublished = false;
   auto last_publish = Clock::now();
+  SessionState announced = SessionState::idle;  // the state on_change last told of
 
+  auto notify = [&] {
+    if (on_change_) on_change_();
+  };
   auto publish = [&] {
     auto frame = snapshot(renderers, job, generation, convergence);
-    std::lock_guard lock(mutex_);
-    frame->serial = ++serial_;
-    frame_ = std::move(frame);
+    {
+      std::lock_guard lock(mutex_);
+      frame->serial = ++serial_;
+      frame_ = std::move(frame);
+    }
     unpublished = false;
     last_publish = Clock::now();
+    notify();
   };
 
   for (;;) {
     // Decide under the lock what to do next; the pass itself runs unlocked.
     bool rebuild = false;
     bool publish_now = false;
+    bool count_lengths = false;
     Renderer* next = nullptr;
     {
       std::unique_lock lock(mutex_);
@@ -196,7 +213,22 @@ void RenderSession::run() {
           break;
         }
         state_ = renderers.empty() ? SessionState::idle : paused_ ? SessionState::paused : SessionState::finished;
+        // The window learns of the new state before this thread sleeps on it;
+        // unlocked, anything may have changed, so decide again.
+        if (state_ != announced) {
+          announced = state_;
+          lock.unlock();
+          notify();
+          lock.lock();
+          continue;
+        }
         wake_.wait(lock);
+      }
+      count_lengths = path_lengths_;
+      if (state_ != announced) {
+        announced = state_;
+        lock.unlock();
+        notify();
       }
     }
 
@@ -213,7 +245,6 @@ void RenderSession::run() {
           s.env_kind = EnvironmentKind::constant;
           r = std::make_unique<Renderer>(job.scene, s, job.camera);
         }
-        r->set_path_length_stats(true);  // the panel's energy-by-length charts
         return r;
       };
       if (job.compare) {
@@ -234,6 +265,8 @@ void RenderSession::run() {
       continue;
     }
 
+    // Only between passes, and only the first side: the panel charts that one.
+    for (size_t i = 0; i < renderers.size(); ++i) renderers[i]->set_path_length_stats(count_lengths && i == 0);
     const RenderStats pass = next->render_pass(&stop_pass_);
     if (pass.passes == 0) continue;  // aborted: something changed
     unpublished = true;

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -47,7 +48,10 @@ struct SideFrame {
   std::vector<float> pixel_relmse;   // relmse_map: per-pixel relMSE (the heatmap); < 0 undefined
   float max_weight = 0.0f;           // max sum w, normalises the weight view
   RenderStats stats;
-  PathLengthStats path_lengths;      // energy and path ends by length (the panel's charts)
+  // Energy and path ends by length (the panel's charts), counted only while
+  // asked for (set_path_length_stats), on the first side: none when not.
+  std::optional<PathLengthStats> path_lengths;
+  RenderStats path_lengths_from;     // stats when the count began (zero: the whole image)
   double error = -1.0;               // relative error, sqrt(relmse); < 0 unknown
   double relmse = -1.0;              // the mean of pixel_relmse (error_from_map); < 0 unknown
   std::vector<ConvergencePoint> convergence;
@@ -69,7 +73,10 @@ const char* to_string(SessionState s);
 
 class RenderSession {
  public:
-  RenderSession();
+  // on_change, if set, is called on the worker thread after every snapshot
+  // handed over and every change of state(), so that a window can sleep
+  // until there is something new to show.
+  explicit RenderSession(std::function<void()> on_change = {});
   ~RenderSession();
   RenderSession(const RenderSession&) = delete;
   RenderSession& operator=(const RenderSession&) = delete;
@@ -78,6 +85,10 @@ class RenderSession {
   void start(RenderJob job);
   void set_paused(bool paused);
   void set_stop_rule(const StopRule& rule);
+  // Whether the first side counts path lengths, from its next pass on
+  // (Renderer::set_path_length_stats): no restart, the image is unchanged.
+  // Off by default; a new job starts counting at once if on.
+  void set_path_length_stats(bool on);
 
   // The newest snapshot (null before the first pass of the first job).
   std::shared_ptr<const SessionFrame> latest() const;
@@ -98,10 +109,12 @@ class RenderSession {
   uint64_t generation_ = 0;
   bool paused_ = false;
   bool quit_ = false;
+  bool path_lengths_ = false;
   StopRule rule_;
   SessionState state_ = SessionState::idle;
   std::shared_ptr<const SessionFrame> frame_;
   uint64_t serial_ = 0;
+  const std::function<void()> on_change_;
 
   std::thread worker_;  // last: starts after everything above is built
 };

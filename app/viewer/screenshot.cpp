@@ -89,7 +89,13 @@ nlohmann::json screenshot_sidecar(const SessionFrame& frame, const std::string& 
     r.error.relmse = side.relmse;
     r.path_lengths = side.path_lengths;
     r.outputs = {paths.png, paths.exr};
-    return to_json(r);
+    nlohmann::json j = to_json(r);
+    // The count may cover only the passes since the chart opened.
+    if (side.path_lengths) {
+      j["path_lengths"]["counted_paths"] = side.stats.paths - side.path_lengths_from.paths;
+      j["path_lengths"]["counted_from_spp"] = side.path_lengths_from.passes;
+    }
+    return j;
   };
   nlohmann::json j = frame.sides.size() == 1 ? side_report(frame.sides[0]) : nlohmann::json::object();
   if (frame.sides.size() > 1) {

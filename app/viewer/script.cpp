@@ -28,7 +28,7 @@ const std::map<std::string, CommandShape>& command_shapes() {
       {"resize", {2, 2, A::integer}},         {"screenshot", {0, 1, A::text}},
       {"screenshot-window", {1, 1, A::text}}, {"dump-state", {1, 1, A::text}},
       {"open", {1, 2, A::text}},              {"copy-command", {0, 0, A::none}},
-      {"wait-loaded", {0, 0, A::none}},
+      {"wait-loaded", {0, 0, A::none}},       {"wait-seconds", {1, 1, A::number}},
       {"echo", {0, 1000, A::text}},           {"quit", {0, 0, A::none}},
       {"key", {1, 1, A::text}},               {"open-bundled", {1, 1, A::text}},
   };
@@ -104,6 +104,8 @@ std::vector<ViewSettingRow> make_view_rows() {
       toggle(Id::paused, "paused", "Pause the render"),
       toggle(Id::panel, "panel", "Show the side panel"),
       toggle(Id::overlay, "overlay", "Show the stats label, the divider and messages over the image"),
+      toggle(Id::path_lengths, "path-lengths",
+             "Open the panel's energy-by-length charts (paths are counted by length only while open)"),
   };
 }
 #pragma GCC diagnostic pop
@@ -148,6 +150,7 @@ void apply_view_row(const ViewSettingRow& row, const SettingValue& v, ViewParams
     case ViewSettingId::paused: p.paused = on(); break;
     case ViewSettingId::panel: p.show_panel = on(); break;
     case ViewSettingId::overlay: p.show_overlay = on(); break;
+    case ViewSettingId::path_lengths: p.show_path_lengths = on(); break;
   }
 }
 
@@ -223,6 +226,8 @@ Script parse_script(const std::string& text, const std::string& name) {
       }
     }
     if (cmd.name == "dolly" && !(*parse_number(cmd.args[0]) > 0.0)) fail("dolly: the distance factor must be > 0");
+    if (cmd.name == "wait-seconds" && !(*parse_number(cmd.args[0]) >= 0.0 && *parse_number(cmd.args[0]) <= 3600.0))
+      fail("wait-seconds: the time must be 0 to 3600 seconds");
     if (cmd.name == "resize" && (*parse_integer(cmd.args[0]) < 16 || *parse_integer(cmd.args[1]) < 16))
       fail("resize: the viewport must be at least 16 x 16");
     if (cmd.name == "key" && canonical_key_name(cmd.args[0]).empty()) {

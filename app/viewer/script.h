@@ -1,7 +1,8 @@
 // Viewer automation: a small line-based command script (for tests and demos),
 // parsed and checked completely before the window opens. One command a line,
 // '#' starts a comment:
-//   wait-frames N | wait-spp N | orbit DX DY | dolly F | pan DX DY | frame |
+//   wait-frames N | wait-spp N | wait-seconds S | orbit DX DY | dolly F |
+//   pan DX DY | frame |
 //   reset-camera | set KEY VALUE | pause | resume | resize W H |
 //   screenshot [PATH] | screenshot-window PATH | dump-state PATH | open PATH |
 //   open-bundled NAME | key NAME | copy-command | echo TEXT | quit
@@ -47,7 +48,7 @@ Script load_script(const std::string& path);
 // panel), as rows like the render settings' (render/setting_table.h).
 enum class ViewSettingId {
   exposure, tonemap, view, scale, preview, compare, compare_left, compare_right, split,
-  target_spp, target_time, forever, paused, panel, overlay,
+  target_spp, target_time, forever, paused, panel, overlay, path_lengths,
 };
 struct ViewSettingRow {
   ViewSettingId id;

@@ -369,6 +369,35 @@ void display_controls(ViewParams& p) {
   ImGui::Checkbox("Overlay (O)", &p.show_overlay);
 }
 
+// The charts of the first side's count, and which paths it covers: those of
+// the passes since the chart opened, or every path of the image when it was
+// open as the render started.
+void path_length_section(const SessionFrame& f, SessionState state, PanelActions& a) {
+  const SideFrame& s = f.sides[0];
+  if (f.sides.size() > 1) ImGui::TextDisabled("left side (%s)", to_string(s.light_sampling));
+  if (!s.path_lengths || s.path_lengths->alive[0] == 0) {
+    if (state == SessionState::rendering) {
+      ImGui::TextDisabled("counting the paths of the passes from now on...");
+      return;
+    }
+    ImGui::TextWrapped("Paths are counted by length only while this chart is open; the render was %s before it "
+                       "opened.", to_string(state));
+    if (ImGui::Button("Restart and count")) a.restart = true;
+    return;
+  }
+  const uint64_t counted = s.path_lengths->alive[0];
+  const uint64_t passes = s.stats.passes - s.path_lengths_from.passes;
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  if (s.path_lengths_from.paths == 0)
+    ImGui::TextWrapped("over all %s paths (%llu spp)", format_count(double(counted)).c_str(),
+                       (unsigned long long)passes);
+  else
+    ImGui::TextWrapped("over %s paths: the %llu spp since opened", format_count(double(counted)).c_str(),
+                       (unsigned long long)passes);
+  ImGui::PopStyleColor();
+  draw_path_length_charts(*s.path_lengths, 110.0f);
+}
+
 }  // namespace
 
 PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInfo& info, float window_width,
@@ -405,12 +434,12 @@ PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInf
     else stats_table(*f);
   }
 
-  if (ImGui::CollapsingHeader("Energy by path length", ImGuiTreeNodeFlags_DefaultOpen)) {
+  // Closed by default: paths are counted by length only while it is open.
+  ImGui::SetNextItemOpen(params.show_path_lengths, ImGuiCond_Always);
+  params.show_path_lengths = ImGui::CollapsingHeader("Energy by path length");
+  if (params.show_path_lengths) {
     if (!f || f->sides.empty()) ImGui::TextDisabled("no samples yet");
-    else {
-      if (f->sides.size() > 1) ImGui::TextDisabled("left side (%s)", to_string(f->sides[0].light_sampling));
-      draw_path_length_charts(f->sides[0].path_lengths, 110.0f);
-    }
+    else path_length_section(*f, info.state, a);
   }
 
   if (ImGui::CollapsingHeader("Convergence", ImGuiTreeNodeFlags_DefaultOpen)) {

@@ -38,6 +38,9 @@ struct ViewParams {
   bool paused = false;
   bool show_panel = true;
   bool show_overlay = true;  // the stats label, the divider and messages over the image
+  // The panel's energy-by-length charts are open: only then are path lengths
+  // counted (counting slows the path loops).
+  bool show_path_lengths = false;
 };
 
 }  // namespace pv

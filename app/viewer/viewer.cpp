@@ -35,8 +35,16 @@ constexpr double kPreviewHoldSeconds = 0.15;
 constexpr double kTargetFrameSeconds = 1.0 / 60.0;
 constexpr double kMessageSeconds = 6.0;
 constexpr size_t kMaxLogLines = 200;
+// Frames drawn after an event: ImGui takes a couple to settle (a click's
+// effect, a hover, a header opening).
+constexpr int kSettleFrames = 3;
+// The longest sleep between looks at what needs a frame: a wake that went
+// missing costs at most this much delay, and no frame.
+constexpr double kLongestSleepSeconds = 0.5;
 
 }  // namespace
+
+void wake_event_loop() { glfwPostEmptyEvent(); }
 
 void Viewer::log(const std::string& text, bool error) {
   std::fprintf(stderr, "pathview view: %s%s\n", error ? "error: " : "", text.c_str());
@@ -46,6 +54,7 @@ void Viewer::log(const std::string& text, bool error) {
   message_is_error_ = error;
   message_time_ = Clock::now();
   if (error) last_error_ = text;
+  settle_frames_ = kSettleFrames;  // the log and the toast show it
 }
 
 DisplayOptions Viewer::display_options() const {
@@ -162,6 +171,59 @@ void Viewer::poll_background_work() {
   poll_screenshots();
 }
 
+bool Viewer::must_keep_drawing() const {
+  if (drag_button_ >= 0 || ImGui::IsAnyItemActive()) return true;  // orbiting, a slider held, typing
+  for (const bool down : ImGui::GetIO().MouseDown)
+    if (down) return true;
+  // The progress bar, and background work that nothing wakes the loop for.
+  if (loading_.valid() || !screenshot_queue_.empty() || screenshot_writing_.valid() || !window_capture_.empty())
+    return true;
+  // A script's command waits for frames, but for passes and time: those wake the loop.
+  if (script_ && scene_.prepared && script_pc_ < script_->commands.size()) {
+    const std::string& name = script_->commands[script_pc_].name;
+    if (name != "wait-spp" && name != "wait-seconds") return true;
+  }
+  return false;
+}
+
+std::optional<Clock::time_point> Viewer::next_deadline() const {
+  std::optional<Clock::time_point> first;
+  auto consider = [&](Clock::time_point t) {
+    if (!first || t < *first) first = t;
+  };
+  // The preview gives way to the full resolution once the camera rests.
+  if (job_ && job_->preview)
+    consider(last_camera_change_ + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(kPreviewHoldSeconds)));
+  // The toast goes.
+  const auto toast_end =
+      message_time_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(kMessageSeconds));
+  if (!message_.empty() && Clock::now() < toast_end) consider(toast_end);
+  if (script_wait_until_) consider(*script_wait_until_);
+  return first;
+}
+
+bool Viewer::needs_frame() {
+  if (glfwWindowShouldClose(window_) || quit_) return true;
+  if (events_.any) {
+    events_.any = false;
+    settle_frames_ = kSettleFrames;
+  }
+  if (settle_frames_ > 0 || must_keep_drawing()) return true;
+  if (session_.latest() != shown_ || session_.state() != state_) return true;  // a pass, or a new state
+  const auto deadline = next_deadline();
+  return deadline && *deadline <= Clock::now();
+}
+
+void Viewer::wait_until_needed() {
+  while (!needs_frame()) {
+    double sleep = kLongestSleepSeconds;
+    if (const auto deadline = next_deadline())
+      sleep = std::clamp(std::chrono::duration<double>(*deadline - Clock::now()).count(), 0.001, sleep);
+    glfwWaitEventsTimeout(sleep);  // events, and the render session's wake
+  }
+}
+
 void Viewer::copy_render_command() {
   RenderSettings s = params_.settings;
   const uint64_t spp = shown_ ? shown_->spp() : 0;
@@ -222,6 +284,9 @@ void Viewer::apply_params(int viewport_w, int viewport_h, bool restart) {
     job.settings.width = std::max(1, job.settings.width / params_.preview_divisor);
     job.settings.height = std::max(1, job.settings.height / params_.preview_divisor);
   }
+  // Counting path lengths slows the passes: only while the chart is on
+  // screen. Before a restart, so that an open chart counts its first pass.
+  session_.set_path_length_stats(params_.show_panel && params_.show_path_lengths);
   if (restart || !job_ || !same_job(job, *job_)) {
     session_.start(job);
     job_ = std::move(job);
@@ -344,7 +409,9 @@ int Viewer::run() {
       open_file(path);
     }
     events_.dropped.clear();
+    const size_t script_pc = script_pc_;
     if (!step_script()) quit_ = true;
+    if (script_pc_ != script_pc) settle_frames_ = kSettleFrames;
     poll_background_work();
     draw_overlay(viewport_units, float(win_h));
     draw_loading(viewport_units, float(win_h));
@@ -369,13 +436,18 @@ int Viewer::run() {
     }
     glfwSwapBuffers(window_);
     ++frames_drawn_;
+    if (settle_frames_ > 0) --settle_frames_;
 
-    // UI at about 60 fps; the rest of the time belongs to the render threads.
+    // The UI's rate while it draws continuously (a frame after a sleep says nothing of it).
     const double dt = std::chrono::duration<double>(Clock::now() - last_frame).count();
-    ui_fps_ = dt > 0 ? 0.9f * ui_fps_ + 0.1f * float(1.0 / dt) : ui_fps_;
+    if (dt > 0 && dt < 4 * kTargetFrameSeconds) ui_fps_ = 0.9f * ui_fps_ + 0.1f * float(1.0 / dt);
+    // At most about 60 fps; events that arrive meanwhile are handled (and
+    // wait for the next frame), the rest of the time belongs to the render
+    // threads. Then sleep until something needs a frame.
+    for (double left; (left = kTargetFrameSeconds - std::chrono::duration<double>(Clock::now() - frame_start).count()) > 0;)
+      glfwWaitEventsTimeout(left);
+    wait_until_needed();
     last_frame = Clock::now();
-    const double busy = std::chrono::duration<double>(Clock::now() - frame_start).count();
-    if (busy < kTargetFrameSeconds) glfwWaitEventsTimeout(kTargetFrameSeconds - busy);
   }
   // Let background writes finish so that no screenshot is cut short.
   if (screenshot_writing_.valid()) {
@@ -411,12 +483,29 @@ void on_glfw_error(int, const char* description) { glfw_error_text() = descripti
 
 void on_scroll(GLFWwindow* w, double, double dy) {
   static_cast<Viewer*>(glfwGetWindowUserPointer(w))->events().wheel += dy;
+  static_cast<Viewer*>(glfwGetWindowUserPointer(w))->events().any = true;
 }
 
 void on_drop(GLFWwindow* w, int count, const char** paths) {
   // The first file of the drop; the loader reports what it cannot read.
   if (count > 0) static_cast<Viewer*>(glfwGetWindowUserPointer(w))->events().dropped.push_back(paths[0]);
+  static_cast<Viewer*>(glfwGetWindowUserPointer(w))->events().any = true;
 }
+
+// Any input or change of the window asks for frames (the loop sleeps
+// otherwise); ImGui's backend reads the input itself.
+void on_event(GLFWwindow* w) {
+  if (auto* viewer = static_cast<Viewer*>(glfwGetWindowUserPointer(w))) viewer->events().any = true;
+}
+void on_key(GLFWwindow* w, int, int, int, int) { on_event(w); }
+void on_char(GLFWwindow* w, unsigned) { on_event(w); }
+void on_mouse_button(GLFWwindow* w, int, int, int) { on_event(w); }
+void on_cursor_pos(GLFWwindow* w, double, double) { on_event(w); }
+void on_cursor_enter(GLFWwindow* w, int) { on_event(w); }
+void on_focus(GLFWwindow* w, int) { on_event(w); }
+void on_size(GLFWwindow* w, int, int) { on_event(w); }
+void on_refresh(GLFWwindow* w) { on_event(w); }
+void on_iconify(GLFWwindow* w, int) { on_event(w); }
 
 int no_window(const std::string& why) {
   std::fprintf(stderr,
@@ -483,6 +572,16 @@ int run_viewer(const ViewCommand& cmd) {
     // Ours first: the ImGui backend chains to them.
     glfwSetScrollCallback(window, on_scroll);
     glfwSetDropCallback(window, on_drop);
+    glfwSetKeyCallback(window, on_key);
+    glfwSetCharCallback(window, on_char);
+    glfwSetMouseButtonCallback(window, on_mouse_button);
+    glfwSetCursorPosCallback(window, on_cursor_pos);
+    glfwSetCursorEnterCallback(window, on_cursor_enter);
+    glfwSetWindowFocusCallback(window, on_focus);
+    glfwSetWindowSizeCallback(window, on_size);
+    glfwSetFramebufferSizeCallback(window, on_size);
+    glfwSetWindowRefreshCallback(window, on_refresh);
+    glfwSetWindowIconifyCallback(window, on_iconify);
 
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();

@@ -58,7 +58,12 @@ struct ScreenshotRequest {
 struct InputEvents {
   double wheel = 0.0;
   std::vector<std::string> dropped;
+  bool any = false;  // an input or window event since the loop last looked
 };
+
+// Wakes the window's event loop from any thread (glfwPostEmptyEvent): the
+// render session calls it when it hands over a pass or changes state.
+void wake_event_loop();
 
 class Viewer {
  public:
@@ -83,6 +88,11 @@ class Viewer {
   void handle_actions(const PanelActions& a);
   void camera_changed() { last_camera_change_ = Clock::now(); }
   void poll_background_work();
+  // The loop draws a frame only when one is needed; in between it sleeps.
+  bool needs_frame();
+  bool must_keep_drawing() const;  // a drag, a widget in use, a load, a screenshot, a script's frame count
+  std::optional<Clock::time_point> next_deadline() const;  // a timed change on screen
+  void wait_until_needed();
   void copy_render_command();
   void apply_params(int viewport_w, int viewport_h, bool restart);
   bool fits_in_memory(const glm::ivec3& footprint);  // (width, height, sides); says why not, once per size
@@ -120,11 +130,12 @@ class Viewer {
   int script_resize_frames_ = -1;  // frames a script's `resize` has waited, -1: none waiting
   int script_failures_ = 0;  // script commands that failed: the exit status is then 1
   bool script_set_pending_ = false;  // a script's `set` not yet applied by apply_params
+  std::optional<Clock::time_point> script_wait_until_;  // a script's `wait-seconds` ends then
   glm::ivec3 accepted_footprint_{0, 0, 0};  // (width, height, sides) rendered at
   glm::ivec3 refused_footprint_{0, 0, 0};   // the last one too large for memory
   bool quit_ = false;
 
-  RenderSession session_;
+  RenderSession session_{wake_event_loop};
   std::optional<RenderJob> job_;  // what the session renders
   uint64_t restarts_ = 0;
   std::shared_ptr<const SessionFrame> shown_;
@@ -154,6 +165,7 @@ class Viewer {
   int viewport_w_ = 1, viewport_h_ = 1;
   int window_w_ = 0, window_h_ = 0;  // this frame's window size, in screen units
   uint64_t frames_drawn_ = 0;
+  int settle_frames_ = 0;  // frames still to draw after an event (ImGui settles over a few)
   uint64_t nonfinite_earlier_ = 0;  // non-finite samples of the jobs before shown_'s
 };
 

@@ -54,6 +54,12 @@ bool Viewer::write_state(const std::string& path) {
                        {"relmse", s.relmse},
                        {"convergence_points", s.convergence.size()},
                        {"convergence_slope", fit_loglog_slope(s.convergence).value_or(0.0)}});
+      // The path-length count (the chart's), when there is one: its paths
+      // and those of the passes since it began, which it must equal.
+      if (s.path_lengths)
+        sides.back()["path_lengths"] = {{"counted_paths", s.path_lengths->alive[0]},
+                                        {"paths_since_start", s.stats.paths - s.path_lengths_from.paths},
+                                        {"from_spp", s.path_lengths_from.passes}};
     }
   }
   uint64_t nonfinite_total = nonfinite_earlier_;
@@ -92,6 +98,7 @@ bool Viewer::write_state(const std::string& path) {
       {"viewport", {viewport_w_, viewport_h_}},
       {"sides", sides},
       {"frames", frames_drawn_},
+      {"path_length_chart", params_.show_panel && params_.show_path_lengths},
       {"nonfinite_samples_total", nonfinite_total},
       {"rss_kib", resident_kib()},
       {"screenshots", screenshots_},
@@ -118,6 +125,13 @@ bool Viewer::run_command(const ScriptCommand& c) {
     if (wait_frames_left_ < 0) wait_frames_left_ = int(count(0));
     if (wait_frames_left_-- > 0) return false;
     wait_frames_left_ = -1;
+  } else if (c.name == "wait-seconds") {
+    // Wall time, with the window drawing only what needs drawing.
+    if (!script_wait_until_)
+      script_wait_until_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                              std::chrono::duration<double>(*parse_number(a[0])));
+    if (Clock::now() < *script_wait_until_) return false;
+    script_wait_until_.reset();
   } else if (c.name == "wait-spp") {
     // Full resolution, current settings, enough samples; or the render stopped.
     const bool current = shown_ && job_ && shown_->generation == session_.generation() && !job_->preview;
