@@ -438,16 +438,16 @@ int Viewer::run() {
     ++frames_drawn_;
     if (settle_frames_ > 0) --settle_frames_;
 
-    // The UI's rate while it draws continuously (a frame after a sleep says nothing of it).
+    // The rate the window draws at: display rate while busy, less as passes land, none asleep.
     const double dt = std::chrono::duration<double>(Clock::now() - last_frame).count();
-    if (dt > 0 && dt < 4 * kTargetFrameSeconds) ui_fps_ = 0.9f * ui_fps_ + 0.1f * float(1.0 / dt);
+    ui_fps_ = dt > 0 ? 0.9f * ui_fps_ + 0.1f * float(1.0 / dt) : ui_fps_;
+    last_frame = Clock::now();
     // At most about 60 fps; events that arrive meanwhile are handled (and
     // wait for the next frame), the rest of the time belongs to the render
     // threads. Then sleep until something needs a frame.
     for (double left; (left = kTargetFrameSeconds - std::chrono::duration<double>(Clock::now() - frame_start).count()) > 0;)
       glfwWaitEventsTimeout(left);
     wait_until_needed();
-    last_frame = Clock::now();
   }
   // Let background writes finish so that no screenshot is cut short.
   if (screenshot_writing_.valid()) {
