@@ -5,6 +5,8 @@
 #include "render_command.h"
 #include "view_command.h"
 
+#include "base/lane_isa.h"
+
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -14,6 +16,8 @@
 #include <vector>
 
 int main(int argc, char** argv) {
+  // PATHVIEW_ISA read before any work: a bad value ends the program here.
+  (void)pv::best_lane_isa();
   CLI::App app{
       "pathview: an interactive progressive path tracer.\n"
       "Without a subcommand, `pathview [SCENE] [options]` is `pathview view [SCENE] [options]` (the bundled Cornell "

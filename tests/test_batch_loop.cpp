@@ -257,6 +257,35 @@ TEST(BatchLoop, HitLanesMaterialLookupsMatchScalar) {
   }
 }
 
+// PATHVIEW_ISA's values: unset or empty, the CPU's best; a level's name,
+// that level if the CPU has it, else an error that names the CPU's best;
+// any other value an error that lists the names.
+TEST(BatchLoop, PathviewIsaNamesALevel) {
+  for (LaneIsa cpu : {LaneIsa::x86_64, LaneIsa::x86_64_v3, LaneIsa::x86_64_v4}) {
+    EXPECT_EQ(choose_lane_isa(nullptr, cpu).isa, cpu);
+    EXPECT_EQ(choose_lane_isa(nullptr, cpu).error, "");
+    EXPECT_EQ(choose_lane_isa("", cpu).isa, cpu);
+    EXPECT_EQ(choose_lane_isa("", cpu).error, "");
+  }
+  const std::pair<const char*, LaneIsa> names[] = {
+      {"scalar", LaneIsa::x86_64}, {"avx2", LaneIsa::x86_64_v3}, {"avx512", LaneIsa::x86_64_v4}};
+  for (const auto& [name, isa] : names) {
+    EXPECT_EQ(lane_isa_name(isa), std::string(name));
+    const LaneIsaChoice on_v4 = choose_lane_isa(name, LaneIsa::x86_64_v4);
+    EXPECT_EQ(on_v4.isa, isa) << name;
+    EXPECT_EQ(on_v4.error, "") << name;
+  }
+  EXPECT_EQ(choose_lane_isa("avx2", LaneIsa::x86_64_v3).isa, LaneIsa::x86_64_v3);
+  EXPECT_EQ(choose_lane_isa("scalar", LaneIsa::x86_64).isa, LaneIsa::x86_64);
+  EXPECT_EQ(choose_lane_isa("avx512", LaneIsa::x86_64_v3).error,
+            "PATHVIEW_ISA=avx512: this CPU lacks it (its best is avx2)");
+  EXPECT_EQ(choose_lane_isa("avx2", LaneIsa::x86_64).error, "PATHVIEW_ISA=avx2: this CPU lacks it (its best is scalar)");
+  for (const char* bad : {"AVX2", "sse2", "avx", "avx512 ", "x86-64-v3", "1"})
+    EXPECT_EQ(choose_lane_isa(bad, LaneIsa::x86_64_v4).error,
+              std::string("PATHVIEW_ISA=") + bad + ": expected scalar, avx2 or avx512")
+        << bad;
+}
+
 // The hit pass in lanes (hit_lanes and the scalar steps of what it lists)
 // against the scalar hit pass: the same slots, the same lanes' fields and
 // the same estimates bit for bit, for the Cornell box's hits of rays from

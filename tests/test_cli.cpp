@@ -5,6 +5,7 @@
 #include "merge_command.h"
 #include "render_command.h"
 #include "view_command.h"
+#include "base/lane_isa.h"
 #include "scene/embree_scene.h"
 #include "film/image_io.h"
 #include "render/settings.h"
@@ -124,6 +125,21 @@ TEST(Cli, SceneArgumentsGiveTheNonDefaultSettingsAndParseBack) {
   RenderSettings k = default_app_settings();
   ASSERT_EQ(apply_environment(k, "0.5,0.25,0"), std::nullopt);
   EXPECT_EQ(parse_scene_arguments(scene_arguments(k, c)).settings, k);
+}
+
+// PATHVIEW_ISA caps the SIMD level (core/base/lane_isa.h): a level's name
+// runs; any other value, or a level the CPU lacks, stops pathview before
+// it does anything else, with exit status 2 and the reason.
+TEST(Cli, PathviewIsaIsCheckedFirst) {
+  for (LaneIsa isa : runnable_lane_isas()) {
+    const auto r = run_command(std::string("PATHVIEW_ISA=") + lane_isa_name(isa) + " " + exe() + " render --help");
+    EXPECT_EQ(r.status, 0) << lane_isa_name(isa) << ": " << r.err;
+  }
+  const auto bad = run_command("PATHVIEW_ISA=avx3 " + exe() + " render --help");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("pathview: error: PATHVIEW_ISA=avx3: expected scalar, avx2 or avx512"), std::string::npos)
+      << bad.err;
+  EXPECT_EQ(bad.out, "");
 }
 
 TEST(Cli, HelpDocumentsEveryRenderOption) {
