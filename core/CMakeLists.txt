@@ -37,7 +37,7 @@ add_library(pathview_core STATIC
   integrator/batch_loop.cpp integrator/batch_step.h
   integrator/batch_loop_general.cpp integrator/batch_loop_lambert.cpp
   integrator/lambert_lanes.cpp integrator/lambert_lanes.h
-  integrator/path_lanes.cpp integrator/path_lanes.h
+  integrator/path_lanes.cpp integrator/path_lanes.h integrator/path_lanes_body.inc
   # film: the accumulation buffer, pixel filters, error estimate, tonemap, image files
   film/error_estimate.cpp film/error_estimate.h
   film/film.cpp film/film.h

@@ -83,6 +83,28 @@ Render render(const std::string& scene, RenderSettings s, PathLoop loop, int pas
 
 bool same_bits(const vec4& a, const vec4& b) { return std::memcmp(&a, &b, sizeof(vec4)) == 0; }
 
+// The levels this machine runs the batch loop's lane passes at (AVX2,
+// AVX-512), lowest first.
+std::vector<LaneIsa> lane_pass_isas() {
+  std::vector<LaneIsa> isas;
+  for (LaneIsa isa : runnable_lane_isas())
+    if (isa >= LaneIsa::x86_64_v3) isas.push_back(isa);
+  return isas;
+}
+
+// Runs the kernels at one level while in scope (set_lane_isa), then at the
+// level before.
+class AtLaneIsa {
+ public:
+  explicit AtLaneIsa(LaneIsa isa) : before_(set_lane_isa(isa)) {}
+  ~AtLaneIsa() { set_lane_isa(before_); }
+  AtLaneIsa(const AtLaneIsa&) = delete;
+  AtLaneIsa& operator=(const AtLaneIsa&) = delete;
+
+ private:
+  LaneIsa before_;
+};
+
 // Every pixel's sums and moments, bit for bit; the first difference named.
 ::testing::AssertionResult same_film(const std::vector<FilmPixel>& a, const std::vector<FilmPixel>& b) {
   if (a.size() != b.size()) return ::testing::AssertionFailure() << "film sizes differ";
@@ -210,19 +232,37 @@ TEST(BatchLoop, LargeScenePrefetchingMatchesScalar) {
   }
 }
 
-// The hit lanes (core/integrator/path_lanes.h) look a material up in registers for up
-// to 16 materials and gather it from the materials beyond: the Cornell box
-// with each triangle's own material (32, some black, the light's two
-// emitting with and without kd), and with its four plus a black one, is
-// the scalar loop's image with either lookup.
+// The hit lanes (core/integrator/path_lanes.h) look a material up in
+// registers for up to a vector's lanes of materials (16 with AVX-512, 8
+// with AVX2) and gather it from the materials beyond: the Cornell box with
+// its four plus a black one, with three shades of each of them (15: a table
+// for AVX-512, gathers for AVX2), and with each triangle's own material (32,
+// some black, the light's two emitting with and without kd), is the scalar
+// loop's image with either lookup, at every level this machine runs.
 TEST(BatchLoop, HitLanesMaterialLookupsMatchScalar) {
   const LoadedAsset& box = loaded("cornell-box");
   const Scene& base = box.scene->scene;
-  for (const bool many : {false, true}) {
+  enum Variant { few, shades, own };
+  for (const Variant variant : {few, shades, own}) {
     std::vector<Material> materials = base.materials;
     std::vector<uint32_t> ids = base.material_ids;
-    if (many) {
+    materials.push_back(make_lambert(vec3(0.0f)));  // black, on the back wall
+    for (size_t t = 0; t < ids.size(); ++t)
+      if (base.materials[ids[t]].name == "white" && base.normals[t].z < -0.5f) ids[t] = uint32_t(materials.size() - 1);
+    if (variant == shades) {
+      const std::vector<Material> plain = materials;
       materials.clear();
+      for (const Material& m : plain)
+        for (const float shade : {1.0f, 0.6f, 0.3f}) {
+          materials.push_back(m);
+          materials.back().kd *= shade;
+        }
+      for (size_t t = 0; t < ids.size(); ++t) ids[t] = ids[t] * 3 + uint32_t(t % 3);
+      ASSERT_GT(materials.size(), 8u);
+      ASSERT_LE(materials.size(), 16u);
+    } else if (variant == own) {
+      materials.clear();
+      ids = base.material_ids;
       for (size_t t = 0; t < ids.size(); ++t) {
         Material m = base.materials[ids[t]];
         m.kd *= 0.4f + 0.3f * float(t % 3);
@@ -235,26 +275,72 @@ TEST(BatchLoop, HitLanesMaterialLookupsMatchScalar) {
         if (m.emissive() && emitting_black++ == 0) m.kd = vec3(0.0f);
       ASSERT_GT(materials.size(), 16u);
       ASSERT_EQ(emitting_black, 2u);
-    } else {
-      materials.push_back(make_lambert(vec3(0.0f)));  // black, on the back wall
-      for (size_t t = 0; t < ids.size(); ++t)
-        if (base.materials[ids[t]].name == "white" && base.normals[t].z < -0.5f) ids[t] = uint32_t(materials.size() - 1);
     }
     Scene scene = make_scene(base.positions, base.triangles, ids, materials, "box");
     ASSERT_TRUE(path::uses_lambert_vertex(scene));
-    ASSERT_EQ(scene.materials.size() > 16, many);
-    const LoadedAsset variant{prepare_scene(std::move(scene), kTriangles), box.camera};
+    ASSERT_EQ(scene.materials.size() > 16, variant == own);
+    const LoadedAsset lookups{prepare_scene(std::move(scene), kTriangles), box.camera};
     for (LightSampling l : {LightSampling::nee, LightSampling::mis, LightSampling::bsdf}) {
       RenderSettings s = small_settings();
       s.sampler = SamplerKind::sobol;
       s.light_sampling = l;
-      const Render scalar = render(variant, s, PathLoop::scalar, 2);
-      const Render batch = render(variant, s, PathLoop::batch, 2);
+      const Render scalar = render(lookups, s, PathLoop::scalar, 2);
       EXPECT_GT(total_luminance(scalar.pixels), 0.0);
-      EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << many << " " << to_string(l);
-      expect_same_stats(scalar.stats, batch.stats);
+      for (LaneIsa isa : runnable_lane_isas()) {
+        const AtLaneIsa at(isa);
+        const Render batch = render(lookups, s, PathLoop::batch, 2);
+        EXPECT_TRUE(same_film(scalar.pixels, batch.pixels))
+            << int(variant) << " " << to_string(l) << " " << lane_isa_name(isa);
+        expect_same_stats(scalar.stats, batch.stats);
+      }
     }
   }
+}
+
+// The batch loop at every level this machine runs (set_lane_isa: the lane
+// passes in AVX2 and in AVX-512 lanes, the scalar passes at baseline
+// x86-64), on the bundled scenes whose paths take the lane passes, with
+// Sobol numbers and each light sampling: the scalar passes' image, and the
+// scalar loop's, bit for bit, with the default bounces and with a length
+// range and roulette from bounce 1.
+TEST(BatchLoop, EveryLaneLevelGivesTheScalarPassesImage) {
+  std::vector<std::string> lane_scenes;
+  for (const char* scene : {"cornell-box", "veach-mis", "textured-garden", "env-spheres", "cornell-caustics"}) {
+    const Scene& sc = loaded(scene).scene->scene;
+    if (path::uses_lambert_vertex(sc) && path::path_lanes_available(sc, LaneIsa::x86_64_v3)) lane_scenes.push_back(scene);
+  }
+  ASSERT_FALSE(lane_scenes.empty());
+  EXPECT_EQ(lane_scenes.front(), "cornell-box");
+  for (const std::string& scene : lane_scenes)
+    for (LightSampling l : kAllLightSampling)
+      for (const bool range : {false, true}) {
+        RenderSettings s = small_settings();
+        s.sampler = SamplerKind::sobol;
+        s.light_sampling = l;
+        if (range) {
+          s.min_bounces = 2;
+          s.max_bounces = 6;
+          s.rr_start = 1;
+          s.rr_alpha = 0.4f;
+        }
+        SCOPED_TRACE(testing::Message() << scene << ", " << to_string(l) << (range ? ", a length range" : ""));
+        const Render scalar_loop = render(scene, s, PathLoop::scalar, 2);
+        Render scalar_passes;
+        {
+          const AtLaneIsa at(LaneIsa::x86_64);
+          scalar_passes = render(scene, s, PathLoop::batch, 2);
+        }
+        if (l != LightSampling::bsdf || !range) {
+          EXPECT_GT(total_luminance(scalar_passes.pixels), 0.0);
+        }
+        EXPECT_TRUE(same_film(scalar_loop.pixels, scalar_passes.pixels));
+        for (LaneIsa isa : lane_pass_isas()) {
+          const AtLaneIsa at(isa);
+          const Render lanes = render(scene, s, PathLoop::batch, 2);
+          EXPECT_TRUE(same_film(scalar_passes.pixels, lanes.pixels)) << lane_isa_name(isa);
+          expect_same_stats(scalar_passes.stats, lanes.stats);
+        }
+      }
 }
 
 // PATHVIEW_ISA's values: unset or empty, the CPU's best; a level's name,
@@ -291,16 +377,18 @@ TEST(BatchLoop, PathviewIsaNamesALevel) {
 // the same estimates bit for bit, for the Cornell box's hits of rays from
 // inside it in every direction (escapes through its open front, the
 // light's front and back, from paths in any order), at the first bounce
-// (after the camera: emission counts whole) and a later one (mis-weighted).
+// (after the camera: emission counts whole) and a later one (mis-weighted),
+// in every lane level this machine runs (AVX2, AVX-512).
 TEST(BatchLoop, HitPassInLanesMatchesTheScalarHitPass) {
   using namespace pv::path;
-  if (best_lane_isa() != LaneIsa::x86_64_v4) GTEST_SKIP() << "hit_lanes runs on AVX-512 machines only";
+  const std::vector<LaneIsa> isas = lane_pass_isas();
+  if (isas.empty()) GTEST_SKIP() << "hit_lanes runs on AVX2 and AVX-512 machines only";
   const PreparedScene& box = *loaded("cornell-box").scene;
   RenderSettings s = small_settings();
   s.light_sampling = LightSampling::mis;
   const IntegratorContext ctx{box.scene, *box.embree, box.lights, s, s.light_sampling};
   const PathLimits lim(ctx);
-  ASSERT_TRUE(path_lanes_available(box.scene));
+  for (LaneIsa isa : isas) ASSERT_TRUE(path_lanes_available(box.scene, isa)) << lane_isa_name(isa);
   constexpr size_t live = 301;  // a tail shorter than the lanes
   Rng rng(2, 7, 1);
   PathLanes paths(live);
@@ -321,31 +409,32 @@ TEST(BatchLoop, HitPassInLanesMatchesTheScalarHitPass) {
   box.embree->intersect_batch(paths.rays(), live, hits, RayBatchCall::packet16);
   const auto bits = [](const float* a, const float* b, size_t n) { return std::memcmp(a, b, n * sizeof(float)) == 0; };
   int lit = 0, emitting = 0;
-  for (const int bounce : {0, 2}) {
-    SCOPED_TRACE(testing::Message() << "bounce " << bounce);
-    const HitLanesStep step{box.scene, paths, hits, path.data(), live, length_counts(lim, bounce)};
-    LambertLanes want(live), got(live);
-    std::vector<uint32_t> want_k(live), want_path(live), got_k(live), got_path(live), listed(2 * live);
-    std::vector<PathRadiance<Uninstrumented>> want_radiance(live), got_radiance(live);
-    const size_t n = hit_pass(ctx, lim, step, bounce, want_radiance.data(), want, want_k.data(), want_path.data());
-    ASSERT_EQ(hit_pass_lanes(ctx, lim, step, bounce, got_radiance.data(), got, got_k.data(), got_path.data(),
-                             listed.data(), listed.data() + live),
-              n);
-    EXPECT_GT(n, live / 2);
-    want_k.resize(n), want_path.resize(n), got_k.resize(n), got_path.resize(n);
-    EXPECT_EQ(got_k, want_k);
-    EXPECT_EQ(got_path, want_path);
-    for (LambertLanes::Field f : {LambertLanes::px, LambertLanes::py, LambertLanes::pz, LambertLanes::gx,
-                                  LambertLanes::gy, LambertLanes::gz, LambertLanes::err, LambertLanes::wox,
-                                  LambertLanes::woy, LambertLanes::woz, LambertLanes::kdx, LambertLanes::kdy,
-                                  LambertLanes::kdz})
-      EXPECT_TRUE(bits(got[f], want[f], n)) << "field " << int(f);
-    for (size_t i = 0; i < live; ++i) {
-      const vec3 a = got_radiance[i].radiance, b = want_radiance[i].radiance;
-      EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "path " << i;
-      lit += b == vec3(0.0f) ? 0 : 1;
+  for (LaneIsa isa : isas)
+    for (const int bounce : {0, 2}) {
+      SCOPED_TRACE(testing::Message() << lane_isa_name(isa) << ", bounce " << bounce);
+      const HitLanesStep step{box.scene, paths, hits, path.data(), live, length_counts(lim, bounce)};
+      LambertLanes want(live), got(live);
+      std::vector<uint32_t> want_k(live), want_path(live), got_k(live), got_path(live), listed(2 * live);
+      std::vector<PathRadiance<Uninstrumented>> want_radiance(live), got_radiance(live);
+      const size_t n = hit_pass(ctx, lim, step, bounce, want_radiance.data(), want, want_k.data(), want_path.data());
+      ASSERT_EQ(hit_pass_lanes(ctx, lim, step, bounce, got_radiance.data(), got, got_k.data(), got_path.data(),
+                               listed.data(), listed.data() + live, isa),
+                n);
+      EXPECT_GT(n, live / 2);
+      want_k.resize(n), want_path.resize(n), got_k.resize(n), got_path.resize(n);
+      EXPECT_EQ(got_k, want_k);
+      EXPECT_EQ(got_path, want_path);
+      for (LambertLanes::Field f : {LambertLanes::px, LambertLanes::py, LambertLanes::pz, LambertLanes::gx,
+                                    LambertLanes::gy, LambertLanes::gz, LambertLanes::err, LambertLanes::wox,
+                                    LambertLanes::woy, LambertLanes::woz, LambertLanes::kdx, LambertLanes::kdy,
+                                    LambertLanes::kdz})
+        EXPECT_TRUE(bits(got[f], want[f], n)) << "field " << int(f);
+      for (size_t i = 0; i < live; ++i) {
+        const vec3 a = got_radiance[i].radiance, b = want_radiance[i].radiance;
+        EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "path " << i;
+        lit += b == vec3(0.0f) ? 0 : 1;
+      }
     }
-  }
   for (size_t k = 0; k < live; ++k) emitting += hits.hit(k) && box.scene.material_of(hits.prim[k]).emissive();
   EXPECT_GT(emitting, 10);
   EXPECT_GT(lit, 10);  // paths that gained emission (the black environment adds none)
@@ -355,10 +444,12 @@ TEST(BatchLoop, HitPassInLanesMatchesTheScalarHitPass) {
 // roulette_survives, roulette_beta) one slot at a time, with what the
 // renders above cannot reach: throughputs that are not finite (whose light
 // samples without a shadow ray are listed), directions without a density,
-// slots that skip paths, and a tail shorter than the lanes.
+// slots that skip paths, and a tail shorter than the lanes, at every lane
+// level this machine runs.
 TEST(BatchLoop, LeaveLanesMatchLeaveSlotBySlot) {
   using namespace pv::path;
-  if (best_lane_isa() != LaneIsa::x86_64_v4) GTEST_SKIP() << "leave_lanes runs on AVX-512 machines only";
+  const std::vector<LaneIsa> isas = lane_pass_isas();
+  if (isas.empty()) GTEST_SKIP() << "leave_lanes runs on AVX2 and AVX-512 machines only";
   constexpr size_t live = 150, n = 117;  // slots of some of the live paths
   Rng rng(5, 1, 9);
   std::vector<SobolSampler> samplers;
@@ -395,74 +486,77 @@ TEST(BatchLoop, LeaveLanesMatchLeaveSlotBySlot) {
     lanes.light_ok()[q] = rng.next_float() < 0.7f ? 1 : 0;
   }
   const auto bits = [](const vec3& v) { return std::array{std::bit_cast<uint32_t>(v.x), std::bit_cast<uint32_t>(v.y), std::bit_cast<uint32_t>(v.z)}; };
-  for (const float alpha : {0.0f, 0.3f}) {
-    for (const bool next_rays : {true, false}) {
-      SCOPED_TRACE(testing::Message() << "alpha " << alpha << " next rays " << next_rays);
-      PathLanes out(live);  // leave_lanes compacts in place: a fresh copy each time
-      for (size_t f = 0; f < PathLanes::kFields; ++f) std::copy_n(paths[f], live, out[f]);
-      std::vector<uint32_t> out_path = live_path;
-      ShadowLanes shadow(n);
-      std::vector<ZeroLight> zero(n);
-      size_t n_shadow = 0, n_zero = 0;
-      const LeaveLanesStep step{lanes, slot_k.data(), n, pairs.bits(sample_layout::roulette(bounce)), true, alpha,
-                                next_rays};
-      const size_t next = leave_lanes(step, out, out_path.data(), shadow, n_shadow, zero.data(), n_zero);
-      size_t want_shadow = 0, want_zero = 0, want_next = 0;
-      for (size_t q = 0; q < n; ++q) {
-        const uint32_t k = slot_k[q], i = live_path[k];
-        const vec3 beta = paths.get(PathLanes::bx, k);
-        if (lanes.light_ok()[q]) {
-          ASSERT_LT(want_shadow, n_shadow);
-          EXPECT_EQ(shadow.path()[want_shadow], i);
-          EXPECT_EQ(bits(shadow.get(ShadowLanes::ox, want_shadow)), bits(lanes.get(LambertLanes::ox, q)));
-          EXPECT_EQ(bits(shadow.get(ShadowLanes::dx, want_shadow)), bits(lanes.get(LambertLanes::sx, q)));
-          EXPECT_EQ(bits(shadow.get(ShadowLanes::cx, want_shadow)), bits(lanes.get(LambertLanes::cx, q)));
-          EXPECT_EQ(bits(shadow.get(ShadowLanes::bx, want_shadow)), bits(beta));
-          ++want_shadow;
-        } else if (zero_light_sample_matters(beta)) {
-          ASSERT_LT(want_zero, n_zero);
-          EXPECT_EQ(zero[want_zero].path, i);
-          EXPECT_EQ(bits(zero[want_zero].beta), bits(beta));
-          ++want_zero;
+  for (LaneIsa isa : isas)
+    for (const float alpha : {0.0f, 0.3f}) {
+      for (const bool next_rays : {true, false}) {
+        SCOPED_TRACE(testing::Message() << lane_isa_name(isa) << ", alpha " << alpha << " next rays " << next_rays);
+        PathLanes out(live);  // leave_lanes compacts in place: a fresh copy each time
+        for (size_t f = 0; f < PathLanes::kFields; ++f) std::copy_n(paths[f], live, out[f]);
+        std::vector<uint32_t> out_path = live_path;
+        ShadowLanes shadow(n);
+        std::vector<ZeroLight> zero(n);
+        size_t n_shadow = 0, n_zero = 0;
+        const LeaveLanesStep step{lanes, slot_k.data(), n, pairs.bits(sample_layout::roulette(bounce)), true, alpha,
+                                  next_rays};
+        const size_t next = leave_lanes(step, out, out_path.data(), shadow, n_shadow, zero.data(), n_zero, isa);
+        size_t want_shadow = 0, want_zero = 0, want_next = 0;
+        for (size_t q = 0; q < n; ++q) {
+          const uint32_t k = slot_k[q], i = live_path[k];
+          const vec3 beta = paths.get(PathLanes::bx, k);
+          if (lanes.light_ok()[q]) {
+            ASSERT_LT(want_shadow, n_shadow);
+            EXPECT_EQ(shadow.path()[want_shadow], i);
+            EXPECT_EQ(bits(shadow.get(ShadowLanes::ox, want_shadow)), bits(lanes.get(LambertLanes::ox, q)));
+            EXPECT_EQ(bits(shadow.get(ShadowLanes::dx, want_shadow)), bits(lanes.get(LambertLanes::sx, q)));
+            EXPECT_EQ(bits(shadow.get(ShadowLanes::cx, want_shadow)), bits(lanes.get(LambertLanes::cx, q)));
+            EXPECT_EQ(bits(shadow.get(ShadowLanes::bx, want_shadow)), bits(beta));
+            ++want_shadow;
+          } else if (zero_light_sample_matters(beta)) {
+            ASSERT_LT(want_zero, n_zero);
+            EXPECT_EQ(zero[want_zero].path, i);
+            EXPECT_EQ(bits(zero[want_zero].beta), bits(beta));
+            ++want_zero;
+          }
+          const float pdf = lanes[LambertLanes::pdf][q];
+          if (!next_rays || !(pdf > 0.0f)) continue;
+          vec3 b = beta * lanes.get(LambertLanes::kdx, q);  // leave's throughput update (weight kd)
+          bool goes_on = true;
+          if (alpha > 0.0f) {
+            goes_on = roulette_survives(samplers[i].get_1d(sample_layout::roulette(bounce)), alpha);
+            b = roulette_beta(b, alpha);
+          }
+          if (!goes_on) continue;
+          ASSERT_LT(want_next, next);
+          EXPECT_EQ(out_path[want_next], i);
+          EXPECT_EQ(bits(out.get(PathLanes::bx, want_next)), bits(b));
+          EXPECT_EQ(bits(out.get(PathLanes::ox, want_next)), bits(lanes.get(LambertLanes::ox, q)));
+          EXPECT_EQ(bits(out.get(PathLanes::dx, want_next)), bits(lanes.get(LambertLanes::wx, q)));
+          EXPECT_EQ(std::bit_cast<uint32_t>(out[PathLanes::prev_pdf][want_next]), std::bit_cast<uint32_t>(pdf));
+          ++want_next;
         }
-        const float pdf = lanes[LambertLanes::pdf][q];
-        if (!next_rays || !(pdf > 0.0f)) continue;
-        vec3 b = beta * lanes.get(LambertLanes::kdx, q);  // leave's throughput update (weight kd)
-        bool goes_on = true;
-        if (alpha > 0.0f) {
-          goes_on = roulette_survives(samplers[i].get_1d(sample_layout::roulette(bounce)), alpha);
-          b = roulette_beta(b, alpha);
-        }
-        if (!goes_on) continue;
-        ASSERT_LT(want_next, next);
-        EXPECT_EQ(out_path[want_next], i);
-        EXPECT_EQ(bits(out.get(PathLanes::bx, want_next)), bits(b));
-        EXPECT_EQ(bits(out.get(PathLanes::ox, want_next)), bits(lanes.get(LambertLanes::ox, q)));
-        EXPECT_EQ(bits(out.get(PathLanes::dx, want_next)), bits(lanes.get(LambertLanes::wx, q)));
-        EXPECT_EQ(std::bit_cast<uint32_t>(out[PathLanes::prev_pdf][want_next]), std::bit_cast<uint32_t>(pdf));
-        ++want_next;
-      }
-      EXPECT_EQ(n_shadow, want_shadow);
-      EXPECT_EQ(n_zero, want_zero);
-      EXPECT_EQ(next, want_next);
-      EXPECT_GT(want_zero, 0u);
-      if (next_rays) {
-        EXPECT_GT(want_next, n / 3);
-        if (alpha > 0.0f) {
-          EXPECT_LT(want_next, n);
+        EXPECT_EQ(n_shadow, want_shadow);
+        EXPECT_EQ(n_zero, want_zero);
+        EXPECT_EQ(next, want_next);
+        EXPECT_GT(want_zero, 0u);
+        if (next_rays) {
+          EXPECT_GT(want_next, n / 3);
+          if (alpha > 0.0f) {
+            EXPECT_LT(want_next, n);
+          }
         }
       }
     }
-  }
 }
 
 // number_lanes reads each slot's numbers from the slots' pairs
 // (SobolPairLanes) as draw_vertex_numbers draws them from the sampler for
 // the Lambert vertex, with light sampling and without, for slots of some of
-// the paths in any order, and a tail shorter than the lanes.
+// the paths in any order, and a tail shorter than the lanes, at every lane
+// level this machine runs.
 TEST(BatchLoop, NumberLanesMatchDrawVertexNumbers) {
   using namespace pv::path;
-  if (best_lane_isa() != LaneIsa::x86_64_v4) GTEST_SKIP() << "number_lanes runs on AVX-512 machines only";
+  const std::vector<LaneIsa> isas = lane_pass_isas();
+  if (isas.empty()) GTEST_SKIP() << "number_lanes runs on AVX2 and AVX-512 machines only";
   constexpr size_t paths = 90;
   std::vector<SobolSampler> samplers;
   for (uint32_t p = 0; p < paths; ++p) {
@@ -474,26 +568,27 @@ TEST(BatchLoop, NumberLanesMatchDrawVertexNumbers) {
     if (p % 4 != 2) slot_path.push_back((p * 17u) % uint32_t(paths));  // a subset, shuffled
   const size_t n = slot_path.size();
   const auto bits = [](float x) { return std::bit_cast<uint32_t>(x); };
-  for (const int bounce : {0, 3})
-    for (const bool light : {true, false}) {
-      SCOPED_TRACE(testing::Message() << "bounce " << bounce << " light " << light);
-      SobolPairLanes pairs(n);
-      make_sobol_pairs(samplers.data(), slot_path.data(), n, SobolSampler::pair_of(sample_layout::light_point(bounce)),
-                       pairs);
-      LambertLanes lanes(n);
-      number_lanes(pairs, n, bounce, light, lanes);
-      for (size_t q = 0; q < n; ++q) {
-        SobolSampler s = samplers[slot_path[q]];
-        const VertexNumbers u = draw_vertex_numbers(s, light, LambertVertex::kChoosesLobe, bounce);
-        if (light) {
-          EXPECT_EQ(bits(lanes[LambertLanes::us][q]), bits(u.u_select)) << q;
-          EXPECT_EQ(bits(lanes[LambertLanes::ulx][q]), bits(u.u_point.x)) << q;
-          EXPECT_EQ(bits(lanes[LambertLanes::uly][q]), bits(u.u_point.y)) << q;
+  for (LaneIsa isa : isas)
+    for (const int bounce : {0, 3})
+      for (const bool light : {true, false}) {
+        SCOPED_TRACE(testing::Message() << lane_isa_name(isa) << ", bounce " << bounce << " light " << light);
+        SobolPairLanes pairs(n);
+        make_sobol_pairs(samplers.data(), slot_path.data(), n, SobolSampler::pair_of(sample_layout::light_point(bounce)),
+                         pairs);
+        LambertLanes lanes(n);
+        number_lanes(pairs, n, bounce, light, lanes, isa);
+        for (size_t q = 0; q < n; ++q) {
+          SobolSampler s = samplers[slot_path[q]];
+          const VertexNumbers u = draw_vertex_numbers(s, light, LambertVertex::kChoosesLobe, bounce);
+          if (light) {
+            EXPECT_EQ(bits(lanes[LambertLanes::us][q]), bits(u.u_select)) << q;
+            EXPECT_EQ(bits(lanes[LambertLanes::ulx][q]), bits(u.u_point.x)) << q;
+            EXPECT_EQ(bits(lanes[LambertLanes::uly][q]), bits(u.u_point.y)) << q;
+          }
+          EXPECT_EQ(bits(lanes[LambertLanes::udx][q]), bits(u.u_direction.x)) << q;
+          EXPECT_EQ(bits(lanes[LambertLanes::udy][q]), bits(u.u_direction.y)) << q;
         }
-        EXPECT_EQ(bits(lanes[LambertLanes::udx][q]), bits(u.u_direction.x)) << q;
-        EXPECT_EQ(bits(lanes[LambertLanes::udy][q]), bits(u.u_direction.y)) << q;
       }
-    }
 }
 
 // Tiles are units of work: one thread or two, the same image.

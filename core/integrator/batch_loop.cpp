@@ -14,7 +14,7 @@ using namespace path;
 enum class BatchLoop {
   general,        // any scene: shade_hit per path
   lambert,        // the Lambert loop's scalar passes
-  lambert_lanes,  // the Lambert loop's passes in AVX-512 lanes
+  lambert_lanes,  // the Lambert loop's passes in AVX2 or AVX-512 lanes
 };
 
 // The Lambert loop takes scenes whose vertices are all Lambertian

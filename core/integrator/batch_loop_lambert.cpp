@@ -1,7 +1,7 @@
 // The Lambert batch loop, for scenes of Lambert vertices lit by emitters
 // alone: each step's hits in three passes around the Lambert lanes' kernel
-// (path_lanes.h), scalar or, with kLanes, in AVX-512 lanes, with the steps
-// of batch_step.h around them. Per path the same numbers, float operations
+// (path_lanes.h), scalar or, with kLanes, in AVX2 or AVX-512 lanes, with
+// the steps of batch_step.h around them. Per path the same numbers, float operations
 // and order of contributions as shade_hit, so the same image bit for bit.
 #include "integrator/batch_step.h"
 #include "integrator/path_lanes.h"
@@ -72,7 +72,7 @@ void lambert_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_ra
     size_t shaded = 0;
     if constexpr (kLanes)
       shaded = hit_pass_lanes(ctx, lim, hit_step, bounce, b.radiance.data(), lanes, b.slot_k.data(),
-                              b.slot_path.data(), b.escaped.data(), b.emitting.data());
+                              b.slot_path.data(), b.escaped.data(), b.emitting.data(), isa);
     else
       shaded = hit_pass(ctx, lim, hit_step, bounce, b.radiance.data(), lanes, b.slot_k.data(), b.slot_path.data());
     if (bounce >= lim.max_bounces) break;  // every hit ends at the cap
@@ -82,7 +82,7 @@ void lambert_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_ra
     const SampleDimension vertex = sample_layout::light_point(bounce);
     if constexpr (kLanes) {
       make_sobol_pairs(samplers.data(), b.slot_path.data(), shaded, SobolSampler::pair_of(vertex), *b.pairs, isa);
-      number_lanes(*b.pairs, shaded, bounce, light, lanes);
+      number_lanes(*b.pairs, shaded, bounce, light, lanes, isa);
     } else {
       make_pairs(samplers.data(), b.slot_path.data(), shaded, vertex, isa);
       number_pass(samplers.data(), b.slot_path.data(), shaded, bounce, light, lanes);
@@ -101,7 +101,7 @@ void lambert_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_ra
                                    roulette_plays(lim, bounce) ? lim.rr_alpha : 0.0f,
                                    traces_next_ray(lim, /*delta=*/false, bounce)};
       next_live = leave_pass_lanes(leaving, bounce, paths, b.path.data(), shadow, n_shadow, b.zero.data(),
-                                   b.radiance.data());
+                                   b.radiance.data(), isa);
     } else {
       next_live = leave_pass(lim, lanes, b.slot_k.data(), shaded, bounce, take_light, samplers.data(), paths,
                              b.path.data(), shadow, n_shadow, b.radiance.data());

@@ -102,7 +102,8 @@ void shadow_step(const IntegratorContext& ctx, BatchPaths<Instruments>& b, const
 // The loops, each for either sampler and either instrumentation policy
 // (path_instruments.h). The general loop takes any vertex model
 // (path_vertex.h); the Lambert loop the Lambert vertex in scenes without an
-// environment light, its passes in AVX-512 lanes with kLanes (path_lanes.h).
+// environment light, its passes in AVX2 or AVX-512 lanes with kLanes
+// (path_lanes.h).
 template <class Vertex, class Instruments, class Sampler>
 void general_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n,
                         const HitArrays& camera_hits, std::span<Sampler> samplers, std::span<PathSample> out,

@@ -6,9 +6,11 @@
 // the leave pass queues the light samples' shadow rays and moves the paths
 // that go on, with their next rays and state, to the front.
 // Each pass is written twice, side by side: as a scalar function of the
-// steps of path_vertex.h (any sampler and instrumentation), and in AVX-512
-// lanes (hit_lanes, number_lanes, leave_lanes: the Sobol sampler,
-// uninstrumented) that mirror it bit for bit: the same
+// steps of path_vertex.h (any sampler and instrumentation), and in lanes
+// (hit_lanes, number_lanes, leave_lanes: the Sobol sampler,
+// uninstrumented; one body, path_lanes_body.inc, built for AVX-512's 16
+// lanes and AVX2's 8, the caller naming the level) that mirror it bit for
+// bit: the same
 // surface_point, wo, numbers, throughput and roulette. What a few paths
 // need one at a time (an escaped ray, an emitter whose emission counts, a
 // light sample's zero for a throughput that is not finite) the lane passes
@@ -60,10 +62,10 @@ class ShadowLanes : public LaneArrays {
   std::unique_ptr<uint32_t[]> path_;
 };
 
-// Whether the lane passes can run: an AVX-512 machine, the scene's
-// material lanes made (make_scene), and every index they gather by fits in
-// 32 bits.
-bool path_lanes_available(const Scene& scene);
+// Whether the lane passes can run at level isa: AVX2 or AVX-512, the
+// scene's material lanes made (make_scene), and every index they gather by
+// fits in 32 bits. The passes below take such an isa.
+bool path_lanes_available(const Scene& scene, LaneIsa isa = best_lane_isa());
 
 // ---- The hit pass ----
 
@@ -118,16 +120,17 @@ size_t hit_pass(const IntegratorContext& ctx, const PathLimits& lim, const HitLa
 // emission_counts to emitting[], both in k order, for shade_escape and
 // add_emission. Returns the slot count; n_escaped and n_emitting are set.
 size_t hit_lanes(const HitLanesStep& step, LambertLanes& lanes, uint32_t* slot_k, uint32_t* slot_path,
-                 uint32_t* escaped, size_t& n_escaped, uint32_t* emitting, size_t& n_emitting);
+                 uint32_t* escaped, size_t& n_escaped, uint32_t* emitting, size_t& n_emitting, LaneIsa isa);
 // hit_pass in lanes: hit_lanes, then what it lists by the scalar steps
 // (escaped and emitting: room for step.live each). Below the cap it is
 // hit_pass; at the cap hit_pass gives no slots, this the hits' (the loop
 // ends there).
 inline size_t hit_pass_lanes(const IntegratorContext& ctx, const PathLimits& lim, const HitLanesStep& step,
                              int bounce, PathRadiance<Uninstrumented>* radiance, LambertLanes& lanes,
-                             uint32_t* slot_k, uint32_t* slot_path, uint32_t* escaped, uint32_t* emitting) {
+                             uint32_t* slot_k, uint32_t* slot_path, uint32_t* escaped, uint32_t* emitting,
+                             LaneIsa isa) {
   size_t n_escaped = 0, n_emitting = 0;
-  const size_t n = hit_lanes(step, lanes, slot_k, slot_path, escaped, n_escaped, emitting, n_emitting);
+  const size_t n = hit_lanes(step, lanes, slot_k, slot_path, escaped, n_escaped, emitting, n_emitting, isa);
   for (size_t e = 0; e < n_escaped; ++e) {
     const uint32_t k = escaped[e];
     shade_escape(ctx, lim, step.paths.state(k, bounce), step.paths.ray(k), bounce, radiance[step.path[k]]);
@@ -160,7 +163,7 @@ void number_pass(Sampler* samplers, const uint32_t* slot_path, size_t n, int bou
 }
 // The same in lanes, from the slots' pairs (make_sobol_pairs into lanes,
 // slot q's of the path slot_path[q]).
-void number_lanes(const SobolPairLanes& pairs, size_t n, int bounce, bool light, LambertLanes& lanes);
+void number_lanes(const SobolPairLanes& pairs, size_t n, int bounce, bool light, LambertLanes& lanes, LaneIsa isa);
 
 // ---- The leave pass ----
 
@@ -232,14 +235,14 @@ struct ZeroLight {
 };
 // Those samples are listed in zero (n_zero of them), for the loop to add.
 size_t leave_lanes(const LeaveLanesStep& step, PathLanes& paths, uint32_t* path, ShadowLanes& shadow,
-                   size_t& n_shadow, ZeroLight* zero, size_t& n_zero);
+                   size_t& n_shadow, ZeroLight* zero, size_t& n_zero, LaneIsa isa);
 // leave_pass in lanes: leave_lanes, then the zeros it lists (zero: room for
 // step.n).
 inline size_t leave_pass_lanes(const LeaveLanesStep& step, int bounce, PathLanes& paths, uint32_t* path,
                                ShadowLanes& shadow, size_t& n_shadow, ZeroLight* zero,
-                               PathRadiance<Uninstrumented>* radiance) {
+                               PathRadiance<Uninstrumented>* radiance, LaneIsa isa) {
   size_t n_zero = 0;
-  const size_t next = leave_lanes(step, paths, path, shadow, n_shadow, zero, n_zero);
+  const size_t next = leave_lanes(step, paths, path, shadow, n_shadow, zero, n_zero, isa);
   for (size_t z = 0; z < n_zero; ++z) radiance[zero[z].path].add(bounce + 1, zero_light_sample(zero[z].beta));
   return next;
 }

@@ -3,7 +3,7 @@
 // light sample's choice between the environment and the emitters, the order
 // of a vertex's random numbers, Russian roulette, and which rays are traced.
 // The scalar loop and the batch loops call them (path_vertex.h); the batch
-// loop's AVX-512 passes (path_lanes.cpp) mirror them, each mirror marked
+// loop's lane passes (path_lanes_body.inc) mirror them, each mirror marked
 // with the function's name and held to it bit for bit by
 // tests/test_batch_loop.cpp. Internal to core/.
 #pragma once
@@ -52,7 +52,7 @@ struct PathState {
 
 // Emitters are one-sided: a hit seen from wo at cosine cos_o to the
 // geometric normal receives emission when it is seen from the front.
-// (hit_lanes_v4 mirrors it.)
+// (hit_lanes mirrors it.)
 [[gnu::always_inline]] inline bool emits_towards(const Material& m, float cos_o) {
   return cos_o > 0.0f && m.emissive();
 }
@@ -78,7 +78,7 @@ template <class Emitted, class PdfLight>
 // the sample non-finite, to be counted and kept out of the film. For a
 // finite beta it is +0, which leaves the estimate's bits as they are (the
 // estimate starts at +0 and gains no negative terms), so a batch loop adds
-// it only where zero_light_sample_matters (leave_lanes_v4 mirrors that).
+// it only where zero_light_sample_matters (leave_lanes mirrors that).
 [[gnu::always_inline]] inline vec3 zero_light_sample(const vec3& beta) { return beta * vec3(0.0f); }
 [[gnu::always_inline]] inline bool zero_light_sample_matters(const vec3& beta) { return !is_finite(beta); }
 
@@ -114,7 +114,7 @@ struct LightSource {
 // sampling, at a vertex with a non-delta lobe), then the lobe's (where the
 // vertex chooses among lobes) and the direction's. The light sample's are
 // drawn whether or not it is taken (length_counts), so that the path's
-// later vertices do not depend on min_bounces. (number_lanes_v4 mirrors it
+// later vertices do not depend on min_bounces. (number_lanes mirrors it
 // for the Lambert vertex and the Sobol sampler.)
 struct VertexNumbers {
   float u_select = 0.0f;
@@ -138,7 +138,7 @@ template <class Sampler>
 // Russian roulette, played after the first rr_start bounces when rr_alpha
 // > 0: the path stops with probability alpha (its number below alpha), and
 // the survivors' throughput is divided by 1 - alpha, so the estimate stays
-// unbiased. (leave_lanes_v4 mirrors roulette_survives and roulette_beta.)
+// unbiased. (leave_lanes mirrors roulette_survives and roulette_beta.)
 [[gnu::always_inline]] inline bool roulette_plays(const PathLimits& lim, int bounce) {
   return lim.rr_alpha > 0.0f && bounce >= lim.rr_start;
 }
