@@ -198,8 +198,14 @@ int render(const RenderCommand& cmd, const char*& stage) {
   const CameraSpec& camera = opened.camera;
   std::vector<std::string> warnings = prepared->scene.warnings;
   if (opened.environment_notice) std::fprintf(stderr, "note: %s\n", opened.environment_notice->c_str());
-  if (opened.light_sampling != o.settings.light_sampling)
-    warnings.push_back("scene has no emitters: light sampling is skipped");
+  if (opened.light_sampling != o.settings.light_sampling) {
+    if (opened.light_sampling == LightSampling::mis)
+      std::fprintf(stderr, "note: bdpt starts light subpaths on emitters only: with this environment light it renders as mis\n");
+    else
+      warnings.push_back("scene has no emitters: light sampling is skipped");
+  }
+  if (opened.light_sampling == LightSampling::bdpt && o.settings.path_loop == PathLoop::batch)
+    std::fprintf(stderr, "note: bdpt renders through the scalar path loop\n");
   for (const std::string& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
 
   stage = "allocating the film";

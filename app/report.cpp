@@ -19,6 +19,7 @@ RenderReport make_report(const Renderer& r, const std::string& scene, const std:
   rep.camera = r.camera();
   rep.stats = r.stats();
   rep.light_sampling_active = r.light_sampling();
+  rep.path_loop_active = r.path_loop();
   rep.robust_traversal = r.scene().embree->robust();
   rep.quads = r.scene().embree->quads();
   rep.bvh_quality = r.scene().embree->quality();
@@ -161,6 +162,7 @@ nlohmann::json to_json(const RenderReport& r) {
                       {"settings", to_json(r.settings)},
                       {"camera", to_json(r.camera)},
                       {"light_sampling_active", to_string(r.light_sampling_active)},
+                      {"path_loop_active", to_string(r.path_loop_active)},
                       {"robust_traversal", r.robust_traversal},
                       {"quads", r.quads},
                       {"bvh_quality", to_string(r.bvh_quality)},

@@ -21,6 +21,7 @@ struct RenderReport {
   CameraSpec camera;
   RenderStats stats;
   LightSampling light_sampling_active = LightSampling::mis;  // bsdf when the scene has no emitter
+  PathLoop path_loop_active = PathLoop::batch;  // scalar for bdpt (Renderer::path_loop)
   bool robust_traversal = false;  // Embree's robust mode, as decided for this scene
   bool quads = false;             // whether Embree holds quads (EmbreeOptions::quads)
   BvhQuality bvh_quality = BvhQuality::high;

@@ -38,6 +38,7 @@ add_library(pathview_core STATIC
   integrator/batch_loop_general.cpp integrator/batch_loop_lambert.cpp
   integrator/lambert_lanes.cpp integrator/lambert_lanes.h
   integrator/path_lanes.cpp integrator/path_lanes.h
+  integrator/bdpt.cpp integrator/bdpt.h
   # film: the accumulation buffer, pixel filters, error estimate, tonemap, image files
   film/error_estimate.cpp film/error_estimate.h
   film/film.cpp film/film.h

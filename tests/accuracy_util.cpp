@@ -424,6 +424,15 @@ void expect_images_agree(const Film& a, const Film& b, int bin, double mean_reso
       << "the image mean cannot resolve a " << 100 * mean_resolution << "% bias";
 }
 
+void expect_dark_images_agree(const Film& a, const Film& b, double max_relative_error) {
+  const ZTestResult z = z_test_images(a, b, 0.01, 1.0f, max_relative_error, 4);
+  EXPECT_EQ(z.rejected, 0) << "of " << z.tests << " block channels (max |z| " << z.max_abs_z << ")";
+  EXPECT_LE(z.skipped, z.tests * 2 / 3) << "too many block channels too noisy to test";
+  const MeanDifference m = mean_difference(a, b);
+  EXPECT_LE(std::abs(m.difference), kSigma * m.std_error) << "image means differ";
+  EXPECT_GT(z_test_images(a, b, 0.01, 1.25f, max_relative_error, 4).rejected, 0) << "a 25% error would go unseen";
+}
+
 double polygon_irradiance_factor(const std::vector<dvec3>& vertices, const dvec3& p, const dvec3& n) {
   double sum = 0.0;
   for (size_t i = 0; i < vertices.size(); ++i) {

@@ -176,6 +176,14 @@ MeanDifference mean_difference(const Film& a, const Film& b, float scale_b = 1.0
 // standard errors of the mean must be below `mean_resolution` of it.
 void expect_images_agree(const Film& a, const Film& b, int bin, double mean_resolution = 0.03);
 
+// The same for two renders of a scene that is mostly dark with a few very
+// bright, very noisy spots (Veach's lights and highlights): per-pixel tests
+// would skip most pixels as too noisy, so the test runs on 4 x 4 blocks with
+// a looser noise cut, plus the image mean; its power is checked with b
+// scaled by 1.25. Blocks whose relative standard error exceeds
+// max_relative_error are left out (at most two thirds of them).
+void expect_dark_images_agree(const Film& a, const Film& b, double max_relative_error);
+
 // A Lambertian plane z = 0 (albedo rho, [-extent, extent]^2) under a black
 // square emitter of radiance le, side 2 half, at height h, facing down; with
 // `needles` > 0 both are cut into that many strips (needle triangles).

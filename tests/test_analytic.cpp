@@ -164,6 +164,7 @@ TEST(Analytic, ClosedFurnaceNee) { closed_furnace(LightSampling::nee, SamplerKin
 TEST(Analytic, ClosedFurnaceNeeSobol) { closed_furnace(LightSampling::nee, SamplerKind::sobol); }
 TEST(Analytic, ClosedFurnaceMis) { closed_furnace(LightSampling::mis, SamplerKind::independent); }
 TEST(Analytic, ClosedFurnaceMisSobol) { closed_furnace(LightSampling::mis, SamplerKind::sobol); }
+TEST(Analytic, ClosedFurnaceBdpt) { closed_furnace(LightSampling::bdpt, SamplerKind::independent); }
 
 // ---- Lambertian plane under a square emitter ------------------------------------
 // The irradiance from a Lambertian polygon is Lambert's formula (see
@@ -207,6 +208,7 @@ TEST(Analytic, LambertPlaneUnderSquareEmitterNee) { lambert_plane(LightSampling:
 TEST(Analytic, LambertPlaneUnderSquareEmitterNeeSobol) { lambert_plane(LightSampling::nee, SamplerKind::sobol); }
 TEST(Analytic, LambertPlaneUnderSquareEmitterMis) { lambert_plane(LightSampling::mis, SamplerKind::independent); }
 TEST(Analytic, LambertPlaneUnderSquareEmitterMisSobol) { lambert_plane(LightSampling::mis, SamplerKind::sobol); }
+TEST(Analytic, LambertPlaneUnderSquareEmitterBdpt) { lambert_plane(LightSampling::bdpt, SamplerKind::independent); }
 
 }  // namespace
 }  // namespace pv::test

@@ -48,7 +48,7 @@ TEST(Cli, EveryEnumValueHasANameThatParsesBack) {
   expect_names_round_trip({FilterType::box, FilterType::tent, FilterType::gaussian});
   expect_names_round_trip({SamplerKind::independent, SamplerKind::sobol});
   expect_names_round_trip({PathLoop::scalar, PathLoop::batch});
-  expect_names_round_trip({LightSampling::bsdf, LightSampling::nee, LightSampling::mis});
+  expect_names_round_trip({LightSampling::bsdf, LightSampling::nee, LightSampling::mis, LightSampling::bdpt});
   expect_names_round_trip({Tonemap::none, Tonemap::reinhard, Tonemap::aces});
   expect_names_round_trip({BvhQuality::low, BvhQuality::medium, BvhQuality::high});
   expect_names_round_trip({RayBatchCall::packet8, RayBatchCall::packet16});

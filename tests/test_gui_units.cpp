@@ -180,11 +180,12 @@ TEST(GuiScript, EverySettingKeyTakesItsValue) {
   EXPECT_EQ(example.size(), keys.size()) << "an example for a key setting_keys() does not list";
 }
 
-TEST(GuiKeys, NCyclesTheLightSamplingThroughAllThreeModes) {
+TEST(GuiKeys, NCyclesTheLightSamplingThroughAllModes) {
   ViewParams p;
   p.settings.light_sampling = LightSampling::bsdf;
   PanelActions a;
-  const LightSampling expected[] = {LightSampling::nee, LightSampling::mis, LightSampling::bsdf, LightSampling::nee};
+  const LightSampling expected[] = {LightSampling::nee, LightSampling::mis, LightSampling::bdpt, LightSampling::bsdf,
+                                    LightSampling::nee};
   for (LightSampling e : expected) {
     ASSERT_TRUE(press_key("N", p, a));
     EXPECT_EQ(p.settings.light_sampling, e);

@@ -32,21 +32,6 @@ RenderResult render_mode(const std::shared_ptr<const PreparedScene>& scene, Ligh
   return render(scene, s, *scene->scene.camera);
 }
 
-// Two renders of a scene that is mostly dark with a few very bright, very
-// noisy spots (Veach's lights and highlights): per-pixel tests would skip
-// most pixels as too noisy, so the test runs on 4 x 4 blocks with a looser
-// noise cut, plus the image mean; its power is checked with b scaled by 1.25.
-// Blocks whose relative standard error exceeds max_relative_error are left
-// out (at most two thirds of them).
-void expect_dark_images_agree(const Film& a, const Film& b, double max_relative_error) {
-  const ZTestResult z = z_test_images(a, b, 0.01, 1.0f, max_relative_error, 4);
-  EXPECT_EQ(z.rejected, 0) << "of " << z.tests << " block channels (max |z| " << z.max_abs_z << ")";
-  EXPECT_LE(z.skipped, z.tests * 2 / 3) << "too many block channels too noisy to test";
-  const MeanDifference m = mean_difference(a, b);
-  EXPECT_LE(std::abs(m.difference), kSigma * m.std_error) << "image means differ";
-  EXPECT_GT(z_test_images(a, b, 0.01, 1.25f, max_relative_error, 4).rejected, 0) << "a 25% error would go unseen";
-}
-
 // relMSE of a film's mean image against a reference film's (the bench's measure).
 double relmse(const Film& f, const Film& ref) { return relmse_against(f.mean_image(), ref.mean_image()); }
 
@@ -78,7 +63,7 @@ TEST(MisScenes, VeachMisModesAgreeAndMisHasTheLowestError) {
   const int w = 48, h = 32, spp = 32;
   const RenderResult ref = render_mode(scene, LightSampling::mis, w, h, 32 * spp / q, 4);
   double e[3];
-  for (const LightSampling mode : kAllLightSampling)
+  for (const LightSampling mode : {LightSampling::bsdf, LightSampling::nee, LightSampling::mis})
     e[int(mode)] = relmse(render_mode(scene, mode, w, h, spp, 10 + uint64_t(mode)).film, ref.film);
   const double e_bsdf = e[0], e_nee = e[1], e_mis = e[2];
   EXPECT_LT(e_mis, 0.7 * e_nee) << "mis " << e_mis << " nee " << e_nee << " bsdf " << e_bsdf;

@@ -124,6 +124,7 @@ void expect_terms_add_up(LightSampling mode) {
 TEST(PathLengths, SingleTermsAddUpToTheFullImageBsdf) { expect_terms_add_up(LightSampling::bsdf); }
 TEST(PathLengths, SingleTermsAddUpToTheFullImageNee) { expect_terms_add_up(LightSampling::nee); }
 TEST(PathLengths, SingleTermsAddUpToTheFullImageMis) { expect_terms_add_up(LightSampling::mis); }
+TEST(PathLengths, SingleTermsAddUpToTheFullImageBdpt) { expect_terms_add_up(LightSampling::bdpt); }
 
 // A path draws the same random numbers whatever min_bounces is (a light
 // sample below it draws and drops its numbers), so with one seed the terms

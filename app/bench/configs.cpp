@@ -28,7 +28,9 @@ struct Alias {
 };
 constexpr Alias kAliases[] = {{"nee-off", LightSampling::bsdf}, {"nee-on", LightSampling::nee}};
 
-std::vector<std::string> mode_names() { return enum_name_list<LightSampling>(); }
+// The presets compare the path tracer's three modes; bdpt is named on its
+// own (its scalar loop would set the throughput rows apart).
+std::vector<std::string> mode_names() { return {"bsdf", "nee", "mis"}; }
 
 // Presets: a name that stands for a list.
 std::optional<std::vector<std::string>> expand_preset(const std::string& name) {

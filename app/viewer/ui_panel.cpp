@@ -49,6 +49,9 @@ const char* light_sampling_help(LightSampling l) {
              "after a mirror or glass bounce.";
     case LightSampling::mis:
       return "mis: both light samples and hits, weighted by the power heuristic. Robust on glossy and small lights.";
+    case LightSampling::bdpt:
+      return "bdpt: a camera and a light subpath per sample, joined in every way, weighted by the power heuristic. "
+             "Emitters only (an environment light renders as mis); the scalar loop.";
   }
   return "";
 }
@@ -188,7 +191,7 @@ bool enum_combo(const char* label, E& value) {
 bool light_sampling_switch(const char* label, const char* id, LightSampling& mode) {
   ImGui::PushID(id);
   ImGui::TextUnformatted(label);
-  help_marker("How a path finds light. Hover a choice for what it does; all three converge to the same image.");
+  help_marker("How a path finds light. Hover a choice for what it does; all converge to the same image.");
   int m = int(mode);
   bool changed = false;
   for (LightSampling l : kAllLightSampling) {

@@ -43,6 +43,13 @@ template <class Sampler>
 void trace_tile_paths(const IntegratorContext& ctx, const RayArrays& rays, size_t n, const HitArrays& hits,
                       std::span<Sampler> samplers, std::span<PathSample> out, BatchCalls calls,
                       const PathInstruments& instruments) {
+  // bdpt has no batch loop: its paths take the scalar one, path by path.
+  if (ctx.light_sampling == LightSampling::bdpt) {
+    for (size_t k = 0; k < n; ++k)
+      out[k] = trace_path(ctx, rays[k], hits.get(k), samplers[k],
+                          {instruments.rays, instruments.tallies ? instruments.tallies + k : nullptr});
+    return;
+  }
   const BatchLoop loop = choose_batch_loop<Sampler>(ctx, instruments.any());
   const bool lambert_vertex = uses_lambert_vertex(ctx.scene);
   const size_t batch = loop == BatchLoop::general ? kGeneralBatchPaths : n;

@@ -1,5 +1,6 @@
 #include "integrator/integrator.h"
 
+#include "integrator/bdpt.h"
 #include "integrator/path_vertex.h"
 
 namespace pv {
@@ -74,6 +75,15 @@ void PathLengthTally::commit(float weight, bool finite) {
 template <class Sampler>
 PathSample trace_path(const IntegratorContext& ctx, Ray ray, std::optional<RayHit> hit, Sampler& sampler,
                       const PathInstruments& instruments) {
+  // bdpt is a loop of its own, chosen per path; it starts light subpaths on
+  // emitters only, so an environment light takes mis (as
+  // effective_light_sampling decides for a renderer).
+  if (ctx.light_sampling == LightSampling::bdpt) {
+    if (!ctx.environment) return trace_bdpt(ctx, ray, hit, sampler, instruments);
+    IntegratorContext mis = ctx;
+    mis.light_sampling = LightSampling::mis;
+    return trace_path(mis, ray, hit, sampler, instruments);
+  }
   const bool lambert = path::uses_lambert_vertex(ctx.scene);
   if (instruments.any()) {
     const Instrumented on(instruments);

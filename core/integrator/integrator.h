@@ -126,10 +126,13 @@ inline void prefetch_vertices(const Scene& scene, uint32_t prim) {
 }
 
 // The light sampling a scene allows: without emitters or an environment
-// light there is nothing to sample.
+// light there is nothing to sample; bdpt starts light subpaths on emissive
+// triangles only, so with a map or the sky it is mis.
 inline LightSampling effective_light_sampling(LightSampling requested, const LightSet& lights,
                                               const EnvironmentLight* environment = nullptr) {
-  return lights.empty() && !environment ? LightSampling::bsdf : requested;
+  if (lights.empty() && !environment) return LightSampling::bsdf;
+  if (requested == LightSampling::bdpt && environment) return LightSampling::mis;
+  return requested;
 }
 
 // Light selection by power between the emissive triangles and the

@@ -61,9 +61,14 @@ struct LightPoint {
   float dist;
   float pdf;
 };
-[[gnu::always_inline]] inline LightPoint sample_light_point(const LightTriangle& l, const vec3& ref, vec2 u_point) {
+// A point on light record l uniformly by area: the start of a light sample
+// and of a light subpath alike.
+[[gnu::always_inline]] inline vec3 point_on_light(const LightTriangle& l, vec2 u_point) {
   const vec2 b = sample_uniform_triangle(u_point);
-  const vec3 p = (1.0f - b.x - b.y) * l.p0 + b.x * l.p1 + b.y * l.p2;
+  return (1.0f - b.x - b.y) * l.p0 + b.x * l.p1 + b.y * l.p2;
+}
+[[gnu::always_inline]] inline LightPoint sample_light_point(const LightTriangle& l, const vec3& ref, vec2 u_point) {
+  const vec3 p = point_on_light(l, u_point);
   const vec3 to_light = p - ref;
   const float dist2 = glm::dot(to_light, to_light);
   LightPoint q{p, vec3(0.0f), std::sqrt(dist2), 0.0f};

@@ -64,6 +64,9 @@ OpenedScene open_scene(const SceneOptions& o, SceneUse use, LoadProgress* progre
   s.environment = resolve_environment(o.settings, s.has_emitters);
   s.has_lights = s.has_emitters || s.environment == EnvironmentKind::map || s.environment == EnvironmentKind::sky;
   s.light_sampling = s.has_lights ? o.settings.light_sampling : LightSampling::bsdf;
+  // bdpt starts light subpaths on emitters only (effective_light_sampling).
+  const bool environment_light = s.environment == EnvironmentKind::map || s.environment == EnvironmentKind::sky;
+  if (s.light_sampling == LightSampling::bdpt && environment_light) s.light_sampling = LightSampling::mis;
   s.environment_notice = automatic_environment_notice(o.settings, s.has_emitters);
   return s;
 }

@@ -52,7 +52,8 @@ struct OpenedScene {
   EnvironmentKind environment = EnvironmentKind::constant;  // the settings' with "automatic" decided
   // Emitters, a map or the sky: something for light sampling to find.
   bool has_lights = false;
-  // The settings' light sampling where the scene has lights, else bsdf.
+  // The settings' light sampling where the scene has lights, else bsdf;
+  // bdpt with a map or the sky is mis (effective_light_sampling).
   LightSampling light_sampling = LightSampling::mis;
   // Set when "automatic" picked the sky (automatic_environment_notice).
   std::optional<std::string> environment_notice;

@@ -187,7 +187,7 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     for (int p = 0; p < count; ++p)
       add_sample(x0 + p % w, y0 + p / w, out[p], filter_samples[p], lengths ? &tallies[size_t(p)] : nullptr);
   };
-  const bool batch = settings_.path_loop == PathLoop::batch;
+  const bool batch = path_loop() == PathLoop::batch;
   switch (settings_.sampler) {
     case SamplerKind::independent:
       batch ? render_batch(static_cast<IndependentSampler*>(nullptr))

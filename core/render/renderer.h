@@ -71,6 +71,8 @@ class Renderer {
   const PreparedScene& scene() const { return *scene_; }
   // The light sampling really used: bsdf when the scene has no light.
   LightSampling light_sampling() const { return light_sampling_; }
+  // The path loop really used: scalar for bdpt, which has no batch loop.
+  PathLoop path_loop() const { return light_sampling_ == LightSampling::bdpt ? PathLoop::scalar : settings_.path_loop; }
   // The environment light (a map or the sky), null for a constant environment.
   const EnvironmentLight* environment() const { return environment_.get(); }
   float environment_probability() const { return p_environment_; }

@@ -187,7 +187,8 @@ std::vector<SettingRow> make_rows() {
       choice_row(Id::light_sampling,
                  {.key = "light-sampling", .json = "light_sampling",
                   .help = "How paths find light: bsdf (only by hitting emitters), nee (a light sample at every "
-                          "bounce), mis (both, power heuristic) [" + std::string(to_string(d.light_sampling)) + "]"},
+                          "bounce), mis (both, power heuristic), bdpt (bidirectional: camera and light subpaths joined, "
+                          "scalar loop, emitters only) [" + std::string(to_string(d.light_sampling)) + "]"},
                  &S::light_sampling),
       {Id::nee,
        {.key = "nee", .help = "Alias: --nee on = --light-sampling nee, --nee off = --light-sampling bsdf",

@@ -20,10 +20,17 @@ constexpr std::span<const EnumName<FilterType>> enum_names(FilterType) { return 
 //   bsdf: only by BSDF-sampled rays that happen to hit an emitter (brute force);
 //   nee:  a light sample (shadow ray) at every non-delta vertex, and emitters
 //         hit by BSDF-sampled rays count only after a delta bounce;
-//   mis:  both, weighted by the power heuristic (beta = 2; Veach 1997, ch. 9).
-enum class LightSampling { bsdf, nee, mis };
-inline constexpr EnumName<LightSampling> kLightSamplingNames[] = {
-    {LightSampling::bsdf, "bsdf"}, {LightSampling::nee, "nee"}, {LightSampling::mis, "mis"}};
+//   mis:  both, weighted by the power heuristic (beta = 2; Veach 1997, ch. 9);
+//   bdpt: bidirectional path tracing (core/integrator/bdpt.h): a camera and a
+//         light subpath per sample, joined by every strategy with at least
+//         two camera vertices, weighted by the power heuristic. It samples
+//         emissive triangles only: with a map or the sky it renders as mis
+//         (effective_light_sampling), and always through the scalar loop.
+enum class LightSampling { bsdf, nee, mis, bdpt };
+inline constexpr EnumName<LightSampling> kLightSamplingNames[] = {{LightSampling::bsdf, "bsdf"},
+                                                                  {LightSampling::nee, "nee"},
+                                                                  {LightSampling::mis, "mis"},
+                                                                  {LightSampling::bdpt, "bdpt"}};
 constexpr std::span<const EnumName<LightSampling>> enum_names(LightSampling) { return kLightSamplingNames; }
 inline constexpr auto kAllLightSampling = enum_values<LightSampling>();
 

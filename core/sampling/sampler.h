@@ -39,6 +39,17 @@ inline constexpr SampleDimension light_choice(int bounce) { return {1 + kGroupsP
 inline constexpr SampleDimension bsdf_lobe(int bounce) { return {1 + kGroupsPerBounce * uint32_t(bounce), 3}; }
 inline constexpr SampleDimension bsdf_direction(int bounce) { return {2 + kGroupsPerBounce * uint32_t(bounce), 0}; }
 inline constexpr SampleDimension roulette(int bounce) { return {2 + kGroupsPerBounce * uint32_t(bounce), 2}; }
+// The light subpath of bidirectional path tracing (core/integrator/bdpt.cpp)
+// takes the same layout in groups of its own, far above any camera path's
+// (kHardBounceCap bounces take fewer than 2^18 groups): its start is the
+// light choice and point (bounce 0's light point and choice) and the
+// emitted direction (bounce 0's BSDF direction); the vertex reached after
+// b reflections of light takes bounce b + 1's lobe, direction and roulette.
+// The base is even, so that a bounce's two groups stay one Sobol pair.
+inline constexpr uint32_t kLightSubpathGroups = 1u << 20;
+inline constexpr SampleDimension light_subpath(SampleDimension camera_path) {
+  return {kLightSubpathGroups + camera_path.group, camera_path.dim};
+}
 }  // namespace sample_layout
 
 // 32 bits to a float in [0, 1): the top 24 bits, as Rng::next_float does.
