@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <xmmintrin.h>
 #include <limits>
 
 namespace pv {
@@ -266,6 +267,24 @@ TEST(Render, AbortedPassKeepsTheFilmConsistent) {
   r.render_pass();
   EXPECT_EQ(r.stats().passes, 1u);
   EXPECT_EQ(r.stats().paths, uint64_t(64 * 64));
+}
+
+// Tiles may run on the calling thread (TBB's arena takes it in); the
+// denormal flush they run under must not stay behind on it, or the caller's
+// own arithmetic would change by rendering.
+TEST(Render, LeavesTheCallersFloatModeAsItWas) {
+  const unsigned before = _mm_getcsr();
+  ASSERT_EQ(before & (_MM_FLUSH_ZERO_ON | _MM_DENORMALS_ZERO_ON), 0u);  // the C++ default: denormals kept
+  for (int threads : {1, 2}) {
+    RenderSettings s;
+    s.width = s.height = 32;
+    s.threads = threads;
+    Renderer r(cornell_box(), s, *cornell_box()->scene.camera);
+    r.render_pass();
+    EXPECT_EQ(_mm_getcsr(), before) << threads << " threads";
+    volatile float tiny = std::numeric_limits<float>::min();
+    EXPECT_GT(tiny / 2.0f, 0.0f) << "a denormal flushed to zero after a render on " << threads << " threads";
+  }
 }
 
 TEST(Lights, SelectionIsProportionalToPower) {

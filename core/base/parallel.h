@@ -19,12 +19,29 @@
 #include <tbb/task_arena.h>
 
 #if defined(PV_TSAN_ENABLED)
+#include <sanitizer/tsan_interface.h>
+
 #include <atomic>
 #include <thread>
 #include <vector>
 #endif
 
 namespace pv {
+
+// A hand-over that a library makes where TSan cannot see it, told to TSan:
+// release on the thread that wrote, acquire on the one that goes on to read
+// or free (nothing outside TSan). Embree runs our build-progress callback on
+// its TBB workers and joins them inside rtcCommitScene.
+inline void tsan_release([[maybe_unused]] void* p) {
+#if defined(PV_TSAN_ENABLED)
+  __tsan_release(p);
+#endif
+}
+inline void tsan_acquire([[maybe_unused]] void* p) {
+#if defined(PV_TSAN_ENABLED)
+  __tsan_acquire(p);
+#endif
+}
 
 // body(i) for every i in [begin, end), at most `threads` at once, one index
 // at a time (no grain: each index is a unit of work, e.g. a tile).

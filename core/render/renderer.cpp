@@ -42,7 +42,7 @@ std::shared_ptr<const PreparedScene> prepare_scene(Scene scene, EmbreeOptions em
 
 void for_each_tile(tbb::task_arena& arena, int n_tiles, const std::function<void(int tile)>& body) {
   parallel_for_index(arena, 0, n_tiles, [&](int tile) {
-    set_flush_denormals();
+    const FlushDenormalsScope flush;
     body(tile);
   });
 }

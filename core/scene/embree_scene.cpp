@@ -1,6 +1,7 @@
 #include "scene/embree_scene.h"
 
 #include "base/enum_names.h"
+#include "base/parallel.h"
 
 #include <embree3/rtcore.h>
 
@@ -158,10 +159,11 @@ void quad_hits(const QuadTriangles* quads, const unsigned* geom, const unsigned*
   }
 }
 
-void set_flush_denormals() {
+FlushDenormalsScope::FlushDenormalsScope() : saved_csr_(_mm_getcsr()) {
   _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
+FlushDenormalsScope::~FlushDenormalsScope() { _mm_setcsr(saved_csr_); }
 
 bool needs_robust_traversal(const Scene& scene) {
   for (const uvec3& t : scene.triangles) {
@@ -178,6 +180,7 @@ bool needs_robust_traversal(const Scene& scene) {
 namespace {
 bool on_build_progress(void* user, double fraction) {
   static_cast<LoadProgress*>(user)->fraction.store(float(fraction), std::memory_order_relaxed);
+  tsan_release(user);  // read and freed after rtcCommitScene returns
   return true;  // never cancels
 }
 }  // namespace
@@ -246,6 +249,7 @@ EmbreeScene::EmbreeScene(const Scene& scene, EmbreeOptions options, LoadProgress
     rtcSetSceneProgressMonitorFunction(scene_, on_build_progress, progress);
   }
   rtcCommitScene(scene_);
+  if (progress) tsan_acquire(progress);  // the callbacks' writes, joined inside Embree
   if (!error_.empty()) {
     const std::string why = error_;
     rtcReleaseScene(scene_);

@@ -240,8 +240,19 @@ class EmbreeScene {
   BvhQuality quality_ = BvhQuality::high;
 };
 
-// Flush denormals to zero for this thread (Embree's recommendation: denormal
-// arithmetic is slow and buys nothing here). Call on every render thread.
-void set_flush_denormals();
+// Denormals flushed to zero on this thread while it lives (Embree's
+// recommendation: denormal arithmetic is slow and buys nothing here), then
+// the thread's own mode back: a tile may run on the caller's thread (TBB's
+// arena takes it in), whose later arithmetic must not change by rendering.
+class FlushDenormalsScope {
+ public:
+  FlushDenormalsScope();
+  ~FlushDenormalsScope();
+  FlushDenormalsScope(const FlushDenormalsScope&) = delete;
+  FlushDenormalsScope& operator=(const FlushDenormalsScope&) = delete;
+
+ private:
+  unsigned saved_csr_;
+};
 
 }  // namespace pv
