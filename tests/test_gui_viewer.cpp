@@ -316,8 +316,8 @@ TEST(GuiViewer, CompareAnyTwoModesSideBySide) {
   EXPECT_EQ(sidecar["compare"]["left"]["spp"].get<int>(), 4);
   EXPECT_EQ(load_png((d / "split.png").string()).width, kSize);
 
-  // N cycled the single view's mode (mis -> bsdf) but the split kept rendering.
-  EXPECT_EQ(b["settings"]["light_sampling"], "bsdf");
+  // N cycled the single view's mode (mis -> bdpt) but the split kept rendering.
+  EXPECT_EQ(b["settings"]["light_sampling"], "bdpt");
   EXPECT_EQ(b["generation"], a["generation"]);
   EXPECT_EQ(b["sides"][0]["light_sampling"], "nee");
 
@@ -335,7 +335,7 @@ TEST(GuiViewer, CompareAnyTwoModesSideBySide) {
 }
 
 // `key NAME` presses the shortcut as the key handler does: N cycles
-// bsdf -> nee -> mis -> bsdf, and the render follows; B, V, T, O, Tab too.
+// bsdf -> nee -> mis -> bdpt -> bsdf, and the render follows; B, V, T, O, Tab too.
 TEST(GuiViewer, KeysCycleTheLightSamplingAndToggleTheViews) {
   REQUIRE_XVFB();
   test::TempDir dir;
@@ -343,20 +343,20 @@ TEST(GuiViewer, KeysCycleTheLightSamplingAndToggleTheViews) {
   // (append, not "n" + to_string: GCC 12 warns falsely about the latter)
   auto state = [&](int i) { return (d / std::string("n").append(std::to_string(i)).append(".json")).string(); };
   std::string script = "set light-sampling bsdf\n";
-  for (int i = 1; i <= 3; ++i) script += "key N\nwait-spp 1\ndump-state " + state(i) + "\n";
+  for (int i = 1; i <= 4; ++i) script += "key N\nwait-spp 1\ndump-state " + state(i) + "\n";
   script += "key B\nkey V\nkey T\nkey O\nkey Tab\nwait-frames 1\ndump-state " + (d / "keys.json").string() +
             "\nquit\n";
   const auto r = run_view(dir, script);
   ASSERT_EQ(r.status, 0) << r.err;
-  const char* expected[] = {"nee", "mis", "bsdf"};
-  for (int i = 1; i <= 3; ++i) {
+  const char* expected[] = {"nee", "mis", "bdpt", "bsdf"};
+  for (int i = 1; i <= 4; ++i) {
     const auto s = load_json(state(i));
     ASSERT_TRUE(s.is_object()) << i << "\n" << r.err;
     EXPECT_EQ(s["settings"]["light_sampling"], expected[i - 1]) << i;
     EXPECT_EQ(s["sides"][0]["light_sampling"], expected[i - 1]) << i;
     EXPECT_TRUE(s["displayed_is_current"].get<bool>());
     const double shadow = s["sides"][0]["shadow_rays"].get<double>();
-    if (i == 3) EXPECT_EQ(shadow, 0.0);
+    if (i == 4) EXPECT_EQ(shadow, 0.0);  // bsdf alone casts none
     else EXPECT_GT(shadow, 0.0);
   }
   const auto k = load_json((d / "keys.json").string());

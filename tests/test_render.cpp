@@ -281,7 +281,8 @@ TEST(Render, LeavesTheCallersFloatModeAsItWas) {
     s.threads = threads;
     Renderer r(cornell_box(), s, *cornell_box()->scene.camera);
     r.render_pass();
-    EXPECT_EQ(_mm_getcsr(), before) << threads << " threads";
+    // The mode bits (the low six are sticky exception flags, set by any arithmetic).
+    EXPECT_EQ(_mm_getcsr() & ~0x3fu, before & ~0x3fu) << threads << " threads";
     volatile float tiny = std::numeric_limits<float>::min();
     EXPECT_GT(tiny / 2.0f, 0.0f) << "a denormal flushed to zero after a render on " << threads << " threads";
   }
