@@ -3,9 +3,10 @@
 #   ./setup.sh            install + build
 #   ./setup.sh view       install + build + open the viewer on the Cornell box
 #   ./setup.sh test       install + build + run the whole test suite: the
-#                         Release build, again under ASan + UBSan, then build
-#                         the fuzz targets (clang) and run each briefly (what
-#                         CI runs)
+#                         Release build (GCC), again under ASan + UBSan
+#                         (clang), the threaded tests under TSan (clang), then
+#                         build the fuzz targets (clang) and run each briefly
+#                         (what CI runs)
 #   ./setup.sh test-release | test-asan | test-tsan | test-tsan-threaded
 #                         one of those suites
 #   ./setup.sh fuzz [SECONDS]   build and run the libFuzzer targets (clang)
@@ -40,30 +41,28 @@ jobs=$(nproc 2>/dev/null || echo 2)
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$jobs"
 
-# A sanitizer build in build/NAME and its test suite. Suites read
-# PATHVIEW_TEST_QUICK to use fewer samples (tolerances follow the variance).
-# Extra ctest arguments (e.g. -R REGEX) follow the name and kind.
+# A sanitizer build (CMakePresets.json: `asan` or `tsan`, both clang) and its
+# test suite; the test presets set PATHVIEW_TEST_QUICK, which makes the
+# statistical tests use fewer samples (tolerances follow the variance), and the
+# sanitizer options. Extra ctest arguments (e.g. -R REGEX) follow the name.
 sanitized_suite() {
-  local name=$1 kind=$2
-  shift 2
-  cmake -S . -B "build/$name" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPATHVIEW_SANITIZE="$kind" >/dev/null
-  cmake --build "build/$name" -j "$jobs"
-  PATHVIEW_TEST_QUICK=1 ctest --test-dir "build/$name" --output-on-failure -j "$jobs" "$@"
+  local name=$1
+  shift
+  cmake --preset "$name" >/dev/null
+  cmake --build --preset "$name" -j "$jobs"
+  ctest --preset "$name" -j "$jobs" "$@"
 }
 # The tests that run code on several threads: the tile loop and its batch
 # loop, shards, the loader's parallel parse, path-length tallies, and the
-# viewer's render and loading threads (`test-tsan-threaded`); `test-tsan`
-# runs every test.
+# viewer's render and loading threads (`test-tsan-threaded`, part of `test`);
+# `test-tsan` runs every test.
 tsan_threaded='^(Render|BatchLoop|BundledScenes/BatchLoopMatchesScalar|Shards|Loader|PathLengths|GuiViewer|GuiStress|GuiLoading|GuiScript)\.'
-tsan_suite() {
-  TSAN_OPTIONS="suppressions=$PWD/tests/tsan.supp halt_on_error=1" sanitized_suite tsan thread "$@"
-}
 
 # The libFuzzer targets (clang, ASan + UBSan) and their seed corpus;
 # fuzz_run SECONDS runs each target for SECONDS.
 fuzz_build() {
-  cmake -S . -B build/fuzz -DCMAKE_CXX_COMPILER=clang++ -DPATHVIEW_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-  cmake --build build/fuzz -j "$jobs" --target fuzz_load_obj
+  cmake --preset fuzz >/dev/null
+  cmake --build --preset fuzz -j "$jobs" --target fuzz_load_obj
   mkdir -p build/fuzz/corpus build/fuzz/artifacts
   cp -n tests/corpus/*.obj build/fuzz/corpus/ 2>/dev/null || true
   # Seeds with their MTL inline (after a "#mtl" line: see tests/fuzz/fuzz_load_obj.cpp).
@@ -86,17 +85,18 @@ case "${1:-build}" in
     exec ./build/release/app/pathview view assets/cornell-box/cornell-box.obj "$@" ;;
   test)
     ctest --preset release -j "$jobs"
-    ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 sanitized_suite asan address
+    sanitized_suite asan
+    sanitized_suite tsan -R "$tsan_threaded"
     fuzz_build
     fuzz_run 15 ;;
   test-release)
     ctest --preset release -j "$jobs" ;;
   test-asan)
-    ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 sanitized_suite asan address ;;
+    sanitized_suite asan ;;
   test-tsan)
-    tsan_suite ;;
+    sanitized_suite tsan ;;
   test-tsan-threaded)
-    tsan_suite -R "$tsan_threaded" ;;
+    sanitized_suite tsan -R "$tsan_threaded" ;;
   fuzz)
     fuzz_build
     fuzz_run "${2:-600}" ;;

@@ -30,8 +30,17 @@ namespace fs = std::filesystem;
 // caching, but not grow with the number of frames, restarts or screenshots.
 constexpr long long kRssGrowthBoundKib = 24 * 1024;
 
+// Under a sanitizer shadow memory and quarantine make RSS meaningless. (GCC
+// says so by __SANITIZE_*__, clang by __has_feature.)
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;  // shadow memory and quarantine make RSS meaningless
+#define PV_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define PV_SANITIZED 1
+#endif
+#endif
+#if defined(PV_SANITIZED)
+constexpr bool kSanitized = true;
 #else
 constexpr bool kSanitized = false;
 #endif

@@ -101,13 +101,17 @@ TEST(Stability, SpawnedRaysNeverRehitTheirTriangle) {
   int checked = 0, rehits = 0, wrong_side = 0, occluded = 0, shadow_checked = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const float size = std::pow(10.0f, -4.0f + 8.0f * uni(gen));
-    const vec3 center = random_dir() * std::pow(10.0f, -2.0f + 7.0f * uni(gen));
+    // (One draw per statement: the order of a product's operands is the
+    // compiler's, and GCC and clang choose differently.)
+    const vec3 center_dir = random_dir();
+    const vec3 center = center_dir * std::pow(10.0f, -2.0f + 7.0f * uni(gen));
     // An arbitrary triangle around center; sometimes a sliver.
     std::vector<vec3> pos;
     for (int k = 0; k < 3; ++k) pos.push_back(center + size * random_dir());
     if (trial % 4 == 0) pos[2] = glm::mix(pos[0], pos[1], 0.5f) + 1e-3f * size * random_dir();
     // The light: another triangle near the first, at a similar scale.
-    const vec3 light_center = center + size * (2.0f + uni(gen)) * random_dir();
+    const float light_distance = size * (2.0f + uni(gen));
+    const vec3 light_center = center + light_distance * random_dir();
     for (int k = 0; k < 3; ++k) pos.push_back(light_center + size * random_dir());
     Scene scene;
     try {
@@ -123,7 +127,8 @@ TEST(Stability, SpawnedRaysNeverRehitTheirTriangle) {
       const uvec3 tri = scene.triangles[0];
       const vec3 target = (1.0f - b.x - b.y) * scene.positions[tri.x] + b.x * scene.positions[tri.y] +
                           b.y * scene.positions[tri.z];
-      const vec3 origin = target + size * (1.0f + 10.0f * uni(gen)) * random_dir();
+      const float distance = size * (1.0f + 10.0f * uni(gen));
+      const vec3 origin = target + distance * random_dir();
       // A tiny triangle far out can round the offset away: no direction then.
       if (!(glm::dot(target - origin, target - origin) > 0.0f)) continue;
       const auto hit = embree.intersect(Ray{origin, glm::normalize(target - origin), kInf});
@@ -143,6 +148,16 @@ TEST(Stability, SpawnedRaysNeverRehitTheirTriangle) {
       const vec3 pl = (1.0f - bl.x - bl.y) * scene.positions[lt.x] + bl.x * scene.positions[lt.y] +
                       bl.y * scene.positions[lt.z];
       const SurfacePoint light_point{pl, scene.normals[1], scene.error_bounds[1]};
+      // Where the two surfaces are closer than their error bounds (a tiny
+      // triangle far out: its bound can exceed its size), they are not apart
+      // in float precision, and an end offset by its bound can land beyond
+      // the other surface: no shadow ray is checked there.
+      const double apart = 2.0 * double(sp.p_error + light_point.p_error);
+      const double light_from_plane =
+          std::abs(glm::dot(dvec3(pl) - dvec3(scene.positions[tri.x]), dvec3(scene.normals[0])));
+      const double point_from_light_plane =
+          std::abs(glm::dot(dvec3(sp.p) - dvec3(scene.positions[lt.x]), dvec3(scene.normals[1])));
+      if (!(light_from_plane > apart && point_from_light_plane > apart)) continue;
       ++shadow_checked;
       if (embree.occluded(spawn_ray_to(sp, light_point))) ++occluded;
     }
@@ -150,6 +165,7 @@ TEST(Stability, SpawnedRaysNeverRehitTheirTriangle) {
   EXPECT_GT(checked, 20000);
   EXPECT_EQ(rehits, 0) << "of " << checked;
   EXPECT_EQ(wrong_side, 0) << "of " << checked;
+  EXPECT_GT(shadow_checked, 20000);
   EXPECT_EQ(occluded, 0) << "of " << shadow_checked << " shadow rays";
 }
 

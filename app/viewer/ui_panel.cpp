@@ -463,7 +463,10 @@ PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInf
 
   if (ImGui::CollapsingHeader("Light transport", ImGuiTreeNodeFlags_DefaultOpen)) {
     RenderSettings edited = params.settings;
-    if (transport_settings(edited, params.compare) | environment_settings(edited, state)) {
+    // Both groups are drawn every frame, so both calls run before the test.
+    const bool transport_edited = transport_settings(edited, params.compare);
+    const bool environment_edited = environment_settings(edited, state);
+    if (transport_edited || environment_edited) {
       if (auto err = validate(edited)) ImGui::TextColored(ImVec4(1, 0.4f, 0.3f, 1), "%s", err->c_str());
       else params.settings = edited;
     }
