@@ -297,6 +297,22 @@ TEST(BatchLoop, HitLanesMaterialLookupsMatchScalar) {
   }
 }
 
+// The lane tests' settings: Sobol numbers, light sampling l, and with range
+// a length range (whose last ray, at the cap of 6, is not traced) and a
+// roulette from bounce 1.
+RenderSettings lane_settings(LightSampling l, bool range) {
+  RenderSettings s = small_settings();
+  s.sampler = SamplerKind::sobol;
+  s.light_sampling = l;
+  if (range) {
+    s.min_bounces = 2;
+    s.max_bounces = 6;
+    s.rr_start = 1;
+    s.rr_alpha = 0.4f;
+  }
+  return s;
+}
+
 // The batch loop at every level this machine runs (set_lane_isa: the lane
 // passes in AVX2 and in AVX-512 lanes, the scalar passes at baseline
 // x86-64), on the bundled scenes whose paths take the lane passes, with
@@ -314,15 +330,7 @@ TEST(BatchLoop, EveryLaneLevelGivesTheScalarPassesImage) {
   for (const std::string& scene : lane_scenes)
     for (LightSampling l : kAllLightSampling)
       for (const bool range : {false, true}) {
-        RenderSettings s = small_settings();
-        s.sampler = SamplerKind::sobol;
-        s.light_sampling = l;
-        if (range) {
-          s.min_bounces = 2;
-          s.max_bounces = 6;
-          s.rr_start = 1;
-          s.rr_alpha = 0.4f;
-        }
+        const RenderSettings s = lane_settings(l, range);
         SCOPED_TRACE(testing::Message() << scene << ", " << to_string(l) << (range ? ", a length range" : ""));
         const Render scalar_loop = render(scene, s, PathLoop::scalar, 2);
         Render scalar_passes;
@@ -635,6 +643,54 @@ TEST(BatchLoop, PathLengthTableMatchesScalar) {
     EXPECT_EQ(scalar.lengths, batch.lengths) << scene;
     EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << scene;
   }
+}
+
+// The lane passes count it too (their callers count the ends, the scalar
+// steps add the energy): the same table as the scalar passes', exactly, at
+// every level, for every estimator and with a length range whose last ray
+// is not traced and a roulette.
+TEST(BatchLoop, EveryLaneLevelTalliesAsTheScalarPasses) {
+  // The Cornell box with its back wall black: paths end absorbed there.
+  LoadedAsset box = loaded("cornell-box");
+  {
+    Scene black_wall = box.scene->scene;
+    const vec3 back = box.camera.target - box.camera.eye;
+    uint32_t wall = ~0u;
+    for (size_t t = 0; t < black_wall.triangles.size() && wall == ~0u; ++t)
+      if (glm::dot(black_wall.normals[t], back) < -0.99f * glm::length(back)) wall = black_wall.material_ids[t];
+    ASSERT_NE(wall, ~0u);
+    std::vector<Material> materials = black_wall.materials;
+    materials.push_back(make_lambert(vec3(0.0f)));
+    const uint32_t black = uint32_t(materials.size() - 1);
+    std::vector<uint32_t> ids = black_wall.material_ids;
+    for (size_t t = 0; t < ids.size(); ++t)
+      if (ids[t] == wall && glm::dot(black_wall.normals[t], back) < -0.99f * glm::length(back)) ids[t] = black;
+    box.scene = prepare_scene(make_scene(black_wall.positions, black_wall.triangles, ids, materials), kTriangles);
+  }
+  for (LightSampling l : {LightSampling::bsdf, LightSampling::nee, LightSampling::mis})
+    for (const bool range : {false, true}) {
+      const RenderSettings s = lane_settings(l, range);
+      SCOPED_TRACE(testing::Message() << to_string(l) << (range ? ", a length range" : ""));
+      Render scalar_passes;
+      {
+        const AtLaneIsa at(LaneIsa::x86_64);
+        scalar_passes = render(box, s, PathLoop::batch, 2, true);
+      }
+      const PathLengthStats& t = scalar_passes.lengths;
+      EXPECT_GT(t.alive[3], 0u);
+      EXPECT_GT(t.absorbed[0] + t.absorbed[1], 0u);
+      EXPECT_GT(t.escaped[1] + t.escaped[2], 0u);
+      if (range) {
+        EXPECT_GT(t.roulette[2], 0u);
+        EXPECT_GT(t.capped[6], 0u);
+      }
+      for (LaneIsa isa : lane_pass_isas()) {
+        const AtLaneIsa at(isa);
+        const Render lanes = render(box, s, PathLoop::batch, 2, true);
+        EXPECT_EQ(scalar_passes.lengths, lanes.lengths) << lane_isa_name(isa);
+        EXPECT_TRUE(same_film(scalar_passes.pixels, lanes.pixels)) << lane_isa_name(isa);
+      }
+    }
 }
 
 // Every sample is checked for NaN/Inf: an emitter bright enough to overflow

@@ -21,14 +21,13 @@ enum class BatchLoop {
 // (uses_lambert_vertex) and whose only lights are emitters (its kernel
 // samples emitters, not an environment light); its lane passes run where
 // the machine and the scene allow them (path_lanes_available), for the
-// Sobol sampler (they read its numbers), uninstrumented. Every other tile
-// takes the general loop.
+// Sobol sampler (they read its numbers). Every other tile takes the
+// general loop.
 template <class Sampler>
-BatchLoop choose_batch_loop(const IntegratorContext& ctx, bool instrumented) {
+BatchLoop choose_batch_loop(const IntegratorContext& ctx) {
   const bool lambert_lit_by_emitters = uses_lambert_vertex(ctx.scene) && !ctx.environment;
   if (!lambert_lit_by_emitters) return BatchLoop::general;
-  const bool lanes =
-      std::is_same_v<Sampler, SobolSampler> && !instrumented && path_lanes_available(ctx.scene);
+  const bool lanes = std::is_same_v<Sampler, SobolSampler> && path_lanes_available(ctx.scene);
   return lanes ? BatchLoop::lambert_lanes : BatchLoop::lambert;
 }
 
@@ -50,7 +49,7 @@ void trace_tile_paths(const IntegratorContext& ctx, const RayArrays& rays, size_
                           {instruments.rays, instruments.tallies ? instruments.tallies + k : nullptr});
     return;
   }
-  const BatchLoop loop = choose_batch_loop<Sampler>(ctx, instruments.any());
+  const BatchLoop loop = choose_batch_loop<Sampler>(ctx);
   const bool lambert_vertex = uses_lambert_vertex(ctx.scene);
   const size_t batch = loop == BatchLoop::general ? kGeneralBatchPaths : n;
   for (size_t first = 0; first < n; first += batch) {
@@ -64,7 +63,7 @@ void trace_tile_paths(const IntegratorContext& ctx, const RayArrays& rays, size_
     const auto run = [&](const auto& policy) {
       switch (loop) {
         case BatchLoop::lambert_lanes:
-          if constexpr (std::is_same_v<Sampler, SobolSampler> && !std::decay_t<decltype(policy)>::kCounts)
+          if constexpr (std::is_same_v<Sampler, SobolSampler>)
             lambert_batch_loop<true>(ctx, r, m, h, s, o, calls, policy);
           break;
         case BatchLoop::lambert:

@@ -44,8 +44,7 @@ template <bool kLanes, class Instruments, class Sampler>
 void lambert_batch_loop(const IntegratorContext& ctx, const RayArrays& camera_rays, size_t n,
                         const HitArrays& camera_hits, std::span<Sampler> samplers, std::span<PathSample> out,
                         BatchCalls calls, const Instruments& instruments) {
-  static_assert(!kLanes || (!Instruments::kCounts && std::is_same_v<Sampler, SobolSampler>),
-                "the lane passes read Sobol numbers and count no path lengths");
+  static_assert(!kLanes || std::is_same_v<Sampler, SobolSampler>, "the lane passes read Sobol numbers");
   using P = PathLanes;
   const PathLimits lim(ctx);
   LambertBatch<Instruments>& b = thread_batch<LambertBatch<Instruments>>();
@@ -123,6 +122,7 @@ PV_LAMBERT_BATCH_LOOP(false, Instrumented, IndependentSampler)
 PV_LAMBERT_BATCH_LOOP(false, Uninstrumented, SobolSampler)
 PV_LAMBERT_BATCH_LOOP(false, Instrumented, SobolSampler)
 PV_LAMBERT_BATCH_LOOP(true, Uninstrumented, SobolSampler)
+PV_LAMBERT_BATCH_LOOP(true, Instrumented, SobolSampler)
 #undef PV_LAMBERT_BATCH_LOOP
 
 }  // namespace pv::path

@@ -7,15 +7,15 @@
 // that go on, with their next rays and state, to the front.
 // Each pass is written twice, side by side: as a scalar function of the
 // steps of path_vertex.h (any sampler and instrumentation), and in lanes
-// (hit_lanes, number_lanes, leave_lanes: the Sobol sampler,
-// uninstrumented; one body, path_lanes_body.inc, built for AVX-512's 16
+// (hit_lanes, number_lanes, leave_lanes: the Sobol sampler; one body, path_lanes_body.inc, built for AVX-512's 16
 // lanes and AVX2's 8, the caller naming the level) that mirror it bit for
 // bit: the same
 // surface_point, wo, numbers, throughput and roulette. What a few paths
 // need one at a time (an escaped ray, an emitter whose emission counts, a
 // light sample's zero for a throughput that is not finite) the lane passes
-// list for the loop, which does it by the same scalar steps. Internal to
-// core/.
+// list for the loop, which does it by the same scalar steps; so does the
+// path-length tally, whose ends the lane passes' callers count after
+// (count_hit_ends, count_leave_ends). Internal to core/.
 #pragma once
 
 #include "base/ray.h"
@@ -114,6 +114,22 @@ size_t hit_pass(const IntegratorContext& ctx, const PathLimits& lim, const HitLa
   }
   return n;
 }
+// The ends arrive counts for the hits of a lane hit pass that gave n slots
+// (slot_k, in k order): at the cap every hit is capped, below it the hits
+// without a slot (a black surface) are absorbed. (Ends are counts: their
+// order does not matter.)
+template <class Instruments>
+void count_hit_ends(const PathLimits& lim, const HitLanesStep& step, int bounce, const uint32_t* slot_k, size_t n,
+                    PathRadiance<Instruments>* radiance) {
+  const bool capped = bounce >= lim.max_bounces;
+  for (size_t k = 0, q = 0; k < step.live; ++k) {
+    if (!step.hits.hit(k)) continue;
+    const bool slotted = q < n && slot_k[q] == k;
+    q += slotted;
+    if (capped) radiance[step.path[k]].ended(&PathLengthStats::capped, bounce);
+    else if (!slotted) radiance[step.path[k]].ended(&PathLengthStats::absorbed, bounce);
+  }
+}
 // The same in lanes, up to the hits' emission: the slots of the hits that
 // hit a surface that is not black (at the cap too: the loop ends there).
 // Escaped rays go to escaped[], hits on an emitter's front with
@@ -124,11 +140,12 @@ size_t hit_lanes(const HitLanesStep& step, LambertLanes& lanes, uint32_t* slot_k
 // hit_pass in lanes: hit_lanes, then what it lists by the scalar steps
 // (escaped and emitting: room for step.live each). Below the cap it is
 // hit_pass; at the cap hit_pass gives no slots, this the hits' (the loop
-// ends there).
-inline size_t hit_pass_lanes(const IntegratorContext& ctx, const PathLimits& lim, const HitLanesStep& step,
-                             int bounce, PathRadiance<Uninstrumented>* radiance, LambertLanes& lanes,
-                             uint32_t* slot_k, uint32_t* slot_path, uint32_t* escaped, uint32_t* emitting,
-                             LaneIsa isa) {
+// ends there). With a tally, the ends that arrive counts are counted after
+// (count_hit_ends).
+template <class Instruments>
+size_t hit_pass_lanes(const IntegratorContext& ctx, const PathLimits& lim, const HitLanesStep& step, int bounce,
+                      PathRadiance<Instruments>* radiance, LambertLanes& lanes, uint32_t* slot_k,
+                      uint32_t* slot_path, uint32_t* escaped, uint32_t* emitting, LaneIsa isa) {
   size_t n_escaped = 0, n_emitting = 0;
   const size_t n = hit_lanes(step, lanes, slot_k, slot_path, escaped, n_escaped, emitting, n_emitting, isa);
   for (size_t e = 0; e < n_escaped; ++e) {
@@ -142,6 +159,7 @@ inline size_t hit_pass_lanes(const IntegratorContext& ctx, const PathLimits& lim
     add_emission(ctx, lim, step.paths.state(k, bounce), hit, ctx.scene.material_of(hit.prim), cos_o, bounce,
                  radiance[step.path[k]]);
   }
+  if constexpr (Instruments::kCounts) count_hit_ends(lim, step, bounce, slot_k, n, radiance);
   return n;
 }
 
@@ -236,11 +254,35 @@ struct ZeroLight {
 // Those samples are listed in zero (n_zero of them), for the loop to add.
 size_t leave_lanes(const LeaveLanesStep& step, PathLanes& paths, uint32_t* path, ShadowLanes& shadow,
                    size_t& n_shadow, ZeroLight* zero, size_t& n_zero, LaneIsa isa);
+// The ends leave counts for the slots of a lane leave pass, before it
+// moves the paths (path: the live paths' indices, as the hit pass left
+// them): no density, absorbed; stopped by the roulette; past the last
+// traced ray, alive and capped one length on.
+template <class Instruments>
+void count_leave_ends(const LeaveLanesStep& step, int bounce, const uint32_t* path,
+                      PathRadiance<Instruments>* radiance) {
+  for (size_t q = 0; q < step.n; ++q) {
+    PathRadiance<Instruments>& out = radiance[path[step.slot_k[q]]];
+    if (!(step.lanes[LambertLanes::pdf][q] > 0.0f)) {
+      out.ended(&PathLengthStats::absorbed, bounce);
+      continue;
+    }
+    const bool goes_on =
+        !(step.rr_alpha > 0.0f) || roulette_survives(u32_to_unit_float(step.roulette[q]), step.rr_alpha);
+    if (!goes_on) out.ended(&PathLengthStats::roulette, bounce);
+    else if (!step.next_rays) {
+      out.alive(bounce + 1);
+      out.ended(&PathLengthStats::capped, bounce + 1);
+    }
+  }
+}
 // leave_pass in lanes: leave_lanes, then the zeros it lists (zero: room for
-// step.n).
-inline size_t leave_pass_lanes(const LeaveLanesStep& step, int bounce, PathLanes& paths, uint32_t* path,
-                               ShadowLanes& shadow, size_t& n_shadow, ZeroLight* zero,
-                               PathRadiance<Uninstrumented>* radiance, LaneIsa isa) {
+// step.n); with a tally, count_leave_ends first.
+template <class Instruments>
+size_t leave_pass_lanes(const LeaveLanesStep& step, int bounce, PathLanes& paths, uint32_t* path,
+                        ShadowLanes& shadow, size_t& n_shadow, ZeroLight* zero,
+                        PathRadiance<Instruments>* radiance, LaneIsa isa) {
+  if constexpr (Instruments::kCounts) count_leave_ends(step, bounce, path, radiance);
   size_t n_zero = 0;
   const size_t next = leave_lanes(step, paths, path, shadow, n_shadow, zero, n_zero, isa);
   for (size_t z = 0; z < n_zero; ++z) radiance[zero[z].path].add(bounce + 1, zero_light_sample(zero[z].beta));
