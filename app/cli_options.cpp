@@ -78,6 +78,8 @@ void apply_option(const SettingRow& row, const SettingValue& v, SceneOptions& o)
     case SettingId::target: o.target = std::get<vec3>(v); break;
     case SettingId::up: o.up = std::get<vec3>(v); break;
     case SettingId::fov: o.fov = std::get<float>(v); break;
+    case SettingId::aperture: o.aperture = std::get<float>(v); break;
+    case SettingId::focus_distance: o.focus_distance = std::get<float>(v); break;
     case SettingId::robust_traversal: o.embree.robust = auto_on_off(std::get<std::string>(v)); break;
     case SettingId::quads: o.embree.quads = auto_on_off(std::get<std::string>(v)); break;
     case SettingId::bvh_quality: o.embree.quality = parse_enum<BvhQuality>(std::get<std::string>(v)); break;
@@ -132,6 +134,10 @@ std::optional<std::string> argument(const SettingRow& row, const RenderSettings&
     case SettingId::target: return format_vec3(c.target);
     case SettingId::up: return format_vec3(c.up);
     case SettingId::fov: return format_number(c.fov_y_deg);
+    // The lens only where there is one (a pinhole's command stays as it was).
+    case SettingId::aperture: return c.aperture > 0.0f ? std::optional(format_number(c.aperture)) : std::nullopt;
+    case SettingId::focus_distance:
+      return c.aperture > 0.0f && c.focus_distance ? std::optional(format_number(*c.focus_distance)) : std::nullopt;
     case SettingId::robust_traversal: return on_off(embree.robust);
     case SettingId::quads: return on_off(embree.quads);
     case SettingId::bvh_quality:

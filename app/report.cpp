@@ -2,6 +2,8 @@
 
 #include "progress.h"
 
+#include "load/camera_json.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -143,12 +145,7 @@ RenderSettings settings_from_json(const nlohmann::json& j) {
   return s;
 }
 
-nlohmann::json to_json(const CameraSpec& c) {
-  return {{"eye", {c.eye.x, c.eye.y, c.eye.z}},
-          {"target", {c.target.x, c.target.y, c.target.z}},
-          {"up", {c.up.x, c.up.y, c.up.z}},
-          {"fov", c.fov_y_deg}};
-}
+nlohmann::json to_json(const CameraSpec& c) { return camera_to_json(c); }
 
 namespace {
 double per_second(uint64_t n, double s) { return s > 0.0 ? double(n) / s : 0.0; }

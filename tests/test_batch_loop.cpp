@@ -191,6 +191,32 @@ std::vector<Case> all_cases() {
 }
 INSTANTIATE_TEST_SUITE_P(BundledScenes, BatchLoopMatchesScalar, ::testing::ValuesIn(all_cases()), case_name);
 
+// A thin lens: the batch loop's camera rays are Camera::ray's one at a
+// time, the lens point from the same sampler dimensions (sample_layout::lens)
+// as the scalar loop's, so the image is the scalar loop's, bit for bit, with
+// both samplers, at every lane level; and it is not the pinhole's.
+TEST(BatchLoop, ThinLensMatchesScalar) {
+  for (const auto& [name, aperture] : {std::pair{"cornell-box", 40.0f}, std::pair{"veach-mis", 0.3f}}) {
+    LoadedAsset lens = loaded(name);
+    lens.camera.aperture = aperture;
+    lens.camera.focus_distance = 0.5f * focus_distance_of(lens.camera);
+    for (SamplerKind sampler : {SamplerKind::independent, SamplerKind::sobol}) {
+      RenderSettings s = small_settings();
+      s.sampler = sampler;
+      const Render pinhole = render(loaded(name), s, PathLoop::scalar, 2);
+      const Render scalar = render(lens, s, PathLoop::scalar, 2);
+      EXPECT_GT(total_luminance(scalar.pixels), 0.0);
+      EXPECT_FALSE(same_film(pinhole.pixels, scalar.pixels)) << name << ": the lens changes nothing";
+      for (LaneIsa isa : runnable_lane_isas()) {
+        const AtLaneIsa at(isa);
+        const Render batch = render(lens, s, PathLoop::batch, 2);
+        EXPECT_TRUE(same_film(scalar.pixels, batch.pixels)) << name << " " << to_string(sampler) << " " << int(isa);
+        expect_same_stats(scalar.stats, batch.stats);
+      }
+    }
+  }
+}
+
 // The sky and a constant environment (a map is in the cases above).
 TEST(BatchLoop, SkyAndConstantEnvironmentMatchScalar) {
   for (EnvironmentKind env : {EnvironmentKind::sky, EnvironmentKind::constant}) {

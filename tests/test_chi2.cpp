@@ -18,7 +18,7 @@
 namespace pv::test {
 namespace {
 
-constexpr int kChi2Tests = 10;  // chi-square tests in this file
+constexpr int kChi2Tests = 11;  // chi-square tests in this file
 constexpr int kSamples = 1000000;
 
 void expect_fits(const std::vector<double>& observed, const std::vector<double>& expected_density,
@@ -49,6 +49,40 @@ TEST(Chi2, CosineHemisphere) {
   expect_fits(hist, integrate_sphere_pdf(bins, [](const vec3& w) { return pdf_cosine_hemisphere(w.z); }, 4));
   // Power: a uniform-hemisphere pdf is rejected.
   expect_rejects(hist, integrate_sphere_pdf(bins, [](const vec3& w) { return w.z > 0 ? 0.5 * kInvPi : 0.0; }, 4));
+}
+
+// The thin lens's points (Camera::ray): the concentric map against
+// pdf_concentric_disk, binned in (r^2, phi), where a cell's probability is
+// exactly its area, (r2^2 - r1^2) dphi / 2, times the density.
+TEST(Chi2, ConcentricDisk) {
+  constexpr int kRings = 12, kSectors = 24;
+  std::vector<double> hist(kRings * kSectors, 0.0), expected(hist.size()), wrong(hist.size());
+  const auto cell = [&](vec2 p) {
+    const double r2 = std::min(double(glm::dot(p, p)), 1.0 - 1e-12);
+    const double phi = std::atan2(double(p.y), double(p.x)) + kPi;  // [0, 2 pi]
+    return size_t(int(r2 * kRings) * kSectors + std::min(int(phi / (2.0 * kPi) * kSectors), kSectors - 1));
+  };
+  Rng rng(9, 0, 0);
+  int outside = 0;
+  for (int i = 0; i < kSamples; ++i) {
+    const vec2 p = sample_concentric_disk(rng.next_2d());
+    outside += pdf_concentric_disk(p) == 0.0f;
+    hist[cell(p)] += 1.0;
+  }
+  EXPECT_EQ(outside, 0);
+  for (int ring = 0; ring < kRings; ++ring)
+    for (int sector = 0; sector < kSectors; ++sector) {
+      // The density at the cell's middle (it is constant), times its area.
+      const double r2 = (ring + 0.5) / kRings, phi = (sector + 0.5) / kSectors * 2.0 * kPi - kPi;
+      const vec2 mid(float(std::sqrt(r2) * std::cos(phi)), float(std::sqrt(r2) * std::sin(phi)));
+      const double area = (1.0 / kRings) * (2.0 * kPi / kSectors) / 2.0;
+      expected[size_t(ring * kSectors + sector)] = pdf_concentric_disk(mid) * area;
+      // Power: points uniform in r (not r^2) are rejected.
+      const double r_lo = std::sqrt(double(ring) / kRings), r_hi = std::sqrt(double(ring + 1) / kRings);
+      wrong[size_t(ring * kSectors + sector)] = (r_hi - r_lo) / kSectors;
+    }
+  expect_fits(hist, expected);
+  expect_rejects(hist, wrong);
 }
 
 TEST(Chi2, LambertianBsdfSampling) {

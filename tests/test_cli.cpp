@@ -83,6 +83,13 @@ TEST(Cli, SceneArgumentsGiveTheNonDefaultSettingsAndParseBack) {
   const CameraSpec c{vec3(0.1f, 1.0f / 3.0f, -2.5f), vec3(1e-3f, 0.7f, 3.0f), vec3(0.0f, 1.0f, 0.1f), 37.123457f};
   const std::vector<std::string> plain = scene_arguments(default_app_settings(), c);
   EXPECT_EQ(option_names(plain), (std::set<std::string>{"--eye", "--target", "--up", "--fov", "--seed"}));
+  // A lens adds its radius and focus distance, which parse back.
+  CameraSpec lens = c;
+  lens.aperture = 2.5f;
+  lens.focus_distance = 7.25f;
+  const SceneOptions lens_options = parse_scene_arguments(scene_arguments(default_app_settings(), lens));
+  EXPECT_EQ(lens_options.aperture, std::optional<float>(2.5f));
+  EXPECT_EQ(lens_options.focus_distance, std::optional<float>(7.25f));
 
   RenderSettings s = default_app_settings();
   s.light_sampling = LightSampling::nee;
@@ -299,6 +306,14 @@ TEST(Cli, BadInputExitsWithStatusTwoAndOneClearLine) {
       {"render " + cornell() + " --out " + out + " --spp -1", "--spp: must be at least 1, got -1"},
       {"render " + cornell() + " --out " + out + " --width 0", "--width: must be between 1 and 16384, got 0"},
       {"render " + cornell() + " --out " + out + " --threads x", "expected a number, got 'x'"},
+      // The lens: a radius of at least 0, a focus distance above 0, numbers.
+      {"render " + cornell() + " --out " + out + " --aperture -1", "--aperture: must be at least 0, got -1"},
+      {"render " + cornell() + " --out " + out + " --aperture nan", "--aperture: expected a number, got 'nan'"},
+      {"render " + cornell() + " --out " + out + " --aperture 5 --focus-distance 0",
+       "--focus-distance: must be greater than 0, got 0"},
+      {"render " + cornell() + " --out " + out + " --focus-distance -3", "--focus-distance: must be greater than 0"},
+      {"render " + cornell() + " --out " + out + " --focus-distance NaN", "expected a number, got 'NaN'"},
+      {"render " + cornell() + " --out " + out + " --focus-distance inf", "expected a number, got 'inf'"},
   };
   for (const Case& c : cases) {
     const auto r = run_command(exe() + " " + c.args);

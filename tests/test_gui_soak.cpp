@@ -78,7 +78,7 @@ SoakPlan make_soak_plan(uint64_t seed, int frames, int final_spp, const fs::path
   int next_checkpoint = warm_up;
 
   auto set_random = [&] {
-    switch (integer(0, 30)) {
+    switch (integer(0, 32)) {
       case 20: out << "set min-bounces 0"; break;  // at most max-bounces, whatever that is now
       case 21: out << "set env-rotate " << fixed(uniform(-360.0, 360.0)); break;
       case 22: out << "set env-scale " << fixed(uniform(0.25, 2.0)); break;
@@ -88,6 +88,8 @@ SoakPlan make_soak_plan(uint64_t seed, int frames, int final_spp, const fs::path
       case 26: out << "set env " << pick({"sky", "auto"}); break;
       case 27: out << "set sampler " << pick({"independent", "sobol"}); break;
       case 30: out << "set path-loop " << pick({"scalar", "batch"}); break;
+      case 31: out << "set aperture " << (integer(0, 2) ? std::string("0") : fixed(uniform(0.0, 40.0))); break;
+      case 32: out << "set focus-distance " << fixed(uniform(100.0, 2000.0)); break;
       case 0: out << "set nee " << pick({"on", "off"}); break;
       case 17: out << "set light-sampling " << pick({"bsdf", "nee", "mis"}); break;
       case 18: out << "set compare-left " << pick({"bsdf", "nee", "mis"}); break;

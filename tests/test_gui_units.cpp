@@ -166,7 +166,7 @@ TEST(GuiScript, EverySettingKeyTakesItsValue) {
       {"sun-azimuth", "-20"},    {"turbidity", "4"},     {"exposure", "-1"},     {"tonemap", "aces"},   {"view", "weight"},
       {"scale", "0.5"},          {"preview", "off"},     {"compare", "on"},     {"compare-left", "mis"},
       {"compare-right", "nee"},  {"split", "0.25"},      {"target-spp", "9"},   {"target-time", "2.5"},
-      {"forever", "on"},         {"paused", "on"},       {"fov", "30"},         {"eye", "0,0,5"},
+      {"forever", "on"},         {"paused", "on"},       {"fov", "30"},         {"aperture", "0.5"},   {"focus-distance", "4"},  {"eye", "0,0,5"},
       {"target", "0,1,0"},       {"up", "0,1,0"},        {"panel", "off"},      {"overlay", "off"},
       {"path-lengths", "on"}};
   std::set<std::string> keys(setting_keys().begin(), setting_keys().end());

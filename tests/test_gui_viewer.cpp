@@ -634,6 +634,50 @@ TEST(GuiViewer, SceneOrOptionsWithoutTheSubcommandOpenTheViewer) {
   EXPECT_EQ(side["spp"], 4);
 }
 
+// The mean absolute difference of two images' pixels (all channels) in
+// the rows from y0 to y1 (fractions of the height).
+double mean_difference(const Rgb8Image& a, const Rgb8Image& b, double y0, double y1) {
+  double sum = 0.0;
+  int n = 0;
+  for (int y = int(y0 * a.height); y < int(y1 * a.height); ++y)
+    for (int x = 0; x < a.width; ++x, ++n) {
+      const glm::ivec3 d = glm::abs(a.at(x, y) - b.at(x, y));
+      sum += d.x + d.y + d.z;
+    }
+  return n ? sum / (3.0 * n) : 0.0;
+}
+
+// A wide lens focused in front of the box blurs the back wall's edges with
+// the side walls; `focus-at` (what ctrl+click does) above the tall box
+// focuses at the back wall, 1359.2 along the view axis from the eye, and
+// there the image is the pinhole's again but for noise, while the blurred
+// one differs from it several times as much.
+TEST(GuiViewer, FocusAtFocusesOnTheSurfaceUnderTheCursor) {
+  REQUIRE_XVFB();
+  test::TempDir dir;
+  const fs::path d = dir.path();
+  const std::string blurred = (d / "blurred.png").string(), sharp = (d / "sharp.png").string();
+  const std::string pinhole = (d / "pinhole.png").string(), state = (d / "state.json").string();
+  const auto r = run_view(dir,
+                          "set overlay off\nwait-spp 16\nscreenshot " + pinhole +
+                              "\nset aperture 30\nset focus-distance 300\nwait-spp 16\nscreenshot " + blurred +
+                              "\nfocus-at 0.5 0.25\nwait-spp 16\nscreenshot " + sharp + "\ndump-state " + state +
+                              "\nquit\n");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("focus distance 1359.2 "), std::string::npos) << r.err;
+  const nlohmann::json j = load_json(state);
+  ASSERT_TRUE(j.is_object()) << r.err;
+  EXPECT_NEAR(j["camera"]["focus_distance"].get<double>(), 1359.2, 0.05);
+  EXPECT_EQ(j["camera"]["aperture"].get<double>(), 30.0);
+  const Rgb8Image p = load_png(pinhole), a = load_png(blurred), b = load_png(sharp);
+  ASSERT_EQ(p.width, kSize);
+  ASSERT_EQ(a.width, kSize);
+  ASSERT_EQ(b.width, kSize);
+  // The back wall and its edges with the side walls, above the boxes.
+  const double off_blurred = mean_difference(a, p, 0.25, 0.45), off_sharp = mean_difference(b, p, 0.25, 0.45);
+  EXPECT_GT(off_blurred, 3.0 * off_sharp) << "blurred " << off_blurred << ", sharp " << off_sharp;
+}
+
 // The same scene options give the same camera and settings in the viewer
 // (its screenshot's sidecar), `render` (--json) and `bench` (the camera its
 // reference was rendered with): all three open the scene with open_scene.
@@ -643,7 +687,7 @@ TEST(GuiViewer, ViewRenderAndBenchAgreeOnTheCameraAndSettings) {
   const fs::path d = dir.path();
   const std::string cornell = std::string(PATHVIEW_ASSETS_DIR) + "/cornell-box/cornell-box.obj";
   const std::string options = cornell + " --width 96 --height 64 --spp 2 --eye 250,300,-700 --fov 45 "
-                              "--light-sampling nee --max-bounces 5 --seed 7";
+                              "--aperture 12 --focus-distance 900 --light-sampling nee --max-bounces 5 --seed 7";
   const std::string shot = (d / "view.png").string();
   const auto view = test::run_pathview_with_script(dir, "wait-spp 2\nscreenshot " + shot + "\nquit\n", "view " + options);
   ASSERT_EQ(view.status, 0) << view.err;
@@ -662,7 +706,8 @@ TEST(GuiViewer, ViewRenderAndBenchAgreeOnTheCameraAndSettings) {
   ASSERT_TRUE(b.is_object()) << bench.err;
   // The overrides, and the rest of the camera from the box's sidecar.
   const nlohmann::json camera = {{"eye", {250.0, 300.0, -700.0}}, {"target", {278.0, 273.0, 279.6f}},
-                                 {"up", {0.0, 1.0, 0.0}}, {"fov", 45.0}};
+                                 {"up", {0.0, 1.0, 0.0}}, {"fov", 45.0}, {"aperture", 12.0},
+                                 {"focus_distance", 900.0}};
   EXPECT_EQ(r["camera"], camera) << r["camera"];
   EXPECT_EQ(v["camera"], r["camera"]);
   EXPECT_EQ(b["key"]["camera"], r["camera"]);

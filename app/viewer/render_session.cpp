@@ -46,9 +46,7 @@ bool same_job(const RenderJob& a, const RenderJob& b) {
   // (N) need not restart them.
   RenderSettings sb = b.settings;
   if (a.compare && b.compare) sb.light_sampling = a.settings.light_sampling;
-  return a.scene == b.scene && same_settings(a.settings, sb) && a.camera.eye == b.camera.eye &&
-         a.camera.target == b.camera.target && a.camera.up == b.camera.up &&
-         a.camera.fov_y_deg == b.camera.fov_y_deg && a.compare == b.compare &&
+  return a.scene == b.scene && same_settings(a.settings, sb) && a.camera == b.camera && a.compare == b.compare &&
          (!a.compare || (a.compare_left == b.compare_left && a.compare_right == b.compare_right)) && a.preview == b.preview;
 }
 

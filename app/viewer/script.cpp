@@ -31,6 +31,7 @@ const std::map<std::string, CommandShape>& command_shapes() {
       {"wait-loaded", {0, 0, A::none}},       {"wait-seconds", {1, 1, A::number}},
       {"echo", {0, 1000, A::text}},           {"quit", {0, 0, A::none}},
       {"key", {1, 1, A::text}},               {"open-bundled", {1, 1, A::text}},
+      {"focus-at", {2, 2, A::number}},
   };
   return shapes;
 }
@@ -118,6 +119,8 @@ std::optional<std::string> apply_render_row(const SettingRow& row, const Setting
     case SettingId::target: p.camera.target = std::get<vec3>(v); return std::nullopt;
     case SettingId::up: p.camera.up = std::get<vec3>(v); return std::nullopt;
     case SettingId::fov: p.camera.fov_y_deg = std::get<float>(v); return std::nullopt;
+    case SettingId::aperture: p.camera.aperture = std::get<float>(v); return std::nullopt;
+    case SettingId::focus_distance: p.camera.focus_distance = std::get<float>(v); return std::nullopt;
     default: return apply_render_setting(row, v, p.settings);
   }
 }
@@ -226,6 +229,10 @@ Script parse_script(const std::string& text, const std::string& name) {
       }
     }
     if (cmd.name == "dolly" && !(*parse_number(cmd.args[0]) > 0.0)) fail("dolly: the distance factor must be > 0");
+    if (cmd.name == "focus-at")
+      for (const std::string& a : cmd.args)
+        if (!(*parse_number(a) >= 0.0 && *parse_number(a) <= 1.0))
+          fail("focus-at: '" + a + "' is not a fraction of the image from 0 to 1");
     if (cmd.name == "wait-seconds" && !(*parse_number(cmd.args[0]) >= 0.0 && *parse_number(cmd.args[0]) <= 3600.0))
       fail("wait-seconds: the time must be 0 to 3600 seconds");
     if (cmd.name == "resize" && (*parse_integer(cmd.args[0]) < 16 || *parse_integer(cmd.args[1]) < 16))

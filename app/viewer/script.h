@@ -2,7 +2,7 @@
 // parsed and checked completely before the window opens. One command a line,
 // '#' starts a comment:
 //   wait-frames N | wait-spp N | wait-seconds S | orbit DX DY | dolly F |
-//   pan DX DY | frame |
+//   pan DX DY | frame | focus-at FX FY |
 //   reset-camera | set KEY VALUE | pause | resume | resize W H |
 //   screenshot [PATH] | screenshot-window PATH | dump-state PATH | open PATH |
 //   open-bundled NAME | key NAME | copy-command | echo TEXT | quit

@@ -477,9 +477,17 @@ PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInf
 
   if (ImGui::CollapsingHeader("Camera")) {
     slider_float(spec(SettingId::fov), "Field of view", params.camera.fov_y_deg, "%.1f deg");
+    CameraSpec& c = params.camera;
+    slider_float(spec(SettingId::aperture), "Aperture", c.aperture, "%.3g", ImGuiSliderFlags_Logarithmic);
+    help_marker("The lens radius in scene units: 0 is a pinhole, everything sharp.");
+    float focus = focus_distance_of(c);
+    if (slider_float(spec(SettingId::focus_distance), "Focus distance", focus, "%.4g", ImGuiSliderFlags_Logarithmic))
+      c.focus_distance = focus;
+    help_marker("Along the view axis to the plane in focus; until set, the target's distance. Ctrl+click on the "
+                "image focuses on the surface under the cursor.");
     ImGui::Text("eye    %.3g, %.3g, %.3g", params.camera.eye.x, params.camera.eye.y, params.camera.eye.z);
     ImGui::Text("target %.3g, %.3g, %.3g", params.camera.target.x, params.camera.target.y, params.camera.target.z);
-    ImGui::TextDisabled("L-drag orbit, R-drag/wheel dolly, M-drag/Shift+L pan");
+    ImGui::TextDisabled("L-drag orbit, R-drag/wheel dolly, M-drag/Shift+L pan, Ctrl+click focus");
   }
 
   if (ImGui::CollapsingHeader("Log", ImGuiTreeNodeFlags_DefaultOpen) && info.log) {

@@ -80,10 +80,15 @@ void Viewer::handle_mouse(float viewport_width, float window_height) {
                              m.y < window_height;
   const float divider_x = params_.split * viewport_width;
 
-  // A drag starts only on the viewport, never on the panel.
+  // A drag starts only on the viewport, never on the panel; ctrl+click
+  // starts none, it focuses.
   if (drag_button_ < 0 && over_viewport) {
     for (int b = 0; b < 3; ++b) {
       if (!ImGui::IsMouseClicked(b)) continue;
+      if (b == 0 && io.KeyCtrl) {
+        focus_at(m.x / viewport_width, m.y / window_height);
+        break;
+      }
       drag_button_ = b;
       dragging_divider_ = b == 0 && params_.compare && std::abs(m.x - divider_x) < 6.0f;
       break;
@@ -119,6 +124,22 @@ void Viewer::handle_mouse(float viewport_width, float window_height) {
   if (params_.compare && (dragging_divider_ || (drag_button_ < 0 && over_viewport &&
                                                     std::abs(m.x - divider_x) < 6.0f)))
     ImGui::SetMouseCursor(ImGuiMouseCursor_ResizeEW);
+}
+
+void Viewer::focus_at(float fx, float fy) {
+  if (!scene_.prepared) return;
+  const RenderSettings& s = params_.settings;
+  const Camera camera(params_.camera, s.width, s.height);
+  const auto depth = surface_depth(*scene_.prepared->embree, camera, fx * float(s.width), fy * float(s.height));
+  if (!depth) {
+    log("focus: nothing under the cursor; the focus stays at " + format_number(focus_distance_of(params_.camera)));
+    return;
+  }
+  params_.camera.focus_distance = *depth;
+  char text[128];
+  std::snprintf(text, sizeof text, "focus distance %.6g (the surface under the cursor)%s", double(*depth),
+                params_.camera.aperture > 0.0f ? "" : "; with no aperture the image stays sharp everywhere");
+  log(text);
 }
 
 void Viewer::handle_keys() {

@@ -85,6 +85,9 @@ class Viewer {
   void receive_frame();
   void handle_mouse(float viewport_width, float window_height);
   void handle_keys();
+  // Focuses the lens on the surface under viewport point (fx, fy), fractions
+  // of its width and height: ctrl+click, the script's `focus-at`.
+  void focus_at(float fx, float fy);
   void handle_actions(const PanelActions& a);
   void camera_changed() { last_camera_change_ = Clock::now(); }
   void poll_background_work();

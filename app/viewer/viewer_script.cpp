@@ -149,6 +149,8 @@ bool Viewer::run_command(const ScriptCommand& c) {
   } else if (c.name == "pan") {
     params_.camera = pan(params_.camera, num(0), num(1));
     camera_changed();
+  } else if (c.name == "focus-at") {
+    focus_at(num(0), num(1));
   } else if (c.name == "frame") {
     PanelActions frame;
     frame.frame_scene = true;

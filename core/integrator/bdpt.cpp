@@ -131,6 +131,8 @@ PathSample bdpt_sample(const IntegratorContext& ctx, Ray ray, std::optional<RayH
   };
 
   // ---- the camera subpath: the path tracer's walk, its vertices kept ----
+  // It starts with the camera's ray (Camera::ray: from a point on the lens
+  // when the camera has an aperture).
   PathState st;
   for (int bounce = 0;; ++bounce) {
     out.alive(bounce);

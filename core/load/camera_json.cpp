@@ -32,11 +32,22 @@ CameraSpec load_camera_json(const std::string& path) {
     c.target = v3("target");
     if (j.contains("up")) c.up = v3("up");
     c.fov_y_deg = j.at("fov").get<float>();
+    if (j.contains("aperture")) c.aperture = j.at("aperture").get<float>();
+    if (j.contains("focus_distance")) c.focus_distance = j.at("focus_distance").get<float>();
     if (auto err = validate(c)) throw SceneError(path + ": " + *err);
     return c;
   } catch (const nlohmann::json::exception& e) {
     throw SceneError(path + ": bad camera file: " + e.what());
   }
+}
+
+nlohmann::json camera_to_json(const CameraSpec& c) {
+  return {{"eye", {c.eye.x, c.eye.y, c.eye.z}},
+          {"target", {c.target.x, c.target.y, c.target.z}},
+          {"up", {c.up.x, c.up.y, c.up.z}},
+          {"fov", c.fov_y_deg},
+          {"aperture", c.aperture},
+          {"focus_distance", focus_distance_of(c)}};
 }
 
 }  // namespace pv

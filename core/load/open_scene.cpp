@@ -45,6 +45,8 @@ CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene) {
   if (o.eye) c.eye = *o.eye;
   if (o.target) c.target = *o.target;
   if (o.up) c.up = *o.up;
+  if (o.aperture) c.aperture = *o.aperture;
+  if (o.focus_distance) c.focus_distance = *o.focus_distance;
   return c;
 }
 

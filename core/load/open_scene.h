@@ -30,7 +30,7 @@ struct SceneOptions {
   // Camera overrides; whatever is not given comes from the scene's camera
   // sidecar, or else from framing the scene's bounds.
   std::optional<vec3> eye, target, up;
-  std::optional<float> fov;
+  std::optional<float> fov, aperture, focus_distance;
   // How Embree tests triangles (--robust-traversal): unset = decided per scene.
   EmbreeOptions embree;
 };

@@ -40,6 +40,13 @@ std::shared_ptr<const PreparedScene> prepare_scene(Scene scene, EmbreeOptions em
   return p;
 }
 
+std::optional<float> surface_depth(const EmbreeScene& embree, const Camera& camera, float x, float y) {
+  const vec3 d = camera.direction(x, y);
+  const std::optional<RayHit> hit = embree.intersect(Ray{camera.origin(), d, kInf});
+  if (!hit) return std::nullopt;
+  return hit->t * glm::dot(d, camera.forward());
+}
+
 void for_each_tile(tbb::task_arena& arena, int n_tiles, const std::function<void(int tile)>& body) {
   parallel_for_index(arena, 0, n_tiles, [&](int tile) {
     const FlushDenormalsScope flush;
@@ -120,10 +127,17 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
     fs = sample_filter(settings_.filter, sampler.get_2d(sample_layout::filter()));
     return vec2(float(x), float(y)) + 0.5f + fs.offset;
   };
+  // The lens point's numbers, drawn only by a camera with an aperture: a
+  // pinhole's paths read what they always read (the independent sampler's
+  // numbers come in the order asked).
+  auto lens_point = [&]<class Sampler>(Sampler& sampler) {
+    return camera_.has_lens() ? sampler.get_2d(sample_layout::lens()) : vec2(0.0f);
+  };
   auto camera_ray = [&]<class Sampler>(int x, int y, Sampler& sampler, FilterSample& fs, Ray& ray) {
     const vec2 film = film_point(x, y, sampler, fs);
+    const vec2 lens = lens_point(sampler);
     sampler.prepare(sample_layout::light_point(0));  // the first vertex's numbers, ahead
-    ray = Ray{camera_.origin(), camera_.direction(film.x, film.y), kInf};
+    ray = camera_.ray(film.x, film.y, lens);
   };
 
   // Camera rays go to Embree in packets of adjacent pixels along a row (they
@@ -154,8 +168,9 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
   // extension rays' packets: a tile row per 16-wide packet), then all its
   // paths together; samples are added in pixel order. The samplers' first
   // pair is made for the whole tile at once (make_pairs; the vertices' are
-  // made by the loop, step by step), and so are the rays' directions, in
-  // SIMD lanes (Camera::directions).
+  // made by the loop, step by step), and so are a pinhole's directions, in
+  // SIMD lanes (Camera::directions); a lens's rays are Camera::ray's, one
+  // at a time.
   auto render_batch = [&]<class Sampler>(Sampler* /*type*/) {
     constexpr int kTilePixels = kTileSize * kTileSize;
     const int w = x1 - x0, count = w * (y1 - y0);
@@ -183,11 +198,19 @@ void Renderer::render_tile(int tile, uint32_t sample_index, RenderStats& local, 
       film_x[p] = film.x;
       film_y[p] = film.y;
     }
-    camera_.directions(film_x, film_y, n, dx, dy, dz, best_lane_isa());
     float ox[kTilePixels], oy[kTilePixels], oz[kTilePixels];
-    std::fill_n(ox, n, camera_.origin().x);
-    std::fill_n(oy, n, camera_.origin().y);
-    std::fill_n(oz, n, camera_.origin().z);
+    if (camera_.has_lens()) {
+      for (int p = 0; p < count; ++p) {
+        const Ray r = camera_.ray(film_x[p], film_y[p], lens_point(samplers[p]));
+        ox[p] = r.o.x, oy[p] = r.o.y, oz[p] = r.o.z;
+        dx[p] = r.d.x, dy[p] = r.d.y, dz[p] = r.d.z;
+      }
+    } else {
+      camera_.directions(film_x, film_y, n, dx, dy, dz, best_lane_isa());
+      std::fill_n(ox, n, camera_.origin().x);
+      std::fill_n(oy, n, camera_.origin().y);
+      std::fill_n(oz, n, camera_.origin().z);
+    }
     const RayArrays rays{{ox, oy, oz}, {dx, dy, dz}, kInf};
     scene_->embree->intersect_batch(rays, n, hits, batch_calls_.extension, true);
     std::vector<PathLengthTally> tallies(lengths ? size_t(count) : 0, PathLengthTally{lengths});

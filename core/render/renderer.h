@@ -31,6 +31,12 @@ struct PreparedScene {
 };
 std::shared_ptr<const PreparedScene> prepare_scene(Scene scene, EmbreeOptions embree = {}, LoadProgress* progress = nullptr);
 
+// The distance along the camera's view axis to the surface that the
+// pinhole ray through film point (x, y) hits: where a thin lens must focus
+// to make that surface sharp (the viewer's ctrl+click). Nothing when the ray
+// leaves the scene.
+std::optional<float> surface_depth(const EmbreeScene& embree, const Camera& camera, float x, float y);
+
 // Runs body(tile) for every tile in [0, n_tiles) on `arena`'s threads, one
 // tile per task, with denormals flushed on each thread. TBB's fork and join
 // happen inside libtbb, which ThreadSanitizer does not see, so they are

@@ -24,7 +24,8 @@ namespace pv {
 // within its group, in one place. A group is one 4D point of the Sobol
 // sequence; 2D quantities take dimensions (0, 1) of their group, which are
 // the best stratified pair.
-//   group 0:          film filter (0, 1)
+//   group 0:          film filter (0, 1), lens point (2, 3; read only by a
+//                     camera with an aperture, Camera::ray)
 //   group 1 + 2b:     bounce b's light point (0, 1), light choice 2, BSDF lobe 3
 //   group 2 + 2b:     bounce b's BSDF direction (0, 1), roulette 2 (3 spare)
 struct SampleDimension {
@@ -34,6 +35,7 @@ struct SampleDimension {
 namespace sample_layout {
 inline constexpr uint32_t kGroupsPerBounce = 2;
 inline constexpr SampleDimension filter() { return {0, 0}; }
+inline constexpr SampleDimension lens() { return {0, 2}; }
 inline constexpr SampleDimension light_point(int bounce) { return {1 + kGroupsPerBounce * uint32_t(bounce), 0}; }
 inline constexpr SampleDimension light_choice(int bounce) { return {1 + kGroupsPerBounce * uint32_t(bounce), 2}; }
 inline constexpr SampleDimension bsdf_lobe(int bounce) { return {1 + kGroupsPerBounce * uint32_t(bounce), 3}; }

@@ -35,6 +35,8 @@ inline vec2 sample_concentric_disk(vec2 u) {
   // x-major: theta = phi; y-major: theta = pi/2 - phi, so cos and sin swap.
   return r * (x_major ? cs : vec2(cs.y, cs.x));
 }
+// Its density per unit area: uniform over the unit disk.
+inline float pdf_concentric_disk(vec2 p) { return glm::dot(p, p) <= 1.0f ? kInvPi : 0.0f; }
 // Inverse of sample_concentric_disk for points inside the unit disk.
 vec2 invert_concentric_disk(vec2 p);
 

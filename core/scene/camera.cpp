@@ -1,5 +1,7 @@
 #include "scene/camera.h"
 
+#include "sampling/sampling.h"
+
 #include <cmath>
 #include <optional>
 #include <sstream>
@@ -7,9 +9,22 @@
 
 namespace pv {
 
+float focus_distance_of(const CameraSpec& c) {
+  return c.focus_distance ? *c.focus_distance : glm::length(c.target - c.eye);
+}
+
 std::optional<std::string> validate(const CameraSpec& c) {
-  if (!is_finite(c.eye) || !is_finite(c.target) || !is_finite(c.up) || !std::isfinite(c.fov_y_deg))
+  if (!is_finite(c.eye) || !is_finite(c.target) || !is_finite(c.up) || !std::isfinite(c.fov_y_deg) ||
+      !std::isfinite(c.aperture) || (c.focus_distance && !std::isfinite(*c.focus_distance)))
     return "camera has a non-finite value";
+  const auto refused = [](const char* rule, float v) {
+    std::ostringstream m;
+    m << rule << ", got " << v;
+    return m.str();
+  };
+  if (!(c.aperture >= 0.0f)) return refused("aperture must be at least 0", c.aperture);
+  if (c.focus_distance && !(*c.focus_distance > 0.0f))
+    return refused("focus distance must be greater than 0", *c.focus_distance);
   if (!(c.fov_y_deg >= kMinFovDeg && c.fov_y_deg <= kMaxFovDeg)) {
     std::ostringstream m;
     m << "fov must be between " << kMinFovDeg << " and " << kMaxFovDeg << " degrees, got " << c.fov_y_deg;
@@ -44,7 +59,9 @@ CameraSpec frame_bounds(const Bounds3& b, float fov_y_deg, float aspect) {
 Camera::Camera(const CameraSpec& spec, int width, int height)
     : origin_(spec.eye),
       inv_width_(1.0f / float(width)),
-      inv_height_(1.0f / float(height)) {
+      inv_height_(1.0f / float(height)),
+      lens_radius_(spec.aperture),
+      focus_distance_(focus_distance_of(spec)) {
   forward_ = glm::normalize(spec.target - spec.eye);
   right_ = glm::normalize(glm::cross(forward_, spec.up));
   up_ = glm::cross(right_, forward_);
@@ -61,6 +78,18 @@ Camera::Camera(const CameraSpec& spec, int width, int height)
 }
 
 vec3 Camera::direction(float x, float y) const { return direction_at(x, y); }
+
+Ray Camera::ray(float x, float y, vec2 u) const {
+  if (!has_lens()) return Ray{origin_, direction_at(x, y), kInf};
+  // The pinhole's ray meets the plane in focus at focus_distance_ along the
+  // view axis: forward_ + sx right_ + sy up_ has a unit forward part.
+  const float sx = (2.0f * x * inv_width_ - 1.0f) * half_w_;
+  const float sy = (1.0f - 2.0f * y * inv_height_) * half_h_;
+  const vec2 lens = lens_radius_ * sample_concentric_disk(u);
+  const vec3 to_focus = focus_distance_ * forward_ + (focus_distance_ * sx - lens.x) * right_ +
+                        (focus_distance_ * sy - lens.y) * up_;
+  return Ray{origin_ + lens.x * right_ + lens.y * up_, glm::normalize(to_focus), kInf};
+}
 
 [[gnu::always_inline]] inline void Camera::directions_lanes(const float* x, const float* y, size_t n, float* dx,
                                                             float* dy, float* dz) const {
