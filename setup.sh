@@ -16,7 +16,7 @@ cd "$(dirname "$0")"
 packages=(
   build-essential cmake pkg-config clang libclang-rt-14-dev
   libembree-dev libtbb-dev libglm-dev libtinyobjloader-dev libstb-dev
-  libtinyexr-dev libcli11-dev nlohmann-json3-dev libgtest-dev
+  libtinyexr-dev libtinygltf-dev libcli11-dev nlohmann-json3-dev libgtest-dev
   libglfw3-dev libimgui-dev libgl-dev libepoxy-dev
   xvfb xauth libgl1-mesa-dri python3
   python3-matplotlib

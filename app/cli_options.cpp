@@ -78,6 +78,7 @@ void apply_option(const SettingRow& row, const SettingValue& v, SceneOptions& o)
     case SettingId::target: o.target = std::get<vec3>(v); break;
     case SettingId::up: o.up = std::get<vec3>(v); break;
     case SettingId::fov: o.fov = std::get<float>(v); break;
+    case SettingId::camera: o.camera = std::get<int>(v); break;
     case SettingId::robust_traversal: o.embree.robust = auto_on_off(std::get<std::string>(v)); break;
     case SettingId::quads: o.embree.quads = auto_on_off(std::get<std::string>(v)); break;
     case SettingId::bvh_quality: o.embree.quality = parse_enum<BvhQuality>(std::get<std::string>(v)); break;
@@ -100,7 +101,7 @@ CLI::Validator at_least(double lo) { return range_check(SettingRange::at_least(l
 
 void add_scene_options(CLI::App& cmd, SceneOptions& o, bool scene_required) {
   cmd.footer(kMtlMappingHelp);
-  auto* scene = cmd.add_option("scene", o.scene_path, "Wavefront OBJ scene (materials from its MTL)");
+  auto* scene = cmd.add_option("scene", o.scene_path, "Scene file: Wavefront OBJ (materials from its MTL), glTF 2.0 (.gltf, .glb)");
   if (scene_required) scene->required();
   for (const SettingRow& row : setting_rows()) {
     CLI::Option* option = cmd.add_option_function<std::string>(
@@ -127,7 +128,8 @@ std::optional<std::string> argument(const SettingRow& row, const RenderSettings&
     case SettingId::width:
     case SettingId::height:
     case SettingId::spp:
-    case SettingId::nee: return std::nullopt;
+    case SettingId::nee:
+    case SettingId::camera: return std::nullopt;  // the camera is given by eye, target, up and fov
     case SettingId::eye: return format_vec3(c.eye);
     case SettingId::target: return format_vec3(c.target);
     case SettingId::up: return format_vec3(c.up);

@@ -7,6 +7,7 @@ add_library(pathview_core STATIC
   # load: scene files to a Scene (OBJ text, MTL, textures, the camera file),
   # and a scene opened as the commands open it
   load/camera_json.cpp load/camera_json.h
+  load/load_gltf.cpp load/load_gltf.h load/tiny_gltf.cpp
   load/load_obj.cpp load/load_obj.h
   load/load_progress.cpp load/load_progress.h
   load/mtl.cpp load/mtl.h
@@ -57,6 +58,12 @@ target_include_directories(pathview_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pathview_core
   PUBLIC glm::glm TBB::tbb embree
   PRIVATE tinyobjloader::tinyobjloader tinyexr::tinyexr PkgConfig::STB nlohmann_json::nlohmann_json)
+# tinygltf: Debian's header, its implementation compiled here (load/tiny_gltf.cpp,
+# without stb_image), not Debian's shared library, so the sanitizers and the
+# fuzzer see its parser and images have one decoder (scene/texture.cpp).
+target_include_directories(pathview_core SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIR})
+# The same in every file that includes tiny_gltf.h: they change its classes.
+target_compile_definitions(pathview_core PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE)
 # The path loop never reads errno: let sqrt be one instruction, not a call guard.
 target_compile_options(pathview_core PRIVATE -fno-math-errno)
 # The lane kernel's AVX clones compute what the scalar loop computes, bit for

@@ -302,6 +302,33 @@ RenderResult render(const std::shared_ptr<const PreparedScene>& scene, const Ren
   return {r.film(), r.stats()};
 }
 
+AlbedoRender render_albedo(const std::shared_ptr<const PreparedScene>& scene, const CameraSpec& camera, int size,
+                           const vec3& env, int n, double relative, double absolute,
+                           const std::function<vec3(const vec3& direction)>& albedo) {
+  RenderSettings s = small_settings(size, quick_tests() ? 32 : 128, 3);
+  s.environment = env;
+  AlbedoRender out{render(scene, s, camera)};
+  const Camera rays(camera, size, size);
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) {
+      vec3 expected(0.0f);
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i)
+          expected += albedo(rays.direction(float(x) + (float(i) + 0.5f) / float(n), float(y) + (float(j) + 0.5f) / float(n)));
+      expected = expected / float(n * n) * env;
+      const vec3 mean = out.result.film.mean(x, y), var = out.result.film.variance_of_mean(x, y);
+      for (int c = 0; c < 3; ++c) {
+        const double tol = 5.0 * std::sqrt(double(var[c])) + relative * expected[c] + absolute;
+        const double diff = std::abs(double(mean[c]) - double(expected[c]));
+        out.worst = std::max(out.worst, diff / std::max(tol, 1e-9));
+        out.rejected += diff > tol;
+        ++out.checked;
+      }
+    }
+  }
+  return out;
+}
+
 Scene cornell_scene(bool coplanar_light) {
   Scene s = load_obj(std::string(PATHVIEW_ASSETS_DIR) + "/cornell-box/cornell-box.obj");
   if (!coplanar_light) return s;

@@ -99,6 +99,21 @@ RenderSettings small_settings(int size, int spp, uint64_t seed);
 RenderResult render(const std::shared_ptr<const PreparedScene>& scene, const RenderSettings& settings,
                     const CameraSpec& camera);
 
+// A Lambert surface under constant light `env`, seen so that every path
+// reflects once and escapes: each sample is albedo * env. Renders `size`^2
+// pixels (seed 3; 128 spp, 32 when quick) and compares each pixel channel
+// with the albedo over its footprint (`albedo` of the camera ray's
+// direction, by an n x n midpoint rule) times env, within 5 standard errors
+// plus `relative` of the value plus `absolute`.
+struct AlbedoRender {
+  RenderResult result;
+  int checked = 0, rejected = 0;
+  double worst = 0.0;  // the largest |difference| / tolerance
+};
+AlbedoRender render_albedo(const std::shared_ptr<const PreparedScene>& scene, const CameraSpec& camera, int size,
+                           const vec3& env, int n, double relative, double absolute,
+                           const std::function<vec3(const vec3& direction)>& albedo);
+
 // The Cornell box of assets/ (the light lowered 0.1 mm) or, with
 // coplanar_light, the original measured data with the light in the ceiling's plane.
 Scene cornell_scene(bool coplanar_light = false);

@@ -39,9 +39,9 @@ TEST(OpenScene, UnknownFileTypeIsAClearError) {
   TempDir dir;
   // OBJ text under another name: the extension decides, not the content.
   const std::string xyz = dir.write("scene.xyz", kTriangle);
-  EXPECT_EQ(open_error(options_for(xyz)), xyz + ": unsupported scene format '.xyz' (pathview reads .obj)");
+  EXPECT_EQ(open_error(options_for(xyz)), xyz + ": unsupported scene format '.xyz' (pathview reads .obj, .gltf, .glb)");
   const std::string bare = dir.write("scene", kTriangle);
-  EXPECT_EQ(open_error(options_for(bare)), bare + ": unsupported scene format (no file extension; pathview reads .obj)");
+  EXPECT_EQ(open_error(options_for(bare)), bare + ": unsupported scene format (no file extension; pathview reads .obj, .gltf, .glb)");
   // A folder is named as one, whatever its name.
   EXPECT_EQ(open_error(options_for(dir.path().string())), dir.path().string() + ": is a directory, not a scene file");
   // The check before the viewer's window opens says the same, and the file
@@ -64,7 +64,7 @@ TEST(OpenScene, CommandsRefuseAnUnknownFileTypeWithStatusTwo) {
   TempDir dir;
   const std::string xyz = dir.write("scene.xyz", kTriangle);
   const std::string out = (dir.path() / "x.png").string();
-  const std::string message = xyz + ": unsupported scene format '.xyz' (pathview reads .obj)";
+  const std::string message = xyz + ": unsupported scene format '.xyz' (pathview reads .obj, .gltf, .glb)";
   const auto render = test::run_command(test::pathview_exe() + " render " + xyz + " --out " + out);
   EXPECT_EQ(render.status, 2) << render.err;
   EXPECT_NE(render.err.find("pathview render: " + message), std::string::npos) << render.err;

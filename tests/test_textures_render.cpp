@@ -39,40 +39,17 @@ TEST(TexturesRender, TexturedQuadUnderConstantLightIsAlbedoTimesL) {
 
   // Looking straight at the quad from z = 1.5 (it overfills the image): every
   // path reflects once and escapes, so each sample is albedo(uv) * L exactly.
-  const CameraSpec cam{vec3(0.1f, -0.05f, 1.5f), vec3(0.1f, -0.05f, 0.0f), vec3(0, 1, 0), 60.0f};
-  const vec3 env(0.8f, 1.0f, 1.25f);
-  const int size = 24;
-  RenderSettings s = small_settings(size, quick_tests() ? 32 : 128, 3);
-  s.environment = env;
-  const RenderResult r = render(scene, s, cam);
-  EXPECT_EQ(r.stats.nonfinite, 0u);
-
   // Expected: the texture averaged over each pixel's footprint on the quad
   // (16 x 16 midpoint rule through the same camera).
-  const Camera camera(cam, size, size);
-  int checked = 0, rejected = 0;
-  double worst = 0.0;
-  for (int y = 0; y < size; ++y) {
-    for (int x = 0; x < size; ++x) {
-      vec3 expected(0.0f);
-      for (int j = 0; j < 16; ++j)
-        for (int i = 0; i < 16; ++i) {
-          const vec3 d = camera.direction(float(x) + (float(i) + 0.5f) / 16.0f, float(y) + (float(j) + 0.5f) / 16.0f);
-          const vec3 p = cam.eye + d * (-cam.eye.z / d.z);
-          expected += vec3(eval_texture(tex, 0.5f * (vec2(p.x, p.y) + vec2(1.0f))));
-        }
-      expected = expected / 256.0f * env;
-      const vec3 mean = r.film.mean(x, y), var = r.film.variance_of_mean(x, y);
-      for (int c = 0; c < 3; ++c) {
-        const double tol = 5.0 * std::sqrt(double(var[c])) + 2e-3 * expected[c];
-        const double diff = std::abs(double(mean[c]) - double(expected[c]));
-        worst = std::max(worst, diff / std::max(tol, 1e-9));
-        rejected += diff > tol;
-        ++checked;
-      }
-    }
-  }
-  EXPECT_EQ(rejected, 0) << "of " << checked << " pixel channels; worst |diff| / tolerance " << worst;
+  const CameraSpec cam{vec3(0.1f, -0.05f, 1.5f), vec3(0.1f, -0.05f, 0.0f), vec3(0, 1, 0), 60.0f};
+  const vec3 env(0.8f, 1.0f, 1.25f);
+  const AlbedoRender check = render_albedo(scene, cam, 24, env, 16, 2e-3, 0.0, [&](const vec3& d) {
+    const vec3 p = cam.eye + d * (-cam.eye.z / d.z);
+    return vec3(eval_texture(tex, 0.5f * (vec2(p.x, p.y) + vec2(1.0f))));
+  });
+  const RenderResult& r = check.result;
+  EXPECT_EQ(r.stats.nonfinite, 0u);
+  EXPECT_EQ(check.rejected, 0) << "of " << check.checked << " pixel channels; worst |diff| / tolerance " << check.worst;
   // Power: the constant Kd (0.5) would be far off, and so would an unflipped v.
   const vec3 corner = r.film.mean(0, 0);
   EXPECT_GT(glm::length(corner - 0.5f * env), 0.05f);

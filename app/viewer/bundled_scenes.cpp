@@ -1,5 +1,7 @@
 #include "bundled_scenes.h"
 
+#include "load/open_scene.h"
+
 #include <algorithm>
 #include <filesystem>
 #include <set>
@@ -20,7 +22,7 @@ std::vector<BundledScene> find_bundled_scenes(const std::vector<std::string>& fo
       if (!sub.is_directory(sub_ec)) continue;
       std::vector<fs::path> objs;
       for (const fs::directory_entry& f : fs::directory_iterator(sub.path(), sub_ec))
-        if (f.path().extension() == ".obj" && f.is_regular_file(sub_ec)) objs.push_back(f.path());
+        if (is_scene_file(f.path().string()) && f.is_regular_file(sub_ec)) objs.push_back(f.path());
       std::sort(objs.begin(), objs.end());
       const std::string dir_name = sub.path().filename().string();
       for (const fs::path& obj : objs)

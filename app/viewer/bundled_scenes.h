@@ -1,4 +1,5 @@
-// The scenes shipped with pathview (assets/NAME/*.obj), found at run time so
+// The scenes shipped with pathview (assets/NAME/*.obj, or any file type
+// open_scene reads: is_scene_file), found at run time so
 // that the panel lists whatever exists: scenes added later need no code.
 #pragma once
 
@@ -8,11 +9,11 @@
 namespace pv {
 
 struct BundledScene {
-  std::string name;  // the folder's name ("cornell-box"); "folder/stem" when a folder holds several OBJs
-  std::string path;  // the OBJ file
+  std::string name;  // the folder's name ("cornell-box"); "folder/stem" when a folder holds several scenes
+  std::string path;  // the scene file
 };
 
-// Every folder/SUBFOLDER/*.obj of the given asset folders, sorted by name
+// Every scene file (folder/SUBFOLDER/*.obj, *.gltf, *.glb) of the given asset folders, sorted by name
 // within a folder. Folders are searched in order; a name already found in an
 // earlier folder is skipped (the first wins), so the same tree reached by two
 // routes is listed once. Missing or unreadable folders are skipped. Pure but

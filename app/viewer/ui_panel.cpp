@@ -424,8 +424,8 @@ PanelActions draw_ui_panel(ViewParams& params, PanelState& state, const PanelInf
   if (ImGui::Button("Reset camera (R)")) a.reset_camera = true;
   ImGui::SameLine();
   ImGui::TextDisabled("Tab: hide");
-  // No file dialog: type a path (or drop an OBJ onto the window).
-  const bool enter = ImGui::InputTextWithHint("##open", "path/to/scene.obj (or drop one here)", &state.open_path,
+  // No file dialog: type a path (or drop a scene file onto the window).
+  const bool enter = ImGui::InputTextWithHint("##open", "path/to/scene.obj or .gltf/.glb (or drop one here)", &state.open_path,
                                               ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
   if ((ImGui::Button("Open") || enter) && !state.open_path.empty()) a.open_path = state.open_path;

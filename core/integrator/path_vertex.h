@@ -106,14 +106,18 @@ struct GeneralVertex {
     auto lookup = [&](const TextureMap& map) {
       return vec3(eval_texture(scene.textures[size_t(map.texture)], map.transform(uv)));
     };
-    auto unit = [&](const TextureMap& map) { return glm::clamp(lookup(map), vec3(0.0f), vec3(1.0f)); };
+    // A colour map's texel times its factor; a one-value map's channel times its factor.
+    auto unit = [&](const TextureMap& map) { return glm::clamp(lookup(map) * map.factor, vec3(0.0f), vec3(1.0f)); };
+    auto value = [&](const TextureMap& map) {
+      return std::clamp(lookup(map)[map.channel] * map.factor.x, 0.0f, 1.0f);
+    };
     if (mat.pbr && (mat.maps.kd.present() || mat.maps.roughness.present() || mat.maps.metallic.present())) {
       MetallicRoughness texel = *mat.pbr;
       if (mat.maps.kd.present()) texel.base = unit(mat.maps.kd);
-      if (mat.maps.metallic.present()) texel.metallic = unit(mat.maps.metallic).x;
+      if (mat.maps.metallic.present()) texel.metallic = value(mat.maps.metallic);
       int level = -1;
       if (mat.maps.roughness.present()) {
-        texel.roughness = unit(mat.maps.roughness).x;
+        texel.roughness = value(mat.maps.roughness);
         if (texel.metallic < 1.0f) {  // plastic: the coat exists at the levels only
           level = roughness_level(texel.roughness);
           texel.roughness = roughness_of_level(level);

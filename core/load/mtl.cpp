@@ -263,11 +263,7 @@ Material material_from_mtl(const tinyobj::material_t& t, const MtlBlock& b,
   if (b.has("Pr") || b.has("Pm") || b.has("map_Pr") || b.has("map_Pm")) {
     const float pm = usable_number(t.metallic, 0.0f, 1.0f), pr = usable_number(t.roughness, 0.0f, 1.0f);
     if (pm != t.metallic || pr != t.roughness) warn(b.has("Pm") ? "Pm" : "Pr", "Pr and Pm must be in [0, 1]; clamped");
-    const MetallicRoughness pbr{kd, pr, pm};
-    Material r;
-    static_cast<BsdfParams&>(r) = bsdf_from_metallic_roughness(pbr);
-    r.pbr = pbr;
-    return finish(r, coverage);
+    return finish(make_metallic_roughness({kd, pr, pm}), coverage);
   }
   const bool glass_illum = illum == 4 || illum == 6 || illum == 7 || illum == 9;
   if (glass_illum || ((see_through || tinted) && b.has("Ni") && ni > 1.0f)) {

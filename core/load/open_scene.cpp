@@ -1,6 +1,7 @@
 #include "load/open_scene.h"
 
 #include "lights/environment.h"
+#include "load/load_gltf.h"
 #include "load/load_obj.h"
 
 #include <cctype>
@@ -21,13 +22,26 @@ struct SceneFormat {
 constexpr SceneFormat kSceneFormats[] = {
     {".obj", [](const std::string& path, LoadProgress* progress) { return load_obj(path, nullptr, progress); },
      check_scene_file},
+    {".gltf", load_gltf, check_scene_file},
+    {".glb", load_gltf, check_scene_file},
 };
 
-const SceneFormat& scene_format(const std::string& path) {
+std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+const SceneFormat* find_scene_format(const std::string& path) {
+  const std::string ext = lower_extension(path);
   for (const SceneFormat& f : kSceneFormats)
-    if (ext == f.extension) return f;
+    if (ext == f.extension) return &f;
+  return nullptr;
+}
+
+const SceneFormat& scene_format(const std::string& path) {
+  if (const SceneFormat* f = find_scene_format(path)) return *f;
+  const std::string ext = lower_extension(path);
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw SceneError(path + ": is a directory, not a scene file");
   std::string known;
@@ -40,7 +54,11 @@ const SceneFormat& scene_format(const std::string& path) {
 
 CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene) {
   const float aspect = float(o.settings.width) / float(o.settings.height);
-  CameraSpec c = scene.camera ? *scene.camera : frame_bounds(scene.bounds, o.fov.value_or(40.0f), aspect);
+  if (o.camera && size_t(*o.camera) >= scene.cameras.size())
+    throw SceneError(scene.source + ": --camera " + std::to_string(*o.camera) + ": the scene has " +
+                     std::to_string(scene.cameras.size()) + " camera" + (scene.cameras.size() == 1 ? "" : "s"));
+  const std::optional<CameraSpec> own = o.camera ? scene.cameras[size_t(*o.camera)] : scene.camera;
+  CameraSpec c = own ? *own : frame_bounds(scene.bounds, o.fov.value_or(40.0f), aspect);
   if (o.fov) c.fov_y_deg = *o.fov;
   if (o.eye) c.eye = *o.eye;
   if (o.target) c.target = *o.target;
@@ -51,6 +69,8 @@ CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene) {
 Scene load_scene_file(const std::string& path, LoadProgress* progress) { return scene_format(path).load(path, progress); }
 
 void check_scene_path(const std::string& path) { scene_format(path).check(path); }
+
+bool is_scene_file(const std::string& path) { return find_scene_format(path) != nullptr; }
 
 OpenedScene open_scene(const SceneOptions& o, SceneUse use, LoadProgress* progress) {
   Scene scene = load_scene_file(o.scene_path, progress);

@@ -31,13 +31,17 @@ struct SceneOptions {
   // sidecar, or else from framing the scene's bounds.
   std::optional<vec3> eye, target, up;
   std::optional<float> fov;
+  // Which of the scene file's cameras (Scene::cameras, from 0); unset: the first.
+  std::optional<int> camera;
   // How Embree tests triangles (--robust-traversal): unset = decided per scene.
   EmbreeOptions embree;
 };
 
-// The camera the options describe for this scene: its sidecar camera or,
-// without one, its bounds framed at the options' aspect ratio; then the
-// overrides. Not validated (open_scene does that).
+// The camera the options describe for this scene: the file's camera that
+// o.camera names (else its first, or its sidecar camera) or, without one,
+// its bounds framed at the options' aspect ratio; then the overrides. Not
+// validated (open_scene does that), but throws SceneError when o.camera
+// names a camera the scene does not have.
 CameraSpec resolve_camera(const SceneOptions& o, const Scene& scene);
 
 // headless: an unset BVH quality is high (render, bench). interactive: it
@@ -65,14 +69,17 @@ struct OpenedScene {
 // follows the stages. The scene's warnings are in prepared->scene.warnings.
 OpenedScene open_scene(const SceneOptions& o, SceneUse use = SceneUse::headless, LoadProgress* progress = nullptr);
 
-// The loader for the file's type (by extension, any case; today .obj) and
-// its result. Throws SceneError, for an unknown type "PATH: unsupported
-// scene format '.xyz' (pathview reads .obj)".
+// The loader for the file's type (by extension, any case: .obj, .gltf,
+// .glb) and its result. Throws SceneError, for an unknown type "PATH:
+// unsupported scene format '.xyz' (pathview reads .obj, .gltf, .glb)".
 Scene load_scene_file(const std::string& path, LoadProgress* progress = nullptr);
 
 // Throws the SceneError open_scene would for a path it cannot open at all:
 // an unknown type, a missing file, a folder or an unreadable file. The
 // viewer checks this before it opens a window.
 void check_scene_path(const std::string& path);
+
+// Whether the path's extension is one open_scene reads (the viewer's Scenes list).
+bool is_scene_file(const std::string& path);
 
 }  // namespace pv

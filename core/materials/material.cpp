@@ -62,6 +62,13 @@ BsdfParams bsdf_from_metallic_roughness(const MetallicRoughness& pbr) {
   return make_plastic(pbr.base * (1.0f - pbr.metallic), glm::mix(vec3(0.04f), pbr.base, pbr.metallic), alpha);
 }
 
+Material make_metallic_roughness(const MetallicRoughness& pbr) {
+  Material m;
+  static_cast<BsdfParams&>(m) = bsdf_from_metallic_roughness(pbr);
+  m.pbr = pbr;
+  return m;
+}
+
 float alpha_from_phong_exponent(float ns) { return std::sqrt(2.0f / (std::max(ns, 0.0f) + 2.0f)); }
 
 namespace {
@@ -193,6 +200,7 @@ std::optional<std::string> finalize_material(Material& m) {
   if (!(m.alpha >= 0.0f && m.alpha <= 1.0f)) return who + ": roughness alpha must be in [0, 1]";
   if (!(m.eta >= 1e-3f && m.eta <= 1e3f)) return who + ": index of refraction (Ni) must be in [0.001, 1000]";
   if (!(m.coverage >= 0.0f && m.coverage <= 1.0f)) return who + ": coverage (d) must be in [0, 1]";
+  if (!(m.alpha_cutoff >= 0.0f && m.alpha_cutoff <= 1.0f)) return who + ": alpha cutoff must be in [0, 1]";
   if (m.emissive()) {  // light samples land anywhere on an emitter: it must be opaque
     m.coverage = 1.0f;
     m.maps.alpha = TextureMap{};

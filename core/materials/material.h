@@ -64,12 +64,17 @@ struct BsdfParams {
 };
 
 // An image texture applied to one parameter: an index into Scene::textures,
-// the MTL -s / -o transform of the texture coordinates and, for normal and
-// height maps, the -bm multiplier.
+// the transform of the texture coordinates (MTL -s / -o, glTF's
+// KHR_texture_transform), for normal and height maps the multiplier (MTL
+// -bm, glTF's normalTexture scale), and what a texel is multiplied by
+// (glTF's factors; 1 for MTL maps) and, for a one-value map, which channel
+// holds the value (MTL: the first; glTF: roughness G, metallic B).
 struct TextureMap {
   int32_t texture = -1;  // -1: none
   vec2 scale{1.0f}, offset{0.0f};
   float bump = 1.0f;  // -bm: scales a normal map's x and y, or a height
+  vec3 factor{1.0f};  // colour maps: per channel; one-value maps: factor.x
+  uint8_t channel = 0;
   bool present() const { return texture >= 0; }
   vec2 transform(const vec2& uv) const { return uv * scale + offset; }
 };
@@ -114,6 +119,9 @@ struct Material : BsdfParams {
   // passes the surface with probability 1 - coverage (stochastic, so partial
   // coverage is unbiased). Emitters are always opaque.
   float coverage = 1.0f;
+  // Above 0, a hard cut-out (glTF alphaMode MASK): coverage times the alpha
+  // map below this stops no ray, at or above it every ray.
+  float alpha_cutoff = 0.0f;
   bool cut_out() const { return coverage < 1.0f || maps.alpha.present(); }
 
   bool emissive() const { return ke.x > 0.0f || ke.y > 0.0f || ke.z > 0.0f; }
@@ -124,6 +132,9 @@ Material make_lambert(const vec3& kd, const vec3& ke = vec3(0.0f));
 Material make_conductor(const vec3& reflectance, float alpha);
 Material make_dielectric(float eta, float alpha, const vec3& tint = vec3(1.0f));
 Material make_plastic(const vec3& kd, const vec3& ks, float alpha);
+// A metallic-roughness material (MTL Pr / Pm, glTF's pbrMetallicRoughness):
+// the BSDF of its constants, and the constants kept for its texture maps.
+Material make_metallic_roughness(const MetallicRoughness& pbr);
 
 // Checks a material's parameters (finite, in range) and fills in its derived
 // data. Returns an error naming the bad parameter, or nothing.

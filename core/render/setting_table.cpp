@@ -184,6 +184,11 @@ std::vector<SettingRow> make_rows() {
       {Id::fov,
        {.key = "fov", .json = "fov", .help = "Vertical field of view in degrees", .kind = K::real,
         .range = R::closed(kMinFovDeg, kMaxFovDeg), .slider = R::closed(5, 120), .type_name = "DEG"}},
+      {Id::camera,
+       {.key = "camera", .help = "Which of the scene file's cameras to use, from 0 (glTF; default: the first)",
+        .kind = K::integer, .range = R::at_least(0), .type_name = "N"},
+       {},
+       false},
       choice_row(Id::light_sampling,
                  {.key = "light-sampling", .json = "light_sampling",
                   .help = "How paths find light: bsdf (only by hitting emitters), nee (a light sample at every "

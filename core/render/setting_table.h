@@ -91,7 +91,7 @@ std::string format_vec3(const vec3& v);
 // it by id.
 enum class SettingId {
   width, height, spp,
-  eye, target, up, fov,
+  eye, target, up, fov, camera,
   light_sampling, nee, robust_traversal, quads, bvh_quality,
   rr, rr_start, max_bounces, min_bounces,
   filter, sampler, path_loop,

@@ -39,10 +39,14 @@ MaterialLanes make_material_lanes(const std::vector<Material>& materials) {
 
 float coverage_at(const Scene& scene, uint32_t tri, float u, float v) {
   const Material& m = scene.material_of(tri);
-  if (!m.maps.alpha.present()) return m.coverage;
-  const Texture& t = scene.textures[size_t(m.maps.alpha.texture)];
-  const vec4 texel = eval_texture(t, m.maps.alpha.transform(uv_at(scene, tri, u, v)));
-  return m.coverage * std::clamp(t.has_alpha ? texel.w : texel.x, 0.0f, 1.0f);
+  float coverage = m.coverage;
+  if (m.maps.alpha.present()) {
+    const Texture& t = scene.textures[size_t(m.maps.alpha.texture)];
+    const vec4 texel = eval_texture(t, m.maps.alpha.transform(uv_at(scene, tri, u, v)));
+    coverage *= std::clamp(t.has_alpha ? texel.w : texel.x, 0.0f, 1.0f);
+  }
+  if (m.alpha_cutoff > 0.0f) return coverage >= m.alpha_cutoff ? 1.0f : 0.0f;
+  return coverage;
 }
 
 Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std::vector<uint32_t> material_ids,
@@ -56,8 +60,8 @@ Scene make_scene(std::vector<vec3> positions, std::vector<uvec3> triangles, std:
     if (auto err = finalize_material(m)) throw SceneError(source + ": " + *err);
     for (const TextureMap* map : {&m.maps.kd, &m.maps.ks, &m.maps.alpha, &m.maps.normal, &m.maps.height,
                                   &m.maps.roughness, &m.maps.metallic})
-      if (map->texture >= int32_t(attributes.textures.size()))
-        throw SceneError(source + ": material '" + m.name + "' refers to a missing texture");
+      if (map->texture >= int32_t(attributes.textures.size()) || map->channel > 2)
+        throw SceneError(source + ": material '" + m.name + "' refers to a missing texture or channel");
   }
   for (size_t i = 0; i < positions.size(); ++i) {
     if (!is_finite(positions[i]))

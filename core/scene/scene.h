@@ -76,6 +76,7 @@ struct Scene {
   bool has_uvs() const { return !uv_corners.empty(); }
 
   std::optional<CameraSpec> camera;   // the scene's own camera, if it has one
+  std::vector<CameraSpec> cameras;    // a glTF's perspective cameras (`camera` is the first)
   std::vector<std::string> warnings;  // reported once each
   std::string source = "<memory>";
 
@@ -93,7 +94,7 @@ inline vec2 uv_at(const Scene& scene, uint32_t tri, float u, float v) {
 
 // The fraction of rays that stop at a point of a cut-out material: its
 // coverage times its alpha map (the map's alpha channel, or its first
-// channel if the image has no alpha).
+// channel if the image has no alpha); with an alpha cutoff, 0 or 1.
 float coverage_at(const Scene& scene, uint32_t tri, float u, float v);
 
 // Validates and finalises raw geometry: rejects out-of-range indices, non-finite

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 
 namespace pv {
@@ -121,14 +122,11 @@ std::string stb_reason() {
   return reason && *reason ? reason : "unknown";
 }
 
-// The size a PNG's IHDR claims, read from the first 24 bytes. stb_image
+// The size a PNG's IHDR claims, read from its first 24 bytes. stb_image
 // refuses an empty or overlarge PNG in its header check and then reports the
 // last other format it tried ("unknown image type"); this names the size.
-std::optional<std::pair<uint64_t, uint64_t>> png_header_size(FILE* f) {
-  unsigned char b[24];
-  const size_t n = std::fread(b, 1, sizeof b, f);
-  std::rewind(f);
-  if (n < sizeof b || std::memcmp(b, "\x89PNG\r\n\x1a\n", 8) != 0 || std::memcmp(b + 12, "IHDR", 4) != 0)
+std::optional<std::pair<uint64_t, uint64_t>> png_header_size(const unsigned char* b, size_t n) {
+  if (n < 24 || std::memcmp(b, "\x89PNG\r\n\x1a\n", 8) != 0 || std::memcmp(b + 12, "IHDR", 4) != 0)
     return std::nullopt;
   auto be32 = [&](int at) { return uint64_t(b[at]) << 24 | uint64_t(b[at + 1]) << 16 | uint64_t(b[at + 2]) << 8 | b[at + 3]; };
   return std::make_pair(be32(16), be32(20));
@@ -137,6 +135,83 @@ std::optional<std::pair<uint64_t, uint64_t>> png_header_size(FILE* f) {
 std::string size_refusal(uint64_t w, uint64_t h) {
   return "image is " + std::to_string(w) + "x" + std::to_string(h) + " (at most " + std::to_string(kMaxTexturePixels) +
          " pixels)";
+}
+
+// An image file open for stb_image.
+struct FileImage {
+  FILE* f;
+  std::optional<std::pair<uint64_t, uint64_t>> png_size() const {
+    unsigned char b[24];
+    const size_t n = std::fread(b, 1, sizeof b, f);
+    std::rewind(f);
+    return png_header_size(b, n);
+  }
+  bool info(int* w, int* h, int* c) const { return stbi_info_from_file(f, w, h, c); }
+  bool is_hdr() const { return stbi_is_hdr_from_file(f); }
+  float* loadf(int* w, int* h, int* c) const { return stbi_loadf_from_file(f, w, h, c, 4); }
+  unsigned char* load(int* w, int* h, int* c) const { return stbi_load_from_file(f, w, h, c, 4); }
+};
+
+// An image held in memory (at most INT_MAX bytes: decode_texture checks).
+struct MemoryImage {
+  const unsigned char* data;
+  int size;
+  std::optional<std::pair<uint64_t, uint64_t>> png_size() const { return png_header_size(data, size_t(size)); }
+  bool info(int* w, int* h, int* c) const { return stbi_info_from_memory(data, size, w, h, c); }
+  bool is_hdr() const { return stbi_is_hdr_from_memory(data, size); }
+  float* loadf(int* w, int* h, int* c) const { return stbi_loadf_from_memory(data, size, w, h, c, 4); }
+  unsigned char* load(int* w, int* h, int* c) const { return stbi_load_from_memory(data, size, w, h, c, 4); }
+};
+
+// The one decoder: the header checked first (empty or too large is refused
+// before decoding), then the texels, as floats for HDR images.
+template <class Image>
+std::optional<Texture> decode(const Image& image, const std::string& path, TextureEncoding encoding, std::string& error) {
+  int w = 0, h = 0, channels = 0;
+  if (const auto png = image.png_size(); png && (png->first == 0 || png->second == 0 ||
+                                                 png->first * png->second > kMaxTexturePixels)) {
+    error = size_refusal(png->first, png->second);
+    return std::nullopt;
+  }
+  if (!image.info(&w, &h, &channels)) {
+    error = "not a readable image (" + stb_reason() + ")";
+    return std::nullopt;
+  }
+  if (w <= 0 || h <= 0 || uint64_t(w) * uint64_t(h) > kMaxTexturePixels) {
+    error = size_refusal(uint64_t(std::max(w, 0)), uint64_t(std::max(h, 0)));
+    return std::nullopt;
+  }
+  Texture t;
+  t.encoding = encoding;
+  t.path = path;
+  if (image.is_hdr() || encoding == TextureEncoding::float32) {
+    float* data = image.loadf(&w, &h, &channels);
+    if (!data) {
+      error = "cannot decode (" + stb_reason() + ")";
+      return std::nullopt;
+    }
+    t.encoding = TextureEncoding::float32;
+    t.floats.resize(size_t(w) * size_t(h));
+    for (size_t i = 0; i < t.floats.size(); ++i) {
+      vec4 v(data[4 * i], data[4 * i + 1], data[4 * i + 2], data[4 * i + 3]);
+      for (int c = 0; c < 4; ++c) v[c] = std::isfinite(v[c]) ? std::max(v[c], 0.0f) : 0.0f;
+      if (encoding == TextureEncoding::snorm8) v = glm::clamp(2.0f * v - 1.0f, -1.0f, 1.0f);
+      t.floats[i] = v;
+    }
+    stbi_image_free(data);
+  } else {
+    unsigned char* data = image.load(&w, &h, &channels);
+    if (!data) {
+      error = "cannot decode (" + stb_reason() + ")";
+      return std::nullopt;
+    }
+    t.bytes.assign(data, data + size_t(w) * size_t(h) * 4);
+    stbi_image_free(data);
+  }
+  t.width = w;
+  t.height = h;
+  t.has_alpha = channels == 2 || channels == 4;
+  return t;
 }
 
 }  // namespace
@@ -152,58 +227,18 @@ std::optional<Texture> load_texture(const std::string& path, TextureEncoding enc
     error = std::string("cannot open: ") + std::strerror(errno);
     return std::nullopt;
   }
-  int w = 0, h = 0, channels = 0;
-  // The header alone first: refuse what is empty or too large before decoding.
-  if (const auto png = png_header_size(f); png && (png->first == 0 || png->second == 0 ||
-                                                   png->first * png->second > kMaxTexturePixels)) {
-    error = size_refusal(png->first, png->second);
-    std::fclose(f);
-    return std::nullopt;
-  }
-  if (!stbi_info_from_file(f, &w, &h, &channels)) {
-    error = "not a readable image (" + stb_reason() + ")";
-    std::fclose(f);
-    return std::nullopt;
-  }
-  if (w <= 0 || h <= 0 || uint64_t(w) * uint64_t(h) > kMaxTexturePixels) {
-    error = size_refusal(uint64_t(std::max(w, 0)), uint64_t(std::max(h, 0)));
-    std::fclose(f);
-    return std::nullopt;
-  }
-  Texture t;
-  t.encoding = encoding;
-  t.path = path;
-  const bool hdr = stbi_is_hdr_from_file(f);
-  if (hdr || encoding == TextureEncoding::float32) {
-    float* data = stbi_loadf_from_file(f, &w, &h, &channels, 4);
-    std::fclose(f);
-    if (!data) {
-      error = "cannot decode (" + stb_reason() + ")";
-      return std::nullopt;
-    }
-    t.encoding = TextureEncoding::float32;
-    t.floats.resize(size_t(w) * size_t(h));
-    for (size_t i = 0; i < t.floats.size(); ++i) {
-      vec4 v(data[4 * i], data[4 * i + 1], data[4 * i + 2], data[4 * i + 3]);
-      for (int c = 0; c < 4; ++c) v[c] = std::isfinite(v[c]) ? std::max(v[c], 0.0f) : 0.0f;
-      if (encoding == TextureEncoding::snorm8) v = glm::clamp(2.0f * v - 1.0f, -1.0f, 1.0f);
-      t.floats[i] = v;
-    }
-    stbi_image_free(data);
-  } else {
-    unsigned char* data = stbi_load_from_file(f, &w, &h, &channels, 4);
-    std::fclose(f);
-    if (!data) {
-      error = "cannot decode (" + stb_reason() + ")";
-      return std::nullopt;
-    }
-    t.bytes.assign(data, data + size_t(w) * size_t(h) * 4);
-    stbi_image_free(data);
-  }
-  t.width = w;
-  t.height = h;
-  t.has_alpha = channels == 2 || channels == 4;
+  auto t = decode(FileImage{f}, path, encoding, error);
+  std::fclose(f);
   return t;
+}
+
+std::optional<Texture> decode_texture(std::span<const uint8_t> bytes, const std::string& name, TextureEncoding encoding,
+                                      std::string& error) {
+  if (bytes.empty() || bytes.size() > size_t(std::numeric_limits<int>::max())) {
+    error = bytes.empty() ? "no image data" : "image data over 2 GiB";
+    return std::nullopt;
+  }
+  return decode(MemoryImage{bytes.data(), int(bytes.size())}, name, encoding, error);
 }
 
 std::optional<TextureStatement> parse_texture_statement(const std::string& value, std::string& error) {

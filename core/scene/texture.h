@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,10 @@ Texture make_texture(int width, int height, const std::vector<vec4>& rgba, Textu
 // Images over kMaxTexturePixels are refused before decoding.
 inline constexpr uint64_t kMaxTexturePixels = uint64_t(1) << 28;  // 16384 x 16384
 std::optional<Texture> load_texture(const std::string& path, TextureEncoding encoding, std::string& error);
+// The same decoder and checks over an image file's bytes held in memory (a
+// glTF's embedded image); `name` becomes the texture's path.
+std::optional<Texture> decode_texture(std::span<const uint8_t> bytes, const std::string& name, TextureEncoding encoding,
+                                      std::string& error);
 
 // An MTL texture statement's value, "map_Kd [-options] name": the options the
 // renderer honours, and the file name as written (quotes removed,
