@@ -192,6 +192,11 @@ std::vector<SettingRow> make_rows() {
        {.key = "focus-distance", .json = "focus_distance",
         .help = "Distance along the view axis to the plane in focus (with --aperture) [the target's distance]",
         .kind = K::real, .range = R::above(0), .slider = R::closed(0.01, 10000), .type_name = "D"}},
+      {Id::camera,
+       {.key = "camera", .help = "Which of the scene file's cameras to use, from 0 (glTF; default: the first)",
+        .kind = K::integer, .range = R::at_least(0), .type_name = "N"},
+       {},
+       false},
       choice_row(Id::light_sampling,
                  {.key = "light-sampling", .json = "light_sampling",
                   .help = "How paths find light: bsdf (only by hitting emitters), nee (a light sample at every "
